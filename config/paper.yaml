@@ -1,0 +1,67 @@
+# The paper's settings (Vanzo et al., AAMAS 2018), written out in full.
+# Every key is optional: a config file only needs the values it changes.
+# Load with: python -m dialogue --config config/paper.yaml <verb> ...
+seed: 0
+costs:          # tutoring cost per tutor turn (section 4.1)
+  inform: 5.0
+  ack: 0.5
+  reject: 0.5
+  correction: 5.0
+threshold:      # adaptive confidence threshold (section 3.3.1)
+  initial: 1.0
+  minimum: 0.9
+  maximum: 1.0
+  step: 0.02
+  fixed: 1.0
+  setting: RLT
+dialogue:       # dialogue-control MDP (section 3.3.2)
+  unconfident_below: 0.5
+  max_turns: 10
+  attributes: [obj]
+sarsa:          # both policies (section 3.3)
+  epsilon: 0.1
+  discount: 1.0
+  learning_rate: 0.1
+  learning_rate_decay: 0.0
+  epsilon_decay: 1.0
+simulator:      # n-gram simulated tutor (section 4.3)
+  order: 3
+  asr_noise: 0.0
+protocol:       # the experiment (section 5)
+  train_classes: 10
+  train_instances: 48
+  train_bin_size: 8
+  episodes: 5000
+  test_classes: 25
+  test_instances: 143
+  test_bin_size: 9
+  folds: 10
+  repeats: 2
+soinn:          # LB-SOINN (section 3.2; shared/research/soinn.md)
+  lambda: 200
+  age_max: 50
+  c1: 0.001
+  c2: 1.0
+  eta: 1.001
+  load_ratio: 3.0
+  denoise: true
+  load_balance: true
+features:       # CNN features (section 3.1)
+  backbone: efficientnet-lite0
+  image_size: 224
+  batch_size: 32
+  threads: 2
+  channels_last: true
+dataset:        # view sampling (section 4.2)
+  images_per_object: 120
+  learn_fraction: 0.5
+  test_fraction: 0.25
+  world_seed: 0
+paths:
+  grammars: grammars
+  templates: templates
+  corpora: corpora
+  policies: policies
+  data: data
+  cache: .cache
+  memory: memory

@@ -1,0 +1,139 @@
+"""The configuration tree: one pydantic model, loaded from YAML, defaults = the paper.
+
+Every component receives its own section explicitly; nothing reads a global.
+Unknown keys are rejected, and a broken file names the file, the line and the key:
+
+>>> Config().costs.inform, Config().threshold.minimum, Config().soinn.eta
+(5.0, 0.9, 1.001)
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+from pydantic import Field, model_validator
+
+from robotio.yamlfile import StrictModel, load_yaml_model
+from vision.config import DatasetConfig, FeatureConfig, SoinnConfig
+
+__all__ = [
+    "PROJECT_ROOT",
+    "Config",
+    "CostConfig",
+    "DialogueConfig",
+    "PathsConfig",
+    "ProtocolConfig",
+    "SarsaConfig",
+    "SimulatorConfig",
+    "ThresholdConfig",
+    "load_config",
+]
+
+#: The checkout (or installed tree) holding grammars/, templates/, corpora/, policies/.
+PROJECT_ROOT = Path(__file__).resolve().parent.parent
+
+
+class CostConfig(StrictModel):
+    """Tutoring cost per tutor turn (paper section 4.1, eq. 8)."""
+
+    inform: float = Field(5.0, ge=0, description="tutor names the object")
+    ack: float = Field(0.5, ge=0, description="simple confirmation: yes, right")
+    reject: float = Field(0.5, ge=0, description="simple rejection: no")
+    correction: float = Field(5.0, ge=0, description="rejection plus the right label in one turn")
+
+
+class ThresholdConfig(StrictModel):
+    """The confidence threshold the learner trusts its eyes above (section 3.3.1)."""
+
+    initial: float = Field(1.0, description="threshold at the start of an episode")
+    minimum: float = Field(0.9, description="lower bound; the paper's 0.9 stalls cost reduction late on")
+    maximum: float = Field(1.0, description="upper bound")
+    step: float = Field(0.02, gt=0, description="size of one raise / lower action")
+    fixed: float = Field(1.0, description="the FT baseline's threshold: always ask")
+    setting: Literal["FT", "RT", "RLT"] = Field("RLT", description="which threshold policy the learner uses")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> ThresholdConfig:
+        if not (0.0 <= self.minimum <= self.initial <= self.maximum <= 1.0):
+            raise ValueError("need 0 <= minimum <= initial <= maximum <= 1")
+        return self
+
+
+class DialogueConfig(StrictModel):
+    """The dialogue-control MDP (section 3.3.2)."""
+
+    unconfident_below: float = Field(0.5, ge=0, le=1, description="cStatus 0 below this object confidence")
+    max_turns: int = Field(10, ge=1, description="a dialogue is cut off (truncated) after this many learner turns")
+    attributes: tuple[str, ...] = Field(("obj",), min_length=1, description="attributes the learner asks about, in order")
+
+
+class SarsaConfig(StrictModel):
+    """Tabular SARSA for both policies (section 3.3: epsilon 0.1, discount 1)."""
+
+    epsilon: float = Field(0.1, ge=0, le=1)
+    discount: float = Field(1.0, ge=0, le=1)
+    learning_rate: float = Field(0.1, gt=0, le=1)
+    learning_rate_decay: float = Field(0.0, ge=0, description="alpha_t = learning_rate / (1 + decay * t)")
+    epsilon_decay: float = Field(1.0, gt=0, le=1, description="epsilon multiplied by this after each episode")
+
+
+class SimulatorConfig(StrictModel):
+    """The n-gram simulated tutor (section 4.3)."""
+
+    order: int = Field(3, ge=1, description="n of the n-gram over dialogue acts")
+    asr_noise: float = Field(0.0, ge=0, le=1, description="per-word substitution/deletion rate of simulated ASR")
+
+
+class ProtocolConfig(StrictModel):
+    """The experiment of section 5."""
+
+    train_classes: int = Field(10, ge=1)
+    train_instances: int = Field(48, ge=1)
+    train_bin_size: int = Field(8, ge=1)
+    episodes: int = Field(5000, ge=1, description="training episodes, one pass over the training objects each")
+    test_classes: int = Field(25, ge=1)
+    test_instances: int = Field(143, ge=1)
+    test_bin_size: int = Field(9, ge=1)
+    folds: int = Field(10, ge=1)
+    repeats: int = Field(2, ge=1, description="every instance is met this many times, reshuffled")
+
+
+class PathsConfig(StrictModel):
+    """Where data lives; relative paths are taken from the project root."""
+
+    grammars: Path = Path("grammars")
+    templates: Path = Path("templates")
+    corpora: Path = Path("corpora")
+    policies: Path = Path("policies")
+    data: Path = Field(Path("data"), description="generated world and datasets (not committed)")
+    cache: Path = Field(Path(".cache"), description="feature caches (not committed)")
+    memory: Path = Field(Path("memory"), description="the robot's learned memory: classifier, log")
+
+    def resolve(self, name: str, root: Path = PROJECT_ROOT) -> Path:
+        """The absolute path of the field ``name``."""
+        path = getattr(self, name)
+        return path if path.is_absolute() else root / path
+
+
+class Config(StrictModel):
+    """The whole configuration; every field has the paper's default."""
+
+    seed: int = Field(0, description="master seed; components derive their own generators from it")
+    costs: CostConfig = CostConfig()
+    threshold: ThresholdConfig = ThresholdConfig()
+    dialogue: DialogueConfig = DialogueConfig()
+    sarsa: SarsaConfig = SarsaConfig()
+    simulator: SimulatorConfig = SimulatorConfig()
+    protocol: ProtocolConfig = ProtocolConfig()
+    soinn: SoinnConfig = SoinnConfig()
+    features: FeatureConfig = FeatureConfig()
+    dataset: DatasetConfig = DatasetConfig()
+    paths: PathsConfig = PathsConfig()
+
+
+def load_config(path: str | Path | None = None) -> Config:
+    """Load a YAML configuration; ``None`` gives the defaults. Partial files are fine."""
+    if path is None:
+        return Config()
+    return load_yaml_model(path, Config)

@@ -1,0 +1,46 @@
+"""The one door between dialogue and vision: what the learner sees of an object.
+
+The dialogue manager never touches images, features or the LB-SOINN. It asks a
+:class:`Perceiver` to classify an object's views and, when the tutor gave a
+label, to learn them. :class:`vision.classifier.ObjectClassifier` is the real
+perceiver; tests may pass any object with the same two methods.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Protocol, runtime_checkable
+
+__all__ = ["Perceiver", "Perception", "PredictionLike"]
+
+
+@runtime_checkable
+class PredictionLike(Protocol):
+    """What a classification result must offer (vision's ObjectPrediction does)."""
+
+    label: str | None  # winning class, None when the memory is empty
+    confidence: float  # object confidence: share of views voting for ``label``
+    shares: Mapping[str, float]  # vote share per known class
+
+
+@dataclass(frozen=True)
+class Perception:
+    """A plain classification result (for tests, logs and external clients)."""
+
+    label: str | None
+    confidence: float
+    shares: Mapping[str, float] = field(default_factory=dict)
+
+    @classmethod
+    def of(cls, prediction: PredictionLike) -> Perception:
+        return cls(prediction.label, float(prediction.confidence), dict(prediction.shares))
+
+
+@runtime_checkable
+class Perceiver(Protocol):
+    """Classify an object from its views; learn an object's views under a label."""
+
+    def classify(self, views: Any) -> PredictionLike: ...
+
+    def learn(self, views: Any, label: str) -> Any: ...

@@ -1,0 +1,95 @@
+"""Crash-safe files: a reader sees the old file or the new one, never half of one.
+
+The robot's learned memory (classifier, policies, dialogue log) must survive a
+kill at any moment. Every write goes to a temporary file in the same folder, is
+flushed and fsynced, then renamed over the target (rename is atomic on POSIX),
+and the folder is fsynced so the rename itself is durable.
+
+Versioned documents carry ``{"format": NAME, "version": N, ...}`` and are
+checked on load, so a file from another tool or a future version is refused
+with a clear :class:`FormatError` instead of being misread.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+__all__ = ["FormatError", "atomic_write_bytes", "atomic_write_text", "read_versioned_json", "write_versioned_json"]
+
+
+class FormatError(ValueError):
+    """A saved file that is corrupt, of another format, or of an unsupported version."""
+
+
+def _fsync_dir(folder: Path) -> None:
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:  # pragma: no cover - some filesystems refuse to open folders
+        return
+    try:
+        os.fsync(fd)
+    except OSError:  # pragma: no cover
+        pass
+    finally:
+        os.close(fd)
+
+
+def atomic_write_bytes(path: str | Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically and durably (temp + fsync + rename)."""
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, target)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    _fsync_dir(target.parent)
+
+
+def atomic_write_text(path: str | Path, text: str) -> None:
+    atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def write_versioned_json(path: str | Path, fmt: str, version: int, body: dict[str, Any]) -> None:
+    """Save ``body`` as JSON with a ``format`` name and ``version`` header, atomically."""
+    if "format" in body or "version" in body:
+        raise ValueError("body must not use the reserved keys 'format' and 'version'")
+    document = {"format": fmt, "version": version, **body}
+    atomic_write_text(path, json.dumps(document, indent=1, sort_keys=False, allow_nan=False) + "\n")
+
+
+def read_versioned_json(path: str | Path, fmt: str, supported: set[int] | frozenset[int]) -> dict[str, Any]:
+    """Load a document written by :func:`write_versioned_json`; check format and version."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise FormatError(f"{p}: file not found") from None
+    except UnicodeDecodeError:
+        raise FormatError(f"{p}: not a UTF-8 JSON file") from None
+    try:
+        document = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise FormatError(f"{p}:{exc.lineno}: corrupt JSON ({exc.msg})") from None
+    if not isinstance(document, dict):
+        raise FormatError(f"{p}: expected a JSON object with 'format' and 'version'")
+    if document.get("format") != fmt:
+        raise FormatError(f"{p}: format is {document.get('format')!r}, expected {fmt!r}")
+    version = document.get("version")
+    if version not in supported:
+        raise FormatError(
+            f"{p}: {fmt} version {version!r} is not supported (this build reads {sorted(supported)})"
+        )
+    return document

@@ -1,0 +1,140 @@
+"""YAML files validated with pydantic, with errors a person can act on.
+
+A broken file must say where it is broken: :class:`YamlError` names the file, the
+line and, for schema errors, the dotted key path, e.g.::
+
+    config/mine.yaml:12: soinn.age_maxx: unknown key (allowed: age_max, c1, ...)
+
+Line numbers come from composing the YAML node tree alongside the data, so each
+pydantic error location is mapped back to the node it came from.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+from pydantic import BaseModel, ValidationError
+
+__all__ = ["StrictModel", "YamlError", "line_of", "load_yaml", "load_yaml_model", "validation_error_lines"]
+
+M = TypeVar("M", bound=BaseModel)
+
+
+class YamlError(ValueError):
+    """A YAML file that cannot be read or does not match its schema.
+
+    ``problems`` holds ``(line, message)`` pairs (line is 1-based, or None);
+    ``str()`` shows one ``file:line: message`` line per problem.
+    """
+
+    def __init__(self, path: str | Path, problems: Sequence[tuple[int | None, str]]):
+        self.path = str(path)
+        self.problems = list(problems)
+        super().__init__("\n".join(
+            f"{self.path}:{line}: {msg}" if line else f"{self.path}: {msg}" for line, msg in self.problems
+        ))
+
+
+def _compose(text: str, path: str | Path) -> tuple[Any, yaml.Node | None]:
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        data = yaml.safe_load(text)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        line = mark.line + 1 if mark else None
+        what = " ".join(s for s in (exc.context, exc.problem) if s) or "invalid YAML"
+        raise YamlError(path, [(line, f"YAML syntax error: {what}")]) from None
+    except yaml.YAMLError as exc:  # pragma: no cover - pyyaml raises Marked errors for text
+        raise YamlError(path, [(None, f"YAML error: {exc}")]) from None
+    return data, node
+
+
+def _read_text(path: str | Path) -> str:
+    p = Path(path)
+    try:
+        raw = p.read_bytes()
+    except FileNotFoundError:
+        raise YamlError(path, [(None, "file not found")]) from None
+    except IsADirectoryError:
+        raise YamlError(path, [(None, "is a directory, expected a YAML file")]) from None
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise YamlError(path, [(line, f"not UTF-8 text (byte 0x{raw[exc.start]:02x})")]) from None
+
+
+def load_yaml(path: str | Path) -> tuple[Any, yaml.Node | None]:
+    """Read a YAML file: ``(data, node tree)``; the node tree locates keys for errors."""
+    return _compose(_read_text(path), path)
+
+
+def line_of(node: yaml.Node | None, loc: Sequence[str | int]) -> int | None:
+    """The 1-based line of the node at ``loc`` (keys and list indices) in ``node``.
+
+    Walks as deep as the location exists; a missing key reports its parent's line,
+    an unknown key reports the key's own line.
+    """
+    if node is None:
+        return None
+    best = node.start_mark.line + 1
+    current: yaml.Node = node
+    for part in loc:
+        if isinstance(current, yaml.MappingNode):
+            for key_node, value_node in current.value:
+                if str(key_node.value) == str(part):
+                    best = key_node.start_mark.line + 1
+                    current = value_node
+                    break
+            else:
+                return best
+        elif isinstance(current, yaml.SequenceNode) and isinstance(part, int):
+            if 0 <= part < len(current.value):
+                current = current.value[part]
+                best = current.start_mark.line + 1
+            else:
+                return best
+        else:
+            return best
+    return best
+
+
+def validation_error_lines(
+    error: ValidationError, node: yaml.Node | None, prefix: Sequence[str | int] = ()
+) -> list[tuple[int | None, str]]:
+    """Turn a pydantic error into ``(line, "dotted.key: message")`` problems."""
+    problems = []
+    for item in error.errors(include_url=False):
+        loc = [*prefix, *item["loc"]]
+        # pydantic appends the tagged-union member or validator name; keep real keys only.
+        keys = [p for p in loc if isinstance(p, int) or not str(p).startswith("function-")]
+        dotted = ".".join(str(p) for p in keys) or "(top level)"
+        message = item["msg"]
+        if item["type"] == "extra_forbidden":
+            message = "unknown key"
+        elif item["type"] == "missing":
+            message = "required key is missing"
+        problems.append((line_of(node, keys), f"{dotted}: {message}"))
+    return sorted(problems, key=lambda p: (p[0] or 0))
+
+
+def load_yaml_model(path: str | Path, model: type[M], *, empty_ok: bool = True) -> M:
+    """Load ``path`` and validate it as ``model``; an empty file gives the defaults."""
+    data, node = load_yaml(path)
+    if data is None:
+        if not empty_ok:
+            raise YamlError(path, [(None, "file is empty")])
+        data = {}
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        raise YamlError(path, validation_error_lines(exc, node)) from None
+
+
+class StrictModel(BaseModel):
+    """Base for configuration and data-file schemas: unknown keys are errors, values frozen."""
+
+    model_config = {"extra": "forbid", "frozen": True}

@@ -1,0 +1,66 @@
+"""Command-line entry points and the main job, run as a user would."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+def run(args, stdin=None, **kw):
+    return subprocess.run([sys.executable, *args], input=stdin, capture_output=True, **kw)
+
+
+@pytest.mark.parametrize("package", ["dialogue", "vision"])
+def test_help(package):
+    out = run(["-m", package, "--help"], text=True)
+    assert out.returncode == 0
+    assert f"python -m {package}" in out.stdout
+
+
+def test_parse_prints_one_json_list_per_argument():
+    out = run(["-m", "dialogue", "parse", "--json", "no, it's a lime", "hello"], text=True)
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    assert len(lines) == 2
+    for line in lines:
+        acts = json.loads(line)
+        assert isinstance(acts, list)
+        assert all(set(a) == {"act", "slots"} for a in acts)
+
+
+def test_parse_reads_stdin_line_by_line_in_order():
+    data = "this is an apple\n\nyes\n\xff\nbye\n".encode("utf-8").replace("\xff".encode(), b"\xff")
+    out = run(["-m", "dialogue", "parse", "--json"], stdin=data)
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.decode().splitlines()
+    assert len(lines) == 5  # one output line per input line, the undecodable one included
+    assert all(isinstance(json.loads(line), list) for line in lines)
+    assert b"line 4 is not UTF-8" in out.stderr
+
+
+def test_bad_config_is_one_clear_line(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("sarsa:\n  epsilonn: 0.2\n")
+    out = run(["-m", "dialogue", "--config", str(bad), "parse", "hi"], text=True)
+    assert out.returncode == 2
+    assert f"{bad}:2: sarsa.epsilonn: unknown key" in out.stderr
+    assert "Traceback" not in out.stderr
+
+
+def test_main_job_with_closed_stdin_exits_zero(root):
+    out = run([str(root / "chat.py")], stdin=b"", timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip()
+
+
+def test_vision_never_imports_dialogue(root):
+    code = "import sys, pkgutil, importlib, vision\n" \
+           "for m in pkgutil.walk_packages(vision.__path__, 'vision.'):\n" \
+           "    importlib.import_module(m.name)\n" \
+           "print(any(k == 'dialogue' or k.startswith('dialogue.') for k in sys.modules))"
+    out = run(["-c", code], text=True, cwd=root)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "False"

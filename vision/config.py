@@ -1,0 +1,55 @@
+"""Configuration of the vision side: the LB-SOINN, the CNN features, the datasets.
+
+These are sections of the one configuration tree (:class:`dialogue.config.Config`);
+they live here so that ``vision`` stays usable, and configurable, on its own.
+Defaults reproduce the paper (Vanzo et al. 2018) and, where it is silent, the
+LB-SOINN/ESOINN papers as summarised in ``shared/research/soinn.md`` section 5.
+"""
+
+from __future__ import annotations
+
+from pydantic import Field, model_validator
+
+from robotio.yamlfile import StrictModel
+
+__all__ = ["DatasetConfig", "FeatureConfig", "SoinnConfig"]
+
+
+class SoinnConfig(StrictModel):
+    """LB-SOINN parameters (see :class:`vision.soinn.LBSOINN` for their roles)."""
+
+    lambda_: int = Field(200, alias="lambda", ge=1, description="inputs between denoising / load-balancing passes (ESOINN optdigits setting)")
+    age_max: int = Field(50, ge=1, description="edges older than this are removed")
+    c1: float = Field(0.001, ge=0, description="denoise factor for nodes with two neighbours")
+    c2: float = Field(1.0, ge=0, description="denoise factor for nodes with one neighbour")
+    eta: float = Field(1.001, gt=1.0, description="eq. (3): Euclidean weight is eta**-d, cosine weight 1 - eta**-d")
+    load_ratio: float = Field(3.0, gt=1.0, description="a node winning more than load_ratio x its class mean is split")
+    denoise: bool = Field(True, description="periodic removal of low-density nodes (never a class's last nodes)")
+    load_balance: bool = Field(True, description="periodic insertion of nodes next to overloaded ones")
+
+    model_config = {"extra": "forbid", "frozen": True, "populate_by_name": True}
+
+
+class FeatureConfig(StrictModel):
+    """The CNN feature extractor shared by the RGB and the depth channel."""
+
+    backbone: str = Field("efficientnet-lite0", description="'efficientnet-lite0' or a path to a TorchScript file")
+    image_size: int = Field(224, ge=32, description="square CNN input side, pixels")
+    batch_size: int = Field(32, ge=1)
+    threads: int = Field(2, ge=1, description="torch intra-op threads")
+    channels_last: bool = True
+
+
+class DatasetConfig(StrictModel):
+    """The paper's sampling of each object's views (section 4.2) and the embedded world."""
+
+    images_per_object: int = Field(120, ge=1, description="random views kept per object instance")
+    learn_fraction: float = Field(0.5, gt=0, le=1, description="share of an object's views used for learning")
+    test_fraction: float = Field(0.25, gt=0, le=1, description="share of an object's views used for classification")
+    world_seed: int = Field(0, description="seed of the embedded synthetic world")
+
+    @model_validator(mode="after")
+    def _fractions_fit(self) -> DatasetConfig:
+        if self.learn_fraction + self.test_fraction > 1.0 + 1e-9:
+            raise ValueError("learn_fraction + test_fraction must not exceed 1")
+        return self
