@@ -1,0 +1,58 @@
+"""YAML for language files: words stay words.
+
+YAML 1.1 (what PyYAML reads) turns the bare scalars ``yes``, ``no``, ``on``,
+``off``, ``y``, ``n``, ``true`` and ``false`` into booleans. In grammars,
+templates and corpora those are utterances ("- T: yes"), so a language file
+reads every would-be boolean back as the text it was written as. Numbers and
+``null`` keep their meaning (``version: 1``, ``learner_confidence: null``).
+
+>>> import tempfile, pathlib
+>>> path = pathlib.Path(tempfile.mkdtemp()) / "t.yml"
+>>> _ = path.write_text("- T: yes\\n  n: 3\\n  x: null\\n")
+>>> load_language_yaml(path)[0]
+[{'T': 'yes', 'n': 3, 'x': None}]
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from robotio.yamlfile import load_yaml
+
+__all__ = ["load_language_yaml"]
+
+_BOOL_TAG = "tag:yaml.org,2002:bool"
+_STR_TAG = "tag:yaml.org,2002:str"
+
+
+def _words_not_booleans(node: yaml.Node | None) -> None:
+    """Retag boolean scalars as strings, in place, over the whole node tree."""
+    stack = [node] if node is not None else []
+    while stack:
+        current = stack.pop()
+        if isinstance(current, yaml.ScalarNode):
+            if current.tag == _BOOL_TAG:
+                current.tag = _STR_TAG
+        elif isinstance(current, yaml.SequenceNode):
+            stack.extend(current.value)
+        elif isinstance(current, yaml.MappingNode):
+            for key, value in current.value:
+                stack.append(key)
+                stack.append(value)
+
+
+def load_language_yaml(path: str | Path) -> tuple[Any, yaml.Node | None]:
+    """Like :func:`robotio.load_yaml` (errors name file and line), with words kept as text."""
+    _, node = load_yaml(path)
+    if node is None:
+        return None, None
+    _words_not_booleans(node)
+    # Build the data from the retagged node tree so data and line map agree.
+    loader = yaml.SafeLoader("")
+    try:
+        return loader.construct_document(node), node
+    finally:
+        loader.dispose()
