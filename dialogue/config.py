@@ -66,6 +66,9 @@ class DialogueConfig(StrictModel):
     unconfident_below: float = Field(0.5, ge=0, le=1, description="cStatus 0 below this object confidence")
     max_turns: int = Field(10, ge=1, description="a dialogue is cut off (truncated) after this many learner turns")
     attributes: tuple[str, ...] = Field(("obj",), min_length=1, description="attributes the learner asks about, in order")
+    success_reward: float = Field(10.0, description="the 10 of R_glob = 10 - Cost - Penal, earned when a dialogue settles the label")
+    penalty_unanswered: float = Field(5.0, ge=0, description="Penal for leaving a tutor question unanswered (listening, asking back)")
+    penalty_incoherent: float = Field(2.0, ge=0, description="Penal for an act that does not fit, e.g. acknowledging when nothing was taught")
 
 
 class SarsaConfig(StrictModel):
@@ -76,6 +79,7 @@ class SarsaConfig(StrictModel):
     learning_rate: float = Field(0.1, gt=0, le=1)
     learning_rate_decay: float = Field(0.0, ge=0, description="alpha_t = learning_rate / (1 + decay * t)")
     epsilon_decay: float = Field(1.0, gt=0, le=1, description="epsilon multiplied by this after each episode")
+    initial_q: float = Field(0.0, description="value of a state-action pair never updated")
 
 
 class SimulatorConfig(StrictModel):
@@ -83,6 +87,8 @@ class SimulatorConfig(StrictModel):
 
     order: int = Field(3, ge=1, description="n of the n-gram over dialogue acts")
     asr_noise: float = Field(0.0, ge=0, le=1, description="per-word substitution/deletion rate of simulated ASR")
+    asr_deletion_share: float = Field(0.5, ge=0, le=1, description="share of ASR errors that delete the word (the rest substitute it)")
+    held_out: float = Field(0.2, ge=0, lt=1, description="share of corpus dialogues held out to report the simulator's fit")
 
 
 class ProtocolConfig(StrictModel):

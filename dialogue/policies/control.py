@@ -1,0 +1,138 @@
+"""The dialogue-control MDP (paper section 3.3.2): its state key, actions, penalties.
+
+State: ``cStatus | preDAts | preContext``, e.g. ``1|reject(obj)|C``. preDAts
+are the tutor's acts of the previous turn with their values removed (the policy
+must not depend on which class it is), ``none`` before the tutor has spoken and
+``silent`` after a turn in which the tutor said nothing understandable.
+
+Actions: the paper's five, WH-question, POLAR-question, DoNotKnow,
+ACKNOWLEDGEMENT and LISTENING, plus INFORM: answering a tutor's "what is
+this?" with the predicted label (DESIGN.md lists ``inform`` among the learner's
+acts). POLAR and INFORM need a prediction, so they are masked out while the
+classifier's memory is empty.
+
+Penalties (the *Penal* of R_glob = 10 - Cost - Penal), sizes in
+:class:`dialogue.config.DialogueConfig`:
+
+* unanswered: the tutor asked and the learner listened or asked back (or just
+  said "okay" to a WH-question);
+* incoherent: acknowledging when nothing was taught, or asking / guessing /
+  informing again once the label was taught.
+
+>>> from dialogue.acts import parse_acts
+>>> from dialogue.config import CostConfig
+>>> from dialogue.perception import Perception
+>>> from dialogue.state import observe_tutor, start_object
+>>> s = start_object("x", Perception("apple", 0.3), threshold=1.0)
+>>> state_key(observe_tutor(s, parse_acts("ask(attr=obj)"), CostConfig()))
+'0|ask(obj)|U'
+>>> [a for a, ok in zip(ACTIONS, action_mask(start_object("x", Perception(None, 0.0), 1.0))) if ok]
+['wh', 'dont_know', 'ack', 'listen']
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dialogue.acts import ACT_SLOT_RULES, Act
+from dialogue.config import DialogueConfig
+from dialogue.state import InformationState
+
+__all__ = [
+    "ACTIONS", "MDP_NAME", "STATE_FEATURES", "LearnedDialoguePolicy", "action_mask", "load_dialogue_policy",
+    "penalty", "realise_action", "state_key",
+]
+
+MDP_NAME = "dialogue-control"
+STATE_FEATURES = ("cStatus", "preDAts", "preContext")
+ACTIONS: tuple[str, ...] = ("wh", "polar", "dont_know", "ack", "listen", "inform")
+_NEEDS_LABEL = frozenset({"polar", "inform"})
+
+
+def act_signature(act: Act, attribute: str = "obj") -> str:
+    """An act without its values: ``inform(obj)``, ``ask(obj)``; ``ask()`` asks about ``attribute``."""
+    if ACT_SLOT_RULES[act.name] == "attr":
+        names = act.attributes or ((attribute,) if act.name == "ask" else ())
+    else:
+        names = act.attributes
+    return f"{act.name}({','.join(names)})"
+
+
+def tutor_signature(acts: tuple[Act, ...] | None, attribute: str = "obj") -> str:
+    """preDAts: the tutor's previous acts as value-free signatures."""
+    if acts is None:
+        return "none"
+    if not acts:
+        return "silent"
+    return "; ".join(act_signature(a, attribute) for a in acts)
+
+
+def state_key(state: InformationState) -> str:
+    """The MDP state of ``state``: ``cStatus|preDAts|preContext``."""
+    return f"{state.c_status}|{tutor_signature(state.tutor_acts, state.attribute)}|{state.pre_context}"
+
+
+def action_mask(state: InformationState) -> np.ndarray:
+    """Which actions are possible: a guess or an answer needs a predicted label."""
+    return np.array([not (a in _NEEDS_LABEL and state.label is None) for a in ACTIONS], dtype=bool)
+
+
+def realise_action(state: InformationState, action: str) -> tuple[Act, ...]:
+    """The learner's acts for ``action`` in ``state``."""
+    attr = state.attribute
+    if action == "wh":
+        return (Act.of("ask", attr=attr),)
+    if action == "dont_know":
+        return (Act.of("dont_know"),)
+    if action == "listen":
+        return (Act.of("listen"),)
+    if action == "ack":
+        # Echo the taught label ("okay, an apple"); with nothing taught it is a bare "okay".
+        return (Act.of("ack", **{attr: state.taught}),) if state.taught else (Act.of("ack"),)
+    if action in _NEEDS_LABEL:
+        if state.label is None:
+            raise ValueError(f"{action} needs a predicted label, and the classifier has none")
+        return (Act.of(action, **{attr: state.label}),)
+    raise ValueError(f"unknown dialogue action {action!r}; actions: {', '.join(ACTIONS)}")
+
+
+def penalty(state: InformationState, action: str, config: DialogueConfig) -> float:
+    """Penal for taking ``action`` in ``state`` (before the learner's turn)."""
+    names = {a.name for a in state.tutor_acts or ()}
+    total = 0.0
+    if "ask" in names or "polar" in names:
+        wh_only = "ask" in names and "polar" not in names
+        if action in ("listen", "wh") or (action == "ack" and wh_only):
+            total += config.penalty_unanswered
+    if state.taught is not None:
+        if action in ("wh", "polar", "inform", "dont_know"):
+            total += config.penalty_incoherent
+    elif action == "ack" and "polar" not in names:
+        total += config.penalty_incoherent
+    return total
+
+
+class LearnedDialoguePolicy:
+    """Act greedily on a SARSA Q-table; states training never visited go to ``fallback``."""
+
+    name = "learned"
+
+    def __init__(self, table, fallback=None):
+        if tuple(table.actions) != ACTIONS:
+            raise ValueError(f"a dialogue Q-table must have the actions {list(ACTIONS)}, got {list(table.actions)}")
+        self.table = table
+        self.fallback = fallback
+
+    def choose(self, state: InformationState) -> str:
+        key = state_key(state)
+        if self.fallback is not None and self.table.visits(key) == 0:
+            return self.fallback.choose(state)
+        return ACTIONS[self.table.greedy(key, action_mask(state))]
+
+
+def load_dialogue_policy(path, fallback=None) -> LearnedDialoguePolicy:
+    """Load a trained dialogue Q-table file (see ``policies/README.md``)."""
+    from dialogue.policies.sarsa import load_q_table
+
+    table, _ = load_q_table(path, MDP_NAME)
+    return LearnedDialoguePolicy(table, fallback)

@@ -1,0 +1,367 @@
+"""The simulated tutor: an n-gram model of the tutor's next acts, trained on ``corpora/``.
+
+Paper section 4.3: the tutor's next response is predicted from the N most
+recent turns plus the conditions that matter, then realised as text by the
+tutor templates' frequencies. Here every turn becomes one *token*: the speaker
+and its acts with each value replaced by whether it is right, ``+`` (the
+object's true value) or ``-`` (anything else, typically the learner's wrong
+guess)::
+
+    L: this is a lemon, right?   polar(obj=lemon)            ->  L:polar(obj=-)
+    T: no, it's a lime           reject(); inform(obj=lime)  ->  T:reject(); inform(obj=+)
+
+so the token itself carries the conditions "is the learner's guess right?" and
+"which attribute?", and the model is conditioned on the third, "who has the
+initiative?" (``tutor`` when the learner's first move is to listen or the tutor
+opens). A dialogue the tutor opens is read as if the learner first listened,
+which is how the learner lets the tutor take the initiative in the MDP. After a
+dialogue's last learner turn the tutor "says" ``</s>`` (nothing more).
+
+Probabilities are interpolated Witten-Bell estimates that back off from the
+last ``order - 1`` tokens to fewer, then drop the initiative, then an add-one
+unigram over the tutor's tokens (plus one unseen token, so held-out
+perplexity is finite). The simulator knows the true label: ``+`` is written back
+as the truth, ``-`` as the learner's wrong guess.
+
+>>> from dialogue.corpus import load_corpus
+>>> tutor = NgramTutor.fit(load_corpus(), order=3)
+>>> from dialogue.acts import parse_acts
+>>> from dialogue.state import Turn
+>>> history = [Turn("L", parse_acts("polar(obj=lemon)"))]
+>>> tutor.most_likely(history, {"obj": "lemon"})
+(Act('ack()'),)
+"""
+
+from __future__ import annotations
+
+import math
+import zlib
+from collections import Counter, defaultdict
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from dialogue.acts import ACT_SLOT_RULES, Act
+
+__all__ = [
+    "END",
+    "FitReport",
+    "NgramTutor",
+    "TutorSimulator",
+    "asr_corrupt",
+    "delexicalise",
+    "held_out_split",
+]
+
+END = "T:</s>"
+UNSEEN = "T:<unseen>"
+START = "<s>"
+LISTEN_TOKEN = "L:listen()"
+
+
+# ----------------------------------------------------------------------------- tokens
+
+
+def _turn_token(speaker: str, acts: Iterable[Act], truth: Mapping[str, str]) -> str:
+    parts = []
+    for act in acts:
+        if ACT_SLOT_RULES[act.name] == "attr":
+            inner = ", ".join(f"attr={v}" for _, v in act.slots)
+        else:
+            inner = ", ".join(f"{k}={'+' if truth.get(k) == v else '-'}" for k, v in act.slots)
+        parts.append(f"{act.name}({inner})")
+    return f"{speaker}:" + "; ".join(parts)
+
+
+def delexicalise(history: Sequence, truth: Mapping[str, str]) -> list[str]:
+    """Tokens of a dialogue's turns (anything with ``.speaker`` and ``.acts``).
+
+    Consecutive turns of one speaker are one turn; a dialogue the tutor opens
+    starts with the learner listening.
+
+    >>> from dialogue.acts import parse_acts
+    >>> from dialogue.state import Turn
+    >>> delexicalise([Turn("T", parse_acts("ask()")), Turn("L", parse_acts("inform(obj=pear)"))],
+    ...              {"obj": "apple"})
+    ['L:listen()', 'T:ask()', 'L:inform(obj=-)']
+    """
+    merged: list[tuple[str, list[Act]]] = []
+    for turn in history:
+        if merged and merged[-1][0] == turn.speaker:
+            merged[-1][1].extend(turn.acts)
+        else:
+            merged.append((turn.speaker, list(turn.acts)))
+    if merged and merged[0][0] == "T":
+        merged.insert(0, ("L", [Act("listen")]))
+    return [_turn_token(s, acts, truth) for s, acts in merged]
+
+
+def initiative_of(tokens: Sequence[str]) -> str:
+    """``tutor`` when the learner opened by listening, else ``learner``."""
+    return "tutor" if tokens and tokens[0] == LISTEN_TOKEN else "learner"
+
+
+def _parse_token(token: str) -> list[tuple[str, list[tuple[str, str]]]]:
+    """A tutor token back to ``[(act name, [(slot, mark or attribute)])]``."""
+    body = token.split(":", 1)[1]
+    if body in ("", "</s>"):
+        return []
+    acts = []
+    for part in body.split("; "):
+        name, inner = part[:-1].split("(", 1)
+        slots = [tuple(s.split("=", 1)) for s in inner.split(", ") if s]
+        acts.append((name, slots))
+    return acts
+
+
+def held_out_split(dialogues: Sequence, share: float) -> tuple[list, list]:
+    """Split by a hash of each id: stable whatever the corpus order or size."""
+    train, test = [], []
+    for d in dialogues:
+        (test if zlib.crc32(d.id.encode()) % 1000 < share * 1000 else train).append(d)
+    return train, test
+
+
+# ----------------------------------------------------------------------------- the model
+
+
+@dataclass(frozen=True)
+class FitReport:
+    """How well the model predicts held-out tutor turns."""
+
+    dialogues: int
+    turns: int
+    turn_match: float  # share of tutor turns whose most likely token is the real one
+    perplexity: float  # exp of the mean negative log-probability of the real tokens
+
+    def as_dict(self) -> dict[str, float | int]:
+        return {"dialogues": self.dialogues, "turns": self.turns,
+                "turn_match": round(self.turn_match, 4), "perplexity": round(self.perplexity, 4)}
+
+
+class NgramTutor:
+    """Predicts the tutor's next turn token from the last ``order - 1`` tokens and the initiative."""
+
+    def __init__(self, order: int = 3):
+        if order < 1:
+            raise ValueError(f"the n-gram order must be at least 1, got {order}")
+        self.order = order
+        # counts[context][token]; a context is (initiative or None, *last tokens)
+        self._counts: dict[tuple[str | None, ...], Counter[str]] = defaultdict(Counter)
+        self._unigram: Counter[str] = Counter()
+        self.vocabulary: tuple[str, ...] = ()
+        self.values: dict[str, list[str]] = {}
+        self.dialogues = 0
+
+    # -- training
+
+    @classmethod
+    def fit(cls, dialogues: Iterable, order: int = 3, attributes: Iterable[str] | None = None) -> NgramTutor:
+        """Count the corpus; with ``attributes``, keep only dialogues about those attributes."""
+        model = cls(order)
+        keep = None if attributes is None else frozenset(attributes)
+        values: dict[str, set[str]] = defaultdict(set)
+        used = 0
+        for d in dialogues:
+            if keep is not None and not all(set(a.attributes) <= keep for t in d.turns for a in t.acts):
+                continue
+            used += 1
+            for k, v in d.truth.items():
+                values[k].add(v)
+            tokens = delexicalise(d.turns, d.truth)
+            if tokens and tokens[-1].startswith("L:"):
+                tokens.append(END)
+            model._add(tokens)
+        if not used:
+            raise ValueError("no corpus dialogue to train the simulated tutor on"
+                             + (f" (about only {', '.join(sorted(keep))})" if keep else ""))
+        model.vocabulary = tuple(sorted(model._unigram))
+        model.values = {k: sorted(v) for k, v in values.items()}
+        model.dialogues = used
+        return model
+
+    def _add(self, tokens: Sequence[str]) -> None:
+        initiative = initiative_of(tokens)
+        padded = [START, *tokens]
+        for i, token in enumerate(padded):
+            if not token.startswith("T:"):
+                continue
+            self._unigram[token] += 1
+            for context in self._contexts(initiative, padded[:i]):
+                self._counts[context][token] += 1
+
+    def _contexts(self, initiative: str, before: Sequence[str]) -> list[tuple[str | None, ...]]:
+        """From the most specific context to the least: (initiative, last k tokens), ..., (None,)."""
+        k = min(self.order - 1, len(before))
+        out = [(initiative, *before[len(before) - j:]) if j else (initiative,) for j in range(k, -1, -1)]
+        return [*out, (None,)]
+
+    # -- probabilities
+
+    def distribution(self, tokens: Sequence[str]) -> dict[str, float]:
+        """P(next tutor token | the dialogue's tokens so far), over the vocabulary plus unseen."""
+        initiative = initiative_of(tokens)
+        return dict(self._distribution(initiative, tuple([START, *tokens][-(self.order - 1):]) if self.order > 1 else ()))
+
+    @lru_cache(maxsize=4096)  # noqa: B019 - the model is immutable after fit; cached per context
+    def _distribution(self, initiative: str, before: tuple[str, ...]) -> tuple[tuple[str, float], ...]:
+        vocab = [*self.vocabulary, UNSEEN]
+        total = sum(self._unigram.values())
+        probs = np.array([(self._unigram.get(w, 0) + 1) / (total + len(vocab)) for w in vocab])
+        # Interpolate from the least specific context up (Witten-Bell).
+        for context in reversed(self._contexts(initiative, before)):
+            counts = self._counts.get(context)
+            if not counts:
+                continue
+            n, types = sum(counts.values()), len(counts)
+            observed = np.array([counts.get(w, 0) for w in vocab], dtype=float)
+            probs = (observed + types * probs) / (n + types)
+        return tuple(zip(vocab, probs.tolist(), strict=True))
+
+    def evaluate(self, dialogues: Iterable) -> FitReport:
+        """Turn match and perplexity on (held-out) dialogues' tutor turns."""
+        matched = turns = used = 0
+        log_prob = 0.0
+        for d in dialogues:
+            tokens = delexicalise(d.turns, d.truth)
+            if tokens and tokens[-1].startswith("L:"):
+                tokens.append(END)
+            used += 1
+            for i, token in enumerate(tokens):
+                if not token.startswith("T:"):
+                    continue
+                dist = self.distribution(tokens[:i])
+                predicted = max((w for w in dist if w != UNSEEN), key=lambda w: dist[w])
+                matched += predicted == token
+                log_prob += math.log(dist.get(token, dist[UNSEEN]))
+                turns += 1
+        if not turns:
+            raise ValueError("no tutor turns to evaluate the simulator on")
+        return FitReport(used, turns, matched / turns, math.exp(-log_prob / turns))
+
+    # -- acting
+
+    def sample_token(self, tokens: Sequence[str], rng: np.random.Generator) -> str:
+        dist = self.distribution(tokens)
+        words = [w for w in dist if w != UNSEEN]
+        p = np.array([dist[w] for w in words])
+        return words[int(rng.choice(len(words), p=p / p.sum()))]
+
+    def realise_token(self, token: str, history: Sequence, truth: Mapping[str, str],
+                      rng: np.random.Generator | None = None) -> tuple[Act, ...]:
+        """Write a token's marks back as values: ``+`` the truth, ``-`` the learner's wrong guess."""
+        acts = []
+        for name, slots in _parse_token(token):
+            filled = []
+            for key, mark in slots:
+                if key == "attr":
+                    filled.append((key, mark))
+                    continue
+                value = truth.get(key) if mark == "+" else self._wrong_value(key, history, truth, rng)
+                if value is not None:
+                    filled.append((key, value))
+            if ACT_SLOT_RULES[name] == "values+" and not filled:
+                continue  # nothing left to inform about: drop the act rather than invent one
+            acts.append(Act(name, tuple(filled)))
+        return tuple(acts)
+
+    def _wrong_value(self, key: str, history: Sequence, truth: Mapping[str, str],
+                     rng: np.random.Generator | None) -> str | None:
+        for turn in reversed(history):
+            for act in turn.acts:
+                value = act.get(key) if ACT_SLOT_RULES[act.name] != "attr" else None
+                if value is not None and value != truth.get(key):
+                    return value
+        others = [v for v in self.values.get(key, []) if v != truth.get(key)]
+        if not others:
+            return None
+        return others[int(rng.integers(len(others)))] if rng is not None else others[0]
+
+    def respond(self, history: Sequence, truth: Mapping[str, str], rng: np.random.Generator) -> tuple[Act, ...]:
+        """Sample the tutor's next acts after ``history`` (empty: the tutor says nothing)."""
+        token = self.sample_token(delexicalise(history, truth), rng)
+        return self.realise_token(token, history, truth, rng)
+
+    def most_likely(self, history: Sequence, truth: Mapping[str, str]) -> tuple[Act, ...]:
+        dist = self.distribution(delexicalise(history, truth))
+        token = max((w for w in dist if w != UNSEEN), key=lambda w: dist[w])
+        return self.realise_token(token, history, truth)
+
+
+# ----------------------------------------------------------------------------- text and ASR noise
+
+
+def asr_corrupt(text: str, rate: float, rng: np.random.Generator, vocabulary: Sequence[str],
+                deletion_share: float = 0.5) -> str:
+    """Simulated recognition errors: each word is deleted or substituted with probability ``rate``.
+
+    >>> asr_corrupt("this is an apple", 0.0, np.random.default_rng(0), ["pear"])
+    'this is an apple'
+    >>> asr_corrupt("this is an apple", 1.0, np.random.default_rng(0), ["pear"], deletion_share=0.0)
+    'pear pear pear pear'
+    """
+    if not 0.0 <= rate <= 1.0:
+        raise ValueError(f"an ASR error rate must lie in [0, 1], got {rate}")
+    out = []
+    for word in text.split():
+        if rate and rng.random() < rate:
+            if not vocabulary or rng.random() < deletion_share:
+                continue
+            out.append(vocabulary[int(rng.integers(len(vocabulary)))])
+        else:
+            out.append(word)
+    return " ".join(out)
+
+
+class TutorSimulator:
+    """The simulated tutor as a dialogue partner: acts, their words, optional ASR noise.
+
+    ``nlg`` (tutor templates) realises the acts; with ``asr_noise > 0`` the words
+    are corrupted and understood again by ``nlu``, so the learner hears what a
+    recogniser would have heard.
+    """
+
+    def __init__(self, model: NgramTutor, nlg=None, nlu=None, asr_noise: float = 0.0,
+                 deletion_share: float = 0.5, vocabulary: Sequence[str] = ()):
+        if asr_noise and (nlg is None or nlu is None):
+            raise ValueError("simulated ASR noise needs the tutor templates (nlg) and the NLU")
+        self.model = model
+        self.nlg = nlg
+        self.nlu = nlu
+        self.asr_noise = asr_noise
+        self.deletion_share = deletion_share
+        self.vocabulary = tuple(vocabulary)
+
+    @classmethod
+    def from_config(cls, config, corpus=None, with_text: bool = True) -> TutorSimulator:
+        """Train on the configured corpus; load tutor templates (and the NLU for ASR noise)."""
+        from dialogue.corpus import load_corpus
+
+        corpus = corpus if corpus is not None else load_corpus(config.paths.resolve("corpora"))
+        model = NgramTutor.fit(corpus.dialogues, config.simulator.order, config.dialogue.attributes)
+        nlg = nlu = None
+        if with_text or config.simulator.asr_noise:
+            from dialogue.nlg import load_nlg
+
+            nlg = load_nlg(config.paths.resolve("templates"), corpus, speaker="tutor")
+        if config.simulator.asr_noise:
+            from dialogue.nlu import load_nlu
+
+            nlu = load_nlu(config.paths.resolve("grammars"))
+        words = sorted({w for _, t in corpus.turns("T") for w in t.text.lower().split()})
+        return cls(model, nlg, nlu, config.simulator.asr_noise, config.simulator.asr_deletion_share, words)
+
+    def respond(self, history: Sequence, truth: Mapping[str, str],
+                rng: np.random.Generator) -> tuple[tuple[Act, ...], str, tuple[Act, ...]]:
+        """``(acts meant, words heard, acts the learner understands)`` of the tutor's next turn."""
+        meant = self.model.respond(history, truth, rng)
+        if self.nlg is None:
+            return meant, "", meant
+        text = self.nlg.realise(meant, rng) if meant else ""
+        if not self.asr_noise or not text:
+            return meant, text, meant
+        heard = asr_corrupt(text, self.asr_noise, rng, self.vocabulary, self.deletion_share)
+        context = history[-1].acts if history else ()
+        return meant, heard, tuple(self.nlu.parse(heard, context))
