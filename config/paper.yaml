@@ -49,9 +49,12 @@ soinn:          # LB-SOINN (section 3.2; shared/research/soinn.md)
 features:       # CNN features (section 3.1)
   backbone: efficientnet-lite0
   image_size: 224
-  batch_size: 32
+  batch_size: 16
   threads: 2
   channels_last: true
+  input_mean: [127.0, 127.0, 127.0]
+  input_std: [128.0, 128.0, 128.0]
+  normals_blur: 7
 dataset:        # view sampling (section 4.2)
   images_per_object: 120
   learn_fraction: 0.5

@@ -35,9 +35,18 @@ class FeatureConfig(StrictModel):
 
     backbone: str = Field("efficientnet-lite0", description="'efficientnet-lite0' or a path to a TorchScript file")
     image_size: int = Field(224, ge=32, description="square CNN input side, pixels")
-    batch_size: int = Field(32, ge=1)
+    batch_size: int = Field(16, ge=1, description="images per CNN forward pass (16 was fastest on a 2-core CPU)")
     threads: int = Field(2, ge=1, description="torch intra-op threads")
-    channels_last: bool = True
+    channels_last: bool = Field(True, description="NHWC memory layout: about 1.5x faster CNN inference on CPU")
+    input_mean: tuple[float, float, float] = Field((127.0, 127.0, 127.0), description="per-channel value subtracted from 0-255 pixels (Lite0: inception-style)")
+    input_std: tuple[float, float, float] = Field((128.0, 128.0, 128.0), description="per-channel divisor after the mean is subtracted")
+    normals_blur: int = Field(7, ge=0, description="Gaussian kernel (odd, 0 = none) smoothing depth before normals")
+
+    @model_validator(mode="after")
+    def _odd_blur(self) -> FeatureConfig:
+        if self.normals_blur and self.normals_blur % 2 == 0:
+            raise ValueError("normals_blur must be odd (or 0 for none)")
+        return self
 
 
 class DatasetConfig(StrictModel):
