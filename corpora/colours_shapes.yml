@@ -142,7 +142,7 @@ dialogues:
       - L: a water bottle, am I right?
         acts: polar(obj=water_bottle)
       - T: yes, a blue bottle of water
-        acts: ack(obj=water_bottle); inform(color=blue)
+        acts: ack(obj=water_bottle, color=blue)
       - L: what shape is it?
         acts: ask(attr=shape)
       - T: cylindrical

@@ -82,8 +82,8 @@ dialogues:
         acts: polar(obj=lemon)
       - L: no, it is not.
         acts: reject()
-      - T: right, it's a lime
-        acts: ack(); inform(obj=lime)
+      - T: no, it's a lime
+        acts: reject(); inform(obj=lime)
       - L: okay, lime.
         acts: ack(obj=lime)
 

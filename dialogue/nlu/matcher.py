@@ -1,0 +1,137 @@
+"""The pattern matcher: cleaned sentences to dialogue acts.
+
+Left to right over a sentence's words: at each word, every pattern that can
+start there is tried (an index by first word keeps that to a few); the match
+that reaches furthest wins, ties going to the pattern with more fixed words,
+then to the earlier one in ``intents.yml``. Its acts are emitted and matching
+goes on after it; a word no pattern covers is skipped. A pattern whose value
+phrase names nothing does not match, so the next candidate is tried.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from dialogue.acts import ACT_SLOT_RULES, Act
+from dialogue.nlu.grammar import Grammar, Intent, Problem
+from dialogue.nlu.patterns import ANY_WORD, CompiledPattern, PatternCompiler, PatternError
+from dialogue.nlu.vocabulary import Vocabulary
+
+__all__ = ["Matcher"]
+
+
+@dataclass(frozen=True)
+class _Rule:
+    pattern: CompiledPattern
+    intent: Intent
+    order: int
+
+
+class Matcher:
+    """All intents of a grammar, compiled; ``problems`` lists pattern errors (file, line, msg)."""
+
+    def __init__(self, grammar: Grammar, vocabulary: Vocabulary):
+        self._grammar = grammar
+        self._vocabulary = vocabulary
+        self.problems: list[Problem] = []
+        names = {a: attr.names for a, attr in grammar.attributes.items()}
+        compiler = PatternCompiler(grammar.language.stop_words, names, tuple(grammar.attributes),
+                                   grammar.language.max_value_words)
+        path = str(grammar.folder / "intents.yml")
+        self._by_word: dict[str, list[_Rule]] = {}
+        self._anywhere: list[_Rule] = []
+        self._name_to_attr = {n: a for a, attr in grammar.attributes.items() for n in attr.names}
+        order = 0
+        for intent in grammar.intents:
+            for text, line in intent.patterns:
+                try:
+                    pattern = compiler.compile(text)
+                except PatternError as exc:
+                    self.problems.append((path, line, str(exc)))
+                    continue
+                problem = _unused_or_missing_slots(intent, pattern)
+                if problem:
+                    self.problems.append((path, line, f"pattern {text!r}: {problem}"))
+                    continue
+                rule = _Rule(pattern, intent, order)
+                order += 1
+                if ANY_WORD in pattern.first_words:
+                    self._anywhere.append(rule)
+                for word in pattern.first_words - {ANY_WORD}:
+                    self._by_word.setdefault(word, []).append(rule)
+        for rules in self._by_word.values():
+            rules.sort(key=lambda r: r.order)
+
+    def sentence_acts(self, sentence: str, context: Sequence[Act], context_attributes: Sequence[str],
+                      labels_after_question: bool) -> list[Act]:
+        """Acts of one cleaned sentence (``" w1 w2 ..."``)."""
+        context_labels = frozenset(pair for act in context if ACT_SLOT_RULES[act.name] != "attr"
+                                   for pair in act.slots)
+        acts: list[Act] = []
+        pos = 0
+        end_of_text = len(sentence)
+        while pos < end_of_text:
+            word_end = sentence.find(" ", pos + 1)
+            if word_end < 0:
+                word_end = end_of_text
+            word = sentence[pos + 1 : word_end]
+            candidates = self._by_word.get(word, [])
+            best = None
+            for rules in (candidates, self._anywhere):
+                for rule in rules:
+                    match = rule.pattern.regex.match(sentence, pos)
+                    if match is None:
+                        continue
+                    if rule.intent.whole and not (pos == 0 and match.end() == end_of_text):
+                        continue
+                    key = (match.end(), rule.pattern.literal_words, -rule.order)
+                    if best is None or key > best[0]:
+                        acts_here = self._acts_of(rule, match, context_attributes, labels_after_question,
+                                                  context_labels)
+                        if acts_here is not None:
+                            best = (key, match.end(), acts_here)
+            if best is None:
+                pos = word_end
+                continue
+            acts.extend(best[2])
+            pos = best[1]
+        return acts
+
+    def _acts_of(self, rule: _Rule, match, context_attributes: Sequence[str],
+                 labels_after_question: bool, context_labels: frozenset) -> list[Act] | None:
+        slots = rule.pattern.slot_text(match)
+        labels = rule.intent.labels == "always" or (rule.intent.labels == "after_question" and labels_after_question)
+        values: dict[str, tuple[tuple[str, str], ...]] = {}
+        named = self._name_to_attr.get(slots.get("attr", ""))
+        for slot, text in slots.items():
+            if slot == "attr":
+                continue
+            if named is not None:
+                allowed: tuple[str, ...] = (named,)  # "is its colour orange": a colour
+            else:
+                allowed = tuple(self._vocabulary.order) if slot == "value" else (slot,)
+            pairs = self._vocabulary.resolve(text, allowed, context_attributes, labels, context_labels)
+            if not pairs:
+                return None
+            values[slot] = pairs
+        acts = []
+        for spec in rule.intent.acts:
+            if spec.attr_from:
+                acts.append(Act(spec.name, (("attr", self._name_to_attr[slots["attr"]]),)))
+            elif spec.values_from:
+                # {value} in the acts takes whichever value slot the pattern has ({obj}, ...).
+                pairs = values.get(spec.values_from) or next(iter(values.values()))
+                acts.append(Act(spec.name, pairs))
+            else:
+                acts.append(Act(spec.name))
+        return acts
+
+
+def _unused_or_missing_slots(intent: Intent, pattern: CompiledPattern) -> str | None:
+    have = set(pattern.groups.values())
+    for spec in intent.acts:
+        wanted = spec.values_from or spec.attr_from
+        if wanted and wanted not in have and not (wanted == "value" and have - {"attr"}):
+            return f"the acts use {{{wanted}}} but the pattern has no such slot"
+    return None

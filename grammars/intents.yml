@@ -1,0 +1,216 @@
+# Intent patterns: which words make which dialogue acts. Format: grammars/README.md.
+#
+# Patterns are matched against the cleaned sentence (lower case, contractions expanded,
+# fillers dropped; see language.yml), left to right: at each word the longest matching
+# pattern wins, and words no pattern covers are skipped. Syntax:
+#   word          that word            (a|b c)    one of the alternatives
+#   [a b]         optional words       {value}    a value phrase of any attribute
+#   {obj} {color} {shape}  a value of that attribute      {attr}  an attribute's name
+# `acts` is what a match yields; {value} there stands for every attribute=value the phrase
+# names ("a red apple" gives obj=apple, color=red). Flags: `whole: true` - the pattern must
+# cover its whole sentence; `labels: known` - unknown words are not a label here;
+# `labels: after_question` - they are only right after the learner asked or guessed.
+version: 1
+intents:
+  # ------------------------------------------------------------------ teaching: inform
+  - acts: inform({value})
+    patterns:
+      - (this|that|it|here) [(one|thing|object|item)] (is|was) [(called|named)] {value}
+      - (this|that|it|these|those) [(one|thing|object|item)] (are|looks like|seems to be|must be|should be|might be|could be|would be) {value}
+      - (this|that|it) is (actually|really|probably|definitely|obviously|just|simply|clearly) {value}
+      - (here is|there is|here we have|we have|you have|i have|i got|you see|this here is) {value}
+      - (we|people|you|i) (call|name) (this|it|that) {value}
+      - (this|it|that) is what (we|you|people) call {value}
+      - (its|the) (name|category) is {value}
+      - (this|it|that) is called {value}
+      - (call|name) (this|it) {value}
+      - (try|look at|meet|take|check out|say hello to) {value}
+      - i (think|guess|believe|would say|bet) [that] [(it|this|that)] [(is|was|are)] {value}
+      - (it is|this is|that is) (probably|likely|maybe|perhaps) {value}
+      - (maybe|probably|perhaps) [(it is|this is)] {value}
+      - (it is|this is|that is) {value} (this time|now|instead)
+      - it is {value} in (colour|color)
+      - (its|the) (colour|color|shape) is {value}
+      - the answer is {value}
+      - (learn|remember) (this|that|it) [is] [as] {value}
+      - this one {value}
+  - acts: inform({value})
+    whole: true
+    patterns:
+      - (a|an|the|my|some) {value}
+      - (a|an|the|my|some) {value} (this time|instead)
+  - acts: inform({value})
+    whole: true
+    labels: after_question
+    patterns:
+      - "{value}"
+  - acts: inform({value})
+    labels: known
+    patterns:
+      - "{value}"
+
+  # ------------------------------------------------------------------ confirming: ack
+  - acts: ack()
+    patterns:
+      - (yes|yeah|yep|yup|aye|affirmative|indeed|exactly|precisely|absolutely|correct|right|true)
+      - (that is|it is|you are|this is|thats) (right|correct|true|it|true|the one|spot on|exactly right)
+      - (you|u) (got it|got that|nailed it|are right|are correct)
+      - "[(yes|yeah)] (it is|that is|you are|it was|it does|you did)"
+      - (yes|yeah) [(it|this|that)] (is|was) [(right|correct)]
+      - (good|great|nice|excellent|perfect|brilliant|awesome|wonderful|fantastic|super|cool|lovely|fine|splendid)
+      - (good|great|nice|excellent) (job|work|one|guess)
+      - (well done|bravo|that is it|spot on|of course|sure|sure thing|certainly|definitely|that is the one|you got it|got it|i got it|i see|understood|noted|okay|all right|thanks|thank you|thank you very much)
+      - (very|really) (good|well)
+      - (yes|yeah) (very|really) good
+      - (correct|right) answer
+      - (it is|that is|you are) (exactly|absolutely|totally|perfectly) (right|correct)
+      - (okay|good|great) (got it|i see|understood|noted|thanks)
+      - i (understand|see|get it|got it|will remember|remember)
+      - (will|i will) (remember|do)
+      - you are (a|so) (smart|clever|good)
+      - good (robot|boy|girl)
+
+  # ------------------------------------------------------------------ rejecting: reject
+  - acts: reject()
+    patterns:
+      - (no|nope|nah|wrong|incorrect|negative|false)
+      - (that is|it is|this is|you are) (wrong|incorrect|not right|not correct|not it|not true|false|mistaken)
+      - (no|nope) (it|this|that) (is not|is not it|is not right|was not|does not)
+      - (it|this|that) is not
+      - (not|no) (really|quite|exactly|at all|that|correct|right|even close|it)
+      - not (this|that) (one|time)
+      - (wrong|bad) (guess|answer)
+      - (sorry|afraid) not
+      - (i am afraid|unfortunately) (not|no|that is wrong|you are wrong)
+      - (nice|good) try
+      - (guess|try) again
+      - (that is|it is) a (no|wrong guess)
+      - of course not
+  - acts: reject({value})
+    patterns:
+      - (it|this|that) (is not|is no|was not|can not be|could not be) [(really|actually|exactly)] {value}
+      - (it|this|that) is not called {value}
+      - not {value}
+      - (no|nope) not {value}
+      - (it is|this is|that is) not (a|an) {value}
+      - (it|this) does not look like {value}
+      - there is no {value}
+      - "{value} (is wrong|is not right|is incorrect|is not correct|is not it)"
+      - (no|nope) [(it|this|that)] (is not|was not|is no) [(really|actually|exactly)] {value}
+      - (that|it) is (wrong|not right) (it|this|that) is not {value}
+
+  # ------------------------------------------------------------------ questions: ask
+  - acts: ask()
+    patterns:
+      - what (is|was) (this|that|it) [(object|thing|item|one|again)]
+      - what (is|are) (this|that|it|these|those) [(object|thing|item|one)] (called|named|then)
+      - what (do|would|should) (you|we|i|people) call (this|it|that) [(object|thing|one)]
+      - what (is|was) the name of (this|that|it) [(object|thing|one)]
+      - what (is|was) (its|the) (name|category)
+      - what (kind|sort|type) of (object|thing|item) is (this|it|that)
+      - what (object|thing|item) is (this|it|that)
+      - (do|can|could|would) you (know|tell me|say) what (this|it|that) is
+      - (can|could|would) you (tell me|say) (its|the) (name|category)
+      - (tell me|guess) what (this|it|that) is
+      - what (is|was) it then
+      - (and|so) what is it
+      - (any idea|guess) what (this|it|that) is
+      - how do you call (this|it|that)
+      - what am i (holding|showing you)
+      - what (is|was) this object called
+      - (name|identify) (this|it|that) [(object|thing)]
+      - what is this called again
+      - what could (it|this) be
+      - what (do|did) i show you
+  - acts: ask(attr={attr})
+    patterns:
+      - what {attr} (is|are|was) (it|this|that|they) [{any}]
+      - what {attr} (is|are) (the|this|that|my|your) {any}
+      - what (is|was) (the|its) {attr} [(of|of the) (it|this|that|object|thing)]
+      - what (is|was) the {attr} of (this|that|the|my) {any}
+      - (and|so|then|okay|what about|how about) (its|the) {attr}
+      - (do|can|could|would) you (know|tell me|say) (its|the|what) {attr} [(it is|this is)]
+      - (tell me|guess) (its|the|what) {attr} [(it is|this is)]
+      - which {attr} (is|does) (it|this|that) [have]
+      - what {attr} does (it|this|that) have
+      - what {attr}
+      - (its|the) {attr}
+      - what {attr} do you (think|see|say)
+      - how about {attr}
+      - and {attr}
+
+  # ------------------------------------------------------------------ guesses: polar
+  - acts: polar({value})
+    patterns:
+      - (is|was) (this|that|it) [(one|object|thing)] [(really|actually|maybe|perhaps)] {value}
+      - (is|was) (this|that|it) [(one|object|thing)] {value} or not
+      - (is|was) (this|that|it) [(one|object|thing)] {value} (right|correct|am i right)
+      - (are|were) (these|those|they) {value}
+      - (this|that|it) is {value} (right|correct|yes|no|is it not|am i right|is that right|is that correct|yeah)
+      - (this|that|it) (is|must be|could be|might be|should be|looks like) {value} (right|correct|am i right|is that right|is that correct|is it|yes|yeah|no)
+      - "{value} (right|correct|am i right|is that right|is that correct|is it)"
+      - (could|might|can|would) (this|it|that) be {value}
+      - (i think|i guess|i believe|my guess is) [(it|this|that)] [is] {value} (right|am i right|is that right|is that correct|correct)
+      - (is it|is this) (a|an) {value}
+      - do you (mean|think it is|think this is) {value}
+      - (should|do) i call (it|this) {value}
+      - (am i right|is it right) (that|to say) (it|this) is {value}
+      - does (it|this|that) look like {value}
+      - (would|could|should) you say (it|this|that) is {value}
+      - is (its|the) {attr} {value}
+      - (is it|is this) {value} in (colour|color)
+
+  # ------------------------------------------------------------------ dont_know
+  - acts: dont_know()
+    patterns:
+      - i (do not|really do not|honestly do not|just do not|did not) know [(what (it|this|that) is|what it is called|its name|the name|the answer|this one|that one|this|that)]
+      - i have (no|not a) (idea|clue)
+      - (no|not a) (idea|clue)
+      - i am not (sure|certain) [(what (it|this|that) is|about this|about that)]
+      - not (sure|certain)
+      - i (can not|could not) (tell|say|guess|remember|recognise|recognize) [(what (it|this|that) is|it|this|that)]
+      - i (do not|can not) (recognise|recognize) (it|this|that)
+      - (who|heaven) knows
+      - i (have|got) no (idea|clue)
+      - i (have never|never) seen (this|it|that|one) [before]
+      - (beats|search) me
+      - i do not (have|really have) (a|any) (clue|idea)
+      - it is (new|unknown) to me
+      - i am (clueless|lost|stumped|unsure)
+  - acts: dont_know(attr={attr})
+    patterns:
+      - i (do not|did not) know (the|its|what|which) {attr} [(it is|this is)]
+      - i am not sure (about|of) (the|its|what) {attr}
+      - i (can not|could not) (tell|say|guess) (the|its|what) {attr}
+      - i have no idea (about|of) (the|its|what) {attr}
+      - no idea (about|of) (the|its|what) {attr}
+
+  # ------------------------------------------------------------------ repeat
+  - acts: repeat()
+    patterns:
+      - (say|repeat) (that|it|this) [again]
+      - (can|could|would) you (say that again|say it again|repeat that|repeat it|repeat|repeat yourself|say again)
+      - (pardon|come again|excuse me|what was that|what did you say|what did you just say|say again|once more|one more time|repeat please)
+      - i did not (catch|get|hear|understand) (that|it|you|what you said)
+      - i (could not|can not) (hear|understand) (you|that|it)
+      - (what|sorry) (did you|was that)
+      - again please
+
+  # ------------------------------------------------------------------ greet / bye
+  - acts: greet()
+    patterns:
+      - (hello|hi|hey|hiya|howdy|greetings|yo)
+      - (hello|hi|hey) there
+      - good (morning|afternoon|evening|day)
+      - nice to (meet|see) you
+      - how are you [doing]
+  - acts: bye()
+    patterns:
+      - (bye|goodbye|bye bye|farewell|ciao|cheerio)
+      - (see you|see ya|talk to you) [(later|soon|tomorrow|next time|around)]
+      - good (night|bye)
+      - (that is|this is) (all|it) for (now|today)
+      - (we are|i am) (done|finished)
+      - (that is|this is) all [(for now|for today)]
+      - (thanks|thank you) (bye|goodbye|that is all)
+      - have a (nice|good) (day|one|evening)
