@@ -52,6 +52,7 @@ class ThresholdConfig(StrictModel):
     step: float = Field(0.02, gt=0, description="size of one raise / lower action")
     fixed: float = Field(1.0, description="the FT baseline's threshold: always ask")
     setting: Literal["FT", "RT", "RLT"] = Field("RLT", description="which threshold policy the learner uses")
+    cost_weight: float = Field(0.0, ge=0, description="RLT reward = rescaled Acc_loc - cost_weight * bin cost per object / inform cost (paper: 0, accuracy only)")
 
     @model_validator(mode="after")
     def _ordered(self) -> ThresholdConfig:

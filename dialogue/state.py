@@ -160,12 +160,15 @@ def _learner_guess(state: InformationState) -> str | None:
     return None
 
 
-def observe_tutor(state: InformationState, acts: Iterable[Act], costs: CostConfig) -> InformationState:
-    """The tutor said ``acts``: record them, charge their cost, learn what they teach.
+def observe_tutor(state: InformationState, acts: Iterable[Act], costs: CostConfig,
+                  spoken: Iterable[Act] | None = None) -> InformationState:
+    """The learner understood the tutor as ``acts``: record them, charge the cost, learn what they teach.
 
     A label is taught by ``inform(<attr>=X)`` (also inside a correction) or by
     ``ack(<attr>=X)``; a plain ``ack`` confirms the learner's own guess. A reject
-    withdraws a confirmation given in this turn's context.
+    withdraws a confirmation given in this turn's context. The cost is the
+    tutor's effort, so it is charged on what the tutor said (``spoken``, when a
+    recogniser may have heard something else) rather than on what was understood.
     """
     acts = tuple(acts)
     taught = state.taught
@@ -188,7 +191,7 @@ def observe_tutor(state: InformationState, acts: Iterable[Act], costs: CostConfi
         taught=taught,
         context=context,
         history=(*state.history, Turn("T", acts)),
-        cost=state.cost + turn_cost(acts, costs),
+        cost=state.cost + turn_cost(acts if spoken is None else spoken, costs),
     )
 
 

@@ -24,4 +24,4 @@ rules:
     do: polar
     why: fairly confident; guess "this is an apple, right?"
   - do: wh
-    why: anything else: ask
+    why: anything else, ask

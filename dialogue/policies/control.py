@@ -1,6 +1,6 @@
 """The dialogue-control MDP (paper section 3.3.2): its state key, actions, penalties.
 
-State: ``cStatus | preDAts | preContext``, e.g. ``1|reject(obj)|C``. preDAts
+State: ``cStatus | preDAts | preContext``, e.g. ``1|reject(); inform(obj)|C``. preDAts
 are the tutor's acts of the previous turn with their values removed (the policy
 must not depend on which class it is), ``none`` before the tutor has spoken and
 ``silent`` after a turn in which the tutor said nothing understandable.
@@ -25,7 +25,7 @@ Penalties (the *Penal* of R_glob = 10 - Cost - Penal), sizes in
 >>> from dialogue.state import observe_tutor, start_object
 >>> s = start_object("x", Perception("apple", 0.3), threshold=1.0)
 >>> state_key(observe_tutor(s, parse_acts("ask(attr=obj)"), CostConfig()))
-'0|ask(obj)|U'
+'0|ask()|U'
 >>> [a for a, ok in zip(ACTIONS, action_mask(start_object("x", Perception(None, 0.0), 1.0))) if ok]
 ['wh', 'dont_know', 'ack', 'listen']
 """
@@ -34,7 +34,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from dialogue.acts import ACT_SLOT_RULES, Act
+from dialogue.acts import Act
+from dialogue.corpus import act_signature
 from dialogue.config import DialogueConfig
 from dialogue.state import InformationState
 
@@ -49,27 +50,19 @@ ACTIONS: tuple[str, ...] = ("wh", "polar", "dont_know", "ack", "listen", "inform
 _NEEDS_LABEL = frozenset({"polar", "inform"})
 
 
-def act_signature(act: Act, attribute: str = "obj") -> str:
-    """An act without its values: ``inform(obj)``, ``ask(obj)``; ``ask()`` asks about ``attribute``."""
-    if ACT_SLOT_RULES[act.name] == "attr":
-        names = act.attributes or ((attribute,) if act.name == "ask" else ())
-    else:
-        names = act.attributes
-    return f"{act.name}({','.join(names)})"
-
-
-def tutor_signature(acts: tuple[Act, ...] | None, attribute: str = "obj") -> str:
-    """preDAts: the tutor's previous acts as value-free signatures."""
+def tutor_signature(acts: tuple[Act, ...] | None) -> str:
+    """preDAts: the tutor's previous acts without values (:func:`dialogue.corpus.act_signature`)."""
     if acts is None:
         return "none"
     if not acts:
         return "silent"
-    return "; ".join(act_signature(a, attribute) for a in acts)
+    # "what is it?" may come as ask() or ask(attr=obj): the object is the default topic.
+    return act_signature(Act(a.name) if a.slots == (("attr", "obj"),) else a for a in acts)
 
 
 def state_key(state: InformationState) -> str:
     """The MDP state of ``state``: ``cStatus|preDAts|preContext``."""
-    return f"{state.c_status}|{tutor_signature(state.tutor_acts, state.attribute)}|{state.pre_context}"
+    return f"{state.c_status}|{tutor_signature(state.tutor_acts)}|{state.pre_context}"
 
 
 def action_mask(state: InformationState) -> np.ndarray:
@@ -81,7 +74,8 @@ def realise_action(state: InformationState, action: str) -> tuple[Act, ...]:
     """The learner's acts for ``action`` in ``state``."""
     attr = state.attribute
     if action == "wh":
-        return (Act.of("ask", attr=attr),)
+        # "what is this?" is a bare ask() in the corpus; other attributes are named.
+        return (Act.of("ask"),) if attr == "obj" else (Act.of("ask", attr=attr),)
     if action == "dont_know":
         return (Act.of("dont_know"),)
     if action == "listen":

@@ -1,0 +1,70 @@
+"""Training both policies together against the simulated tutor (paper section 5).
+
+One training episode is one pass of the adaptive-threshold MDP over the world
+(every object met ``repeats`` times, reshuffled, from an empty classifier);
+inside it every object's dialogue is an episode of the dialogue-control MDP.
+Both Q-tables learn with SARSA at once, as the two sub-MDPs of one
+multi-objective MDP: the threshold learner once per bin, the dialogue learner
+once per turn. The classifier is the real one and learns only when the tutor
+gives the label, so each episode re-runs perception from scratch.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dialogue.config import Config
+from dialogue.envs import THRESHOLD_ACTIONS, DialogueEnv, ThresholdEnv, WorldObject, run_threshold_episode
+from dialogue.perception import Perceiver
+from dialogue.policies.control import ACTIONS
+from dialogue.policies.sarsa import QTable, Sarsa
+
+__all__ = ["EpisodeSummary", "TrainingResult", "train_policies"]
+
+
+@dataclass(frozen=True)
+class EpisodeSummary:
+    episode: int
+    cost: float  # cumulative tutoring cost of the pass
+    accuracy: float  # mean Acc_loc over its bins
+    final_threshold: float
+    trusted: int
+
+    def as_dict(self) -> dict:
+        return {"episode": self.episode, "cost": round(self.cost, 3), "mean_acc_loc": round(self.accuracy, 4),
+                "final_threshold": round(self.final_threshold, 2), "trusted": self.trusted}
+
+
+@dataclass
+class TrainingResult:
+    dialogue: QTable
+    threshold: QTable
+    episodes: list[EpisodeSummary] = field(default_factory=list)
+
+
+def train_policies(objects: Sequence[WorldObject], make_perceiver: Callable[[], Perceiver], tutor,
+                   config: Config, episodes: int, seed: int = 0,
+                   on_episode: Callable[[EpisodeSummary], None] | None = None) -> TrainingResult:
+    """Learn the dialogue and threshold Q-tables together; reproducible for a given seed."""
+    if episodes < 1:
+        raise ValueError(f"need at least one training episode, got {episodes}")
+    seeds = np.random.SeedSequence(seed).spawn(4)
+    dialogue_table = QTable(ACTIONS, config.sarsa.initial_q)
+    threshold_table = QTable(THRESHOLD_ACTIONS, config.sarsa.initial_q)
+    dialogue_learner = Sarsa(dialogue_table, config.sarsa, np.random.default_rng(seeds[0]))
+    threshold_learner = Sarsa(threshold_table, config.sarsa, np.random.default_rng(seeds[1]))
+    dialogue_env = DialogueEnv(tutor, config, seed=int(seeds[2].generate_state(1)[0]))
+    world = ThresholdEnv(objects, make_perceiver, dialogue_env, config, learner=dialogue_learner,
+                         seed=int(seeds[3].generate_state(1)[0]))
+    result = TrainingResult(dialogue_table, threshold_table)
+    for episode in range(episodes):
+        bins = run_threshold_episode(world, learner=threshold_learner)
+        summary = EpisodeSummary(episode, bins[-1].cumulative_cost, float(np.mean([b.accuracy for b in bins])),
+                                 bins[-1].threshold, sum(b.trusted for b in bins))
+        result.episodes.append(summary)
+        if on_episode is not None:
+            on_episode(summary)
+    return result

@@ -1,0 +1,169 @@
+"""The two MDPs as Gymnasium-style environments, and the simulated object session."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from stub_perception import CentroidPerceiver, FixedPerceiver, gaussian_world
+
+from dialogue.acts import parse_acts
+from dialogue.config import Config, DialogueConfig, ThresholdConfig
+from dialogue.corpus import load_corpus
+from dialogue.envs import DialogueEnv, ThresholdEnv, WorldObject, play_object, run_threshold_episode
+from dialogue.perception import Perception
+from dialogue.policies.rules import load_rules
+from dialogue.simulator import NgramTutor, TutorSimulator
+from dialogue.state import start_object
+
+
+class ScriptedTutor:
+    """Answers by rule: names the object after a question, confirms or corrects a guess."""
+
+    def __init__(self, opening: str = ""):
+        self.opening = opening
+
+    def respond(self, history, truth, rng):
+        last = history[-1].acts[0]
+        if last.name == "listen":
+            acts = parse_acts(self.opening or f"inform(obj={truth['obj']})")
+        elif last.name in ("ask", "dont_know"):
+            acts = parse_acts(f"inform(obj={truth['obj']})")
+        elif last.name in ("polar", "inform"):
+            acts = parse_acts("ack()") if last["obj"] == truth["obj"] else parse_acts(f"reject(); inform(obj={truth['obj']})")
+        else:
+            acts = ()
+        return acts, "", acts
+
+
+def options(label="lemon", confidence=0.7, truth="lime", threshold=0.95):
+    return {"state": start_object("o", Perception(label, confidence), threshold), "truth": {"obj": truth}}
+
+
+def test_return_is_r_glob_for_a_correction():
+    env = DialogueEnv(ScriptedTutor())
+    obs, info = env.reset(options=options())
+    assert obs == "1|none|U" and info["action_mask"].all()
+    obs, r1, term, trunc, info = env.step("polar")
+    assert obs == "1|reject(); inform(obj)|C" and not term and info["cost"] == 5.0
+    obs, r2, term, trunc, info = env.step("ack")
+    assert term and not trunc
+    assert r1 + r2 == 10 - 5.0 - 0.0  # R_glob = 10 - Cost - Penal
+    assert env.state.taught == "lime" and env.state.finished
+
+
+def test_a_right_guess_is_cheap():
+    env = DialogueEnv(ScriptedTutor())
+    env.reset(options=options(truth="lemon"))
+    _, r1, *_ = env.step("polar")
+    _, r2, term, *_ = env.step("ack")
+    assert term and r1 + r2 == 10 - 0.5
+
+
+def test_leaving_a_tutor_question_unanswered_is_penalised():
+    env = DialogueEnv(ScriptedTutor(opening="ask()"))
+    env.reset(options=options())
+    obs, _, _, _, _ = env.step("listen")
+    assert obs == "1|ask()|U"
+    _, reward, _, _, info = env.step("listen")
+    assert info["penalty"] == Config().dialogue.penalty_unanswered
+    env.reset(options=options())
+    env.step("listen")
+    _, _, _, _, info = env.step("dont_know")
+    assert info["penalty"] == 0.0
+
+
+def test_a_guess_needs_a_label():
+    env = DialogueEnv(ScriptedTutor())
+    env.reset(options=options(label=None, confidence=0.0))
+    assert list(env.action_mask()) == [True, False, True, True, True, False]
+    with pytest.raises(ValueError, match="not possible"):
+        env.step("polar")
+
+
+def test_dithering_is_truncated_without_the_success_reward():
+    config = Config(dialogue=DialogueConfig(max_turns=3))
+    env = DialogueEnv(ScriptedTutor(opening="greet()"), config)
+    env.reset(options=options())
+    total = 0.0
+    for i in range(3):
+        _, r, term, trunc, _ = env.step("listen")
+        total += r
+    assert trunc and not term and total == 0.0  # no cost, but no 10 either
+
+
+def test_trusted_objects_have_no_dialogue():
+    with pytest.raises(ValueError, match="trusted"):
+        DialogueEnv(ScriptedTutor()).reset(options=options(confidence=0.99))
+
+
+def test_object_session_learns_only_what_the_tutor_labelled():
+    env = DialogueEnv(ScriptedTutor())
+    rules = load_rules(Config().paths.resolve("policies") / "rules.yaml")
+    obj = WorldObject("lime_1", "lime", "learn-views", "test-views")
+    perceiver = FixedPerceiver("lemon", 0.97)
+    trusted = play_object(obj, perceiver, 0.95, env, choose=rules.choose)
+    assert trusted.trusted and trusted.learned is None and trusted.cost == 0 and perceiver.learned == []
+    asked = play_object(obj, perceiver, 1.0, env, choose=rules.choose)
+    assert not asked.trusted and asked.learned == "lime" and perceiver.learned == ["lime"]
+    assert not asked.correct and asked.cost == 5.0
+
+
+def make_threshold_env(perceiver=CentroidPerceiver, seed=0, **kw):
+    config = Config()
+    tutor = TutorSimulator(NgramTutor.fit(load_corpus().dialogues, 3, ["obj"]))
+    rules = load_rules(config.paths.resolve("policies") / "rules.yaml")
+    return ThresholdEnv(gaussian_world(), perceiver, DialogueEnv(tutor, config, seed=seed), config,
+                        choose=rules.choose, seed=seed, **kw)
+
+
+def test_threshold_episode_is_one_pass_in_bins_from_an_empty_classifier():
+    env = make_threshold_env()
+    obs, info = env.reset()
+    assert obs == "1.00|0" and env.perceiver.sums == {}
+    seen = [o.object_id for o in env.order]
+    assert len(seen) == 96 and all(seen.count(i) == 2 for i in set(seen))  # 48 instances, met twice
+    assert seen[:48] != seen[48:]  # each pass reshuffled
+    steps, total = 0, 0.0
+    terminated = False
+    while not terminated:
+        obs, reward, terminated, truncated, info = env.step("lower")
+        steps += 1
+        bin_ = info["bin"]
+        assert reward == pytest.approx(2 * bin_.accuracy - 1)
+        assert 0.9 <= bin_.threshold <= 1.0
+        assert obs == f"{bin_.threshold:.2f}|{int(np.sign(round(2 * bin_.accuracy - 1, 9)))}"
+    assert steps == env.n_bins == math.ceil(96 / 8)
+    assert info["threshold"] == pytest.approx(0.9)
+    assert env.bins[-1].cumulative_cost == pytest.approx(sum(b.cost for b in env.bins))
+    # The classifier learned exactly the objects whose dialogue taught a label.
+    assert len(env.perceiver.learned) == sum(b.learned for b in env.bins)
+    env.reset()
+    assert env.perceiver.sums == {}
+
+
+def test_fixed_threshold_one_always_asks():
+    from dialogue.policies.threshold import FixedThreshold
+
+    bins = run_threshold_episode(make_threshold_env(), FixedThreshold(1.0), seed=1)
+    assert all(b.threshold == 1.0 and b.trusted == 0 for b in bins)
+    assert sum(b.learned for b in bins) > 80  # nearly every object is taught and learned
+
+
+def test_threshold_runs_are_reproducible():
+    from dialogue.policies.threshold import RuleThreshold
+
+    a = [b.as_dict() for b in run_threshold_episode(make_threshold_env(seed=3), RuleThreshold(), seed=3)]
+    b = [b.as_dict() for b in run_threshold_episode(make_threshold_env(seed=3), RuleThreshold(), seed=3)]
+    assert a == b
+
+
+def test_cost_weight_adds_cost_to_the_threshold_reward():
+    config = Config(threshold=ThresholdConfig(cost_weight=1.0))
+    env = make_threshold_env()
+    env.config = config
+    env.reset()
+    _, reward, _, _, info = env.step("keep")
+    bin_ = info["bin"]
+    assert reward == pytest.approx(2 * bin_.accuracy - 1 - bin_.cost / (8 * 5.0))
