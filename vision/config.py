@@ -26,6 +26,9 @@ class SoinnConfig(StrictModel):
     load_ratio: float = Field(3.0, gt=1.0, description="a node winning more than load_ratio x its class mean is split")
     denoise: bool = Field(True, description="periodic removal of low-density nodes (never a class's last nodes)")
     load_balance: bool = Field(True, description="periodic insertion of nodes next to overloaded ones")
+    min_class_nodes: int = Field(3, ge=0, description="denoising never takes a class below this many nodes (ours: keeps classes taught in one short dialogue)")
+    distance_floor: float = Field(1e-12, gt=0, description="eq. (1): D is floored at this before its inverse (D <= 0 happens; ours)")
+    batch_size: int = Field(256, ge=1, description="inputs per learning mini-batch; speed only, the result is the same")
 
     model_config = {"extra": "forbid", "frozen": True, "populate_by_name": True}
 

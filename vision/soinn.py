@@ -1,0 +1,888 @@
+"""The robot's visual memory: a supervised Load-Balancing SOINN (paper section 3.2).
+
+:class:`LBSOINN` is an incremental classifier whose nodes carry class labels. Every
+input either becomes a new node (it is novel, or its label disagrees with its nearest
+node) or pulls its nearest node and that node's neighbours towards itself. Every
+``lambda_`` inputs, overloaded nodes get a helper node (load balancing) and
+low-density nodes are removed (denoising). New labels may appear at any time.
+
+Example on two classes in the plane:
+
+>>> import numpy as np
+>>> X = np.array([[0, 0], [0, 1], [5, 5], [5, 6], [0, 0.5], [5, 5.5]], dtype=np.float32)
+>>> y = ["a", "a", "b", "b", "a", "b"]
+>>> net = LBSOINN(denoise=False).partial_fit(X, y)
+>>> net.predict(np.array([[0.2, 0.3], [4.8, 5.9]])).tolist()
+['a', 'b']
+>>> net.classify_object(np.array([[0.1, 0.1], [0.0, 0.9], [5.1, 5.0]])).label
+'a'
+
+The maths, from Vanzo et al. (2018) eq. (1)-(3), the ESOINN paper (Shen, Ogura and
+Hasegawa, Neural Networks 2007) and the public LB-SOINN port; ``shared/research/soinn.md``
+has the derivations. Our answers to that note's open questions (section 11):
+
+Q1 density point
+    The linear point of the LB-SOINN port, ``p = 2 - mean D(winner, neighbours)``. It is
+    the only form that stays exact when the distance bounds widen: we store per node the
+    raw sums of the mean Euclidean and cosine distances and the number of points, and
+    evaluate the density with the *current* bounds whenever it is needed, which is exactly
+    the port's re-normalisation, at no per-step cost.
+Q2 distance bounds
+    ``EU_min/EU_max/CO_min/CO_max`` are taken over node pairs only (the paper: "between
+    any two nodes in the network") and only ever widen: they are the extremes over every
+    pair of nodes that existed after any learning step. Shrinking after deletions would
+    rescale every distance at once (and the stored densities with it) for no gain in
+    stability. They are kept exact incrementally: a new node's distances to all nodes come
+    free with the search; for nodes that move, the triangle inequality through the input
+    (``|EU(w', j) - EU(x, j)| <= EU(x, w')``, and the same for the chordal distance on the
+    unit sphere, which orders like the cosine distance) selects the few nodes that could
+    set a new extreme, and only those distances are computed.
+Q3 load balancing
+    Load is the win count ``M``. Every ``lambda_`` inputs, in each class, the node with the
+    largest ``M`` is split if ``M > load_ratio x`` its class mean and it has a neighbour:
+    a node is inserted halfway to its busiest neighbour (the port's rule, decay
+    ``1 - 1/(2d)`` included). The port only looks at the single busiest node of the whole
+    network, which starves every class but the most frequent; one split per class per
+    period keeps each class balanced and bounds the growth.
+Q4 neighbour learning rate
+    ``1 / (100 M_winner)`` as in the ESOINN paper (the Python ports use the neighbour's
+    own count, a deviation from the paper).
+Q5 edges
+    A new edge has age 0 (ESOINN paper); edges older than ``age_max`` are removed (ESOINN
+    step 9; the port disabled it, so its graphs only ever gain edges).
+Q6 labels
+    A node keeps the label of the input that created it. An input whose label differs
+    from its winner's is inserted as a new node; an edge joins the two winners only when
+    both carry the input's label, so edges never cross classes.
+Q7 denoising in interactive use
+    ESOINN's rule (delete nodes with two neighbours and density below ``c1 x`` mean, one
+    neighbour and below ``c2 x`` mean, and isolated nodes), switchable, but a class never
+    drops below ``min_class_nodes`` nodes: the spared nodes are the densest candidates.
+    A class taught from a handful of views in one dialogue therefore survives.
+Q8 feature extractor and d
+    ``d`` is whatever the features have (1280 for EfficientNet-Lite0); ``eta = 1.001``
+    (Vanzo), so at d = 1280 the Euclidean weight is ``1.001**-1280 = 0.278``.
+Q9 D <= 0
+    A query may be closer to a node than any two nodes are to each other, which makes
+    ``D`` zero or negative. Threshold comparisons use ``D`` as it is (both sides shift
+    alike); the inverse distance of eq. (1) floors ``D`` at ``distance_floor`` (1e-12),
+    so an input on top of a node gives that node's class a confidence of about 1.
+Q10 object vote
+    Each view votes for its most confident class (eq. 1-2); the object's label is the
+    class with most votes, ties broken by the summed per-view confidences, and its
+    confidence is its vote share (the paper: "normalising the number of images classified
+    for any given class over the total number of images").
+Q11 bootstrap
+    The first two inputs become nodes whatever their labels: the similarity threshold
+    needs two nodes to exist.
+Q12 LB-SOINN's own denoising
+    Not described anywhere we could read; we keep ESOINN's rule with the class guard.
+
+Speed: learning works on mini-batches ("chunks", never crossing a period boundary).
+A chunk's dot products with every node come from one matrix product; whenever a node
+is created or moved inside the chunk its column is corrected from the chunk's own Gram
+matrix, which is exact because every move is a convex combination of the node and the
+input. So the result does not depend on ``batch_size`` (up to float rounding).
+
+Saved format (``save``/``load``): a NumPy ``.npz`` archive (zip of ``.npy`` arrays, read
+with ``allow_pickle=False``) holding ``meta`` (a JSON string: format ``"lbsoinn"``,
+version, hyper-parameters, input count, feature dimension, distance bounds, class
+labels), ``weights`` (n, d) float32, ``labels`` (n,) int32 (index into the class list),
+``wins``, ``points``, ``sum_eu``, ``sum_co``, ``periods`` (n,) float64, ``won`` (n,) bool,
+``edges`` (e, 3) int64 rows ``[i, j, age]`` with ``i < j``.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from robotio.atomic import FormatError, atomic_write_bytes
+
+__all__ = ["FORMAT", "FORMAT_VERSION", "LBSOINN", "ObjectVote"]
+
+FORMAT = "lbsoinn"
+FORMAT_VERSION = 1
+_ARRAYS = ("weights", "labels", "wins", "points", "sum_eu", "sum_co", "periods", "won", "edges")
+# A (relative) safety margin for the triangle-inequality filters: float32 distances are
+# rounded, and a pair that is only *nearly* excluded is cheaper to check than to miss.
+_FILTER_SLACK = 1e-5
+
+
+@dataclass(frozen=True)
+class ObjectVote:
+    """An object's classification from its views (paper section 3.2, last paragraph)."""
+
+    label: Any  # winning class, None when the memory is empty
+    confidence: float  # vote share of ``label``: the object confidence the dialogue thresholds
+    shares: dict[Any, float]  # vote share of every known class (sums to 1 unless empty)
+
+
+class _Bounds:
+    """Widen-only extremes of the Euclidean and cosine distances between node pairs."""
+
+    def __init__(self) -> None:
+        self.eu_lo = math.inf
+        self.eu_hi = -math.inf
+        self.co_lo = math.inf
+        self.co_hi = -math.inf
+
+    @property
+    def known(self) -> bool:
+        return self.eu_lo <= self.eu_hi
+
+    def fold(self, eu: np.ndarray, co: np.ndarray) -> None:
+        if eu.size:
+            self.eu_lo = min(self.eu_lo, float(eu.min()))
+            self.eu_hi = max(self.eu_hi, float(eu.max()))
+            self.co_lo = min(self.co_lo, float(co.min()))
+            self.co_hi = max(self.co_hi, float(co.max()))
+
+    def mix(self, alpha: float) -> tuple[float, float, float]:
+        """Eq. (3) as ``D = a EU + b CO + c``; before any pair exists the bounds are 0."""
+        eu_lo, eu_hi, co_lo, co_hi = (self.eu_lo, self.eu_hi, self.co_lo, self.co_hi) if self.known else (0.0,) * 4
+        a = alpha / (1.0 + eu_hi - eu_lo)
+        b = (1.0 - alpha) / (1.0 + co_hi - co_lo)
+        return a, b, -a * eu_lo - b * co_lo
+
+    def as_list(self) -> list[float] | None:
+        return [self.eu_lo, self.eu_hi, self.co_lo, self.co_hi] if self.known else None
+
+
+def _eu_co(dots: np.ndarray, sq_a: np.ndarray, sq_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Euclidean and cosine distances from dot products and squared norms (broadcasting).
+
+    A zero vector has no direction: its cosine distance to anything is taken as 1.
+    """
+    eu = np.sqrt(np.maximum(sq_a + sq_b - 2.0 * dots, 0.0))
+    inv = 1.0 / np.maximum(np.sqrt(sq_a * sq_b), 1e-30)
+    return eu, 1.0 - dots * inv
+
+
+class _Chunk:
+    """One mini-batch's exact dot products and distances with every node.
+
+    ``P[i, j] = x_i . w_j`` for the chunk's inputs and the *current* nodes, ``EU`` and
+    ``CO`` the matching distances. Columns are corrected whenever a node is created or
+    moved, so any row is always exact.
+    """
+
+    def __init__(self, X: np.ndarray, W: np.ndarray, n: int):
+        self.X = X
+        self.sq = np.einsum("ij,ij->i", X, X)
+        self.Q = X @ X.T
+        cols = n + len(X)  # room for every input of the chunk becoming a node
+        self.P = np.empty((len(X), cols), dtype=np.float32)
+        self.EU = np.empty_like(self.P)
+        self.CO = np.empty_like(self.P)
+        if n:
+            self.P[:, :n] = X @ W[:n].T
+            self.refresh(np.arange(n), np.einsum("ij,ij->i", W[:n], W[:n]))
+
+    def refresh(self, cols: np.ndarray, sq_nodes: np.ndarray) -> None:
+        eu, co = _eu_co(self.P[:, cols], self.sq[:, None], sq_nodes[None, :])
+        self.EU[:, cols] = eu
+        self.CO[:, cols] = co
+
+    def add_node(self, col: int, sample: int) -> None:
+        self.P[:, col] = self.Q[:, sample]
+        self.refresh(np.array([col]), self.sq[sample : sample + 1])
+
+    def move_nodes(self, cols: np.ndarray, rates: np.ndarray, sample: int, sq_nodes: np.ndarray) -> None:
+        """Nodes ``cols`` moved to ``(1 - rate) w + rate x_sample``: dot products follow linearly."""
+        self.P[:, cols] = self.P[:, cols] * (1.0 - rates) + self.Q[:, sample : sample + 1] * rates
+        self.refresh(cols, sq_nodes)
+
+
+class LBSOINN:
+    """Supervised LB-SOINN with scikit-learn style incremental learning.
+
+    Parameters (defaults and sources; see the module docstring for the reasons):
+
+    lambda_ : int, 200
+        Inputs between two periodic passes (load balancing, denoising). ESOINN paper,
+        optdigits setting; also the LB-SOINN port's default.
+    age_max : int, 50
+        Edges older than this are removed. ESOINN paper (optdigits), LB-SOINN port.
+    c1 : float, 0.001
+        Denoising: a node with two neighbours is removed if its density is below
+        ``c1 x`` the mean density. ESOINN paper.
+    c2 : float, 1.0
+        Denoising: the same for a node with one neighbour. ESOINN paper.
+    eta : float, 1.001
+        Eq. (3): the Euclidean term weighs ``eta**-d``, the cosine term the rest. Vanzo et al.
+    load_ratio : float, 3.0
+        A node is overloaded when its win count exceeds ``load_ratio x`` its class mean.
+        LB-SOINN port.
+    denoise : bool, True
+        Run the periodic denoising at all (the ESOINN paper always does).
+    load_balance : bool, True
+        Run the periodic load balancing at all (LB-SOINN).
+    min_class_nodes : int, 3
+        Denoising never takes a class below this many nodes (ours; the papers delete
+        isolated nodes outright, which erases a class taught in a single short dialogue).
+    distance_floor : float, 1e-12
+        ``D`` is floored at this before its inverse is taken in eq. (1) (ours; D <= 0 is
+        possible, see Q9).
+    batch_size : int, 256
+        Inputs per mini-batch when learning, and rows per block when predicting. Changes
+        speed and memory only, not the result.
+
+    Learned attributes: ``classes_`` (labels in order of first sight: the column order of
+    :meth:`predict_proba`), ``n_nodes_``, ``n_features_in_``, ``n_inputs_`` (inputs learned).
+    There is no randomness: the same inputs in the same order give the same network.
+    """
+
+    def __init__(
+        self,
+        *,
+        lambda_: int = 200,
+        age_max: int = 50,
+        c1: float = 0.001,
+        c2: float = 1.0,
+        eta: float = 1.001,
+        load_ratio: float = 3.0,
+        denoise: bool = True,
+        load_balance: bool = True,
+        min_class_nodes: int = 3,
+        distance_floor: float = 1e-12,
+        batch_size: int = 256,
+    ):
+        self.lambda_ = lambda_
+        self.age_max = age_max
+        self.c1 = c1
+        self.c2 = c2
+        self.eta = eta
+        self.load_ratio = load_ratio
+        self.denoise = denoise
+        self.load_balance = load_balance
+        self.min_class_nodes = min_class_nodes
+        self.distance_floor = distance_floor
+        self.batch_size = batch_size
+        self._check_params()
+        self._reset()
+
+    @classmethod
+    def from_config(cls, config: Any, **overrides: Any) -> LBSOINN:
+        """Build from a :class:`vision.config.SoinnConfig` (same field names)."""
+        params = {name: getattr(config, name) for name in cls._param_names()}
+        params.update(overrides)
+        return cls(**params)
+
+    @staticmethod
+    def _param_names() -> tuple[str, ...]:
+        return ("lambda_", "age_max", "c1", "c2", "eta", "load_ratio", "denoise", "load_balance",
+                "min_class_nodes", "distance_floor", "batch_size")
+
+    def get_params(self) -> dict[str, Any]:
+        return {name: getattr(self, name) for name in self._param_names()}
+
+    def _check_params(self) -> None:
+        problems = []
+        for name in ("lambda_", "age_max", "batch_size"):
+            if not isinstance(getattr(self, name), int) or getattr(self, name) < 1:
+                problems.append(f"{name} must be a positive integer")
+        if not isinstance(self.min_class_nodes, int) or self.min_class_nodes < 0:
+            problems.append("min_class_nodes must be an integer >= 0")
+        for name in ("c1", "c2"):
+            if not (getattr(self, name) >= 0):
+                problems.append(f"{name} must be >= 0")
+        if not (self.eta > 1.0 and math.isfinite(self.eta)):
+            problems.append("eta must be a finite number > 1")
+        if not (self.load_ratio > 1.0):
+            problems.append("load_ratio must be > 1")
+        if not (self.distance_floor > 0):
+            problems.append("distance_floor must be > 0")
+        if problems:
+            raise ValueError("LBSOINN: " + "; ".join(problems))
+
+    # ------------------------------------------------------------------ state
+    def _reset(self) -> None:
+        self._d: int | None = None
+        self._n = 0
+        self._t = 0
+        self._classes: list[Any] = []
+        self._class_index: dict[Any, int] = {}
+        self._bounds = _Bounds()
+        self._adj: list[dict[int, int]] = []
+        self._alloc(0, 16)
+        self._onehot_cache: tuple[int, np.ndarray, np.ndarray] | None = None
+        self._version = 0  # bumped by every change of nodes or labels (invalidates caches)
+
+    def _alloc(self, d: int, cap: int) -> None:
+        self._W = np.zeros((cap, d), dtype=np.float32)
+        self._sq = np.zeros(cap, dtype=np.float32)
+        self._label = np.zeros(cap, dtype=np.int32)
+        self._wins = np.zeros(cap)
+        self._points = np.zeros(cap)
+        self._sum_eu = np.zeros(cap)
+        self._sum_co = np.zeros(cap)
+        self._periods = np.zeros(cap)
+        self._won = np.zeros(cap, dtype=bool)
+        self._fresh = np.full(cap, -1, dtype=np.int64)  # chunk row a node still sits on, or -1
+
+    _NODE_ARRAYS = ("_W", "_sq", "_label", "_wins", "_points", "_sum_eu", "_sum_co", "_periods", "_won", "_fresh")
+
+    def _ensure_capacity(self, need: int) -> None:
+        cap = len(self._W)
+        if need <= cap:
+            return
+        new_cap = max(need, 2 * cap)
+        for name in self._NODE_ARRAYS:
+            old = getattr(self, name)
+            grown = np.zeros((new_cap, *old.shape[1:]), dtype=old.dtype)
+            if name == "_fresh":
+                grown[:] = -1
+            grown[:cap] = old
+            setattr(self, name, grown)
+
+    @property
+    def alpha_(self) -> float:
+        """Weight of the Euclidean term of eq. (3), ``eta**-d``."""
+        if self._d is None:
+            raise AttributeError("alpha_ is known once the network has seen data")
+        return float(self.eta ** (-self._d))
+
+    @property
+    def classes_(self) -> np.ndarray:
+        if self._classes and all(isinstance(c, str) for c in self._classes):
+            return np.array(self._classes, dtype=str)
+        if self._classes:
+            return np.array(self._classes, dtype=np.int64)
+        return np.array([], dtype=object)
+
+    @property
+    def n_nodes_(self) -> int:
+        return self._n
+
+    @property
+    def n_features_in_(self) -> int | None:
+        return self._d
+
+    @property
+    def n_inputs_(self) -> int:
+        return self._t
+
+    @property
+    def bounds_(self) -> tuple[float, float, float, float] | None:
+        """``(EU_min, EU_max, CO_min, CO_max)`` over node pairs, or None before two nodes."""
+        b = self._bounds.as_list()
+        return tuple(b) if b else None
+
+    @property
+    def nodes_(self) -> np.ndarray:
+        """Node weights, (n_nodes_, d) float32 (a copy)."""
+        return self._W[: self._n].copy()
+
+    @property
+    def node_labels_(self) -> np.ndarray:
+        return self.classes_[self._label[: self._n]] if self._n else np.array([], dtype=object)
+
+    @property
+    def wins_(self) -> np.ndarray:
+        return self._wins[: self._n].copy()
+
+    def edges_(self) -> dict[tuple[int, int], int]:
+        """Edges as ``{(i, j): age}`` with ``i < j`` (node indices as in :attr:`nodes_`)."""
+        return {(i, j): age for i, nbrs in enumerate(self._adj) for j, age in nbrs.items() if i < j}
+
+    def densities_(self) -> np.ndarray:
+        """Node densities ``h_i`` under the current distance bounds (soinn.md section 4)."""
+        n = self._n
+        a, b, c = self._bounds.mix(self.alpha_) if self._d else (0.0, 0.0, 0.0)
+        points = self._points[:n]
+        # sum over points of p = 2 - D(mean), D linear in the raw means: exact re-normalisation
+        s = 2.0 * points - (a * self._sum_eu[:n] + b * self._sum_co[:n] + c * points)
+        return s / np.maximum(self._periods[:n], 1.0)
+
+    # ------------------------------------------------------------- validation
+    def _check_X(self, X: Any, what: str = "X") -> np.ndarray:
+        try:
+            arr = np.asarray(X, dtype=np.float32)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{what} must be a numeric array: {exc}") from None
+        if arr.ndim != 2:
+            raise ValueError(f"{what} must be 2-D (samples x features), got shape {arr.shape}")
+        if self._d is not None and arr.shape[1] != self._d:
+            raise ValueError(f"{what} has {arr.shape[1]} features per row but this LB-SOINN holds {self._d}-d features")
+        if arr.shape[1] == 0:
+            raise ValueError(f"{what} has no features")
+        bad = ~np.isfinite(arr).all(axis=1)
+        if bad.any():
+            raise ValueError(f"{what} contains NaN or infinity (row {int(np.flatnonzero(bad)[0])})")
+        return np.ascontiguousarray(arr)
+
+    def _label_indices(self, y: Any, n: int) -> list[int]:
+        """Class index of every label; new labels join ``classes_`` (only if all are valid)."""
+        raw = [y] if isinstance(y, str) else list(np.asarray(y, dtype=object).ravel()) if np.ndim(y) else None
+        if raw is None:
+            raise ValueError(f"y must be a sequence of labels, got {y!r}")
+        if len(raw) != n:
+            raise ValueError(f"got {n} samples but {len(raw)} labels")
+        labels = [v.item() if isinstance(v, np.generic) else v for v in raw]
+        for label in labels:
+            if isinstance(label, bool) or not isinstance(label, (str, int)):
+                raise ValueError(f"labels must be strings or integers, got {label!r}")
+        kinds = {isinstance(label, str) for label in labels} | {isinstance(c, str) for c in self._classes[:1]}
+        if len(kinds) > 1:
+            raise ValueError("labels must be all strings or all integers (this LB-SOINN knows "
+                             f"{self._classes[:3]!r}..., got {labels[:3]!r}...)")
+        out = []
+        for label in labels:
+            idx = self._class_index.get(label)
+            if idx is None:
+                idx = len(self._classes)
+                self._classes.append(label)
+                self._class_index[label] = idx
+            out.append(idx)
+        return out
+
+    # ---------------------------------------------------------------- learning
+    def partial_fit(self, X: Any, y: Any) -> LBSOINN:
+        """Learn the samples ``X`` (n, d) with labels ``y`` (n,), in order; returns self.
+
+        Labels never seen before are welcome at any time.
+        """
+        X = self._check_X(X)
+        if self._d is None and len(X):
+            self._d = X.shape[1]
+            self._alloc(self._d, 16)
+        labels = self._label_indices(y, len(X))  # validate before changing anything
+        start = 0
+        while start < len(X):
+            # a chunk never crosses a period boundary, so periodic passes see a clean state
+            size = min(self.batch_size, len(X) - start, self.lambda_ - self._t % self.lambda_)
+            self._learn_chunk(X[start : start + size], labels[start : start + size])
+            start += size
+            if self._t % self.lambda_ == 0:
+                self._periodic()
+        return self
+
+    def fit(self, X: Any, y: Any) -> LBSOINN:
+        """Forget everything, then learn ``X`` in one pass."""
+        self._reset()
+        return self.partial_fit(X, y)
+
+    def _learn_chunk(self, X: np.ndarray, labels: list[int]) -> None:
+        self._ensure_capacity(self._n + len(X))
+        chunk = _Chunk(X, self._W, self._n)
+        alpha = self.alpha_
+        for i, c in enumerate(labels):
+            self._t += 1
+            n = self._n
+            if n < 2:
+                self._insert(chunk, i, c)
+                continue
+            a, b, _ = self._bounds.mix(alpha)
+            d_row = a * chunk.EU[i, :n] + b * chunk.CO[i, :n]
+            a1 = int(d_row.argmin())
+            d1 = float(d_row[a1])
+            d_row[a1] = np.inf
+            a2 = int(d_row.argmin())
+            d2 = float(d_row[a2])
+            if (c != self._label[a1] or d1 > self._threshold(a1, chunk, a, b)
+                    or d2 > self._threshold(a2, chunk, a, b)):
+                self._insert(chunk, i, c)
+            else:
+                self._update(chunk, i, c, a1, a2)
+        self._fresh[: self._n] = -1
+        self._version += 1
+
+    def _threshold(self, node: int, chunk: _Chunk, a: float, b: float) -> float:
+        """Similarity threshold (ESOINN eq. 1-2 with D): the largest D to a neighbour, or,
+        for an isolated node, the smallest D to any other node. The constant of D is left
+        out on both sides of every comparison."""
+        nbrs = self._adj[node]
+        if nbrs:
+            idx = np.fromiter(nbrs, dtype=np.int64, count=len(nbrs))
+            eu, co = self._node_distances(node, idx)
+            return float((a * eu + b * co).max())
+        n = self._n
+        row = int(self._fresh[node])
+        if row >= 0:  # the node still sits on a chunk input: its distances are known
+            d_row = a * chunk.EU[row, :n] + b * chunk.CO[row, :n]
+        else:
+            eu, co = self._node_distances(node, None)
+            d_row = a * eu + b * co
+        d_row[node] = np.inf
+        return float(d_row.min())
+
+    def _node_distances(self, node: int, others: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """EU and CO between node ``node`` and nodes ``others`` (all nodes when None)."""
+        W = self._W[: self._n] if others is None else self._W[others]
+        sq = self._sq[: self._n] if others is None else self._sq[others]
+        return _eu_co(W @ self._W[node], self._sq[node], sq)
+
+    def _insert(self, chunk: _Chunk, i: int, c: int) -> None:
+        n = self._n
+        if n:
+            self._bounds.fold(chunk.EU[i, :n], chunk.CO[i, :n])
+        self._W[n] = chunk.X[i]
+        self._sq[n] = chunk.sq[i]
+        self._label[n] = c
+        self._wins[n] = 1.0
+        self._points[n] = self._sum_eu[n] = self._sum_co[n] = self._periods[n] = 0.0
+        self._won[n] = False
+        self._fresh[n] = i
+        self._adj.append({})
+        chunk.add_node(n, i)
+        self._n = n + 1
+
+    def _update(self, chunk: _Chunk, i: int, c: int, a1: int, a2: int) -> None:
+        adj = self._adj
+        nb1 = adj[a1]
+        for j in nb1:  # age the winner's edges
+            nb1[j] += 1
+            adj[j][a1] = nb1[j]
+        if self._label[a2] == c:  # edges only join winners of the input's own class
+            nb1[a2] = 0
+            adj[a2][a1] = 0
+        if nb1:  # density point, from the distances before the move
+            nbrs = np.fromiter(nb1, dtype=np.int64, count=len(nb1))
+            eu, co = self._node_distances(a1, nbrs)
+            self._sum_eu[a1] += float(eu.mean())
+            self._sum_co[a1] += float(co.mean())
+            self._points[a1] += 1.0
+            self._won[a1] = True
+        else:
+            nbrs = np.empty(0, dtype=np.int64)
+        self._wins[a1] += 1.0
+        moved = np.concatenate(([a1], nbrs))
+        rates = np.full(len(moved), 1.0 / (100.0 * self._wins[a1]), dtype=np.float32)
+        rates[0] = 1.0 / self._wins[a1]
+        W = self._W
+        W[moved] += rates[:, None] * (chunk.X[i] - W[moved])
+        sq = np.einsum("ij,ij->i", W[moved], W[moved])
+        self._sq[moved] = sq
+        self._fresh[moved] = -1
+        chunk.move_nodes(moved, rates, i, sq)
+        self._widen_after_move(chunk, i, moved)
+        for j in [j for j, age in nb1.items() if age > self.age_max]:
+            del nb1[j]
+            del adj[j][a1]
+
+    def _widen_after_move(self, chunk: _Chunk, i: int, moved: np.ndarray) -> None:
+        """Fold the distances of the moved nodes to every node into the bounds, exactly.
+
+        Pairs inside ``moved`` are computed directly. For the others, with x the input
+        (the chunk row holds EU(x, j) and CO(x, j) for every node j) and w' = (1-e) w + e x:
+
+        * new minimum: ``EU(w', j) >= EU(x, j) - EU(x, w')`` (triangle inequality), and the
+          same for the chordal distance sqrt(2 CO) between directions; so only nodes j
+          within ``max EU(x, w')`` of the current minimum can set a new one;
+        * new maximum: ``EU(w', j) <= (1-e) EU(w, j) + e EU(x, j)`` (convexity) with
+          ``EU(w, j) <= EU_max`` before the move; so only nodes with ``EU(x, j) > EU_max``
+          can set a new one. The cosine bound follows the same way while ``CO_max <= 1``
+          (always so for non-negative features); beyond that every node is checked.
+
+        Only the candidate pairs are computed, so a step costs O(N) plus O(candidates d).
+        """
+        bounds = self._bounds
+        n = self._n
+        if len(moved) > 1:
+            eu, co = self._node_distances_block(moved, moved)
+            off = ~np.eye(len(moved), dtype=bool)
+            bounds.fold(eu[off], co[off])
+        eu_x = chunk.EU[i, :n]
+        co_x = chunk.CO[i, :n]
+        slack = 1.0 + _FILTER_SLACK
+        r_eu = float(eu_x[moved].max()) * slack + _FILTER_SLACK
+        r_ch = math.sqrt(2.0 * max(float(co_x[moved].max()), 0.0)) * slack + _FILTER_SLACK
+        co_near = (math.sqrt(2.0 * max(bounds.co_lo, 0.0)) + r_ch) ** 2 / 2.0
+        co_far = bounds.co_hi / slack - _FILTER_SLACK if bounds.co_hi <= 1.0 else -math.inf
+        mask = (eu_x < bounds.eu_lo + r_eu) | (co_x < co_near)
+        mask |= (eu_x > bounds.eu_hi / slack - _FILTER_SLACK) | (co_x > co_far)
+        mask[moved] = False
+        cand = np.flatnonzero(mask)
+        if 4 * cand.size > n:  # most nodes: one product with all rows beats gathering them
+            eu, co = self._node_distances_block(moved, None)
+            eu[np.arange(len(moved)), moved] = eu[np.arange(len(moved)), (moved + 1) % n]
+            co[np.arange(len(moved)), moved] = co[np.arange(len(moved)), (moved + 1) % n]
+            bounds.fold(eu, co)
+        elif cand.size:
+            eu, co = self._node_distances_block(moved, cand)
+            bounds.fold(eu, co)
+
+    def _node_distances_block(self, rows: np.ndarray, cols: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """EU and CO between nodes ``rows`` and nodes ``cols`` (all nodes when None)."""
+        W_cols = self._W[: self._n] if cols is None else self._W[cols]
+        sq_cols = self._sq[: self._n] if cols is None else self._sq[cols]
+        dots = (W_cols @ self._W[rows].T).T
+        return _eu_co(dots, self._sq[rows][:, None], sq_cols[None, :])
+
+    # ---------------------------------------------------------- periodic pass
+    def _periodic(self) -> None:
+        if self.load_balance:
+            self._balance_load()
+        n = self._n
+        self._periods[:n] += self._won[:n]
+        self._won[:n] = False
+        if self.denoise:
+            self._remove_noise()
+        self._version += 1
+
+    def _balance_load(self) -> None:
+        """In each class, split the busiest node if it wins ``load_ratio`` x the class mean."""
+        n = self._n
+        if n < 2:
+            return
+        labels = self._label[:n]
+        wins = self._wins[:n]
+        counts = np.bincount(labels, minlength=len(self._classes))
+        means = np.bincount(labels, weights=wins, minlength=len(self._classes)) / np.maximum(counts, 1)
+        order = np.lexsort((-wins, labels))  # by class, busiest first
+        firsts = order[np.r_[0, np.flatnonzero(np.diff(labels[order])) + 1]]
+        decay = 1.0 - 1.0 / (2.0 * self._d)
+        for q in firsts.tolist():
+            if wins[q] <= self.load_ratio * means[labels[q]] or not self._adj[q]:
+                continue
+            f = max(self._adj[q], key=lambda j: (self._wins[j], -j))
+            self._split(q, f, decay)
+
+    def _split(self, q: int, f: int, decay: float) -> None:
+        self._ensure_capacity(self._n + 1)
+        r = self._n
+        self._W[r] = (self._W[q] + self._W[f]) * 0.5
+        self._sq[r] = float(self._W[r] @ self._W[r])
+        self._label[r] = self._label[q]
+        self._wins[q] *= decay
+        self._wins[f] *= decay
+        self._wins[r] = (self._wins[q] + self._wins[f]) / 2.0
+        # density of r = mean of q's and f's, with one period: average their per-period sums
+        for name in ("_points", "_sum_eu", "_sum_co"):
+            arr = getattr(self, name)
+            arr[r] = (arr[q] / max(self._periods[q], 1.0) + arr[f] / max(self._periods[f], 1.0)) / 2.0
+        self._periods[r] = 1.0
+        self._won[r] = False
+        self._fresh[r] = -1
+        self._adj.append({q: 0, f: 0})
+        del self._adj[q][f]
+        del self._adj[f][q]
+        self._adj[q][r] = 0
+        self._adj[f][r] = 0
+        self._n = r + 1
+        eu, co = self._node_distances(r, None)
+        keep = np.arange(self._n) != r
+        self._bounds.fold(eu[keep], co[keep])
+
+    def _remove_noise(self) -> None:
+        """ESOINN denoising, except that no class drops below ``min_class_nodes`` nodes."""
+        n = self._n
+        if n == 0:
+            return
+        h = self.densities_()
+        mean_h = float(h.mean())
+        deg = np.fromiter((len(a) for a in self._adj), dtype=np.int64, count=n)
+        doomed = (deg == 0) | ((deg == 1) & (h < self.c2 * mean_h)) | ((deg == 2) & (h < self.c1 * mean_h))
+        if not doomed.any():
+            return
+        labels = self._label[:n]
+        C = len(self._classes)
+        survivors = np.bincount(labels[~doomed], minlength=C)
+        for c in np.flatnonzero(survivors < self.min_class_nodes).tolist():
+            cand = np.flatnonzero(doomed & (labels == c))
+            spare = self.min_class_nodes - survivors[c]
+            # keep the densest, then the most used, then the oldest candidates
+            best = cand[np.lexsort((cand, -self._wins[cand], -h[cand]))[:spare]]
+            doomed[best] = False
+        for r in np.flatnonzero(doomed)[::-1].tolist():  # descending: the last row is never doomed
+            self._swap_remove(r)
+
+    def _swap_remove(self, r: int) -> None:
+        adj = self._adj
+        for k in adj[r]:
+            del adj[k][r]
+        last = self._n - 1
+        if r != last:
+            for name in self._NODE_ARRAYS:
+                arr = getattr(self, name)
+                arr[r] = arr[last]
+            moved = adj[last]
+            for k in moved:
+                adj[k][r] = adj[k].pop(last)
+            adj[r] = moved
+        adj.pop()
+        self._n = last
+
+    # -------------------------------------------------------------- prediction
+    def _class_matrix(self) -> tuple[np.ndarray, np.ndarray]:
+        """One-hot node-to-class matrix and class sizes (cached until the network changes)."""
+        cache = self._onehot_cache
+        if cache is None or cache[0] != self._version:
+            C = len(self._classes)
+            onehot = np.zeros((self._n, C), dtype=np.float32)
+            onehot[np.arange(self._n), self._label[: self._n]] = 1.0
+            sizes = onehot.sum(axis=0)
+            cache = (self._version, onehot, sizes)
+            self._onehot_cache = cache
+        return cache[1], cache[2]
+
+    def predict_proba(self, X: Any) -> np.ndarray:
+        """Confidence of eq. (1)-(2) per sample and class, columns in :attr:`classes_` order."""
+        X = self._check_X(X)
+        if self._n == 0:
+            return np.zeros((len(X), 0))
+        onehot, sizes = self._class_matrix()
+        present = sizes > 0  # every class keeps nodes (denoising guard), but be safe
+        a, b, c = self._bounds.mix(self.alpha_)
+        W = self._W[: self._n]
+        sq_w = self._sq[: self._n][None, :]
+        out = np.empty((len(X), len(self._classes)))
+        for start in range(0, len(X), self.batch_size):
+            block = X[start : start + self.batch_size]
+            sq_x = np.einsum("ij,ij->i", block, block)[:, None]
+            eu, co = _eu_co(block @ W.T, sq_x, sq_w)
+            D = eu
+            D *= a
+            D += b * co
+            D += c
+            np.maximum(D, self.distance_floor, out=D)
+            score = (1.0 / D.astype(np.float64)) @ onehot
+            score[:, present] /= sizes[present]
+            score[:, ~present] = 0.0
+            out[start : start + len(block)] = score / score.sum(axis=1, keepdims=True)
+        return out
+
+    def predict(self, X: Any) -> np.ndarray:
+        """Most confident class per sample (None for every sample while the memory is empty)."""
+        proba = self.predict_proba(X)
+        if proba.shape[1] == 0:
+            return np.full(len(proba), None, dtype=object)
+        return self.classes_[proba.argmax(axis=1)]
+
+    def classify_object(self, views: Any) -> ObjectVote:
+        """Label an object from its views by voting (see Q10 in the module docstring)."""
+        proba = self.predict_proba(self._check_X(views, "views"))
+        if proba.shape[1] == 0 or len(proba) == 0:
+            return ObjectVote(None, 0.0, {})
+        votes = np.bincount(proba.argmax(axis=1), minlength=proba.shape[1])
+        support = proba.sum(axis=0)
+        winner = int(np.lexsort((-np.arange(len(votes)), support, votes))[-1])
+        shares = votes / len(proba)
+        return ObjectVote(self._classes[winner], float(shares[winner]),
+                          {label: float(s) for label, s in zip(self._classes, shares, strict=True)})
+
+    # ------------------------------------------------------------ persistence
+    def save(self, path: str | Path) -> None:
+        """Write the network to ``path`` (format in the module docstring), atomically."""
+        n = self._n
+        edges = sorted(self.edges_().items())
+        meta = {
+            "format": FORMAT,
+            "version": FORMAT_VERSION,
+            "params": self.get_params(),
+            "n_inputs": self._t,
+            "dim": self._d,
+            "bounds": self._bounds.as_list(),
+            "classes": self._classes,
+        }
+        arrays = {
+            "meta": np.array(json.dumps(meta, allow_nan=False)),
+            "weights": self._W[:n],
+            "labels": self._label[:n],
+            "wins": self._wins[:n],
+            "points": self._points[:n],
+            "sum_eu": self._sum_eu[:n],
+            "sum_co": self._sum_co[:n],
+            "periods": self._periods[:n],
+            "won": self._won[:n],
+            "edges": np.array([[i, j, age] for (i, j), age in edges], dtype=np.int64).reshape(-1, 3),
+        }
+        buffer = io.BytesIO()
+        np.savez(buffer, **arrays)
+        atomic_write_bytes(path, buffer.getvalue())
+
+    @classmethod
+    def load(cls, path: str | Path) -> LBSOINN:
+        """Read a network written by :meth:`save`; anything malformed raises FormatError."""
+        p = Path(path)
+        try:
+            with np.load(p, allow_pickle=False) as archive:
+                arrays = {key: archive[key] for key in archive.files}
+        except FileNotFoundError:
+            raise FormatError(f"{p}: file not found") from None
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+            raise FormatError(f"{p}: not an LB-SOINN file ({exc})") from None
+        return cls._from_arrays(p, arrays)
+
+    @classmethod
+    def _from_arrays(cls, p: Path, arrays: dict[str, np.ndarray]) -> LBSOINN:
+        def fail(msg: str) -> FormatError:
+            return FormatError(f"{p}: {msg}")
+
+        if "meta" not in arrays:
+            raise fail("no 'meta' entry: not an LB-SOINN file")
+        try:
+            meta = json.loads(str(arrays["meta"]))
+        except json.JSONDecodeError as exc:
+            raise fail(f"corrupt meta JSON ({exc.msg})") from None
+        if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+            raise fail(f"format is {meta.get('format') if isinstance(meta, dict) else None!r}, expected {FORMAT!r}")
+        if meta.get("version") != FORMAT_VERSION:
+            raise fail(f"{FORMAT} version {meta.get('version')!r} is not supported (this build reads [{FORMAT_VERSION}])")
+        missing = [k for k in (*_ARRAYS, "meta") if k not in arrays]
+        if missing:
+            raise fail(f"missing arrays: {', '.join(missing)}")
+        try:
+            net = cls(**meta["params"])
+        except (TypeError, ValueError, KeyError) as exc:
+            raise fail(f"bad parameters ({exc})") from None
+        classes = meta.get("classes")
+        if not isinstance(classes, list) or len(set(map(repr, classes))) != len(classes) or not (
+                all(isinstance(c, str) for c in classes) or all(isinstance(c, int) and not isinstance(c, bool) for c in classes)):
+            raise fail("'classes' must be a list of distinct strings or of distinct integers")
+        W = arrays["weights"]
+        n = len(W)
+        dim = meta.get("dim")
+        expected = {"weights": ((n, dim), np.float32), "labels": ((n,), np.int32), "won": ((n,), np.bool_),
+                    **{k: ((n,), np.float64) for k in ("wins", "points", "sum_eu", "sum_co", "periods")}}
+        if n and (not isinstance(dim, int) or dim < 1):
+            raise fail(f"bad feature dimension {dim!r}")
+        for key, (shape, dtype) in expected.items():
+            arr = arrays[key]
+            if arr.dtype != dtype or arr.shape != shape:
+                raise fail(f"'{key}' is {arr.dtype}{list(arr.shape)}, expected {np.dtype(dtype)}{list(shape)}")
+            if arr.dtype.kind == "f" and not np.isfinite(arr).all():
+                raise fail(f"'{key}' contains NaN or infinity")
+        if n and (arrays["labels"].min() < 0 or arrays["labels"].max() >= len(classes)):
+            raise fail("node labels out of range of 'classes'")
+        edges = arrays["edges"]
+        if edges.dtype != np.int64 or edges.ndim != 2 or edges.shape[1] != 3:
+            raise fail(f"'edges' is {edges.dtype}{list(edges.shape)}, expected int64[e, 3]")
+        if len(edges) and ((edges[:, 0] >= edges[:, 1]).any() or edges[:, 0].min() < 0
+                           or edges[:, 1].max() >= n or edges[:, 2].min() < 0):
+            raise fail("'edges' rows must be [i, j, age] with 0 <= i < j < n and age >= 0")
+        bounds = meta.get("bounds")
+        if bounds is not None and (not isinstance(bounds, list) or len(bounds) != 4
+                                   or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in bounds)):
+            raise fail("'bounds' must be null or four finite numbers")
+        if bounds is None and n >= 2:
+            raise fail("'bounds' missing for a network of two or more nodes")
+        t = meta.get("n_inputs")
+        if not isinstance(t, int) or t < 0:
+            raise fail("'n_inputs' must be an integer >= 0")
+        net._d = dim if n or isinstance(dim, int) else None
+        if net._d is not None:
+            net._alloc(net._d, max(16, n))
+            net._W[:n] = W
+            net._sq[:n] = np.einsum("ij,ij->i", W, W)
+            for key in ("labels", "wins", "points", "sum_eu", "sum_co", "periods", "won"):
+                getattr(net, "_label" if key == "labels" else f"_{key}")[:n] = arrays[key]
+        net._n = n
+        net._t = t
+        net._classes = list(classes)
+        net._class_index = {c: i for i, c in enumerate(classes)}
+        net._adj = [{} for _ in range(n)]
+        for i, j, age in edges.tolist():
+            net._adj[i][j] = age
+            net._adj[j][i] = age
+        if bounds is not None:
+            net._bounds.eu_lo, net._bounds.eu_hi, net._bounds.co_lo, net._bounds.co_hi = map(float, bounds)
+        return net
