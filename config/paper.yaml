@@ -46,6 +46,9 @@ soinn:          # LB-SOINN (section 3.2; shared/research/soinn.md)
   load_ratio: 3.0
   denoise: true
   load_balance: true
+  min_class_nodes: 3
+  distance_floor: 1.0e-12
+  batch_size: 256
 features:       # CNN features (section 3.1)
   backbone: efficientnet-lite0
   image_size: 224
