@@ -55,9 +55,10 @@ intents:
       - (yes|yeah|yep|yup|aye|affirmative|indeed|exactly|precisely|absolutely|correct|right|true)
       - (that is|it is|you are|this is|thats) (right|correct|true|it|true|the one|spot on|exactly right)
       - (you|u) (got it|got that|nailed it|are right|are correct)
-      - "[(yes|yeah)] (it is|that is|you are|it was|it does|you did)"
+      - (yes|yeah) (it is|that is|you are|it was|it does|you did)
       - (yes|yeah) [(it|this|that)] (is|was) [(right|correct)]
-      - (good|great|nice|excellent|perfect|brilliant|awesome|wonderful|fantastic|super|cool|lovely|fine|splendid)
+      - (that is|it is|this is) (good|fine|great|okay|perfect|excellent|nice|all right)
+      - (no problem|no worries|never mind|do not worry|not to worry|that is okay|that is fine|it is okay|it is fine)
       - (good|great|nice|excellent) (job|work|one|guess)
       - (well done|bravo|that is it|spot on|of course|sure|sure thing|certainly|definitely|that is the one|you got it|got it|i got it|i see|understood|noted|okay|all right|thanks|thank you|thank you very much)
       - (very|really) (good|well)
@@ -70,6 +71,15 @@ intents:
       - you are (a|so) (smart|clever|good)
       - good (robot|boy|girl)
 
+  - acts: ack()
+    whole: true
+    patterns:
+      - (it is|that is|you are|it was|it does|you did|this is it)
+  - acts: ack()
+    start: true
+    patterns:
+      - (good|great|nice|excellent|perfect|brilliant|awesome|wonderful|fantastic|super|cool|lovely|fine|splendid)
+
   # ------------------------------------------------------------------ rejecting: reject
   - acts: reject()
     patterns:
@@ -77,7 +87,7 @@ intents:
       - (that is|it is|this is|you are) (wrong|incorrect|not right|not correct|not it|not true|false|mistaken)
       - (no|nope) (it|this|that) (is not|is not it|is not right|was not|does not)
       - (it|this|that) is not
-      - (not|no) (really|quite|exactly|at all|that|correct|right|even close|it)
+      - (not|no) (really|quite|exactly|at all|correct|right|even close)
       - not (this|that) (one|time)
       - (wrong|bad) (guess|answer)
       - (sorry|afraid) not
@@ -86,6 +96,10 @@ intents:
       - (guess|try) again
       - (that is|it is) a (no|wrong guess)
       - of course not
+  - acts: reject()
+    whole: true
+    patterns:
+      - not [(it|that|this|this one|that one)]
   - acts: reject({value})
     patterns:
       - (it|this|that) (is not|is no|was not|can not be|could not be) [(really|actually|exactly)] {value}
@@ -164,8 +178,8 @@ intents:
   - acts: dont_know()
     patterns:
       - i (do not|really do not|honestly do not|just do not|did not) know [(what (it|this|that) is|what it is called|its name|the name|the answer|this one|that one|this|that)]
-      - i have (no|not a) (idea|clue)
-      - (no|not a) (idea|clue)
+      - i have (no|not a) (idea|clue) [(what (it|this|that) is|what it is called)]
+      - (no|not a) (idea|clue) [(what (it|this|that) is|what it is called)]
       - i am not (sure|certain) [(what (it|this|that) is|about this|about that)]
       - not (sure|certain)
       - i (can not|could not) (tell|say|guess|remember|recognise|recognize) [(what (it|this|that) is|it|this|that)]

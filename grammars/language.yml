@@ -59,7 +59,7 @@ contractions:
 # Hesitations and discourse noise: dropped wherever they occur ("um it's uh a lemon").
 fillers: [um, umm, uh, uhh, uhm, er, err, erm, ehm, hmm, hm, mm, mmm, ah, ahh, eh, oh, ooh, huh,
           oops, look, so, hey robot, robot, buddy, mate, please, actually, basically, honestly,
-          just, now, then, really, i mean, let me see, let me think, sorry, listen]
+          just, now, then, really, i mean, let me see, let me think, sorry, listen, okay so, ok so]
 
 # Stripped from the front of a value phrase: "it's [a] lime", "[my] mobile phone".
 determiners: [a, an, the, my, your, our, his, her, their, its, some, this, that, these, those,
@@ -78,7 +78,9 @@ stop_words: [and, or, but, is, are, was, were, be, been, it, this, that, not, no
              okay, sure, think, know, guess, say, said, call, tell, maybe, perhaps, again,
              because, so, then, also, too, as, if, than, on, at, to, for, from, by, about,
              good, great, well, done, job, perfect, exactly, indeed, hello, hi, bye, goodbye,
-             thanks, thank, idea, sure, called, named, got, see, is, let, us]
+             thanks, thank, idea, sure, called, named, got, see, is, let, us, fine, nice,
+             excellent, brilliant, awesome, wonderful, fantastic, cool, lovely, problem, worries,
+             mind]
 
 # Fuzzy matching of typos and ASR errors to vocabulary forms (optimal string alignment
 # distance: one edit, or swapping two neighbouring letters, costs 1).
@@ -102,8 +104,11 @@ fuzzy:
 # after "what is this?" the answer "kettle" is inform(obj=kettle).
 labels_after: [ask, dont_know, polar, reject]
 
-# Acts of one sentence that combine, in order (see README): a bare act absorbs the same act
+# Acts of one turn that combine, in order (see README): a bare act absorbs the same act
 # with values ("no. it's not a shampoo" is reject(obj=shampoo)); two acts of one kind with
-# different attributes join ("it's white. and round" is one inform); and these pairs fuse:
+# different attributes join ("it's white. and round" is one inform); and these pairs fuse,
+# when the other speaker's previous turn had one of the `after` acts (no `after`: always):
 combine:
-  - [ack, inform, ack]      # "yes, it's an apple" / "okay, apple": ack(obj=apple)
+  # "yes, it's an apple" after a guess, "okay, apple" after being told: ack(obj=apple).
+  # Not after a question: "that's fine, it's a comb" after "I don't know" teaches.
+  - {first: ack, then: inform, into: ack, after: [polar, inform, ack]}

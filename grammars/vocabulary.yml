@@ -18,7 +18,7 @@ attributes:
     # A label nobody listed is still a label: "this is a kettle" -> inform(obj=kettle).
     open: true
     values:
-      apple: [apple, apples, green apple, red apple]
+      apple: [apple, apples]
       ball: [ball, football, tennis ball, soccer ball, baseball, rubber ball]
       banana: [banana, bananas]
       bell_pepper: [bell pepper, pepper, capsicum, sweet pepper, paprika]

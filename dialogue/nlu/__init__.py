@@ -103,7 +103,7 @@ class NLU:
         acts: list[Act] = []
         for sentence in self._cleaner.sentences(text):
             acts.extend(self._matcher.sentence_acts(sentence, context, context_attributes, labels_after_question))
-        return self._combiner.combine(acts)
+        return self._combiner.combine(acts, context)
 
     def parse_nbest(self, hyps: Sequence[tuple[str, float | None]], context: Sequence[Act] = ()) -> Interpretation:
         """One interpretation of ASR hypotheses (best first), each with a confidence in [0, 1] or None.

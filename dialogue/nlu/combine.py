@@ -9,14 +9,15 @@ the act before it or starts a new one:
   not a shampoo" is ``reject(obj=shampoo)``);
 * two acts of one kind about different attributes are one act ("it is white.
   and round" is ``inform(color=white, shape=round)``);
-* the grammar's ``combine`` pairs fuse: ``[ack, inform, ack]`` makes "yes, it's
-  an apple" ``ack(obj=apple)``.
+* the grammar's ``combine`` pairs fuse, where the other speaker's last turn
+  allows it: ``{first: ack, then: inform, into: ack, after: [polar, ...]}`` makes
+  "yes, it's an apple" after a guess ``ack(obj=apple)``.
 
 Then slots are put in the vocabulary's attribute order, and a question about
 the default attribute loses its slot: ``ask(attr=obj)`` is ``ask()``.
 
 >>> from dialogue.acts import parse_acts, format_acts
->>> c = Combiner((("ack", "inform", "ack"),), {"obj": 0, "color": 1}, "obj")
+>>> c = Combiner((("ack", "inform", "ack", None),), {"obj": 0, "color": 1}, "obj")
 >>> format_acts(c.combine(parse_acts("reject(); reject(obj=shampoo); inform(obj=stapler)")))
 'reject(obj=shampoo); inform(obj=stapler)'
 >>> format_acts(c.combine(parse_acts("ack(); inform(color=red); inform(obj=apple); ask(attr=obj)")))
@@ -33,16 +34,19 @@ __all__ = ["Combiner"]
 
 
 class Combiner:
-    def __init__(self, fuse: Iterable[tuple[str, str, str]], order: Mapping[str, int], default_attribute: str):
-        self._fuse = {(a, b): into for a, b, into in fuse}
+    def __init__(self, fuse: Iterable[tuple[str, str, str, frozenset[str] | None]], order: Mapping[str, int],
+                 default_attribute: str):
+        self._fuse = {(a, b): (into, after) for a, b, into, after in fuse}
         self._order = dict(order)
         self._default = default_attribute
 
-    def combine(self, acts: Iterable[Act]) -> tuple[Act, ...]:
+    def combine(self, acts: Iterable[Act], context: Iterable[Act] = ()) -> tuple[Act, ...]:
+        """The turn's acts; ``context`` is the other speaker's previous acts."""
+        context_names = frozenset(a.name for a in context)
         out: list[Act] = []
         for act in (self.canonical(a) for a in acts):
             if out:
-                joined = self._join(out[-1], act)
+                joined = self._join(out[-1], act, context_names)
                 if joined is not None:
                     out[-1] = joined
                     continue
@@ -61,7 +65,7 @@ class Combiner:
                 return Act(act.name, ordered)
         return act
 
-    def _join(self, prev: Act, act: Act) -> Act | None:
+    def _join(self, prev: Act, act: Act, context_names: frozenset[str]) -> Act | None:
         if prev == act:
             return prev
         prev_keys = {k for k, _ in prev.slots}
@@ -74,7 +78,9 @@ class Combiner:
             if ACT_SLOT_RULES[act.name] != "attr" and not prev_keys & keys:
                 return self.canonical(Act(act.name, prev.slots + act.slots))
             return None
-        into = self._fuse.get((prev.name, act.name))
-        if into is not None and not prev_keys & keys:
-            return self.canonical(Act(into, prev.slots + act.slots))
+        fuse = self._fuse.get((prev.name, act.name))
+        if fuse is not None and not prev_keys & keys:
+            into, after = fuse
+            if after is None or after & context_names:
+                return self.canonical(Act(into, prev.slots + act.slots))
         return None

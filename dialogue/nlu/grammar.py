@@ -89,6 +89,13 @@ class _FuzzyEntry(StrictModel):
     never: list[str] = Field(default_factory=list)
 
 
+class _CombineEntry(StrictModel):
+    first: str
+    then: str
+    into: str
+    after: list[str] | None = Field(None, description="only when the other speaker's last turn had one of these acts")
+
+
 class _LanguageFile(StrictModel):
     version: int
     contractions: dict[str, str] = Field(default_factory=dict)
@@ -98,7 +105,7 @@ class _LanguageFile(StrictModel):
     stop_words: list[str] = Field(default_factory=list)
     fuzzy: _FuzzyEntry = _FuzzyEntry()
     labels_after: list[str] = Field(default_factory=list)
-    combine: list[tuple[str, str, str]] = Field(default_factory=list)
+    combine: list[_CombineEntry] = Field(default_factory=list)
     max_value_words: int = Field(5, ge=1, le=12, description="longest value phrase, in words")
     max_label_words: int = Field(3, ge=1, description="longest unknown label, in words")
 
@@ -107,6 +114,7 @@ class _IntentEntry(StrictModel):
     acts: str
     patterns: list[str] = Field(min_length=1)
     whole: bool = False
+    start: bool = False
     labels: Literal["always", "known", "after_question"] = "always"
 
 
@@ -139,7 +147,7 @@ class Language:
     stop_words: frozenset[str]
     fuzzy: _FuzzyEntry
     labels_after: frozenset[str]
-    combine: tuple[tuple[str, str, str], ...]
+    combine: tuple[tuple[str, str, str, frozenset[str] | None], ...]  # first, then, into, after
     max_value_words: int
     max_label_words: int
 
@@ -158,6 +166,7 @@ class Intent:
     acts: tuple[ActSpec, ...]
     patterns: tuple[tuple[str, int], ...]  # (pattern text, line)
     whole: bool
+    start: bool
     labels: str
     line: int
 
@@ -267,7 +276,7 @@ def _language_from(lang: _LanguageFile, node, path: str, problems: list[Problem]
         if act not in ACT_TYPES:
             problems.append((path, line_of(node, ["labels_after"]), f"labels_after: unknown dialogue act {act!r}"))
     for index, rule in enumerate(lang.combine):
-        for act in rule:
+        for act in (rule.first, rule.then, rule.into, *(rule.after or ())):
             if act not in ACT_TYPES:
                 problems.append((path, line_of(node, ["combine", index]), f"combine: unknown dialogue act {act!r}"))
     fillers = tuple(sorted({words_of(f) for f in lang.fillers}, key=lambda f: (-len(f.split()), f)))
@@ -280,7 +289,8 @@ def _language_from(lang: _LanguageFile, node, path: str, problems: list[Problem]
         stop_words=frozenset(words_of(w) for w in lang.stop_words),
         fuzzy=lang.fuzzy,
         labels_after=frozenset(lang.labels_after),
-        combine=tuple(tuple(r) for r in lang.combine),
+        combine=tuple((r.first, r.then, r.into, frozenset(r.after) if r.after is not None else None)
+                      for r in lang.combine),
         max_value_words=lang.max_value_words,
         max_label_words=lang.max_label_words,
     )
@@ -357,7 +367,7 @@ def _intents_from(document: _IntentsFile, node, path: str, problems: list[Proble
         for p_index, pattern in enumerate(entry.patterns):
             pline = line_of(node, [*where, "patterns", p_index]) or line
             patterns.append((pattern, pline))
-        intents.append(Intent(specs, tuple(patterns), entry.whole, entry.labels, line))
+        intents.append(Intent(specs, tuple(patterns), entry.whole, entry.start, entry.labels, line))
     return intents
 
 

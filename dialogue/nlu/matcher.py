@@ -85,6 +85,8 @@ class Matcher:
                         continue
                     if rule.intent.whole and not (pos == 0 and match.end() == end_of_text):
                         continue
+                    if rule.intent.start and pos != 0:
+                        continue
                     key = (match.end(), rule.pattern.literal_words, -rule.order)
                     if best is None or key > best[0]:
                         acts_here = self._acts_of(rule, match, context_attributes, labels_after_question,

@@ -103,7 +103,7 @@ class PatternCompiler:
         options, first, nullable, literals = [], set(), False, None
         while True:
             regex, seq_first, seq_nullable, seq_literals = self._sequence(state, (closer,))
-            options.append(regex)
+            options.append((seq_literals, regex))
             first |= seq_first
             nullable = nullable or seq_nullable
             literals = seq_literals if literals is None else min(literals, seq_literals)
@@ -112,7 +112,10 @@ class PatternCompiler:
             token = state.tokens[state.pos]
             state.pos += 1
             if token == closer:
-                return "(?:" + "|".join(options) + ")", first, nullable, literals or 0
+                # A regex takes the first alternative that lets the rest match, not the
+                # longest; trying longer alternatives first makes "is not right" beat "is not".
+                ordered = [regex for _, regex in sorted(options, key=lambda o: -o[0])]
+                return "(?:" + "|".join(ordered) + ")", first, nullable, literals or 0
 
     def _item(self, state: _State):
         token = state.tokens[state.pos]

@@ -40,18 +40,27 @@ class Cleaner:
 
     def words(self, sentence: str) -> list[str]:
         """The cleaned words of one sentence (no sentence breaks inside)."""
-        out: list[str] = []
+        mapped: list[str] = []
         for raw in _WORD.findall(sentence):
             expanded = self._contractions.get(raw)
             if expanded is None and "'" in raw:
                 # Unknown contraction: drop a possessive/clitic ending ("mom's" -> "mom").
                 expanded = self._contractions.get(raw.replace("'", ""), raw.split("'")[0])
-            for word in (expanded.split() if expanded is not None else (raw,)):
-                if word in self._single_fillers:
-                    continue
-                if out and out[-1] == word:
-                    continue  # stutter: "a a lemon"
-                out.append(word)
+            if expanded is None:
+                mapped.append(raw)
+            else:
+                mapped.extend(expanded.split())
+        if self._multi_fillers is not None and len(mapped) > 1:
+            # Multi-word fillers first: "okay so" goes before "so" alone would.
+            joined = self._multi_fillers.sub("", " " + " ".join(mapped))
+            mapped = joined.split()
+        out: list[str] = []
+        for word in mapped:
+            if word in self._single_fillers:
+                continue
+            if out and out[-1] == word:
+                continue  # stutter: "a a lemon"
+            out.append(word)
         return out
 
     def sentences(self, text: str) -> list[str]:
@@ -60,13 +69,6 @@ class Cleaner:
         result = []
         for part in _SENTENCE_BREAK.split(text):
             words = self.words(part)
-            if not words:
-                continue
-            sentence = " " + " ".join(words)
-            if self._multi_fillers is not None:
-                sentence = self._multi_fillers.sub("", sentence)
-                sentence = re.sub(" {2,}", " ", sentence).rstrip()
-                if not sentence.strip():
-                    continue
-            result.append(sentence)
+            if words:
+                result.append(" " + " ".join(words))
         return result
