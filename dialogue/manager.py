@@ -44,7 +44,10 @@ from dialogue.perception import Perceiver, Perception
 from dialogue.policies.control import penalty, realise_action
 from dialogue.state import InformationState, observe_learner, observe_tutor, start_object, trust
 
-__all__ = ["DialogueManager", "Event", "Learner", "TurnResult", "TutorInput", "load_manager", "start_object"]
+__all__ = [
+    "Conversation", "DialogueManager", "Event", "Exchange", "Learner", "TurnResult", "TutorInput", "converse",
+    "load_manager", "start_object",
+]
 
 #: What a front end may pass as the tutor's turn: text, ASR n-best, or acts.
 TutorInput = str | Sequence[tuple[str, float | None]] | Sequence[Act]
@@ -259,3 +262,68 @@ class Learner:
             action = self.threshold_policy.choose(observation, {"accuracies": list(self.accuracies)})
             self.threshold = move_threshold(self.threshold, action, self.config.threshold)
         self.state = None
+
+
+@dataclass(frozen=True)
+class Exchange:
+    """One turn of a simulated conversation, as said and as understood."""
+
+    speaker: Literal["T", "L"]
+    text: str
+    acts: tuple[Act, ...]  # what the speaker meant
+    understood: tuple[Act, ...] = ()  # tutor turns: what the learner's NLU made of the words
+
+
+@dataclass(frozen=True)
+class Conversation:
+    exchanges: tuple[Exchange, ...]
+    state: InformationState
+    events: tuple[Event, ...]
+    success_reward: float = 10.0
+
+    @property
+    def reward(self) -> float:
+        """R_glob of the dialogue (eq. 6) with the configured success reward, or minus cost when unsettled."""
+        bonus = self.success_reward if self.state.finished and not self.state.trusted else 0.0
+        return bonus - self.state.cost - self.state.penalty
+
+
+def converse(manager: DialogueManager, tutor, state: InformationState, truth: dict[str, str],
+             rng: np.random.Generator, max_turns: int | None = None) -> Conversation:
+    """Play one object dialogue between the learner (through ``turn``) and a simulated tutor.
+
+    The tutor's words go through the learner's NLU when both have text, so a
+    simulated run exercises the same path as a person typing in the chat.
+    """
+    max_turns = max_turns or manager.config.dialogue.max_turns
+    exchanges: list[Exchange] = []
+    result = manager.open(state)
+    events = list(result.events)
+    if result.acts:
+        exchanges.append(Exchange("L", result.text, result.acts))
+    state = result.state
+    learner_turns = 1 if result.acts else 0
+    def tutor_turn(state: InformationState) -> TurnResult | None:
+        meant, text, heard = tutor.respond(state.history, truth, rng)
+        if not meant and not text:
+            return None
+        result = manager.turn(state, text if (text and manager.nlu is not None) else heard)
+        exchanges.append(Exchange("T", text, meant, result.understood))
+        events.extend(result.events)
+        return result
+
+    while not state.trusted and learner_turns < max_turns:
+        result = tutor_turn(state)
+        if result is None:  # the tutor says nothing: the learner speaks again
+            result = manager._respond(state, ())
+            events.extend(result.events)
+        state = result.state
+        if result.acts:
+            exchanges.append(Exchange("L", result.text, result.acts))
+            learner_turns += 1
+        if state.finished:
+            if result.acts:  # the learner acknowledged: the tutor has a closing turn ("good job")
+                closing = tutor_turn(state)
+                state = closing.state if closing is not None else state
+            break
+    return Conversation(tuple(exchanges), state, tuple(events), manager.config.dialogue.success_reward)

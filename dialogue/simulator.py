@@ -202,6 +202,7 @@ class NgramTutor:
 
     def distribution(self, tokens: Sequence[str]) -> dict[str, float]:
         """P(next tutor token | the dialogue's tokens so far), over the vocabulary plus unseen."""
+        tokens = list(tokens) or [LISTEN_TOKEN]  # the tutor speaking first: the learner listened
         initiative = initiative_of(tokens)
         return dict(self._distribution(initiative, tuple([START, *tokens][-(self.order - 1):]) if self.order > 1 else ()))
 

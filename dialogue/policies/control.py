@@ -16,8 +16,8 @@ Penalties (the *Penal* of R_glob = 10 - Cost - Penal), sizes in
 
 * unanswered: the tutor asked and the learner listened or asked back (or just
   said "okay" to a WH-question);
-* incoherent: acknowledging when nothing was taught, or asking / guessing /
-  informing again once the label was taught.
+* incoherent: acknowledging when nothing was taught, saying "I don't know" when
+  nobody asked, or asking / guessing / informing again once the label was taught.
 
 >>> from dialogue.acts import parse_acts
 >>> from dialogue.config import CostConfig
@@ -93,8 +93,9 @@ def realise_action(state: InformationState, action: str) -> tuple[Act, ...]:
 def penalty(state: InformationState, action: str, config: DialogueConfig) -> float:
     """Penal for taking ``action`` in ``state`` (before the learner's turn)."""
     names = {a.name for a in state.tutor_acts or ()}
+    asked = "ask" in names or "polar" in names
     total = 0.0
-    if "ask" in names or "polar" in names:
+    if asked:
         wh_only = "ask" in names and "polar" not in names
         if action in ("listen", "wh") or (action == "ack" and wh_only):
             total += config.penalty_unanswered
@@ -103,6 +104,8 @@ def penalty(state: InformationState, action: str, config: DialogueConfig) -> flo
             total += config.penalty_incoherent
     elif action == "ack" and "polar" not in names:
         total += config.penalty_incoherent
+    elif action == "dont_know" and not asked:
+        total += config.penalty_incoherent  # "I don't know" answers a question; unasked it asks nothing
     return total
 
 
