@@ -42,6 +42,8 @@ class Matcher:
         self._by_word: dict[str, list[_Rule]] = {}
         self._anywhere: list[_Rule] = []
         self._name_to_attr = {n: a for a, attr in grammar.attributes.items() for n in attr.names}
+        self._articles = frozenset(d for d in grammar.language.determiners
+                                   if " " not in d and d not in grammar.language.stop_words)
         order = 0
         for intent in grammar.intents:
             for text, line in intent.patterns:
@@ -103,6 +105,15 @@ class Matcher:
     def _acts_of(self, rule: _Rule, match, context_attributes: Sequence[str],
                  labels_after_question: bool, context_labels: frozenset) -> list[Act] | None:
         slots = rule.pattern.slot_text(match)
+        for group, slot in rule.pattern.groups.items():
+            # An article the pattern spelled out ("is it (a|an) {value}") still belongs to the
+            # value: "an orange" is the fruit, "orange" the colour.
+            start = match.start(group)
+            if slot != "attr" and start > 0:
+                before = match.string.rfind(" ", 0, start)
+                word = match.string[before + 1 : start]
+                if word in self._articles and slot in slots:
+                    slots[slot] = f"{word} {slots[slot]}"
         labels = rule.intent.labels == "always" or (rule.intent.labels == "after_question" and labels_after_question)
         values: dict[str, tuple[tuple[str, str], ...]] = {}
         named = self._name_to_attr.get(slots.get("attr", ""))
