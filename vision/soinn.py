@@ -841,7 +841,9 @@ class LBSOINN:
         W = arrays["weights"]
         n = len(W)
         dim = meta.get("dim")
-        expected = {"weights": ((n, dim), np.float32), "labels": ((n,), np.int32), "won": ((n,), np.bool_),
+        if dim is None and n:
+            raise fail("nodes without a feature dimension")
+        expected = {"weights": ((n, dim if dim is not None else W.shape[-1]), np.float32), "labels": ((n,), np.int32), "won": ((n,), np.bool_),
                     **{k: ((n,), np.float64) for k in ("wins", "points", "sum_eu", "sum_co", "periods")}}
         if n and (not isinstance(dim, int) or dim < 1):
             raise fail(f"bad feature dimension {dim!r}")

@@ -1,0 +1,374 @@
+"""The LB-SOINN's rules on hand-made 2-D data, its invariants, its file format, and a real learning curve."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from robotio.atomic import FormatError
+from vision.config import SoinnConfig
+from vision.soinn import LBSOINN
+
+
+def pts(*rows: list[float]) -> np.ndarray:
+    return np.array(rows, dtype=np.float32)
+
+
+def plain(**kw) -> LBSOINN:
+    """No periodic passes unless asked: the per-input rules alone."""
+    return LBSOINN(**{"denoise": False, "load_balance": False, "lambda_": 10_000, **kw})
+
+
+def blobs(seed: int, n: int, classes: int = 3, d: int = 2, spread: float = 0.6) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    centres = rng.uniform(-5, 5, (classes, d))
+    y = rng.integers(0, classes, n)
+    return (centres[y] + rng.normal(0, spread, (n, d))).astype(np.float32), y
+
+
+# ----------------------------------------------------------------- the rules
+
+def test_first_two_inputs_become_nodes_and_set_the_bounds():
+    net = plain().partial_fit(pts([0, 0], [10, 0]), ["a", "a"])
+    assert net.n_nodes_ == 2 and net.edges_() == {}
+    eu_lo, eu_hi, co_lo, co_hi = net.bounds_
+    assert eu_lo == eu_hi == pytest.approx(10.0)
+
+
+def test_close_input_moves_winner_by_one_over_wins_and_neighbour_by_a_hundredth():
+    net = plain().partial_fit(pts([0, 0], [10, 0], [1, 0]), ["a", "a", "a"])
+    assert net.n_nodes_ == 2
+    np.testing.assert_allclose(net.nodes_, [[0.5, 0], [10 + (1 - 10) / 200, 0]], atol=1e-6)
+    assert net.wins_.tolist() == [2.0, 1.0]
+    assert net.edges_() == {(0, 1): 0}  # same-label winners get an edge of age 0
+
+
+def test_novel_input_and_label_mismatch_are_inserted():
+    net = plain().partial_fit(pts([0, 0], [10, 0], [1, 0]), ["a"] * 3)
+    net.partial_fit(pts([0, 30]), ["a"])  # far beyond both thresholds
+    assert net.n_nodes_ == 3
+    net.partial_fit(pts([0.5, 0.1]), ["b"])  # right next to an "a" node, but labelled b
+    assert net.n_nodes_ == 4 and net.node_labels_.tolist() == ["a", "a", "a", "b"]
+    np.testing.assert_allclose(net.nodes_[3], [0.5, 0.1])
+
+
+def test_no_edge_between_winners_of_different_labels():
+    net = plain().partial_fit(pts([0, 0], [3, 0]), ["a", "b"])
+    net.partial_fit(pts([0.5, 0]), ["a"])  # winner a (updated), second winner b
+    assert net.n_nodes_ == 2 and net.edges_() == {}
+    assert net.nodes_[0, 0] == pytest.approx(0.25)
+
+
+def test_edges_age_with_their_winner_and_expire_past_age_max():
+    net = plain(age_max=2).partial_fit(pts([0, 0], [10, 0], [1, 0], [-10, 0]), ["a"] * 4)
+    assert net.edges_() == {(0, 1): 0}
+    ages = []
+    for _ in range(3):  # node 0 wins with node 2 second: its edge to node 1 ages
+        net.partial_fit(pts([-1, 0]), ["a"])
+        ages.append(net.edges_().get((0, 1)))
+    assert ages == [1, 2, None]
+    assert (0, 2) in net.edges_()
+
+
+def test_load_balancing_splits_an_overloaded_node_towards_its_busiest_neighbour():
+    net = LBSOINN(denoise=False, lambda_=10, load_ratio=1.5)
+    X = pts([0, 0], [1, 0], *[[0.05, 0]] * 8)
+    net.partial_fit(X, ["a"] * 10)
+    assert net.n_nodes_ == 3
+    q, f, r = net.nodes_
+    np.testing.assert_allclose(r, (q + f) / 2, atol=1e-6)
+    assert set(net.edges_()) == {(0, 2), (1, 2)}  # q-f replaced by q-r-f
+    wins = net.wins_
+    assert wins[2] == pytest.approx((wins[0] + wins[1]) / 2)
+    assert wins[0] == pytest.approx(9 * (1 - 1 / 4))  # decay 1 - 1/(2d), d = 2
+
+
+def test_load_balancing_leaves_a_balanced_class_alone():
+    net = LBSOINN(denoise=False, lambda_=10)
+    net.partial_fit(pts([0, 0], [1, 0], *[[0.05, 0], [0.95, 0]] * 4), ["a"] * 10)
+    assert net.n_nodes_ == 2
+
+
+def test_denoising_removes_isolated_nodes_but_never_a_class_s_last_ones():
+    X = pts([0, 0], [1, 0], *[[0.1, 0], [0.9, 0]] * 3, [20, 20], [-20, 20])
+    y = ["a"] * 8 + ["b", "c"]
+    kept = LBSOINN(lambda_=10, load_balance=False, min_class_nodes=1).partial_fit(X, y)
+    assert sorted(kept.node_labels_.tolist()) == ["a", "a", "b", "c"]  # b and c: one node each, spared
+    gone = LBSOINN(lambda_=10, load_balance=False, min_class_nodes=0).partial_fit(X, y)
+    assert gone.node_labels_.tolist() == ["a", "a"]
+    assert gone.classes_.tolist() == ["a", "b", "c"]  # labels stay known
+    off = LBSOINN(lambda_=10, load_balance=False, denoise=False, min_class_nodes=0).partial_fit(X, y)
+    assert off.n_nodes_ == 4
+
+
+def test_denoising_waits_for_the_period():
+    X = pts([0, 0], [1, 0], [20, 20])
+    net = LBSOINN(lambda_=4, load_balance=False, min_class_nodes=0).partial_fit(X, ["a", "a", "b"])
+    assert net.n_nodes_ == 3
+    net.partial_fit(pts([0.1, 0]), ["a"])  # the 4th input closes the period
+    assert "b" not in net.node_labels_.tolist()  # the isolated node went
+
+
+# ----------------------------------------------------------------- invariants
+
+def _pair_extremes(net: LBSOINN) -> tuple[float, float, float, float]:
+    W = net.nodes_.astype(np.float64)
+    i, j = np.triu_indices(len(W), 1)
+    eu = np.linalg.norm(W[i] - W[j], axis=1)
+    co = 1 - (W[i] * W[j]).sum(1) / (np.linalg.norm(W[i], axis=1) * np.linalg.norm(W[j], axis=1))
+    return eu.min(), eu.max(), co.min(), co.max()
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_bounds_are_the_extremes_over_every_node_pair_ever(seed):
+    X, y = blobs(seed, 300, spread=1.0)
+    X += 8.0  # keep away from the origin so cosines are well conditioned
+    net = LBSOINN(lambda_=50, denoise=False, load_ratio=2.0)
+    seen = [np.inf, -np.inf, np.inf, -np.inf]
+    for k in range(len(X)):
+        net.partial_fit(X[k : k + 1], y[k : k + 1])
+        if net.n_nodes_ >= 2:
+            lo_e, hi_e, lo_c, hi_c = _pair_extremes(net)
+            seen = [min(seen[0], lo_e), max(seen[1], hi_e), min(seen[2], lo_c), max(seen[3], hi_c)]
+            # float32 weights and dot products: distances agree to the rounding of the
+            # squared norms, about sqrt(1e-7) times the norms (here ~10)
+            got = np.array(net.bounds_)
+            np.testing.assert_allclose(got[[0, 1]], seen[:2], rtol=1e-4, atol=5e-3)
+            np.testing.assert_allclose(got[[2, 3]], seen[2:], rtol=1e-4, atol=1e-6)
+
+
+def test_mini_batches_give_the_same_network_as_one_input_at_a_time():
+    X, y = blobs(3, 900, classes=4, d=8, spread=1.0)
+    one = LBSOINN(batch_size=1, lambda_=100).partial_fit(X, y)
+    many = LBSOINN(batch_size=128, lambda_=100).partial_fit(X, y)
+    assert one.n_nodes_ == many.n_nodes_
+    assert one.node_labels_.tolist() == many.node_labels_.tolist()
+    assert one.edges_() == many.edges_()
+    np.testing.assert_allclose(one.nodes_, many.nodes_, rtol=1e-5, atol=1e-5)
+
+
+def test_same_inputs_same_network():
+    X, y = blobs(4, 400)
+    a = LBSOINN().partial_fit(X, y)
+    b = LBSOINN().partial_fit(X, y)
+    assert np.array_equal(a.nodes_, b.nodes_) and a.edges_() == b.edges_()
+
+
+@given(st.integers(0, 10_000), st.integers(1, 40))
+def test_probabilities_are_finite_and_sum_to_one(seed, n):
+    X, y = blobs(seed, n, classes=3)
+    net = LBSOINN(lambda_=7).partial_fit(X, y)
+    queries = np.vstack([X, blobs(seed + 1, 5)[0], net.nodes_])  # nodes themselves: D <= 0
+    proba = net.predict_proba(queries)
+    assert proba.shape == (len(queries), len(net.classes_))
+    assert np.isfinite(proba).all() and (proba >= 0).all()
+    np.testing.assert_allclose(proba.sum(axis=1), 1.0, rtol=1e-9)
+    assert set(net.predict(queries)) <= set(net.classes_)
+
+
+def test_an_input_on_top_of_a_node_is_certain():
+    net = plain().partial_fit(pts([0, 0], [0.5, 0], [10, 0]), ["a", "a", "b"])
+    assert net.n_nodes_ == 3
+    proba = net.predict_proba(pts([0, 0], [10, 0]))  # D <= 0: floored, not infinite
+    assert proba[0, 0] > 0.999 and proba[1, 1] > 0.999
+
+
+def test_distance_is_eq3_with_the_node_pair_bounds():
+    net = plain().partial_fit(pts([1, 0], [3, 0], [1, 0.5]), ["a", "b", "a"])
+    eu_lo, eu_hi, co_lo, co_hi = net.bounds_
+    assert (eu_lo, eu_hi) == pytest.approx((0.5, np.hypot(2, 0.5)))
+    alpha = 1.001**-2
+    q = np.array([2.0, 1.0])
+    expected = []
+    for w in net.nodes_:
+        eu = np.linalg.norm(q - w)
+        co = 1 - q @ w / (np.linalg.norm(q) * np.linalg.norm(w))
+        expected.append(alpha * (eu - eu_lo) / (1 + eu_hi - eu_lo) + (1 - alpha) * (co - co_lo) / (1 + co_hi - co_lo))
+    inv = 1 / np.array(expected)
+    score = np.array([(inv[0] + inv[2]) / 2, inv[1]])  # eq. (1): mean inverse distance per class
+    np.testing.assert_allclose(net.predict_proba(q[None].astype(np.float32))[0], score / score.sum(), rtol=1e-4)
+
+
+def test_learning_a_new_class_keeps_the_old_ones():
+    X, y = blobs(5, 600, classes=4)
+    old, new = y < 3, y == 3
+    net = LBSOINN().partial_fit(X[old][:400], y[old][:400])
+    before = (net.predict(X[old][400:]) == y[old][400:]).mean()
+    net.partial_fit(X[new], y[new])
+    assert net.classes_.tolist() == [*sorted(set(y[old][:400].tolist()), key=y[old].tolist().index), 3]
+    after = (net.predict(X[old][400:]) == y[old][400:]).mean()
+    assert after >= before - 0.02
+    assert (net.predict(X[new]) == 3).mean() > 0.9
+
+
+def test_classes_appear_in_order_of_first_sight_and_columns_follow():
+    net = plain().partial_fit(pts([0, 0], [10, 10], [20, 0], [0.5, 0]), ["zebra", "apple", "mug", "zebra"])
+    assert net.classes_.tolist() == ["zebra", "apple", "mug"]
+    assert net.predict_proba(pts([20, 0.1])).argmax() == 2
+
+
+# ------------------------------------------------------------------- voting
+
+def two_classes() -> LBSOINN:
+    return plain().partial_fit(pts([0, 0], [10, 0], [0, 0.5], [10, 0.5]), ["a", "b", "a", "b"])
+
+
+def test_object_vote_share_is_the_confidence():
+    net = two_classes()
+    vote = net.classify_object(pts([0.1, 0], [0.2, 0], [9.9, 0]))
+    assert vote.label == "a"
+    assert vote.confidence == pytest.approx(2 / 3)
+    assert vote.shares == pytest.approx({"a": 2 / 3, "b": 1 / 3})
+
+
+def test_object_vote_tie_goes_to_the_more_confident_class():
+    net = two_classes()
+    vote = net.classify_object(pts([4.9, 0], [9.99, 0]))  # one view each; b's is near-certain
+    assert vote.label == "b" and vote.confidence == 0.5
+
+
+def test_empty_memory_answers_with_no_classes():
+    net = LBSOINN()
+    assert net.predict_proba(pts([1, 2])).shape == (1, 0)
+    assert net.predict(pts([1, 2])).tolist() == [None]
+    vote = net.classify_object(pts([1, 2]))
+    assert (vote.label, vote.confidence, vote.shares) == (None, 0.0, {})
+    assert net.classes_.tolist() == [] and net.n_nodes_ == 0
+
+
+# ------------------------------------------------------------- bad input
+
+@pytest.mark.parametrize(
+    ("X", "y", "message"),
+    [
+        (pts([0, np.nan]), ["a"], "NaN or infinity \\(row 0\\)"),
+        (pts([0, 1], [np.inf, 0]), ["a", "a"], "row 1"),
+        (pts([0, 1, 2]), ["a"], "3 features per row but this LB-SOINN holds 2-d"),
+        (np.zeros(2, dtype=np.float32), ["a"], "must be 2-D"),
+        (pts([0, 1]), ["a", "b"], "1 samples but 2 labels"),
+        (pts([0, 1]), [1.5], "strings or integers"),
+        (pts([0, 1]), [3], "all strings or all integers"),
+    ],
+)
+def test_bad_input_is_refused_clearly(X, y, message):
+    net = plain().partial_fit(pts([0, 0], [1, 1]), ["a", "b"])
+    with pytest.raises(ValueError, match=message):
+        net.partial_fit(X, y)
+    assert net.n_nodes_ == 2 and net.classes_.tolist() == ["a", "b"]  # nothing half-learned
+
+
+def test_bad_parameters_are_refused():
+    with pytest.raises(ValueError, match="eta must be"):
+        LBSOINN(eta=1.0)
+    with pytest.raises(ValueError, match="lambda_ must be"):
+        LBSOINN(lambda_=0)
+
+
+def test_built_from_the_config_section():
+    net = LBSOINN.from_config(SoinnConfig(lambda_=50, min_class_nodes=1))
+    assert net.lambda_ == 50 and net.min_class_nodes == 1 and net.eta == 1.001
+
+
+# ------------------------------------------------------------- save / load
+
+def test_save_load_round_trip_predicts_and_learns_identically(tmp_path):
+    X, y = blobs(6, 500, classes=4, d=5)
+    net = LBSOINN(lambda_=64).partial_fit(X[:450], y[:450])
+    net.save(tmp_path / "memory.npz")
+    back = LBSOINN.load(tmp_path / "memory.npz")
+    assert back.get_params() == net.get_params()
+    np.testing.assert_array_equal(back.predict_proba(X), net.predict_proba(X))
+    net.partial_fit(X[450:], y[450:])
+    back.partial_fit(X[450:], y[450:])
+    assert np.array_equal(back.nodes_, net.nodes_) and back.edges_() == net.edges_()
+    assert back.bounds_ == net.bounds_ and back.n_inputs_ == net.n_inputs_ == 500
+
+
+def test_empty_network_round_trips(tmp_path):
+    LBSOINN().save(tmp_path / "empty.npz")
+    assert LBSOINN.load(tmp_path / "empty.npz").n_nodes_ == 0
+
+
+def _resave(path, **changes):
+    with np.load(path, allow_pickle=False) as archive:
+        arrays = {k: archive[k] for k in archive.files}
+    arrays.update(changes)
+    np.savez(path, **arrays)
+
+
+@pytest.fixture
+def saved(tmp_path):
+    path = tmp_path / "m.npz"
+    LBSOINN().partial_fit(*blobs(7, 100)).save(path)
+    return path
+
+
+def test_load_refuses_a_file_that_is_not_a_network(tmp_path):
+    (tmp_path / "x.npz").write_text("hello")
+    with pytest.raises(FormatError, match="not an LB-SOINN file"):
+        LBSOINN.load(tmp_path / "x.npz")
+    with pytest.raises(FormatError, match="file not found"):
+        LBSOINN.load(tmp_path / "missing.npz")
+
+
+def test_load_refuses_nan_weights(saved):
+    with np.load(saved) as archive:
+        W = archive["weights"].copy()
+    W[0, 0] = np.nan
+    _resave(saved, weights=W)
+    with pytest.raises(FormatError, match="'weights' contains NaN"):
+        LBSOINN.load(saved)
+
+
+def test_load_refuses_wrong_dtype_and_bad_edges(saved):
+    with np.load(saved) as archive:
+        W, edges = archive["weights"], archive["edges"].copy()
+    _resave(saved, weights=W.astype(np.float64))
+    with pytest.raises(FormatError, match="'weights' is float64"):
+        LBSOINN.load(saved)
+    _resave(saved, weights=W, edges=np.vstack([edges, [0, 10_000, 0]]))
+    with pytest.raises(FormatError, match="'edges' rows"):
+        LBSOINN.load(saved)
+
+
+def test_load_refuses_another_version(saved):
+    with np.load(saved) as archive:
+        meta = str(archive["meta"]).replace('"version": 1', '"version": 99')
+    _resave(saved, meta=np.array(meta))
+    with pytest.raises(FormatError, match="version 99 is not supported"):
+        LBSOINN.load(saved)
+
+
+def test_save_is_atomic_a_failed_write_keeps_the_old_file(saved, monkeypatch):
+    import vision.soinn as soinn
+
+    before = saved.read_bytes()
+
+    def boom(*_args, **_kw):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(soinn.np, "savez", boom)
+    with pytest.raises(OSError):
+        LBSOINN().partial_fit(*blobs(8, 20)).save(saved)
+    assert saved.read_bytes() == before
+
+
+# -------------------------------------------------------- a real data set
+
+def test_learning_curve_on_digits():
+    datasets = pytest.importorskip("sklearn.datasets")
+    X, y = datasets.load_digits(return_X_y=True)
+    rng = np.random.default_rng(0)
+    order = rng.permutation(len(X))
+    X, y = X[order].astype(np.float32), y[order]
+    train, test = slice(0, 1300), slice(1300, None)
+    net = LBSOINN(denoise=False)
+    curve = []
+    for stop in (100, 400, 1300):
+        seen = net.n_inputs_
+        net.partial_fit(X[train][seen:stop], y[train][seen:stop])
+        curve.append((net.predict(X[test]) == y[test]).mean())
+    assert curve[0] < curve[1] <= curve[2] + 0.01
+    assert curve[2] > 0.92
