@@ -48,6 +48,8 @@ __all__ = [
     "check_templates",
     "load_nlg",
     "required_signatures",
+    "sample_acts",
+    "typical_context",
 ]
 
 TEMPLATES_VERSION = 1
@@ -184,12 +186,12 @@ class NLG:
                 index = counts.index(max(counts))
             else:
                 index = int(rng.choice(len(templates), p=self.probabilities(signature)))
-            pieces.append(self._fill(templates[index].text, part))
+            pieces.append(self.fill(templates[index].text, part))
         return " ".join(p for p in pieces if p)
 
     def _plan(self, acts: tuple[Act, ...]) -> list[tuple[str, tuple[Act, ...]]]:
         """Split acts into pieces that have templates: the whole turn, else act by act, else slot by slot."""
-        canonical = tuple(self._canonical(a) for a in acts)
+        canonical = tuple(self.canonical(a) for a in acts)
         signature = act_signature(canonical)
         if signature in self.templates or not canonical:
             if not canonical:
@@ -211,7 +213,7 @@ class NLG:
                 raise NlgError(f"no {self.speaker} template for {sig} (in {self.source})")
         return plan
 
-    def _canonical(self, act: Act) -> Act:
+    def canonical(self, act: Act) -> Act:
         """``ask(attr=obj)`` is ``ask()``, as the NLU reads it."""
         if ACT_SLOT_RULES[act.name] == "attr" and act.slots and act.slots[0][1] == self._nlu.default_attribute:
             return Act(act.name)
@@ -229,7 +231,7 @@ class NLG:
         word = self.readable(attribute, value)
         return ("an " if word[:1] in "aeiou" else "a ") + word
 
-    def _fill(self, text: str, acts: tuple[Act, ...]) -> str:
+    def fill(self, text: str, acts: tuple[Act, ...]) -> str:
         # Placeholders take the acts' values in order: in "no, it is not {obj}, it is {obj:a}"
         # for reject(obj=shampoo); inform(obj=stapler) the first {obj} is shampoo, the second stapler.
         values: dict[str, list[str]] = {}
@@ -366,6 +368,40 @@ def load_nlg(templates_dir: str | Path | None = None, corpus: Corpus | None = No
         raise YamlError(path, [(line, msg) for _, line, msg in problems])
     nlg.count_corpus(corpus if corpus is not None else load_corpus(attributes=nlu.attributes))
     return nlg
+
+
+def typical_context(acts: Sequence[Act]) -> tuple[Act, ...]:
+    """The other speaker's previous acts under which ``acts`` is most naturally said.
+
+    Used to check that templates parse back: an echoing ``ack(obj=apple)`` ("okay,
+    apple") follows being told ``inform(obj=apple)``; a ``reject(obj=apple)`` follows
+    the guess ``polar(obj=apple)``; a bare value answers a question about it.
+    """
+    for act in acts:
+        if act.name == "ack" and act.slots:
+            return (Act("inform", act.slots),)
+        if act.name == "reject" and act.slots:
+            return (Act("polar", act.slots),)
+        if act.name in ("ack", "reject"):
+            return (Act("polar", (("obj", "apple"),)),)
+        if act.name == "inform":
+            first = act.slots[0][0]
+            return (Act("ask", (("attr", first),)),)
+    return ()
+
+
+def sample_acts(signature: str, values: dict[str, str]) -> tuple[Act, ...]:
+    """Acts of ``signature`` filled with ``values`` (attribute -> value)."""
+    acts = []
+    for name, slots in signature_slots(signature):
+        pairs = []
+        for slot in slots:
+            if slot.startswith("attr="):
+                pairs.append(("attr", slot[5:]))
+            else:
+                pairs.append((slot, values[slot]))
+        acts.append(Act(name, tuple(pairs)))
+    return tuple(acts)
 
 
 def template_frequencies(nlg: NLG) -> Iterable[tuple[str, Template, float]]:
