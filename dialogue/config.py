@@ -70,6 +70,8 @@ class DialogueConfig(StrictModel):
     success_reward: float = Field(10.0, description="the 10 of R_glob = 10 - Cost - Penal, earned when a dialogue settles the label")
     penalty_unanswered: float = Field(5.0, ge=0, description="Penal for leaving a tutor question unanswered (listening, asking back)")
     penalty_incoherent: float = Field(2.0, ge=0, description="Penal for an act that does not fit, e.g. acknowledging when nothing was taught")
+    penalty_wild_guess: float = Field(2.0, ge=0, description="Penal for offering a label (polar, inform) with confidence under unconfident_below")
+    min_visits: int = Field(10, ge=0, description="the learned policy decides states trained at least this often; the hand-written rules decide the rest")
 
 
 class SarsaConfig(StrictModel):

@@ -164,15 +164,24 @@ class DialogueManager:
 
 
 def load_manager(config: Config = Config(), policy_path: str | Path | None = None,
-                 with_language: bool = True, seed: int | None = 0) -> DialogueManager:
-    """The shipped learner: the trained dialogue policy (rules where it never trained), NLU, NLG."""
+                 with_language: bool = True, seed: int | None = 0, rules_only: bool = False) -> DialogueManager:
+    """The shipped learner: the trained dialogue policy (rules where it never trained), NLU, NLG.
+
+    ``policy_path`` defaults to ``policies/dialogue.json``; ``rules_only`` uses the
+    hand-written policy instead.
+    """
     from dialogue.policies.control import load_dialogue_policy
     from dialogue.policies.rules import load_rules
 
     folder = config.paths.resolve("policies")
     rules = load_rules(folder / "rules.yaml")
     path = Path(policy_path) if policy_path is not None else folder / "dialogue.json"
-    policy = load_dialogue_policy(path, fallback=rules) if path.exists() else rules
+    if rules_only:
+        policy = rules
+    elif policy_path is not None or path.exists():
+        policy = load_dialogue_policy(path, fallback=rules, min_visits=config.dialogue.min_visits)
+    else:
+        policy = rules  # before the first training run: the hand-written policy
     nlu = nlg = None
     if with_language:
         from dialogue.nlg import load_nlg

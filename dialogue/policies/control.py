@@ -16,8 +16,15 @@ Penalties (the *Penal* of R_glob = 10 - Cost - Penal), sizes in
 
 * unanswered: the tutor asked and the learner listened or asked back (or just
   said "okay" to a WH-question);
-* incoherent: acknowledging when nothing was taught, saying "I don't know" when
-  nobody asked, or asking / guessing / informing again once the label was taught.
+* incoherent: acknowledging when nothing was taught, saying "I don't know" or
+  informing when nobody asked, or asking / guessing / informing again once the
+  label was taught;
+* wild guess: offering a label (polar, inform) with cStatus 0, i.e. confidence
+  under 0.5. The paper's learner asks a WH-question then and guesses only
+  otherwise (section 3.3.2); as in Yu et al. (2016), who price corrections high
+  to penalise confident errors, a guess the learner itself does not believe
+  spends the tutor's trust. Without it, with correction priced as an inform,
+  a guess right one time in ten already costs less than asking.
 
 >>> from dialogue.acts import parse_acts
 >>> from dialogue.config import CostConfig
@@ -106,30 +113,42 @@ def penalty(state: InformationState, action: str, config: DialogueConfig) -> flo
         total += config.penalty_incoherent
     elif action == "dont_know" and not asked:
         total += config.penalty_incoherent  # "I don't know" answers a question; unasked it asks nothing
+    elif action == "inform" and not asked:
+        total += config.penalty_incoherent  # the learner informs only to answer (DESIGN.md)
+    if action in _NEEDS_LABEL and state.c_status == 0:
+        total += config.penalty_wild_guess
     return total
 
 
 class LearnedDialoguePolicy:
-    """Act greedily on a SARSA Q-table; states training never visited go to ``fallback``."""
+    """Act greedily on a SARSA Q-table, among the actions training tried in that state.
+
+    A state visited fewer than ``min_visits`` times in training (or never) is
+    decided by ``fallback``, the hand-written policy: a handful of samples is
+    not evidence, and an untried action's initial value is not a judgement.
+    """
 
     name = "learned"
 
-    def __init__(self, table, fallback=None):
+    def __init__(self, table, fallback=None, min_visits: int = 10):
         if tuple(table.actions) != ACTIONS:
             raise ValueError(f"a dialogue Q-table must have the actions {list(ACTIONS)}, got {list(table.actions)}")
         self.table = table
         self.fallback = fallback
+        self.min_visits = min_visits
 
     def choose(self, state: InformationState) -> str:
         key = state_key(state)
-        if self.fallback is not None and self.table.visits(key) == 0:
+        mask = action_mask(state)
+        tried = mask & (self.table.visit_counts(key) > 0)
+        if self.fallback is not None and (self.table.visits(key) < self.min_visits or not tried.any()):
             return self.fallback.choose(state)
-        return ACTIONS[self.table.greedy(key, action_mask(state))]
+        return ACTIONS[self.table.greedy(key, tried if tried.any() else mask)]
 
 
-def load_dialogue_policy(path, fallback=None) -> LearnedDialoguePolicy:
+def load_dialogue_policy(path, fallback=None, min_visits: int = 10) -> LearnedDialoguePolicy:
     """Load a trained dialogue Q-table file (see ``policies/README.md``)."""
     from dialogue.policies.sarsa import load_q_table
 
     table, _ = load_q_table(path, MDP_NAME)
-    return LearnedDialoguePolicy(table, fallback)
+    return LearnedDialoguePolicy(table, fallback, min_visits)

@@ -72,8 +72,14 @@ class QTable:
         return float(self.row(state)[i])
 
     def visits(self, state: str) -> int:
+        """How many updates ``state`` received in training (all actions)."""
         v = self._visits.get(state)
         return int(v.sum()) if v is not None else 0
+
+    def visit_counts(self, state: str) -> np.ndarray:
+        """Updates per action of ``state`` (zeros for an unseen state)."""
+        v = self._visits.get(state)
+        return v.copy() if v is not None else np.zeros(len(self.actions), dtype=np.int64)
 
     def add(self, state: str, action: int, delta: float) -> None:
         if state not in self._q:

@@ -21,8 +21,9 @@ from dialogue.envs import THRESHOLD_ACTIONS, DialogueEnv, ThresholdEnv, WorldObj
 from dialogue.perception import Perceiver
 from dialogue.policies.control import ACTIONS
 from dialogue.policies.sarsa import QTable, Sarsa
+from robotio.progress import progress
 
-__all__ = ["EpisodeSummary", "TrainingResult", "train_policies"]
+__all__ = ["EpisodeSummary", "TrainingResult", "train_dialogue_policy", "train_policies"]
 
 
 @dataclass(frozen=True)
@@ -47,7 +48,8 @@ class TrainingResult:
 
 def train_policies(objects: Sequence[WorldObject], make_perceiver: Callable[[], Perceiver], tutor,
                    config: Config, episodes: int, seed: int = 0,
-                   on_episode: Callable[[EpisodeSummary], None] | None = None) -> TrainingResult:
+                   on_episode: Callable[[EpisodeSummary], None] | None = None,
+                   show_progress: bool | None = False) -> TrainingResult:
     """Learn the dialogue and threshold Q-tables together; reproducible for a given seed."""
     if episodes < 1:
         raise ValueError(f"need at least one training episode, got {episodes}")
@@ -60,7 +62,8 @@ def train_policies(objects: Sequence[WorldObject], make_perceiver: Callable[[], 
     world = ThresholdEnv(objects, make_perceiver, dialogue_env, config, learner=dialogue_learner,
                          seed=int(seeds[3].generate_state(1)[0]))
     result = TrainingResult(dialogue_table, threshold_table)
-    for episode in range(episodes):
+    for episode in progress(range(episodes), total=episodes, desc="training", unit="episode",
+                            enabled=show_progress):
         bins = run_threshold_episode(world, learner=threshold_learner)
         summary = EpisodeSummary(episode, bins[-1].cumulative_cost, float(np.mean([b.accuracy for b in bins])),
                                  bins[-1].threshold, sum(b.trusted for b in bins))
@@ -68,3 +71,17 @@ def train_policies(objects: Sequence[WorldObject], make_perceiver: Callable[[], 
         if on_episode is not None:
             on_episode(summary)
     return result
+
+
+def train_dialogue_policy(env: DialogueEnv, dialogues: int, config: Config, seed: int = 0) -> QTable:
+    """Learn the dialogue Q-table alone, on objects drawn by ``env``'s own source (for tests and studies)."""
+    from dialogue.envs import run_dialogue
+
+    table = QTable(ACTIONS, config.sarsa.initial_q)
+    learner = Sarsa(table, config.sarsa, seed)
+    for _ in range(dialogues):
+        if env.objects is None:
+            raise ValueError("train_dialogue_policy needs a DialogueEnv with an objects source")
+        state, truth = env.objects(env.np_random)
+        run_dialogue(env, {"state": state, "truth": truth}, learner=learner)
+    return table

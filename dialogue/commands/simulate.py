@@ -1,0 +1,112 @@
+"""``simulate``: dialogues between the learner and the simulated tutor, as text and acts.
+
+Each dialogue is about one object: its true label is drawn from the corpus's
+objects, the learner's prediction is right with probability ``--right`` and has
+confidence ``--confidence`` (default: uniform in [0, 1)). The learner is the
+shipped learner (trained dialogue policy, NLU, learner templates) driven
+through the same ``turn`` function as the chat; the tutor is the n-gram
+simulator speaking through the tutor templates. ``--fit`` reports the
+simulator's fit on held-out corpus dialogues instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+HELP = "print or write dialogues between the learner and the simulated tutor (text and acts)"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("-n", "--dialogues", type=int, default=5, help="how many dialogues (default 5)")
+    parser.add_argument("--policy", default=None,
+                        help="dialogue Q-table file, or 'rules' for the hand-written policy "
+                             "(default: the shipped policies/dialogue.json)")
+    parser.add_argument("--confidence", type=float, default=None,
+                        help="the learner's object confidence (default: random in [0, 1))")
+    parser.add_argument("--right", type=float, default=0.5, help="chance the learner's prediction is right")
+    parser.add_argument("--threshold", type=float, default=None,
+                        help="confidence threshold (default: the configured initial threshold)")
+    parser.add_argument("--asr-noise", type=float, default=None, help="simulated ASR word error rate")
+    parser.add_argument("--acts-only", action="store_true", help="acts only: no templates, no NLU")
+    parser.add_argument("--jsonl", metavar="FILE", help="also write one JSON object per dialogue here")
+    parser.add_argument("--fit", action="store_true",
+                        help="report the simulator's held-out turn match and perplexity, and exit")
+    parser.add_argument("--seed", type=int, default=None, help="random seed (default: the config's)")
+
+
+def _check(args: argparse.Namespace) -> None:
+    if args.dialogues < 1:
+        raise ValueError("--dialogues must be at least 1")
+    for name in ("confidence", "right", "threshold", "asr_noise"):
+        value = getattr(args, name)
+        if value is not None and not 0.0 <= value <= 1.0:
+            raise ValueError(f"--{name.replace('_', '-')} must lie in [0, 1], got {value}")
+
+
+def run(args: argparse.Namespace, config) -> int:
+    import numpy as np
+
+    from dialogue.acts import acts_to_json, format_acts
+    from dialogue.corpus import load_corpus
+    from dialogue.manager import load_manager
+    from dialogue.perception import Perception
+    from dialogue.simulator import NgramTutor, TutorSimulator, held_out_split
+    from dialogue.state import start_object
+    from robotio.atomic import atomic_write_text
+
+    _check(args)
+    corpus = load_corpus(config.paths.resolve("corpora"))
+    if args.fit:
+        train, test = held_out_split(corpus.dialogues, config.simulator.held_out)
+        model = NgramTutor.fit(train, config.simulator.order, config.dialogue.attributes)
+        keep = set(config.dialogue.attributes)
+        test = [d for d in test if all(set(a.attributes) <= keep for t in d.turns for a in t.acts)]
+        report = {"order": config.simulator.order, "train_dialogues": model.dialogues,
+                  **model.evaluate(test).as_dict()}
+        print(json.dumps(report))
+        return 0
+    if args.asr_noise is not None:
+        config = config.model_copy(update={"simulator": config.simulator.model_copy(update={"asr_noise": args.asr_noise})})
+    seed = config.seed if args.seed is None else args.seed
+    rng = np.random.default_rng(seed)
+    with_text = not args.acts_only
+    tutor = TutorSimulator.from_config(config, corpus, with_text=with_text)
+    policy_path = None if args.policy in (None, "rules") else args.policy
+    manager = load_manager(config, policy_path, with_language=with_text, seed=seed, rules_only=args.policy == "rules")
+    from dialogue.manager import converse
+
+    attribute = config.dialogue.attributes[0]
+    values = sorted(corpus.values(attribute))
+    threshold = config.threshold.initial if args.threshold is None else args.threshold
+    records = []
+    for number in range(1, args.dialogues + 1):
+        truth = values[int(rng.integers(len(values)))]
+        others = [v for v in values if v != truth]
+        predicted = truth if rng.random() < args.right or not others else others[int(rng.integers(len(others)))]
+        confidence = float(rng.random()) if args.confidence is None else args.confidence
+        state = start_object(f"sim-{number}", Perception(predicted, confidence), threshold,
+                             config.dialogue.unconfident_below, attribute)
+        talk = converse(manager, tutor, state, {attribute: truth}, rng)
+        print(f"== dialogue {number}: {truth}, seen as {predicted} ({confidence:.2f}), threshold {threshold:.2f}")
+        if talk.state.trusted:
+            print(f"   classified {predicted} ({confidence:.2f} > {threshold:.2f}): trusted, no question")
+        for ex in talk.exchanges:
+            words = ex.text if ex.text or args.acts_only else "(says nothing)"
+            shown = f"{ex.speaker}: {words}".ljust(46) if with_text else f"{ex.speaker}:"
+            heard = f"   [heard: {format_acts(ex.understood)}]" if ex.speaker == "T" and ex.understood != ex.acts else ""
+            print(f"{shown} {format_acts(ex.acts)}{heard}")
+        print(f"-- cost {talk.state.cost:g}, penalty {talk.state.penalty:g}, R_glob {talk.reward:g}, "
+              f"label {talk.state.final_label or '(none)'}")
+        records.append({
+            "dialogue": number, "truth": truth, "predicted": predicted, "confidence": confidence,
+            "threshold": threshold, "trusted": talk.state.trusted, "cost": talk.state.cost,
+            "penalty": talk.state.penalty, "reward": talk.reward, "label": talk.state.final_label,
+            "turns": [{"speaker": ex.speaker, "text": ex.text, "acts": acts_to_json(ex.acts),
+                       "understood": acts_to_json(ex.understood)} for ex in talk.exchanges],
+        })
+    if args.jsonl:
+        atomic_write_text(args.jsonl, "".join(json.dumps(r, ensure_ascii=False) + "\n" for r in records))
+        print(f"wrote {len(records)} dialogues to {args.jsonl}", file=sys.stderr)
+    return 0

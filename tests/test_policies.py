@@ -1,0 +1,197 @@
+"""Threshold policies (FT, RT, RLT), the hand-written rules, and what the trained dialogue policy does."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from dialogue.acts import parse_acts
+from dialogue.config import Config, CostConfig, ThresholdConfig
+from dialogue.corpus import load_corpus
+from dialogue.envs import THRESHOLD_ACTIONS, DialogueEnv, run_dialogue
+from dialogue.perception import Perception
+from dialogue.policies.control import ACTIONS, MDP_NAME, STATE_FEATURES, LearnedDialoguePolicy, load_dialogue_policy, state_key
+from dialogue.policies.rules import load_rules
+from dialogue.policies.sarsa import QTable, save_q_table
+from dialogue.policies.threshold import FixedThreshold, LearnedThreshold, RuleThreshold, threshold_policy
+from dialogue.policies.training import train_dialogue_policy
+from dialogue.simulator import NgramTutor, TutorSimulator
+from dialogue.state import observe_learner, observe_tutor, start_object
+from robotio.yamlfile import YamlError
+
+CONFIG = Config()
+POLICIES = CONFIG.paths.resolve("policies")
+RULES = load_rules(POLICIES / "rules.yaml")
+CORPUS = load_corpus()
+VALUES = sorted(CORPUS.values("obj"))
+
+
+def state(confidence, label="lemon", threshold=1.0, tutor=None, learner=None):
+    s = start_object("o", Perception(label, confidence), threshold)
+    if learner:
+        s = observe_learner(s, parse_acts(learner))
+    if tutor is not None:
+        s = observe_tutor(s, parse_acts(tutor), CostConfig())
+    return s
+
+
+# ----------------------------------------------------------------------------- threshold policies
+
+
+def test_fixed_threshold_never_moves():
+    ft = FixedThreshold(1.0)
+    assert ft.start(ThresholdConfig()) == 1.0
+    assert {ft.choose("1.00|1", {"accuracies": a}) for a in ([0.2, 0.9], [0.9, 0.2])} == {"keep"}
+
+
+@pytest.mark.parametrize(("accuracies", "action"), [
+    ([], "keep"), ([0.5], "keep"), ([0.5, 0.75], "lower"), ([0.75, 0.5], "raise"), ([0.5, 0.5], "keep"),
+])
+def test_rule_threshold_follows_the_change_of_local_accuracy(accuracies, action):
+    assert RuleThreshold().choose("1.00|1", {"accuracies": accuracies}) == action
+
+
+def test_learned_threshold_is_greedy_and_keeps_in_unseen_states():
+    table = QTable(THRESHOLD_ACTIONS)
+    table.add("0.96|1", THRESHOLD_ACTIONS.index("lower"), 1.0)
+    rlt = LearnedThreshold(table)
+    assert rlt.choose("0.96|1", {}) == "lower" and rlt.choose("0.92|-1", {}) == "keep"
+    with pytest.raises(ValueError, match="needs a trained"):
+        threshold_policy("RLT", ThresholdConfig())
+    with pytest.raises(ValueError, match="unknown threshold setting"):
+        threshold_policy("XT", ThresholdConfig())
+
+
+def test_shipped_threshold_policy_loads():
+    rlt = threshold_policy("RLT", ThresholdConfig(), POLICIES / "threshold.json")
+    assert len(rlt.table) > 0
+    assert all(rlt.choose(s, {}) in THRESHOLD_ACTIONS for s in rlt.table.states)
+
+
+# ----------------------------------------------------------------------------- the hand-written rules
+
+
+@pytest.mark.parametrize(("s", "action"), [
+    (state(0.3), "wh"),
+    (state(0.7), "polar"),
+    (state(0.0, label=None), "wh"),
+    (state(0.3, tutor="ask()", learner="listen()"), "dont_know"),
+    (state(0.7, tutor="ask()", learner="listen()"), "polar"),
+    (state(0.7, tutor="reject()", learner="polar(obj=lemon)"), "wh"),
+    (state(0.7, tutor="reject(); inform(obj=lime)", learner="polar(obj=lemon)"), "ack"),
+    (state(0.7, tutor="ack()", learner="polar(obj=lemon)"), "ack"),
+])
+def test_hand_written_policy(s, action):
+    assert RULES.choose(s) == action
+
+
+def test_rule_files_are_validated_with_lines(tmp_path):
+    bad = tmp_path / "rules.yaml"
+    bad.write_text("version: 1\nrules:\n  - when: {taught: true}\n    do: shout\n  - do: listen\n")
+    with pytest.raises(YamlError, match=r"rules.yaml:4: rules.0.do: .*unknown dialogue action 'shout'"):
+        load_rules(bad)
+    bad.write_text("version: 1\nrules:\n  - when: {c_status: [0]}\n    do: wh\n")
+    with pytest.raises(YamlError, match="last rule must have no conditions"):
+        load_rules(bad)
+    bad.write_text("version: 1\nrules:\n  - when: {tutor: [shout]}\n    do: wh\n  - do: wh\n")
+    with pytest.raises(YamlError, match="unknown tutor act 'shout'"):
+        load_rules(bad)
+
+
+# ----------------------------------------------------------------------------- the learned dialogue policy
+
+
+def draw_object(rng):
+    truth = VALUES[int(rng.integers(len(VALUES)))]
+    confidence = float(rng.random())
+    label = truth if rng.random() < confidence else VALUES[int(rng.integers(len(VALUES)))]
+    return start_object("o", Perception(label, confidence), 1.0), {"obj": truth}
+
+
+def dialogue_env(seed=0):
+    tutor = TutorSimulator(NgramTutor.fit(CORPUS.dialogues, 3, ["obj"]))
+    return DialogueEnv(tutor, CONFIG, draw_object, seed=seed)
+
+
+@pytest.fixture(scope="module")
+def trained():
+    return LearnedDialoguePolicy(train_dialogue_policy(dialogue_env(), 4000, CONFIG, seed=0), RULES)
+
+
+def shipped():
+    return load_dialogue_policy(POLICIES / "dialogue.json", RULES, CONFIG.dialogue.min_visits)
+
+
+def check_behaviour(policy):
+    # WH-question when unconfident, polar question when confident (paper section 3.3.2).
+    assert policy.choose(state(0.2)) == "wh"
+    assert policy.choose(state(0.2, label=None)) == "wh"
+    assert policy.choose(state(0.8)) == "polar"
+    # Acknowledge what was taught.
+    assert policy.choose(state(0.2, tutor="inform(obj=lime)", learner="ask()")) == "ack"
+    assert policy.choose(state(0.8, tutor="reject(); inform(obj=lime)", learner="polar(obj=lemon)")) == "ack"
+    # Never leave a tutor question unanswered, in any state it can meet.
+    for confidence in (0.2, 0.8):
+        for question in ("ask()", "polar(obj=lemon)", "polar(obj=lime)"):
+            s = state(confidence, tutor=question, learner="listen()")
+            assert policy.choose(s) not in ("listen", "wh"), (state_key(s), policy.choose(s))
+    env = dialogue_env(seed=11)
+    unanswered = 0
+    for _ in range(300):
+        s, truth = draw_object(env.np_random)
+        env.reset(options={"state": s, "truth": truth})
+        done = False
+        while not done:
+            asked = env.state.tutor_asked
+            _, _, term, trunc, info = env.step(policy.choose(env.state))
+            unanswered += asked and info["penalty"] >= CONFIG.dialogue.penalty_unanswered
+            done = term or trunc
+    assert unanswered == 0
+
+
+def test_trained_dialogue_policy_behaves_as_the_paper_says(trained):
+    check_behaviour(trained)
+
+
+def test_shipped_dialogue_policy_behaves_as_the_paper_says():
+    check_behaviour(shipped())
+
+
+def test_trained_policy_costs_less_than_always_asking(trained):
+    def mean_return(choose, seed):
+        env = dialogue_env(seed)
+        total = 0.0
+        for _ in range(400):
+            s, truth = draw_object(env.np_random)
+            end = run_dialogue(env, {"state": s, "truth": truth}, choose)
+            total += (CONFIG.dialogue.success_reward if end.finished else 0) - end.cost - end.penalty
+        return total / 400
+
+    always_ask = lambda s: "ack" if s.taught else ("dont_know" if s.tutor_asked else "wh")  # noqa: E731
+    assert mean_return(trained.choose, 5) > mean_return(always_ask, 5) + 0.5
+
+
+def test_saved_policy_loads_and_acts_identically(trained, tmp_path):
+    path = tmp_path / "dialogue.json"
+    save_q_table(path, trained.table, MDP_NAME, STATE_FEATURES, {"dialogues": 4000})
+    loaded = load_dialogue_policy(path, RULES)
+    rng = np.random.default_rng(3)
+    tutor_turns = ["", "ask()", "inform(obj=lime)", "reject()", "ack()", "reject(); inform(obj=lime)",
+                   "polar(obj=lemon)", "greet()", "repeat()"]
+    for _ in range(300):
+        conf = float(rng.random())
+        s = state(conf, label=None if conf < 0.05 else "lemon", learner="polar(obj=lemon)" if conf > 0.5 else "ask()",
+                  tutor=tutor_turns[int(rng.integers(len(tutor_turns)))] or None)
+        assert loaded.choose(s) == trained.choose(s)
+    assert [loaded.table.row(s).tolist() for s in loaded.table.states] == \
+        [trained.table.row(s).tolist() for s in trained.table.states]
+
+
+def test_a_table_for_another_mdp_is_refused(tmp_path):
+    path = tmp_path / "t.json"
+    save_q_table(path, QTable(THRESHOLD_ACTIONS), "adaptive-threshold", ["curThreshold", "levelRel"], {})
+    with pytest.raises(ValueError, match="expected 'dialogue-control'"):
+        load_dialogue_policy(path)
+    with pytest.raises(ValueError, match="must have the actions"):
+        LearnedDialoguePolicy(QTable(["a"]))
+    assert ACTIONS == ("wh", "polar", "dont_know", "ack", "listen", "inform")
