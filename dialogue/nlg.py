@@ -377,13 +377,15 @@ def typical_context(acts: Sequence[Act]) -> tuple[Act, ...]:
     apple") follows being told ``inform(obj=apple)``; a ``reject(obj=apple)`` follows
     the guess ``polar(obj=apple)``; a bare value answers a question about it.
     """
+    valued = [a for a in acts if a.slots and ACT_SLOT_RULES[a.name] != "attr"]
     for act in acts:
         if act.name == "ack" and act.slots:
             return (Act("inform", act.slots),)
         if act.name == "reject" and act.slots:
             return (Act("polar", act.slots),)
         if act.name in ("ack", "reject"):
-            return (Act("polar", (("obj", "apple"),)),)
+            # "no, it's orange": a guess about the attribute the rest of the turn is about.
+            return (Act("polar", valued[0].slots if valued else (("obj", "apple"),)),)
         if act.name == "inform":
             first = act.slots[0][0]
             return (Act("ask", (("attr", first),)),)

@@ -44,9 +44,26 @@ def _words_not_booleans(node: yaml.Node | None) -> None:
                 stack.append(value)
 
 
+_FAST_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def _compose_fast(path: str | Path) -> yaml.Node | None:
+    """The node tree via libyaml when present (the corpus is large; pure-Python YAML is slow).
+
+    Any failure (missing file, not UTF-8, bad YAML) goes through :func:`robotio.load_yaml`,
+    which raises the project's file:line :class:`robotio.YamlError` for it.
+    """
+    try:
+        text = Path(path).read_bytes().decode("utf-8")
+        return yaml.compose(text, Loader=_FAST_LOADER)
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        _, node = load_yaml(path)
+        return node
+
+
 def load_language_yaml(path: str | Path) -> tuple[Any, yaml.Node | None]:
     """Like :func:`robotio.load_yaml` (errors name file and line), with words kept as text."""
-    _, node = load_yaml(path)
+    node = _compose_fast(path)
     if node is None:
         return None, None
     _words_not_booleans(node)
