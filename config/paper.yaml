@@ -63,6 +63,8 @@ dataset:        # view sampling (section 4.2)
   learn_fraction: 0.5
   test_fraction: 0.25
   world_seed: 0
+  sampling_seed: 0
+  world_workers: 0
 paths:
   grammars: grammars
   templates: templates

@@ -59,6 +59,8 @@ class DatasetConfig(StrictModel):
     learn_fraction: float = Field(0.5, gt=0, le=1, description="share of an object's views used for learning")
     test_fraction: float = Field(0.25, gt=0, le=1, description="share of an object's views used for classification")
     world_seed: int = Field(0, description="seed of the embedded synthetic world")
+    sampling_seed: int = Field(0, description="seed of the per-object view sampling and shuffling")
+    world_workers: int = Field(0, ge=0, description="processes generating the world (0 = one per CPU)")
 
     @model_validator(mode="after")
     def _fractions_fit(self) -> DatasetConfig:

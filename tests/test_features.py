@@ -1,0 +1,105 @@
+"""CNN features: the shipped ImageNet backbone, determinism, channel averaging, pluggable networks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from vision.config import FeatureConfig
+from vision.features import FeatureExtractor, backbone_identity
+from vision.preprocess import RGBDView, prepare_view
+
+
+@pytest.fixture(scope="module")
+def extractor():
+    return FeatureExtractor(FeatureConfig(batch_size=4, threads=2))
+
+
+def object_views(n=3, seed=0):
+    rng = np.random.default_rng(seed)
+    views = []
+    for _ in range(n):
+        rgb = rng.integers(0, 255, (60, 50, 3), dtype=np.uint8)
+        yy, xx = np.mgrid[:60, :50]
+        depth = (800 + 0.5 * (xx - 25) ** 2 / 10 + rng.normal(0, 1, (60, 50))).astype(np.uint16)
+        views.append(RGBDView(rgb, depth, None))
+    return views
+
+
+def test_pooled_1280_features_per_view(extractor):
+    features = extractor.features(object_views(5))
+    assert features.shape == (5, 1280) and features.dtype == np.float32
+    assert np.isfinite(features).all() and (features >= 0).all()  # pooled after ReLU6
+
+
+def test_features_are_deterministic(extractor):
+    views = object_views(3)
+    first, second = extractor.features(views), extractor.features(views)
+    assert np.array_equal(first, second)
+    other = FeatureExtractor(FeatureConfig(batch_size=2, threads=1, channels_last=False))
+    assert np.allclose(first, other.features(views), atol=1e-4)  # layout/threads change rounding only
+    assert other.key == extractor.key
+
+
+def test_rgb_and_depth_features_are_averaged(extractor):
+    view = object_views(1)[0]
+    rgb, depth = prepare_view(view, 224, blur=extractor.config.normals_blur)
+    both = extractor.embed(np.stack([rgb, depth]))
+    assert np.allclose(extractor.features([view])[0], both.mean(0), atol=1e-5)
+    rgb_only = RGBDView(view.rgb)
+    assert np.allclose(extractor.features([rgb_only])[0], both[0], atol=1e-5)
+
+
+def test_the_backbone_is_really_imagenet_trained(extractor):
+    # A trained network maps different images to clearly different features; an untrained
+    # (random) one maps everything to nearly the same point after pooling.
+    smooth = np.zeros((1, 224, 224, 3), np.uint8)
+    smooth[0, :, :, 0] = np.linspace(0, 255, 224)[None, :]
+    stripes = np.zeros((1, 224, 224, 3), np.uint8)
+    stripes[0, ::8] = 255
+    a, b = extractor.embed(smooth)[0], extractor.embed(stripes)[0]
+    cosine = a @ b / (np.linalg.norm(a) * np.linalg.norm(b))
+    assert cosine < 0.9
+
+
+class TinyNet(torch.nn.Module):
+    def __init__(self):
+        super().__init__()
+        torch.manual_seed(0)
+        self.conv = torch.nn.Conv2d(3, 8, 3, stride=4)
+
+    def forward(self, x):
+        return torch.relu(self.conv(x))  # (B, 8, h, w): the extractor pools it
+
+
+def test_any_torch_module_plugs_in():
+    net = TinyNet()
+    extractor = FeatureExtractor(FeatureConfig(image_size=64), backbone=net)
+    assert extractor.features(object_views(2)).shape == (2, 8)
+    assert extractor.dim == 8
+
+
+def test_a_torchscript_file_plugs_in_by_path(tmp_path):
+    net = TinyNet().eval()
+    path = tmp_path / "tiny.pt"
+    torch.jit.script(net).save(str(path))
+    from_file = FeatureExtractor(FeatureConfig(backbone=str(path), image_size=64))
+    from_module = FeatureExtractor(FeatureConfig(image_size=64), backbone=net)
+    views = object_views(2)
+    assert np.allclose(from_file.features(views), from_module.features(views), atol=1e-5)
+    assert from_file.key.startswith("torchscript-") and from_file.key != from_module.key
+
+
+def test_bad_backbones_give_clear_errors(tmp_path):
+    with pytest.raises(ValueError, match="no such TorchScript file"):
+        backbone_identity(tmp_path / "absent.pt")
+    junk = tmp_path / "junk.pt"
+    junk.write_bytes(b"not a model")
+    with pytest.raises(ValueError, match="not a TorchScript file"):
+        FeatureExtractor(FeatureConfig(backbone=str(junk)))
+
+
+def test_bad_image_batches_are_refused(extractor):
+    with pytest.raises(ValueError, match="uint8"):
+        extractor.embed(np.zeros((1, 224, 224, 3), np.float32))

@@ -1,0 +1,67 @@
+"""``python -m vision`` verbs, run as a user would: generate, features, teach, classify."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+GENERATE = ["generate", "--seed", "2", "--categories", "lime,soda_can", "--instances", "1",
+            "--frames", "2", "--workers", "1"]
+
+
+def vision(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "vision", *map(str, args)], capture_output=True,
+                          text=True, cwd=cwd, timeout=300)
+
+
+@pytest.fixture(scope="module")
+def world(tmp_path_factory):
+    out = tmp_path_factory.mktemp("cli") / "world"
+    result = vision(*GENERATE[:1], out, *GENERATE[1:])
+    assert result.returncode == 0, result.stderr
+    summary = json.loads(result.stdout)
+    assert (summary["categories"], summary["instances"], summary["views"]) == (2, 2, 12)
+    return out
+
+
+def test_generate_reuses_an_up_to_date_world(world):
+    again = vision(GENERATE[0], world, *GENERATE[1:])
+    assert again.returncode == 0 and json.loads(again.stdout)["reused"] is True
+
+
+def test_features_teach_classify(world, tmp_path):
+    cache = tmp_path / "cache"
+    out = vision("features", world, "--cache", cache)
+    assert out.returncode == 0, out.stderr
+    summary = json.loads(out.stdout)
+    assert summary["computed_views"] == 2 * 9 and summary["dim"] == 1280
+    assert json.loads(vision("features", world, "--cache", cache).stdout)["computed_views"] == 0
+
+    memory = tmp_path / "memory.npz"
+    lime = world / "rgbd-dataset/lime/lime_1"
+    can = world / "rgbd-dataset/soda_can/soda_can_1"
+    for label, folder in (("lime", lime), ("soda can", can)):
+        taught = vision("teach", "--memory", memory, label, folder)
+        assert taught.returncode == 0, taught.stderr
+    assert json.loads(taught.stdout)["classes"] == ["lime", "soda_can"]
+    result = vision("classify", "--memory", memory, "--json", can)
+    assert result.returncode == 0, result.stderr
+    answer = json.loads(result.stdout)
+    assert answer["label"] == "soda_can" and answer["views"] == 6 and answer["confidence"] > 0.5
+    one = vision("classify", "--memory", memory, lime / "lime_1_1_1_crop.png",
+                 "--depth", lime / "lime_1_1_1_depthcrop.png")
+    assert one.returncode == 0 and one.stdout.startswith("lime")
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["classify", "--memory", "{tmp}/absent.npz", "{tmp}"], "no such memory file"),
+    (["features", "{tmp}"], "not a Washington RGB-D layout"),
+    (["generate", "{tmp}/w", "--categories", "kettle"], "no category kettle"),
+])
+def test_errors_are_one_clear_line(tmp_path, args, message):
+    result = vision(*[a.format(tmp=tmp_path) for a in args])
+    assert result.returncode == 2
+    assert message in result.stderr and "Traceback" not in result.stderr

@@ -1,0 +1,263 @@
+"""The Washington RGB-D Object Dataset reader, with the paper's view sampling and cached features.
+
+One reader serves the real dataset and the embedded world (both are written in
+the layout of :mod:`vision.datasets.layout`). Per object instance the paper
+keeps 120 random views, shuffled per object, and uses 50% of them to learn and
+25% to test (section 4.2, :class:`~vision.config.DatasetConfig`). The draw is
+seeded per instance (from the sampling seed and the instance name), so an
+instance's split never depends on which other instances are loaded.
+
+>>> from vision.datasets import RGBDDataset  # doctest: +SKIP
+>>> world = RGBDDataset("data/world-seed0/rgbd-dataset")  # doctest: +SKIP
+>>> learn, test = world.features("coffee_mug_1")  # (60, 1280), (30, 1280) float32  # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import os
+import zlib
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import TYPE_CHECKING, NamedTuple
+
+import numpy as np
+
+from robotio.progress import progress
+from vision.cache import FeatureCache, FileDigests, view_key
+from vision.config import DatasetConfig, FeatureConfig
+from vision.datasets.layout import DATASET_FOLDER, SUFFIXES, parse_instance, parse_view_file
+from vision.preprocess import KINECT, Intrinsics, RGBDView, read_view
+
+if TYPE_CHECKING:  # torch is imported only when features must be computed
+    from vision.features import FeatureExtractor
+
+__all__ = ["LayoutError", "RGBDDataset", "Split", "ViewFeatures", "ViewFiles"]
+
+
+class LayoutError(ValueError):
+    """A folder that is not (or not entirely) in the Washington RGB-D layout."""
+
+
+@dataclass(frozen=True)
+class ViewFiles:
+    """The files of one view; ``mask`` and ``loc`` may be absent."""
+
+    instance: str
+    video: int
+    frame: int
+    rgb: Path
+    depth: Path
+    mask: Path | None
+    loc: Path | None
+
+    @property
+    def name(self) -> str:
+        return f"{self.instance}_{self.video}_{self.frame}"
+
+    def files(self) -> tuple[Path | None, ...]:
+        return self.rgb, self.depth, self.mask, self.loc
+
+    def read(self, camera: Intrinsics = KINECT) -> RGBDView:
+        return read_view(self.rgb, self.depth, self.mask, self.loc, camera)
+
+
+class Split(NamedTuple):
+    """An instance's sampled views: those to learn from and those to classify."""
+
+    learn: tuple[ViewFiles, ...]
+    test: tuple[ViewFiles, ...]
+
+
+class ViewFeatures(NamedTuple):
+    """Feature rows (float32, one per view) of an instance's learn and test views."""
+
+    learn: np.ndarray
+    test: np.ndarray
+
+
+class RGBDDataset:
+    """A dataset in the Washington layout: categories, instances, sampled views, features.
+
+    ``root`` is the ``rgbd-dataset`` folder or its parent. Features come from
+    ``cache`` (default ``<project>/.cache``) and are computed on first request.
+    """
+
+    def __init__(self, root: str | Path, config: DatasetConfig | None = None,
+                 features: FeatureConfig | None = None, cache: str | Path | None = None,
+                 camera: Intrinsics = KINECT, extractor: FeatureExtractor | None = None):
+        root = Path(root)
+        if (root / DATASET_FOLDER).is_dir():
+            root = root / DATASET_FOLDER
+        if not root.is_dir():
+            raise LayoutError(f"{root}: no such folder")
+        self.root = root
+        self.config = config or DatasetConfig()
+        self.feature_config = features or FeatureConfig()
+        self.camera = camera
+        self.cache_dir = Path(cache) if cache is not None else _default_cache()
+        self._extractor = extractor
+        self._views: dict[str, tuple[ViewFiles, ...]] = {}
+        self._instances = self._scan_instances()
+
+    # -- structure --------------------------------------------------------------------------
+
+    def _scan_instances(self) -> dict[str, str]:
+        instances: dict[str, str] = {}
+        for category in sorted(os.scandir(self.root), key=lambda e: e.name):
+            if not category.is_dir() or category.name.startswith("."):
+                continue
+            for entry in os.scandir(category.path):
+                if not entry.is_dir() or entry.name.startswith("."):
+                    continue
+                try:
+                    owner, _ = parse_instance(entry.name)
+                except ValueError:
+                    owner = None
+                if owner != category.name:
+                    raise LayoutError(f"{entry.path}: expected instance folders named "
+                                      f"{category.name}_<n> inside {category.name}/")
+                instances[entry.name] = category.name
+        if not instances:
+            raise LayoutError(
+                f"{self.root}: not a Washington RGB-D layout: expected <category>/<category>_<n>/"
+                f"<category>_<n>_<video>_<frame>_{SUFFIXES['rgb']} (with _{SUFFIXES['depth']})")
+        return dict(sorted(instances.items(), key=lambda kv: parse_instance(kv[0])))
+
+    @property
+    def categories(self) -> tuple[str, ...]:
+        return tuple(sorted(set(self._instances.values())))
+
+    @property
+    def instances(self) -> tuple[str, ...]:
+        """Every instance, ordered by category then number (``apple_2`` before ``apple_10``)."""
+        return tuple(self._instances)
+
+    def instances_of(self, category: str) -> tuple[str, ...]:
+        if category not in self.categories:
+            raise KeyError(f"no category {category!r} in {self.root}")
+        return tuple(i for i, c in self._instances.items() if c == category)
+
+    def category_of(self, instance: str) -> str:
+        try:
+            return self._instances[instance]
+        except KeyError:
+            raise KeyError(f"no instance {instance!r} in {self.root}") from None
+
+    def __len__(self) -> int:
+        return len(self._instances)
+
+    def __repr__(self) -> str:
+        return f"RGBDDataset({str(self.root)!r}: {len(self.categories)} categories, {len(self)} instances)"
+
+    def views(self, instance: str) -> tuple[ViewFiles, ...]:
+        """All views of an instance, ordered by (video, frame); checked for missing depth."""
+        if instance not in self._views:
+            folder = self.root / self.category_of(instance) / instance
+            found: dict[tuple[int, int], dict[str, Path]] = {}
+            for entry in os.scandir(folder):
+                parsed = parse_view_file(entry.name, instance)
+                if parsed is not None:
+                    video, frame, channel = parsed
+                    found.setdefault((video, frame), {})[channel] = Path(entry.path)
+            views = []
+            for (video, frame), files in sorted(found.items()):
+                stem = folder / f"{instance}_{video}_{frame}"
+                if "crop" not in files:
+                    if "depthcrop" in files:
+                        raise LayoutError(f"{stem}_{SUFFIXES['rgb']}: missing (its depth image exists)")
+                    continue  # a stray mask or loc file alone is not a view
+                if "depthcrop" not in files:
+                    raise LayoutError(f"{stem}_{SUFFIXES['depth']}: missing depth image for "
+                                      f"{stem.name}_{SUFFIXES['rgb']}")
+                views.append(ViewFiles(instance, video, frame, files["crop"], files["depthcrop"],
+                                       files.get("maskcrop"), files.get("loc")))
+            if not views:
+                raise LayoutError(f"{folder}: no views (<instance>_<video>_<frame>_{SUFFIXES['rgb']})")
+            self._views[instance] = tuple(views)
+        return self._views[instance]
+
+    # -- the paper's sampling ---------------------------------------------------------------
+
+    def split(self, instance: str) -> Split:
+        """The instance's learn and test views: ``images_per_object`` random views, shuffled,
+        the first ``learn_fraction`` to learn, the next ``test_fraction`` to test."""
+        views = self.views(instance)
+        c = self.config
+        rng = np.random.default_rng([c.sampling_seed, zlib.crc32(instance.encode())])
+        kept = rng.permutation(len(views))[: c.images_per_object]
+        n = len(kept)
+        n_learn = int(round(c.learn_fraction * n))
+        n_test = min(int(round(c.test_fraction * n)), n - n_learn)
+        return Split(tuple(views[i] for i in kept[:n_learn]), tuple(views[i] for i in kept[n_learn:n_learn + n_test]))
+
+    # -- features ---------------------------------------------------------------------------
+
+    @cached_property
+    def _digests(self) -> FileDigests:
+        return FileDigests(self.cache_dir / "file-digests.json")
+
+    @cached_property
+    def _cache(self) -> FeatureCache:
+        from vision.features import backbone_identity, pipeline_key
+
+        if self._extractor is not None:
+            return FeatureCache(self.cache_dir, self._extractor.key)
+        spec = self.feature_config.backbone
+        return FeatureCache(self.cache_dir, pipeline_key(self.feature_config, backbone_identity(spec)))
+
+    @property
+    def cache_folder(self) -> Path:
+        """Where this dataset's features live (one folder per feature pipeline)."""
+        return self._cache.folder
+
+    @property
+    def extractor(self) -> FeatureExtractor:
+        """The CNN, built on first need (reading cached features never needs it)."""
+        if self._extractor is None:
+            from vision.features import FeatureExtractor
+
+            self._extractor = FeatureExtractor(self.feature_config)
+        return self._extractor
+
+    def view_keys(self, views: Sequence[ViewFiles]) -> list[str]:
+        return [view_key(self._digests.digest(f) if f is not None else None for f in v.files()) for v in views]
+
+    def view_features(self, views: Sequence[ViewFiles]) -> np.ndarray:
+        """Features (N, D) float32 of any views of this dataset, from the cache or computed."""
+        keys = self.view_keys(views)
+        cached, missing = self._cache.get(keys)
+        if missing:
+            fresh = self.extractor.features([views[i].read(self.camera) for i in missing])
+            self._cache.put([keys[i] for i in missing], fresh)
+            if cached is None:
+                cached = np.empty((len(views), fresh.shape[1]), np.float32)
+            cached[missing] = fresh
+        self._digests.save()
+        return cached if cached is not None else np.zeros((0, 0), np.float32)
+
+    def features(self, instance: str) -> ViewFeatures:
+        """The instance's learn and test features, e.g. (60, 1280) and (30, 1280) float32."""
+        split = self.split(instance)
+        rows = self.view_features(split.learn + split.test)
+        return ViewFeatures(rows[: len(split.learn)], rows[len(split.learn):])
+
+    def compute_features(self, instances: Iterable[str] | None = None, show_progress: bool | None = None) -> int:
+        """Fill the cache for ``instances`` (default: all); returns how many views were computed."""
+        chosen = list(instances) if instances is not None else list(self.instances)
+        computed = 0
+        for instance in progress(chosen, total=len(chosen), desc="features", unit="object", enabled=show_progress):
+            split = self.split(instance)
+            views = split.learn + split.test
+            keys = self.view_keys(views)
+            _, missing = self._cache.get(keys)
+            if missing:
+                self.view_features(views)
+                computed += len(missing)
+        self._digests.save()
+        return computed
+
+
+def _default_cache() -> Path:
+    return Path(__file__).resolve().parents[2] / ".cache"
