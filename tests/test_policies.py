@@ -195,3 +195,30 @@ def test_a_table_for_another_mdp_is_refused(tmp_path):
     with pytest.raises(ValueError, match="must have the actions"):
         LearnedDialoguePolicy(QTable(["a"]))
     assert ACTIONS == ("wh", "polar", "dont_know", "ack", "listen", "inform")
+
+
+# ----------------------------------------------------------------------------- the train command
+
+
+def test_train_command_writes_loadable_reproducible_policies(tmp_path, monkeypatch):
+    """End to end with the real LB-SOINN classifier (on small synthetic features, to stay fast)."""
+    import json
+
+    from stub_perception import gaussian_world
+
+    from dialogue.__main__ import main
+    from dialogue.commands import train
+
+    monkeypatch.setattr(train, "load_training_objects",
+                        lambda config, dataset=None, show_progress=None: (gaussian_world(classes=4, instances=8), "test-world"))
+    for name in ("a", "b"):
+        assert main(["train", "--episodes", "3", "--seed", "5", "--out", str(tmp_path / name), "--no-progress"]) == 0
+    a, b = (json.loads((tmp_path / n / "dialogue.json").read_text()) for n in ("a", "b"))
+    assert a["q"] == b["q"] and a["trained"]["episodes"] == 3 and a["trained"]["world"] == "test-world"
+    ta, tb = (json.loads((tmp_path / n / "threshold.json").read_text()) for n in ("a", "b"))
+    assert ta["q"] == tb["q"] and ta["visits"] == tb["visits"] and ta["mdp"] == "adaptive-threshold"
+    assert (tmp_path / "a" / "training.csv").read_text().count("\n") == 4
+    policy = load_dialogue_policy(tmp_path / "a" / "dialogue.json", RULES)
+    assert policy.choose(state(0.2)) in ACTIONS
+    threshold_policy("RLT", ThresholdConfig(), tmp_path / "a" / "threshold.json")
+    assert main(["train", "--episodes", "0", "--out", str(tmp_path / "c")]) == 2

@@ -9,40 +9,48 @@ import pytest
 
 from dialogue.acts import parse_acts
 from dialogue.corpus import load_corpus
-from dialogue.simulator import NgramTutor, asr_corrupt, delexicalise, held_out_split
+from dialogue.simulator import END, NgramTutor, asr_corrupt, delexicalise, held_out_split
 from dialogue.state import Turn
 
 CORPUS = load_corpus()
 OBJ_ONLY = [d for d in CORPUS.dialogues if all(set(a.attributes) <= {"obj"} for t in d.turns for a in t.acts)]
 
-#: Stated tolerance: total variation distance between the simulated and the corpus
-#: distribution of tutor act names, with the learner's side replayed from the corpus.
-ACT_FREQUENCY_TOLERANCE = 0.08
+#: Stated tolerance: total variation distance between the corpus's distribution of tutor
+#: act names and the simulator's, at every tutor turn of the corpus with the dialogue so
+#: far replayed (and given that the tutor speaks: the end-of-dialogue token is no turn).
+ACT_FREQUENCY_TOLERANCE = 0.02
+HELD_OUT_TOLERANCE = 0.05
 
 
-def test_tokens_carry_correctness_and_initiative():
-    turns = [Turn("T", parse_acts("ask()")), Turn("L", parse_acts("polar(obj=lemon)")),
-             Turn("T", parse_acts("reject(obj=lemon); inform(obj=lime)"))]
-    assert delexicalise(turns, {"obj": "lime"}) == [
-        "L:listen()", "T:ask()", "L:polar(obj=-)", "T:reject(obj=-); inform(obj=+)"]
+def act_frequency_distance(model: NgramTutor, dialogues, rng=None) -> float:
+    """TV distance of act-name frequencies; exact expectation, or one sample per turn with ``rng``."""
+    real, simulated = Counter(), Counter()
+    for d in dialogues:
+        for i, turn in enumerate(d.turns):
+            if turn.speaker != "T":
+                continue
+            real.update(a.name for a in turn.acts)
+            dist = model.distribution(delexicalise(d.turns[:i], d.truth))
+            speaks = {t: p for t, p in dist.items() if t.startswith("T:") and not t.startswith("T:<") and t != END}
+            if rng is not None:
+                tokens = list(speaks)
+                weights = np.array(list(speaks.values()))
+                speaks = {tokens[int(rng.choice(len(tokens), p=weights / weights.sum()))]: 1.0}
+            total = sum(speaks.values())
+            for token, p in speaks.items():
+                for act in model.realise_token(token, d.turns[:i], d.truth):
+                    simulated[act.name] += p / total
+    names = set(real) | set(simulated)
+    r, s = sum(real.values()), sum(simulated.values())
+    return 0.5 * sum(abs(real[n] / r - simulated[n] / s) for n in names)
 
 
 def test_simulated_tutor_reproduces_corpus_act_frequencies():
     model = NgramTutor.fit(OBJ_ONLY, order=3, attributes=["obj"])
-    rng = np.random.default_rng(0)
-    real, simulated = Counter(), Counter()
-    for _ in range(40):
-        for d in OBJ_ONLY:
-            for i, turn in enumerate(d.turns):
-                if turn.speaker != "T":
-                    continue
-                real.update(a.name for a in turn.acts)
-                simulated.update(a.name for a in model.respond(d.turns[:i], d.truth, rng))
-    names = set(real) | set(simulated)
-    p = {n: real[n] / sum(real.values()) for n in names}
-    q = {n: simulated[n] / sum(simulated.values()) for n in names}
-    distance = 0.5 * sum(abs(p[n] - q[n]) for n in names)
-    assert distance < ACT_FREQUENCY_TOLERANCE, (distance, real, simulated)
+    assert act_frequency_distance(model, OBJ_ONLY) < ACT_FREQUENCY_TOLERANCE
+    assert act_frequency_distance(model, OBJ_ONLY, np.random.default_rng(0)) < ACT_FREQUENCY_TOLERANCE * 2
+    train, test = held_out_split(OBJ_ONLY, 0.2)
+    assert act_frequency_distance(NgramTutor.fit(train, order=3), test) < HELD_OUT_TOLERANCE
 
 
 def test_fit_on_held_out_dialogues_beats_a_unigram():

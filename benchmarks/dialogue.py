@@ -1,0 +1,90 @@
+"""Dialogue side speed and fit (issue 6). Prints its figures; the last line is JSON.
+
+* the simulated tutor's fit on held-out corpus dialogues (act-level turn match, perplexity)
+  at n-gram orders 1-4;
+* act-level dialogues per second in the dialogue-control MDP (SARSA learning);
+* text turns per second through the full ``turn`` (NLU, state, policy, NLG);
+* seconds per training episode of the joint training with the real LB-SOINN classifier on
+  synthetic 1280-d features (48 instances of 10 classes, 60 learn / 30 test views, met twice).
+
+Run: .venv/bin/python benchmarks/dialogue.py
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from dialogue.config import Config  # noqa: E402
+from dialogue.corpus import load_corpus  # noqa: E402
+from dialogue.envs import DialogueEnv, WorldObject  # noqa: E402
+from dialogue.manager import load_manager  # noqa: E402
+from dialogue.perception import Perception  # noqa: E402
+from dialogue.policies.training import train_dialogue_policy, train_policies  # noqa: E402
+from dialogue.simulator import NgramTutor, TutorSimulator, held_out_split  # noqa: E402
+from dialogue.state import start_object  # noqa: E402
+from vision.classifier import ObjectClassifier  # noqa: E402
+
+
+def main() -> dict:
+    config = Config()
+    corpus = load_corpus()
+    figures: dict = {}
+    obj_only = [d for d in corpus.dialogues if all(set(a.attributes) <= {"obj"} for t in d.turns for a in t.acts)]
+    train, test = held_out_split(obj_only, config.simulator.held_out)
+    for order in (1, 2, 3, 4):
+        report = NgramTutor.fit(train, order).evaluate(test)
+        figures[f"simulator_order{order}"] = report.as_dict()
+        print(f"simulator order {order}: {report.as_dict()}")
+
+    values = sorted(corpus.values("obj"))
+
+    def draw(rng):
+        truth = values[int(rng.integers(len(values)))]
+        confidence = float(rng.random())
+        label = truth if rng.random() < confidence else values[int(rng.integers(len(values)))]
+        return start_object("o", Perception(label, confidence), 1.0), {"obj": truth}
+
+    tutor = TutorSimulator(NgramTutor.fit(corpus.dialogues, config.simulator.order, config.dialogue.attributes))
+    env = DialogueEnv(tutor, config, draw, seed=0)
+    n = 5000
+    started = time.perf_counter()
+    train_dialogue_policy(env, n, config, seed=0)
+    figures["sarsa_dialogues_per_s"] = round(n / (time.perf_counter() - started), 1)
+    print(f"SARSA act-level dialogues per second: {figures['sarsa_dialogues_per_s']}")
+
+    manager = load_manager(config)
+    state = manager.open(start_object("o", Perception("lemon", 0.7), 1.0)).state
+    utterances = ["no, it's a lime", "what is this?", "yes", "it is a coffee mug", "good job"]
+    started = time.perf_counter()
+    for i in range(500):
+        manager.turn(state, utterances[i % len(utterances)])
+    figures["text_turns_per_s"] = round(500 / (time.perf_counter() - started), 1)
+    print(f"text turns per second (NLU + state + policy + NLG): {figures['text_turns_per_s']}")
+
+    rng = np.random.default_rng(0)
+    means = np.abs(rng.normal(size=(10, 1280))).astype(np.float32)
+    world = []
+    for i in range(48):
+        centre = means[i % 10] + 0.3 * np.abs(rng.normal(size=1280))
+        world.append(WorldObject(f"c{i % 10}_{i}", f"c{i % 10}",
+                                 (centre + 0.4 * rng.normal(size=(60, 1280))).astype(np.float32),
+                                 (centre + 0.4 * rng.normal(size=(30, 1280))).astype(np.float32)))
+    episodes = 3
+    started = time.perf_counter()
+    result = train_policies(world, lambda: ObjectClassifier(config.soinn), tutor, config, episodes, seed=0)
+    figures["seconds_per_training_episode"] = round((time.perf_counter() - started) / episodes, 3)
+    figures["training_episode_cost"] = result.episodes[-1].cost
+    print(f"joint training, real LB-SOINN on synthetic features: "
+          f"{figures['seconds_per_training_episode']} s per episode")
+    return figures
+
+
+if __name__ == "__main__":
+    print(json.dumps(main()))
