@@ -58,6 +58,9 @@ __all__ = [
     "threshold_key",
 ]
 
+#: The paper's settings; frozen, so one shared instance serves as every default.
+DEFAULT_CONFIG = Config()
+
 
 # ----------------------------------------------------------------------------- dialogue control
 
@@ -74,7 +77,7 @@ class DialogueEnv:
 
     actions = ACTIONS
 
-    def __init__(self, tutor, config: Config = Config(),
+    def __init__(self, tutor, config: Config = DEFAULT_CONFIG,
                  objects: Callable[[np.random.Generator], tuple[InformationState, Mapping[str, str]]] | None = None,
                  seed: int | None = None):
         self.tutor = tutor
@@ -285,7 +288,7 @@ class ThresholdEnv:
     actions = THRESHOLD_ACTIONS
 
     def __init__(self, objects: Sequence[WorldObject], make_perceiver: Callable[[], Perceiver],
-                 dialogue: DialogueEnv, config: Config = Config(), bin_size: int | None = None,
+                 dialogue: DialogueEnv, config: Config = DEFAULT_CONFIG, bin_size: int | None = None,
                  repeats: int | None = None, choose: Callable[[InformationState], str] | None = None,
                  learner=None, seed: int | None = None):
         if not objects:

@@ -46,8 +46,11 @@ from dialogue.state import InformationState, observe_learner, observe_tutor, sta
 
 __all__ = [
     "Conversation", "DialogueManager", "Event", "Exchange", "Learner", "TurnResult", "TutorInput", "converse",
-    "load_manager", "start_object",
+    "load_learner", "load_manager", "start_object",
 ]
+
+#: The paper's settings; frozen, so one shared instance serves as every default.
+DEFAULT_CONFIG = Config()
 
 #: What a front end may pass as the tutor's turn: text, ASR n-best, or acts.
 TutorInput = str | Sequence[tuple[str, float | None]] | Sequence[Act]
@@ -89,7 +92,7 @@ class DialogueManager:
     without NLG the text is the acts' text form.
     """
 
-    def __init__(self, policy, config: Config = Config(), nlu=None, nlg=None, seed: int | None = 0):
+    def __init__(self, policy, config: Config = DEFAULT_CONFIG, nlu=None, nlg=None, seed: int | None = 0):
         self.policy = policy
         self.config = config
         self.nlu = nlu
@@ -163,7 +166,7 @@ class DialogueManager:
         return TurnResult(acts, self.say(acts), after, tuple(out), understood, confidence)
 
 
-def load_manager(config: Config = Config(), policy_path: str | Path | None = None,
+def load_manager(config: Config = DEFAULT_CONFIG, policy_path: str | Path | None = None,
                  with_language: bool = True, seed: int | None = 0, rules_only: bool = False) -> DialogueManager:
     """The shipped learner: the trained dialogue policy (rules where it never trained), NLU, NLG.
 
@@ -204,7 +207,7 @@ class Learner:
     """
 
     def __init__(self, manager: DialogueManager, perceiver: Perceiver, threshold_policy,
-                 config: Config = Config(), bin_size: int | None = None,
+                 config: Config = DEFAULT_CONFIG, bin_size: int | None = None,
                  on_learn: Callable[[str, Any], None] | None = None):
         self.manager = manager
         self.perceiver = perceiver
@@ -336,3 +339,17 @@ def converse(manager: DialogueManager, tutor, state: InformationState, truth: di
                 state = closing.state if closing is not None else state
             break
     return Conversation(tuple(exchanges), state, tuple(events), manager.config.dialogue.success_reward)
+
+
+def load_learner(perceiver: Perceiver, config: Config = DEFAULT_CONFIG, setting: str | None = None,
+                 manager: DialogueManager | None = None) -> Learner:
+    """The shipped robot around ``perceiver``: dialogue manager plus the ``setting``'s threshold policy.
+
+    ``setting`` is FT, RT or RLT (default: ``threshold.setting``); RLT reads
+    ``policies/threshold.json``.
+    """
+    from dialogue.policies.threshold import threshold_policy
+
+    setting = setting or config.threshold.setting
+    rlt = config.paths.resolve("policies") / "threshold.json" if setting == "RLT" else None
+    return Learner(manager or load_manager(config), perceiver, threshold_policy(setting, config.threshold, rlt), config)

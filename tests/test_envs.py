@@ -87,7 +87,7 @@ def test_dithering_is_truncated_without_the_success_reward():
     env = DialogueEnv(ScriptedTutor(opening="greet()"), config)
     env.reset(options=options())
     total = 0.0
-    for i in range(3):
+    for _ in range(3):
         _, r, term, trunc, _ = env.step("listen")
         total += r
     assert trunc and not term and total == 0.0  # no cost, but no 10 either
@@ -125,7 +125,7 @@ def test_threshold_episode_is_one_pass_in_bins_from_an_empty_classifier():
     seen = [o.object_id for o in env.order]
     assert len(seen) == 96 and all(seen.count(i) == 2 for i in set(seen))  # 48 instances, met twice
     assert seen[:48] != seen[48:]  # each pass reshuffled
-    steps, total = 0, 0.0
+    steps = 0
     terminated = False
     while not terminated:
         obs, reward, terminated, truncated, info = env.step("lower")

@@ -122,3 +122,12 @@ def test_act_level_simulator_without_templates():
                     {"obj": "kettle"}, np.random.default_rng(0))
     assert talk.exchanges[0].acts == parse_acts("ask()")
     assert talk.state.final_label == "kettle" and talk.reward == 10 - talk.state.cost
+
+
+def test_shipped_learner_loads_for_every_setting():
+    from dialogue.manager import load_learner
+
+    for setting in ("FT", "RT", "RLT"):
+        learner = load_learner(CentroidPerceiver(), CONFIG, setting)
+        assert learner.threshold == (1.0 if setting == "FT" else CONFIG.threshold.initial)
+        assert learner.meet(np.ones((2, 3))).acts == parse_acts("ask()")

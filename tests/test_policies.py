@@ -10,10 +10,22 @@ from dialogue.config import Config, CostConfig, ThresholdConfig
 from dialogue.corpus import load_corpus
 from dialogue.envs import THRESHOLD_ACTIONS, DialogueEnv, run_dialogue
 from dialogue.perception import Perception
-from dialogue.policies.control import ACTIONS, MDP_NAME, STATE_FEATURES, LearnedDialoguePolicy, load_dialogue_policy, state_key
+from dialogue.policies.control import (
+    ACTIONS,
+    MDP_NAME,
+    STATE_FEATURES,
+    LearnedDialoguePolicy,
+    load_dialogue_policy,
+    state_key,
+)
 from dialogue.policies.rules import load_rules
 from dialogue.policies.sarsa import QTable, save_q_table
-from dialogue.policies.threshold import FixedThreshold, LearnedThreshold, RuleThreshold, threshold_policy
+from dialogue.policies.threshold import (
+    FixedThreshold,
+    LearnedThreshold,
+    RuleThreshold,
+    threshold_policy,
+)
 from dialogue.policies.training import train_dialogue_policy
 from dialogue.simulator import NgramTutor, TutorSimulator
 from dialogue.state import observe_learner, observe_tutor, start_object

@@ -9,7 +9,14 @@ import pytest
 
 from dialogue.acts import parse_acts
 from dialogue.corpus import load_corpus
-from dialogue.simulator import END, NgramTutor, asr_corrupt, delexicalise, held_out_split
+from dialogue.simulator import (
+    END,
+    NgramTutor,
+    TutorSimulator,
+    asr_corrupt,
+    delexicalise,
+    held_out_split,
+)
 from dialogue.state import Turn
 
 CORPUS = load_corpus()
@@ -107,3 +114,43 @@ def test_asr_noise_rate_is_what_was_asked():
     assert sum(a != b for a, b in zip(words, heard, strict=True)) / len(words) == pytest.approx(0.2, abs=0.03)
     deleted = asr_corrupt(" ".join(words), 0.2, rng, ["pear"], deletion_share=1.0).split()
     assert len(deleted) / len(words) == pytest.approx(0.8, abs=0.03)
+
+
+def test_noisy_tutor_is_heard_through_the_nlu_and_charged_for_what_it_said():
+    from dialogue.config import Config, SimulatorConfig
+
+    config = Config(simulator=SimulatorConfig(asr_noise=0.4))
+    noisy = TutorSimulator.from_config(config, CORPUS)
+    rng = np.random.default_rng(2)
+    history = [Turn("L", parse_acts("ask()"))]
+    differ = 0
+    for _ in range(60):
+        meant, text, heard = noisy.respond(history, {"obj": "coffee_mug"}, rng)
+        assert text and meant
+        differ += heard != meant
+    assert 5 < differ < 60  # recognition errors change what is understood, not always
+    clean = TutorSimulator.from_config(Config(), CORPUS)
+    meant, text, heard = clean.respond(history, {"obj": "coffee_mug"}, rng)
+    assert heard == meant and text
+    with pytest.raises(ValueError, match="needs the tutor templates"):
+        TutorSimulator(NgramTutor.fit(OBJ_ONLY), asr_noise=0.1)
+
+
+def test_simulate_command(tmp_path, capsys):
+    import json
+
+    from dialogue.__main__ import main
+
+    out = tmp_path / "talks.jsonl"
+    assert main(["simulate", "-n", "3", "--seed", "1", "--jsonl", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert printed.count("== dialogue") == 3 and "L: " in printed and "T: " in printed
+    records = [json.loads(line) for line in out.read_text().splitlines()]
+    assert len(records) == 3 and all(r["turns"] and r["turns"][0]["speaker"] == "L" for r in records)
+    assert all(r["label"] in (None, r["truth"]) for r in records)  # the tutor teaches the truth
+    assert main(["simulate", "--fit"]) == 0
+    fit = json.loads(capsys.readouterr().out)
+    assert fit["turns"] > 0 and 0 < fit["turn_match"] <= 1 and fit["perplexity"] > 1
+    assert main(["simulate", "--confidence", "1.5"]) == 2
+    assert main(["simulate", "--acts-only", "-n", "1", "--policy", "rules", "--confidence", "0.2"]) == 0
+    assert "ask()" in capsys.readouterr().out

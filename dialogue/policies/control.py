@@ -42,8 +42,8 @@ from __future__ import annotations
 import numpy as np
 
 from dialogue.acts import Act
-from dialogue.corpus import act_signature
 from dialogue.config import DialogueConfig
+from dialogue.corpus import act_signature
 from dialogue.state import InformationState
 
 __all__ = [

@@ -17,7 +17,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dialogue.config import Config
-from dialogue.envs import THRESHOLD_ACTIONS, DialogueEnv, ThresholdEnv, WorldObject, run_threshold_episode
+from dialogue.envs import (
+    THRESHOLD_ACTIONS,
+    DialogueEnv,
+    ThresholdEnv,
+    WorldObject,
+    run_threshold_episode,
+)
 from dialogue.perception import Perceiver
 from dialogue.policies.control import ACTIONS
 from dialogue.policies.sarsa import QTable, Sarsa
