@@ -8,14 +8,17 @@
 #   {obj} {color} {shape}  a value of that attribute      {attr}  an attribute's name
 # `acts` is what a match yields; {value} there stands for every attribute=value the phrase
 # names ("a red apple" gives obj=apple, color=red). Flags: `whole: true` - the pattern must
-# cover its whole sentence; `labels: known` - unknown words are not a label here;
-# `labels: after_question` - they are only right after the learner asked or guessed.
+# cover its whole sentence; `start: true` - it must start the sentence; `after: [acts]` - only
+# when the other speaker's previous turn had one of these acts; `labels: known` - unknown
+# words are not a label here; `labels: after_question` - only right after a question or guess.
 version: 1
 intents:
   # ------------------------------------------------------------------ teaching: inform
   - acts: inform({value})
     patterns:
       - (this|that|it|here) [(one|thing|object|item)] (is|was) [(called|named)] {value}
+      - (the|this|that) (object|thing|item) (here|there) is {value}
+      - (the|this|that|my) (object|thing|item) is [(called|named)] {value}
       - (this|that|it|these|those) [(one|thing|object|item)] (are|looks like|seems to be|must be|should be|might be|could be|would be) {value}
       - (this|that|it) is (actually|really|probably|definitely|obviously|just|simply|clearly) {value}
       - (here is|there is|here we have|we have|you have|i have|i got|you see|this here is) {value}
@@ -60,7 +63,7 @@ intents:
       - (that is|it is|this is) (good|fine|great|okay|perfect|excellent|nice|all right)
       - (no problem|no worries|never mind|do not worry|not to worry|that is okay|that is fine|it is okay|it is fine)
       - (good|great|nice|excellent) (job|work|one|guess)
-      - (well done|bravo|that is it|spot on|of course|sure|sure thing|certainly|definitely|that is the one|you got it|got it|i got it|i see|understood|noted|okay|all right|thanks|thank you|thank you very much)
+      - (well done|bravo|bingo|that is it|spot on|of course|sure|sure thing|sure is|certainly|definitely|that is the one|you got it|got it|i got it|i see|understood|noted|thanks|thank you|thank you very much)
       - (very|really) (good|well)
       - (yes|yeah) (very|really) good
       - (correct|right) answer
@@ -75,6 +78,11 @@ intents:
     whole: true
     patterns:
       - (it is|that is|you are|it was|it does|you did|this is it)
+  # "okay" confirms what was just said; opening a turn of its own it is only a discourse marker.
+  - acts: ack()
+    after: [inform, polar, ack, reject, dont_know, ask, repeat]
+    patterns:
+      - (okay|all right)
   - acts: ack()
     start: true
     patterns:
@@ -123,7 +131,10 @@ intents:
       - what (is|was) (its|the) (name|category)
       - what (kind|sort|type) of (object|thing|item) is (this|it|that)
       - what (object|thing|item) is (this|it|that)
-      - (do|can|could|would) you (know|tell me|say) what (this|it|that) is
+      - (do|can|could|would) you (know|tell me|say) what (this|it|that) [(object|thing|one|item)] is
+      - (do|can|could) you (know|recognise|recognize|name|identify) (this|it|that) [(one|object|thing|item)]
+      - what (do|would) you (think|say|guess) (this|it|that) [(object|thing|one)] is
+      - what do you (think|say|guess) it is
       - (can|could|would) you (tell me|say) (its|the) (name|category)
       - (tell me|guess) what (this|it|that) is
       - what (is|was) it then
@@ -147,11 +158,14 @@ intents:
       - (tell me|guess) (its|the|what) {attr} [(it is|this is)]
       - which {attr} (is|does) (it|this|that) [have]
       - what {attr} does (it|this|that) have
+      - what {attr} do you (think|see|say) [(it is|this is)]
+      - how about [(its|the)] {attr}
+  - acts: ask(attr={attr})
+    whole: true
+    patterns:
       - what {attr}
       - (its|the) {attr}
-      - what {attr} do you (think|see|say)
-      - how about {attr}
-      - and {attr}
+      - and [(its|the)] {attr}
 
   # ------------------------------------------------------------------ guesses: polar
   - acts: polar({value})
@@ -226,5 +240,6 @@ intents:
       - (that is|this is) (all|it) for (now|today)
       - (we are|i am) (done|finished)
       - (that is|this is) all [(for now|for today)]
-      - (thanks|thank you) (bye|goodbye|that is all)
+      - (thanks|thank you|okay|okay then|all right) (bye|goodbye|bye bye|that is all)
+      - (that is|this is) (all|it) for (now|today) [(bye|goodbye)]
       - have a (nice|good) (day|one|evening)

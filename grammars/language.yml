@@ -59,7 +59,7 @@ contractions:
 # Hesitations and discourse noise: dropped wherever they occur ("um it's uh a lemon").
 fillers: [um, umm, uh, uhh, uhm, er, err, erm, ehm, hmm, hm, mm, mmm, ah, ahh, eh, oh, ooh, huh,
           oops, look, so, hey robot, robot, buddy, mate, please, actually, basically, honestly,
-          just, now, then, really, i mean, let me see, let me think, sorry, listen, okay so, ok so]
+          just, then, really, i mean, let me see, let me think, sorry, listen, okay so, ok so]
 
 # Stripped from the front of a value phrase: "it's [a] lime", "[my] mobile phone".
 determiners: [a, an, the, my, your, our, his, her, their, its, some, this, that, these, those,

@@ -115,6 +115,7 @@ class _IntentEntry(StrictModel):
     patterns: list[str] = Field(min_length=1)
     whole: bool = False
     start: bool = False
+    after: list[str] | None = Field(None, description="only after the other speaker used one of these acts")
     labels: Literal["always", "known", "after_question"] = "always"
 
 
@@ -167,6 +168,7 @@ class Intent:
     patterns: tuple[tuple[str, int], ...]  # (pattern text, line)
     whole: bool
     start: bool
+    after: frozenset[str] | None
     labels: str
     line: int
 
@@ -367,7 +369,12 @@ def _intents_from(document: _IntentsFile, node, path: str, problems: list[Proble
         for p_index, pattern in enumerate(entry.patterns):
             pline = line_of(node, [*where, "patterns", p_index]) or line
             patterns.append((pattern, pline))
-        intents.append(Intent(specs, tuple(patterns), entry.whole, entry.start, entry.labels, line))
+        for act in entry.after or ():
+            if act not in ACT_TYPES:
+                problems.append((path, line_of(node, [*where, "after"]), f"intents.{index}.after: unknown "
+                                 f"dialogue act {act!r}"))
+        after = frozenset(entry.after) if entry.after is not None else None
+        intents.append(Intent(specs, tuple(patterns), entry.whole, entry.start, after, entry.labels, line))
     return intents
 
 

@@ -70,6 +70,7 @@ class Matcher:
         """Acts of one cleaned sentence (``" w1 w2 ..."``)."""
         context_labels = frozenset(pair for act in context if ACT_SLOT_RULES[act.name] != "attr"
                                    for pair in act.slots)
+        context_names = frozenset(act.name for act in context)
         acts: list[Act] = []
         pos = 0
         end_of_text = len(sentence)
@@ -88,6 +89,8 @@ class Matcher:
                     if rule.intent.whole and not (pos == 0 and match.end() == end_of_text):
                         continue
                     if rule.intent.start and pos != 0:
+                        continue
+                    if rule.intent.after is not None and not rule.intent.after & context_names:
                         continue
                     key = (match.end(), rule.pattern.literal_words, -rule.order)
                     if best is None or key > best[0]:

@@ -97,7 +97,9 @@ class Vocabulary:
                 if pairs:
                     pairs = [p for p in pairs if p[0] in allowed and p[0] not in found]
                     if pairs:
-                        hit = (length, self._choose(pairs, context_attributes, had_article))
+                        # "an orange ball": a noun still to come makes "orange" the adjective.
+                        noun_follows = len(pairs) > 1 and self._noun_ahead(words[i + length:], allowed)
+                        hit = (length, self._choose(pairs, context_attributes, had_article and not noun_follows))
                         break
             if hit is None:
                 unmatched.append(i)
@@ -111,6 +113,14 @@ class Vocabulary:
         if unmatched and (labels or context_labels):
             self._label(words, unmatched, allowed, found, None if labels else context_labels)
         return tuple((a, found[a]) for a in self.order if a in found)
+
+    def _noun_ahead(self, rest: list[str], allowed: Sequence[str]) -> bool:
+        for i in range(len(rest)):
+            for length in range(min(self._longest_form, len(rest) - i), 0, -1):
+                for attribute, _ in self._forms.get(" ".join(rest[i : i + length]), ()):
+                    if attribute in allowed and self.attributes[attribute].noun:
+                        return True
+        return False
 
     def _choose(self, pairs: list[tuple[str, str]], context_attributes: Sequence[str],
                 had_article: bool) -> tuple[str, str]:
