@@ -17,6 +17,12 @@ intents:
   - acts: inform({value})
     patterns:
       - (this|that|it|here) [(one|thing|object|item)] (is|was) [(called|named)] {value}
+      - (this|that) [(one|thing|object|item)] (right here|here|over here|right there|there) (is|was) {value}
+      - (this|that|it) is (also|again|still|another|just another) {value}
+      - (this|that|it) is {value} (right here|over here|here|right there|over there|there)
+      - (our|the|my) (next|first|last|new) (object|thing|item|one) is {value}
+      - (the|my) (next|first|last|new) one is {value}
+      - (i|we|you|people) (would|could|can|might|usually|often) call (it|this|that) {value}
       - (the|this|that) (object|thing|item) (here|there) is {value}
       - (the|this|that|my) (object|thing|item) is [(called|named)] {value}
       - (this|that|it|these|those) [(one|thing|object|item)] (are|looks like|seems to be|must be|should be|might be|could be|would be) {value}
@@ -139,6 +145,12 @@ intents:
       - (tell me|guess) what (this|it|that) is
       - what (is|was) it then
       - (and|so) what is it
+      - (and|so|then|now|okay) (what|how) about (this|that|it) [(one|object|thing|item)]
+      - (what|how) about (this|that) [(one|object|thing|item)]
+      - (tell me|say) what you see
+      - what do you see [(here|now)]
+      - what (do|have) (we|you|i) (have|got) [(here|there)]
+      - what (is|have we got) here
       - (any idea|guess) what (this|it|that) is
       - how do you call (this|it|that)
       - what am i (holding|showing you)
@@ -193,6 +205,7 @@ intents:
     patterns:
       - i (do not|really do not|honestly do not|just do not|did not) know [(what (it|this|that) is|what it is called|its name|the name|the answer|this one|that one|this|that)]
       - i have (no|not a) (idea|clue) [(what (it|this|that) is|what it is called)]
+      - (do not|did not) know [(what (it|this|that) is|either|sorry)]
       - (no|not a) (idea|clue) [(what (it|this|that) is|what it is called)]
       - i am not (sure|certain) [(what (it|this|that) is|about this|about that)]
       - not (sure|certain)
@@ -239,7 +252,8 @@ intents:
       - good (night|bye)
       - (that is|this is) (all|it) for (now|today)
       - (we are|i am) (done|finished)
-      - (that is|this is) all [(for now|for today)]
+      - (that is|this is) all [(for now|for today)] [(thanks|thank you)]
+      - "[(that is|this is)] enough [(for now|for today)]"
       - (thanks|thank you|okay|okay then|all right) (bye|goodbye|bye bye|that is all)
       - (that is|this is) (all|it) for (now|today) [(bye|goodbye)]
       - have a (nice|good) (day|one|evening)

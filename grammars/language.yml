@@ -80,7 +80,7 @@ stop_words: [and, or, but, is, are, was, were, be, been, it, this, that, not, no
              good, great, well, done, job, perfect, exactly, indeed, hello, hi, bye, goodbye,
              thanks, thank, idea, sure, called, named, got, see, is, let, us, fine, nice,
              excellent, brilliant, awesome, wonderful, fantastic, cool, lovely, problem, worries,
-             mind]
+             mind, enough]
 
 # Fuzzy matching of typos and ASR errors to vocabulary forms (optimal string alignment
 # distance: one edit, or swapping two neighbouring letters, costs 1).

@@ -29,11 +29,11 @@ attributes:
       cap: [cap, baseball cap, hat]
       cell_phone: [cell phone, mobile phone, phone, mobile, smartphone, cellphone, telephone]
       cereal_box: [cereal box, box of cereal, box of cereals, cereal, cereals, cornflakes box]
-      coffee_mug: [coffee mug, mug, coffee cup, cup of coffee, tea mug]
+      coffee_mug: [coffee mug, mug, coffee cup, cup of coffee, tea mug, cup, teacup, tea cup, mug of coffee, mug of tea, cup of tea]
       comb: [comb, hair comb]
       dry_battery: [battery, dry battery, batteries]
       flashlight: [flashlight, torch, flash light]
-      food_bag: [food bag, bag of chips, bag of crisps, snack bag, bag of food, chips bag]
+      food_bag: [food bag, bag of chips, bag of crisps, snack bag, bag of food, chips bag, packet of crisps, packet of chips, crisps, chips, crisp packet, bag of snacks]
       food_box: [food box, box of food, snack box, box of crackers, cracker box]
       food_can: [food can, can of food, tin can, tin of food, can of beans, tin]
       food_cup: [food cup, cup of food, yogurt cup, yoghurt cup, pudding cup]
@@ -42,7 +42,7 @@ attributes:
       glue_stick: [glue stick, glue, stick of glue, gluestick]
       greens: {forms: [greens, lettuce, salad, spinach, cabbage], say: some greens}
       hand_towel: [hand towel, towel, face towel, tea towel]
-      instant_noodles: {forms: [instant noodles, noodles, pack of noodles, ramen, cup noodles], say: some instant noodles}
+      instant_noodles: {forms: [instant noodles, noodles, pack of noodles, packet of noodles, packet of instant noodles, ramen, cup noodles, noodle soup], say: some instant noodles}
       keyboard: [keyboard, computer keyboard]
       kleenex: {forms: [kleenex, tissues, tissue box, box of tissues, paper tissues, tissue], say: a box of kleenex}
       lemon: [lemon, lemons]
@@ -86,11 +86,11 @@ attributes:
   shape:
     names: [shape, shapes, form]
     values:
-      round: [round, circular, spherical, ball shaped, ball-shaped, roundish]
-      square: [square, squared, boxy]
-      rectangular: [rectangular, oblong]
-      triangular: [triangular, triangle shaped]
-      cylindrical: [cylindrical, cylinder shaped, tube shaped]
-      oval: [oval, egg shaped, egg-shaped, elliptical]
+      round: [round, circular, spherical, ball shaped, ball-shaped, roundish, circle, sphere, like a ball, shaped like a ball, like a circle, like a sphere]
+      square: [square, squared, boxy, like a square, square shaped, cube, cubic, like a cube]
+      rectangular: [rectangular, oblong, rectangle, like a rectangle, like a box, box shaped, shaped like a box]
+      triangular: [triangular, triangle shaped, triangle, like a triangle]
+      cylindrical: [cylindrical, cylinder shaped, tube shaped, cylinder, like a cylinder, like a tube, shaped like a tube, tubular]
+      oval: [oval, egg shaped, egg-shaped, elliptical, like an egg, shaped like an egg, ellipse]
       flat: [flat]
       long: [long, elongated]

@@ -12,7 +12,8 @@ Syntax, in the spirit of OpenDial's templates and JSGF::
 A cleaned sentence is ``" w1 w2 ..."``: every word is preceded by a space, so a
 compiled pattern is a sequence of ``" word"`` pieces and optional pieces nest
 cleanly. A value phrase is one to ``max_value_words`` words, none of them a stop
-word, so "it is white and round" captures "white".
+word or a comma, so "it is white and round" captures "white"; a comma may come
+before any fixed word of a pattern.
 
 >>> from types import SimpleNamespace
 >>> c = PatternCompiler(frozenset({"and", "is"}), {"color": ("colour", "color")}, ("obj", "color"), 4)
@@ -65,7 +66,7 @@ class PatternCompiler:
 
     def __init__(self, stop_words: frozenset[str], attribute_names: dict[str, tuple[str, ...]],
                  attributes: tuple[str, ...], max_value_words: int):
-        stops = "|".join(re.escape(w) for w in sorted(stop_words, key=len, reverse=True))
+        stops = "|".join(re.escape(w) for w in sorted(stop_words | {","}, key=len, reverse=True))
         not_stop = f"(?!(?:{stops})(?: |$))" if stops else ""
         self._value_word = f" {not_stop}[^ ]+"
         self._max_value_words = max_value_words
@@ -131,13 +132,14 @@ class PatternCompiler:
             return self._slot(state, token[1:-1])
         if not _WORD.match(token):
             raise PatternError(f"pattern {state.text!r}: {token!r} is not a lower-case word")
-        return " " + re.escape(token), {token}, False, 1
+        # A comma may come before any fixed word: "this is a shampoo, right".
+        return "(?: ,)? " + re.escape(token), {token}, False, 1
 
     def _slot(self, state: _State, name: str):
         if name == "attr":
             group = f"g{len(state.groups)}"
             state.groups[group] = "attr"
-            return f"(?P<{group}> (?:{self._attr_alternation}))", {ANY_WORD}, False, 0
+            return f"(?: ,)?(?P<{group}> (?:{self._attr_alternation}))", {ANY_WORD}, False, 0
         if name == "any":
             return f"(?:{self._value_word}){{1,4}}", {ANY_WORD}, False, 0
         if name != "value" and name not in self._attributes:

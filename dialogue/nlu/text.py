@@ -1,7 +1,8 @@
 """Cleaning an utterance into sentences of plain lower-case words.
 
 What the patterns see is fixed here, once: lower case; sentences split at
-``. ? ! ;`` and ``:``; commas and other marks dropped; contractions expanded
+``. ? ! ;`` and ``:``; commas kept as a word of their own (a soft boundary
+that value phrases do not cross), other marks dropped; contractions expanded
 (``it's`` -> ``it is``); fillers dropped (``um``, ``uh``); a word said twice in a
 row said once ("it's a a lemon"). Every sentence comes out as a string of words,
 each preceded by one space (``" it is a lemon"``), the form the compiled
@@ -20,8 +21,10 @@ from dialogue.nlu.grammar import Language
 __all__ = ["Cleaner"]
 
 _SENTENCE_BREAK = re.compile(r"[.?!;:\n\r]+")
-# A word: letters/digits, with inner apostrophes or hyphens ("it's", "ball-shaped").
-_WORD = re.compile(r"[^\W_]+(?:['\-][^\W_]+)*")
+# A word: letters/digits, with inner apostrophes or hyphens ("it's", "ball-shaped"); or a
+# comma, kept as a soft boundary: a value phrase never runs across one ("not a bowl, a
+# plate"), while patterns step over it ("this is a shampoo, right?").
+_WORD = re.compile(r"[^\W_]+(?:['\-][^\W_]+)*|,")
 _QUOTES = str.maketrans({"\u2019": "'", "\u2018": "'", "\u02bc": "'", "`": "'", "\u2010": "-", "\u2011": "-"})
 
 
@@ -60,7 +63,11 @@ class Cleaner:
                 continue
             if out and out[-1] == word:
                 continue  # stutter: "a a lemon"
+            if word == "," and not out:
+                continue
             out.append(word)
+        if out and out[-1] == ",":
+            out.pop()
         return out
 
     def sentences(self, text: str) -> list[str]:
