@@ -14,19 +14,28 @@ threshold:      # adaptive confidence threshold (section 3.3.1)
   step: 0.02
   fixed: 1.0
   setting: RLT
+  cost_weight: 0.0        # RLT reward: rescaled Acc_loc only (the paper)
 dialogue:       # dialogue-control MDP (section 3.3.2)
   unconfident_below: 0.5
   max_turns: 10
   attributes: [obj]
+  success_reward: 10.0    # the 10 of R_glob = 10 - Cost - Penal
+  penalty_unanswered: 5.0
+  penalty_incoherent: 2.0
+  penalty_wild_guess: 2.0
+  min_visits: 10          # fewer training visits: the hand-written rules decide
 sarsa:          # both policies (section 3.3)
   epsilon: 0.1
   discount: 1.0
   learning_rate: 0.1
   learning_rate_decay: 0.0
   epsilon_decay: 1.0
+  initial_q: 0.0
 simulator:      # n-gram simulated tutor (section 4.3)
   order: 3
   asr_noise: 0.0
+  asr_deletion_share: 0.5
+  held_out: 0.2
 protocol:       # the experiment (section 5)
   train_classes: 10
   train_instances: 48
