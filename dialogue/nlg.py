@@ -16,11 +16,13 @@ article ("an apple", "a stapler", or the vocabulary's ``say``: "a pair of
 scissors").
 
 >>> nlg = load_nlg()
+>>> nlg.with_article("obj", "apple"), nlg.with_article("obj", "scissors"), nlg.readable("obj", "coffee_mug")
+('an apple', 'a pair of scissors', 'coffee mug')
 >>> from dialogue.acts import parse_acts
->>> nlg.realise(parse_acts("polar(obj=apple)"))
-'is this an apple?'
->>> nlg.realise(parse_acts("ack(obj=coffee_mug)"))
-'okay, coffee mug.'
+>>> acts = parse_acts("polar(obj=apple)")
+>>> text = nlg.realise(acts, np.random.default_rng(0))
+>>> load_nlu().parse(text) == acts
+True
 """
 
 from __future__ import annotations
