@@ -80,6 +80,7 @@ def test_any_torch_module_plugs_in():
     assert extractor.dim == 8
 
 
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")  # torch 2.13 deprecates jit.script
 def test_a_torchscript_file_plugs_in_by_path(tmp_path):
     net = TinyNet().eval()
     path = tmp_path / "tiny.pt"

@@ -37,7 +37,7 @@ def test_features_teach_classify(world, tmp_path):
     out = vision("features", world, "--cache", cache)
     assert out.returncode == 0, out.stderr
     summary = json.loads(out.stdout)
-    assert summary["computed_views"] == 2 * 9 and summary["dim"] == 1280
+    assert summary["computed_views"] == 2 * (3 + 2) and summary["dim"] == 1280  # 6 views: 50% + 25%
     assert json.loads(vision("features", world, "--cache", cache).stdout)["computed_views"] == 0
 
     memory = tmp_path / "memory.npz"

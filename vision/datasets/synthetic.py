@@ -21,6 +21,7 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
+import time
 import zlib
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -283,6 +284,7 @@ def generate_world(out: str | Path, spec: WorldSpec = WorldSpec(), workers: int 
     so an interrupted run never leaves a half world that looks finished.
     """
     out = Path(out)
+    started = time.perf_counter()
     jobs, identity = _plan(spec)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
@@ -300,7 +302,8 @@ def generate_world(out: str | Path, spec: WorldSpec = WorldSpec(), workers: int 
             with ProcessPoolExecutor(workers) as pool:
                 for done, _ in zip(pool.map(_write_instance, tasks), bar, strict=False):
                     views += done
-        write_versioned_json(tmp / MANIFEST, MANIFEST_FORMAT, 1, {**identity, "views": views})
+        write_versioned_json(tmp / MANIFEST, MANIFEST_FORMAT, 1, {**identity, "views": views, "seconds": round(time.perf_counter() - started, 1),
+                              "workers": workers})
         if world_matches(out, spec):  # another process finished the same world first
             shutil.rmtree(tmp)
             return out

@@ -1,0 +1,119 @@
+"""How hard is the embedded world? LB-SOINN object accuracy and its growth with taught instances.
+
+For each fold, one instance per category is held out. The LB-SOINN (the robot's
+memory, :class:`vision.classifier.ObjectClassifier`) is taught incrementally,
+one instance of every category per round, from that instance's learn views
+(the paper's 50%). After each round, every held-out instance is classified by
+voting over its test views (the paper's 25%): the share of held-out objects
+named correctly is the accuracy on *unseen* instances after k taught instances
+per category. After the last round, the taught instances' own test views give
+the accuracy on *seen* instances (the paper's setting, where the robot meets
+objects again). A 1-nearest-neighbour vote on the same views is the reference.
+
+Prints a table and, last, a JSON object. Uses the cached features of the
+default world (generated and computed on first use: several minutes).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+import numpy as np  # noqa: E402
+
+from robotio.atomic import read_versioned_json  # noqa: E402
+from vision.classifier import ObjectClassifier  # noqa: E402
+from vision.datasets import default_world  # noqa: E402
+
+
+def nearest_neighbour_vote(train_x, train_y, views) -> str:
+    from sklearn.neighbors import KNeighborsClassifier
+
+    knn = KNeighborsClassifier(n_neighbors=1).fit(train_x, train_y)
+    labels, counts = np.unique(knn.predict(views), return_counts=True)
+    return str(labels[counts.argmax()])
+
+
+def run_fold(world, features, fold: int, rounds: int, seed: int) -> dict:
+    rng = np.random.default_rng([seed, fold])
+    memory = ObjectClassifier(seed=seed + fold)
+    held_out, teach_order = {}, {}
+    for category in world.categories:
+        instances = list(world.instances_of(category))
+        held_out[category] = instances[fold % len(instances)]
+        rest = [i for i in instances if i != held_out[category]]
+        teach_order[category] = [rest[j] for j in rng.permutation(len(rest))][:rounds]
+    taught_x, taught_y, taught = [], [], []
+    unseen, unseen_nn, learn_seconds = [], [], 0.0
+    for k in range(rounds):
+        for category in world.categories:
+            if k < len(teach_order[category]):
+                instance = teach_order[category][k]
+                learn = features[instance].learn
+                start = time.perf_counter()
+                memory.learn(learn, category)
+                learn_seconds += time.perf_counter() - start
+                taught_x.append(learn)
+                taught_y += [category] * len(learn)
+                taught.append(instance)
+        tx = np.concatenate(taught_x)
+        unseen.append(np.mean([memory.classify(features[i].test).label == c for c, i in held_out.items()]))
+        unseen_nn.append(np.mean([nearest_neighbour_vote(tx, taught_y, features[i].test) == c
+                                  for c, i in held_out.items()]))
+    seen = np.mean([memory.classify(features[i].test).label == world.category_of(i) for i in taught])
+    seen_nn = np.mean([nearest_neighbour_vote(tx, taught_y, features[i].test) == world.category_of(i)
+                       for i in taught])
+    return {"unseen": unseen, "unseen_nn": unseen_nn, "seen": seen, "seen_nn": seen_nn,
+            "nodes": memory.network.n_nodes_, "views_learned": len(taught_y), "learn_seconds": learn_seconds}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--folds", type=int, default=3, help="held-out instance per category, rotated")
+    parser.add_argument("--rounds", type=int, default=5, help="instances taught per category, at most")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+
+    start = time.perf_counter()
+    world = default_world()
+    manifest = read_versioned_json(world.root.parent / "world.json", "robot-tutor.synthetic-world", {1})
+    world.compute_features()
+    features = {i: world.features(i) for i in world.instances}
+    load_seconds = time.perf_counter() - start
+    rounds = min(args.rounds, min(len(world.instances_of(c)) for c in world.categories) - 1)
+
+    folds = [run_fold(world, features, f, rounds, args.seed) for f in range(args.folds)]
+    unseen = np.array([f["unseen"] for f in folds])
+    unseen_nn = np.array([f["unseen_nn"] for f in folds])
+    chance = 1 / len(world.categories)
+    print(f"world {world.root}: {len(world.categories)} categories, {len(world)} instances, "
+          f"generated in {manifest.get('seconds', '?')} s; features loaded in {load_seconds:.1f} s")
+    print(f"object accuracy on unseen instances (mean over {args.folds} folds; chance {chance:.3f})")
+    print(" taught/category   LB-SOINN          1-NN")
+    for k in range(rounds):
+        print(f" {k + 1:>14d}   {unseen[:, k].mean():.3f} +- {unseen[:, k].std():.3f}   "
+              f"{unseen_nn[:, k].mean():.3f} +- {unseen_nn[:, k].std():.3f}")
+    seen = np.mean([f["seen"] for f in folds])
+    seen_nn = np.mean([f["seen_nn"] for f in folds])
+    print(f"seen instances (taught views' siblings): LB-SOINN {seen:.3f}, 1-NN {seen_nn:.3f}")
+    print(f"LB-SOINN nodes after {folds[0]['views_learned']} views: {folds[0]['nodes']}; "
+          f"learning {np.mean([f['learn_seconds'] for f in folds]):.1f} s per fold")
+    print(json.dumps({
+        "categories": len(world.categories), "instances": len(world),
+        "generation_s": manifest.get("seconds"), "chance": round(chance, 4),
+        "unseen_accuracy_by_taught": {str(k + 1): round(float(unseen[:, k].mean()), 4) for k in range(rounds)},
+        "unseen_accuracy_1nn_by_taught": {str(k + 1): round(float(unseen_nn[:, k].mean()), 4)
+                                          for k in range(rounds)},
+        "seen_accuracy": round(float(seen), 4), "seen_accuracy_1nn": round(float(seen_nn), 4),
+        "folds": args.folds, "nodes": folds[0]["nodes"],
+    }))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
