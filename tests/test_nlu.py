@@ -84,7 +84,7 @@ def test_output_is_deterministic_and_hashable(nlu):
 
 
 def test_bytes_must_be_utf8(nlu):
-    assert format_acts(nlu.parse("it's a lime".encode())) == "inform(obj=lime)"
+    assert format_acts(nlu.parse(b"it's a lime")) == "inform(obj=lime)"
     with pytest.raises(NluError, match="not UTF-8"):
         nlu.parse(b"it's a \xff lime")
     with pytest.raises(NluError, match="must be text"):

@@ -66,8 +66,13 @@ def validate_all(grammars: Path, templates: Path, corpora: Path) -> Report:
     """Every check, over the three folders; problems sorted by file and line."""
     from dialogue.acts import format_acts
     from dialogue.corpus import _duplicate_ids, act_signature, corpus_files, read_corpus_file
-    from dialogue.nlg import (SPEAKER_CODES, check_templates, required_signatures, sample_acts,
-                              typical_context)
+    from dialogue.nlg import (
+        SPEAKER_CODES,
+        check_templates,
+        required_signatures,
+        sample_acts,
+        typical_context,
+    )
     from dialogue.nlu import check_grammars
     from robotio.yamlfile import YamlError
 
