@@ -61,7 +61,7 @@ intents:
   # ------------------------------------------------------------------ confirming: ack
   - acts: ack()
     patterns:
-      - (yes|yeah|yep|yup|aye|affirmative|indeed|exactly|precisely|absolutely|correct|right|true)
+      - (yes|yeah|yep|yup|aye|affirmative|indeed|exactly|precisely|absolutely|correct|true)
       - (that is|it is|you are|this is|thats) (right|correct|true|it|true|the one|spot on|exactly right)
       - (you|u) (got it|got that|nailed it|are right|are correct)
       - (yes|yeah) (it is|that is|you are|it was|it does|you did)
@@ -84,11 +84,12 @@ intents:
     whole: true
     patterns:
       - (it is|that is|you are|it was|it does|you did|this is it)
-  # "okay" confirms what was just said; opening a turn of its own it is only a discourse marker.
+  # "okay", "right" confirm what was just said; opening a turn they are discourse markers
+  # ("right, so this is a mug").
   - acts: ack()
     after: [inform, polar, ack, reject, dont_know, ask, repeat]
     patterns:
-      - (okay|all right)
+      - (okay|all right|right)
   - acts: ack()
     start: true
     patterns:
@@ -130,7 +131,8 @@ intents:
   # ------------------------------------------------------------------ questions: ask
   - acts: ask()
     patterns:
-      - what (is|was) (this|that|it) [(object|thing|item|one|again)]
+      - what is (this|that|it) [(object|thing|item|one|again)]
+      - what was (this|it) [again]
       - what (is|are) (this|that|it|these|those) [(object|thing|item|one)] (called|named|then)
       - what (do|would|should) (you|we|i|people) call (this|it|that) [(object|thing|one)]
       - what (is|was) the name of (this|that|it) [(object|thing|one)]

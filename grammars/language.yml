@@ -68,7 +68,8 @@ determiners: [a, an, the, my, your, our, his, her, their, its, some, this, that,
 # Dropped anywhere inside a value phrase: "a red one" is the colour red, "an apple thing"
 # an apple. Attribute names ("red in colour") are dropped too.
 empty_words: [one, ones, thing, object, item, in, with, very, quite, pretty, bit, little,
-              kinda, sorta, of course, here, there]
+              kinda, sorta, of course, here, there, shaped, coloured, colored, light, dark,
+              bright, pale]
 
 # Words that are never part of a value: a value phrase stops before them, so
 # "it is white and round" captures "white", and "no it is not" captures nothing.

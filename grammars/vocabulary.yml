@@ -42,7 +42,7 @@ attributes:
       glue_stick: [glue stick, glue, stick of glue, gluestick]
       greens: {forms: [greens, lettuce, salad, spinach, cabbage], say: some greens}
       hand_towel: [hand towel, towel, face towel, tea towel]
-      instant_noodles: {forms: [instant noodles, noodles, pack of noodles, packet of noodles, packet of instant noodles, ramen, cup noodles, noodle soup], say: some instant noodles}
+      instant_noodles: {forms: [instant noodles, noodles, pack of noodles, packet of noodles, packet of instant noodles, ramen, cup noodles, noodle soup, instant noodle, instant noodle cup, noodle cup, cup of noodles, noodle], say: some instant noodles}
       keyboard: [keyboard, computer keyboard]
       kleenex: {forms: [kleenex, tissues, tissue box, box of tissues, paper tissues, tissue], say: a box of kleenex}
       lemon: [lemon, lemons]

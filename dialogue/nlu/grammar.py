@@ -327,11 +327,11 @@ def _attributes_from(vocab: _VocabularyFile, node, path: str, language: Language
                 if not form or not _check_words(form, f"{attr_name}.{value}", path, vline, problems):
                     continue
                 tokens = form.split()
-                bad = [t for t in tokens if t in language.stop_words or t in language.empty_words
-                       or t in single_fillers or t in language.contractions]
+                bad = [t for t in tokens if t in language.stop_words or t in single_fillers
+                       or t in language.contractions]
                 if bad:
                     problems.append((path, vline, f"{attr_name}.{value}: form {form!r} can never match: "
-                                     f"{bad[0]!r} is a stop word, empty word, filler or contraction"))
+                                     f"{bad[0]!r} is a stop word, filler or contraction"))
                     continue
                 if any(form == d or form.startswith(d + " ") for d in language.determiners):
                     problems.append((path, vline, f"{attr_name}.{value}: form {form!r} starts with a "

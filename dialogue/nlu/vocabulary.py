@@ -5,8 +5,9 @@ A value phrase is what a pattern's ``{value}`` captured ("a can of soda",
 
 1. leading determiners go ("a", "my", "a kind of"), and it is noted whether one
    was there: an article marks a noun ("an orange" is the fruit);
-2. empty words ("one", "thing") and attribute names ("red in colour") go;
-3. left to right, the longest run of words that is a known form wins;
+2. left to right, the longest run of words that is a known form wins;
+3. other words that are empty words ("one", "thing", "light") or attribute names
+   ("red in colour") are ignored;
 4. words still unmatched are compared with the forms by edit distance
    (typos and ASR errors: "stapeler" -> stapler), but only words long enough to
    be safe and not on the grammar's list of ordinary words;
@@ -84,7 +85,6 @@ class Vocabulary:
                     had_article = True
                     stripped = True
                     break
-        words = [w for w in words if w not in self._dropped]
         if not words:
             return ()
         found: dict[str, str] = {}
@@ -102,7 +102,8 @@ class Vocabulary:
                         hit = (length, self._choose(pairs, context_attributes, had_article and not noun_follows))
                         break
             if hit is None:
-                unmatched.append(i)
+                if words[i] not in self._dropped:  # "a red *one*", "*light* green": ignored
+                    unmatched.append(i)
                 i += 1
                 continue
             length, (attribute, value) = hit
