@@ -39,6 +39,20 @@ def nearest_neighbour_vote(train_x, train_y, views) -> str:
     return str(labels[counts.argmax()])
 
 
+def generation_rate(workers: int) -> tuple[float, int]:
+    """Views generated per second on a sample of the catalogue (every view of 4 instances)."""
+    import tempfile
+
+    from vision.datasets import WorldSpec, generate_world
+
+    sample = ("apple", "cereal_box", "coffee_mug", "keyboard")  # small to large objects
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        generate_world(Path(tmp) / "w", WorldSpec(categories=sample, instances=1), workers=workers)
+        seconds = time.perf_counter() - start
+    return 120 * len(sample) / seconds, workers
+
+
 def run_fold(world, features, fold: int, rounds: int, seed: int) -> dict:
     rng = np.random.default_rng([seed, fold])
     memory = ObjectClassifier(seed=seed + fold)
@@ -77,7 +91,10 @@ def main() -> int:
     parser.add_argument("--folds", type=int, default=3, help="held-out instance per category, rotated")
     parser.add_argument("--rounds", type=int, default=5, help="instances taught per category, at most")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--workers", type=int, default=2, help="processes for the generation sample")
     args = parser.parse_args()
+
+    rate, workers = generation_rate(args.workers)
 
     start = time.perf_counter()
     world = default_world()
@@ -91,8 +108,11 @@ def main() -> int:
     unseen = np.array([f["unseen"] for f in folds])
     unseen_nn = np.array([f["unseen_nn"] for f in folds])
     chance = 1 / len(world.categories)
+    total_views = manifest.get("views", 120 * len(world))
     print(f"world {world.root}: {len(world.categories)} categories, {len(world)} instances, "
-          f"generated in {manifest.get('seconds', '?')} s; features loaded in {load_seconds:.1f} s")
+          f"{total_views} views; features loaded in {load_seconds:.1f} s")
+    print(f"generation: {rate:.1f} views/s with {workers} workers, so about {total_views / rate:.0f} s "
+          "for the whole world")
     print(f"object accuracy on unseen instances (mean over {args.folds} folds; chance {chance:.3f})")
     print(" taught/category   LB-SOINN          1-NN")
     for k in range(rounds):
@@ -105,7 +125,8 @@ def main() -> int:
           f"learning {np.mean([f['learn_seconds'] for f in folds]):.1f} s per fold")
     print(json.dumps({
         "categories": len(world.categories), "instances": len(world),
-        "generation_s": manifest.get("seconds"), "chance": round(chance, 4),
+        "generation_views_per_s": round(rate, 1), "generation_estimate_s": round(total_views / rate),
+        "chance": round(chance, 4),
         "unseen_accuracy_by_taught": {str(k + 1): round(float(unseen[:, k].mean()), 4) for k in range(rounds)},
         "unseen_accuracy_1nn_by_taught": {str(k + 1): round(float(unseen_nn[:, k].mean()), 4)
                                           for k in range(rounds)},
