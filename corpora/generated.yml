@@ -48,7 +48,7 @@ dialogues:
         acts: ask()
       - T: "an apple."
         acts: inform(obj=apple)
-      - L: "great, an apple."
+      - L: "okay, an apple. got it."
         acts: ack(obj=apple)
       - T: "yes"
         acts: ack()
@@ -57,9 +57,9 @@ dialogues:
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "can you tell me what this is?"
+      - T: "do you know what this is?"
         acts: ask()
-      - L: "this is a notebook."
+      - L: "I think it is a notebook."
         acts: inform(obj=notebook)
       - T: "no, it is not notebook, it is an apple."
         acts: reject(obj=notebook); inform(obj=apple)
@@ -91,7 +91,7 @@ dialogues:
         acts: ask()
       - L: "sorry, I don't know."
         acts: dont_know()
-      - T: "it is an apple"
+      - T: "that's an apple"
         acts: inform(obj=apple)
       - L: "okay, apple."
         acts: ack(obj=apple)
@@ -145,7 +145,7 @@ dialogues:
         acts: reject(obj=comb)
       - L: "what is this object?"
         acts: ask()
-      - T: "it's a ball"
+      - T: "it is a ball"
         acts: inform(obj=ball)
       - L: "okay, ball."
         acts: ack(obj=ball)
@@ -180,7 +180,7 @@ dialogues:
         acts: polar(obj=ball)
       - T: "yes it is"
         acts: ack()
-      - L: "okay."
+      - L: "okay, got it."
         acts: ack()
   - id: gen-learner-wh-banana-0
     truth: {obj: banana, color: green, shape: long}
@@ -219,7 +219,7 @@ dialogues:
         acts: ask()
       - L: "I have no idea."
         acts: dont_know()
-      - T: "it is a banana"
+      - T: "that's a banana"
         acts: inform(obj=banana)
       - L: "okay, banana. got it."
         acts: ack(obj=banana)
@@ -267,9 +267,9 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "then what is it?"
+      - L: "what is it then?"
         acts: ask()
-      - T: "this one is a banana"
+      - T: "a banana."
         acts: inform(obj=banana)
       - L: "sorry, can you say that again?"
         acts: repeat()
@@ -284,7 +284,7 @@ dialogues:
     turns:
       - T: "can you tell me what this is?"
         acts: ask()
-      - L: "this is a tube of toothpaste."
+      - L: "I think it is a tube of toothpaste."
         acts: inform(obj=toothpaste)
       - T: "no, it is not toothpaste, it is a bell pepper."
         acts: reject(obj=toothpaste); inform(obj=bell_pepper)
@@ -303,7 +303,7 @@ dialogues:
         acts: ack()
       - T: "bye"
         acts: bye()
-      - L: "goodbye."
+      - L: "bye!"
         acts: bye()
   - id: gen-learner-dont-know-bell_pepper-2
     truth: {obj: bell_pepper, color: green}
@@ -325,7 +325,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a bell pepper, right?"
+      - L: "is this a bell pepper?"
         acts: polar(obj=bell_pepper)
       - T: "great"
         acts: ack()
@@ -366,11 +366,11 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "I have no idea."
+      - L: "I don't know."
         acts: dont_know()
       - T: "it's a bell pepper"
         acts: inform(obj=bell_pepper)
-      - L: "okay, bell pepper. got it."
+      - L: "okay, bell pepper."
         acts: ack(obj=bell_pepper)
   - id: gen-learner-polar-wrong-then-ask-binder-0
     truth: {obj: binder, color: blue, shape: rectangular}
@@ -411,18 +411,18 @@ dialogues:
         acts: ask(attr=color)
       - L: "I don't know the colour."
         acts: dont_know(attr=color)
-      - T: "it is blue"
+      - T: "it's blue"
         acts: inform(color=blue)
   - id: gen-learner-dont-know-binder-3
     truth: {obj: binder, color: white, shape: rectangular}
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "sorry, I don't know."
+      - L: "I don't know what this is."
         acts: dont_know()
       - T: "this is a binder"
         acts: inform(obj=binder)
-      - L: "great, a binder."
+      - L: "okay, binder. got it."
         acts: ack(obj=binder)
       - T: "bye"
         acts: bye()
@@ -439,7 +439,7 @@ dialogues:
         acts: inform(obj=binder)
       - L: "okay, binder."
         acts: ack(obj=binder)
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
   - id: gen-learner-wh-binder-5
     truth: {obj: binder, color: blue, shape: rectangular}
@@ -459,11 +459,11 @@ dialogues:
     turns:
       - L: "what is this?"
         acts: ask()
-      - T: "it is a binder"
+      - T: "that's a binder"
         acts: inform(obj=binder)
       - L: "okay, binder. what is its colour?"
         acts: ack(obj=binder); ask(attr=color)
-      - T: "it is black"
+      - T: "it's black"
         acts: inform(color=black)
       - L: "okay, black."
         acts: ack(color=black)
@@ -472,7 +472,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "a hand towel, am I right?"
+      - L: "is it a hand towel?"
         acts: polar(obj=hand_towel)
       - T: "no, it's a bowl"
         acts: reject(); inform(obj=bowl)
@@ -498,24 +498,24 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "I have no idea."
+      - L: "I don't know."
         acts: dont_know()
       - T: "a bowl."
         acts: inform(obj=bowl)
-      - L: "great, a bowl."
+      - L: "okay, bowl. got it."
         acts: ack(obj=bowl)
   - id: gen-learner-polar-wrong-then-ask-bowl-3
     truth: {obj: bowl, color: white, shape: round}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "a peach, am I right?"
+      - L: "is it a peach?"
         acts: polar(obj=peach)
       - T: "it's not a peach"
         acts: reject(obj=peach)
-      - L: "so what is it?"
+      - L: "what is this object called?"
         acts: ask()
-      - T: "it's a bowl"
+      - T: "it is a bowl"
         acts: inform(obj=bowl)
       - L: "okay, bowl."
         acts: ack(obj=bowl)
@@ -524,9 +524,9 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "what do you call this?"
+      - L: "what is this called?"
         acts: ask()
-      - T: "that's a bowl"
+      - T: "this one is a bowl"
         acts: inform(obj=bowl)
       - L: "okay, got it."
         acts: ack()
@@ -554,7 +554,7 @@ dialogues:
     turns:
       - T: "do you know what this is?"
         acts: ask()
-      - L: "I don't know what this is."
+      - L: "I'm not sure."
         acts: dont_know()
       - T: "it's a bowl"
         acts: inform(obj=bowl)
@@ -578,7 +578,7 @@ dialogues:
     turns:
       - L: "so what is it?"
         acts: ask()
-      - T: "a calculator"
+      - T: "it's a calculator"
         acts: inform(obj=calculator)
       - L: "okay, calculator."
         acts: ack(obj=calculator)
@@ -608,7 +608,7 @@ dialogues:
         acts: reject(); inform(obj=calculator)
       - L: "okay, got it."
         acts: ack()
-      - T: "good"
+      - T: "yes it is"
         acts: ack()
   - id: gen-learner-wh-calculator-4
     truth: {obj: calculator, color: grey, shape: rectangular}
@@ -632,7 +632,7 @@ dialogues:
         acts: greet()
       - L: "I'm not sure."
         acts: dont_know()
-      - T: "it is a calculator"
+      - T: "that's a calculator"
         acts: inform(obj=calculator)
       - L: "okay, calculator."
         acts: ack(obj=calculator)
@@ -671,7 +671,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "I have no idea."
+      - L: "sorry, I don't know."
         acts: dont_know()
       - T: "it's a camera"
         acts: inform(obj=camera)
@@ -682,7 +682,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - T: "hello robot"
+      - T: "hi there"
         acts: greet()
       - L: "hi!"
         acts: greet()
@@ -699,7 +699,7 @@ dialogues:
     initiative: tutor
     learner_confidence: null
     turns:
-      - T: "this is a camera"
+      - T: "it's a camera"
         acts: inform(obj=camera)
       - L: "okay, camera."
         acts: ack(obj=camera)
@@ -725,7 +725,7 @@ dialogues:
     turns:
       - L: "what is this?"
         acts: ask()
-      - T: "a camera"
+      - T: "it's a camera"
         acts: inform(obj=camera)
       - L: "okay, got it."
         acts: ack()
@@ -753,7 +753,7 @@ dialogues:
     turns:
       - L: "this is a cap, right?"
         acts: polar(obj=cap)
-      - T: "yes, it is a cap."
+      - T: "yes, a cap"
         acts: ack(obj=cap)
       - L: "okay, cap."
         acts: ack(obj=cap)
@@ -770,7 +770,7 @@ dialogues:
         acts: ask()
       - T: "a cap."
         acts: inform(obj=cap)
-      - L: "got it."
+      - L: "okay."
         acts: ack()
   - id: gen-learner-wh-cap-2
     truth: {obj: cap, color: red}
@@ -798,7 +798,7 @@ dialogues:
         acts: polar(obj=food_bag)
       - L: "no, it is not."
         acts: reject()
-      - T: "that's a cap"
+      - T: "this one is a cap"
         acts: inform(obj=cap)
       - L: "okay, cap."
         acts: ack(obj=cap)
@@ -809,7 +809,7 @@ dialogues:
     turns:
       - T: "can you tell me what this is?"
         acts: ask()
-      - L: "I have no idea."
+      - L: "I don't know."
         acts: dont_know()
       - T: "a cap."
         acts: inform(obj=cap)
@@ -819,14 +819,14 @@ dialogues:
         acts: ack()
       - T: "bye"
         acts: bye()
-      - L: "goodbye."
+      - L: "bye!"
         acts: bye()
   - id: gen-learner-dont-know-cap-5
     truth: {obj: cap, color: blue}
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "sorry, I don't know."
+      - L: "I don't know what this is."
         acts: dont_know()
       - T: "a cap."
         acts: inform(obj=cap)
@@ -881,7 +881,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "a cell phone, am I right?"
+      - L: "is it a cell phone?"
         acts: polar(obj=cell_phone)
       - T: "perfect"
         acts: ack()
@@ -905,7 +905,7 @@ dialogues:
     turns:
       - L: "this is a cell phone, right?"
         acts: polar(obj=cell_phone)
-      - T: "yes, it is a cell phone."
+      - T: "yes, a cell phone"
         acts: ack(obj=cell_phone)
   - id: gen-learner-polar-wrong-corrected-cell_phone-6
     truth: {obj: cell_phone, color: white, shape: rectangular}
@@ -927,7 +927,7 @@ dialogues:
         acts: polar(obj=keyboard)
       - T: "it's not a keyboard"
         acts: reject(obj=keyboard)
-      - L: "so what is it?"
+      - L: "what is this object called?"
         acts: ask()
       - T: "a cereal box."
         acts: inform(obj=cereal_box)
@@ -1001,7 +1001,7 @@ dialogues:
         acts: greet()
       - L: "so what is it?"
         acts: ask()
-      - T: "this is a cereal box"
+      - T: "it's a cereal box"
         acts: inform(obj=cereal_box)
       - L: "okay, cereal box. and what colour is it?"
         acts: ack(obj=cereal_box); ask(attr=color)
@@ -1020,7 +1020,7 @@ dialogues:
         acts: dont_know()
       - T: "a coffee mug."
         acts: inform(obj=coffee_mug)
-      - L: "great, a coffee mug."
+      - L: "okay, coffee mug. got it."
         acts: ack(obj=coffee_mug)
       - T: "well done"
         acts: ack()
@@ -1040,7 +1040,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a coffee mug, right?"
+      - L: "is this a coffee mug?"
         acts: polar(obj=coffee_mug)
       - T: "correct!"
         acts: ack()
@@ -1064,7 +1064,7 @@ dialogues:
     turns:
       - T: "what's this?"
         acts: ask()
-      - L: "sorry, I don't know."
+      - L: "I don't know what this is."
         acts: dont_know()
       - T: "a coffee mug."
         acts: inform(obj=coffee_mug)
@@ -1188,7 +1188,7 @@ dialogues:
         acts: ask()
       - T: "a battery."
         acts: inform(obj=dry_battery)
-      - L: "okay, a battery. got it."
+      - L: "okay, battery. got it."
         acts: ack(obj=dry_battery)
   - id: gen-tutor-quiz-yes-dry_battery-1
     truth: {obj: dry_battery, color: black, shape: cylindrical}
@@ -1197,7 +1197,7 @@ dialogues:
     turns:
       - T: "is this a battery?"
         acts: polar(obj=dry_battery)
-      - L: "great, a battery."
+      - L: "okay, a battery. got it."
         acts: ack(obj=dry_battery)
       - T: "correct!"
         acts: ack()
@@ -1266,7 +1266,7 @@ dialogues:
         acts: ask()
       - L: "sorry, I don't know."
         acts: dont_know()
-      - T: "it's a battery"
+      - T: "it is a battery"
         acts: inform(obj=dry_battery)
       - L: "okay, battery."
         acts: ack(obj=dry_battery)
@@ -1277,7 +1277,7 @@ dialogues:
     turns:
       - T: "a flashlight."
         acts: inform(obj=flashlight)
-      - L: "okay, a flashlight. got it."
+      - L: "okay, flashlight. got it."
         acts: ack(obj=flashlight)
       - T: "well done"
         acts: ack()
@@ -1290,7 +1290,7 @@ dialogues:
         acts: greet()
       - L: "hello!"
         acts: greet()
-      - L: "this is a flashlight, right?"
+      - L: "is this a flashlight?"
         acts: polar(obj=flashlight)
       - T: "well done"
         acts: ack()
@@ -1318,7 +1318,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "a flashlight, am I right?"
+      - L: "is it a flashlight?"
         acts: polar(obj=flashlight)
       - T: "yes it is"
         acts: ack()
@@ -1349,7 +1349,7 @@ dialogues:
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "is it a flashlight?"
+      - T: "is this a flashlight?"
         acts: polar(obj=flashlight)
       - L: "okay, flashlight."
         acts: ack(obj=flashlight)
@@ -1362,7 +1362,7 @@ dialogues:
     turns:
       - L: ""
         acts: listen()
-      - T: "this one is a food bag"
+      - T: "a food bag."
         acts: inform(obj=food_bag)
       - L: "okay, food bag."
         acts: ack(obj=food_bag)
@@ -1379,7 +1379,7 @@ dialogues:
         acts: polar(color=brown)
       - T: "yes, it's blue"
         acts: ack(color=blue)
-      - L: "okay."
+      - L: "okay, got it."
         acts: ack()
   - id: gen-learner-polar-wrong-corrected-food_bag-2
     truth: {obj: food_bag, color: yellow}
@@ -1394,7 +1394,7 @@ dialogues:
         acts: polar(obj=lemon)
       - T: "no, it is not lemon, it is a food bag."
         acts: reject(obj=lemon); inform(obj=food_bag)
-      - L: "okay, food bag. got it."
+      - L: "okay, food bag."
         acts: ack(obj=food_bag)
   - id: gen-colour-guessed-food_bag-3
     truth: {obj: food_bag, color: blue}
@@ -1403,7 +1403,7 @@ dialogues:
     turns:
       - L: "is this a food bag?"
         acts: polar(obj=food_bag)
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
       - L: "it is red, right?"
         acts: polar(color=red)
@@ -1418,7 +1418,7 @@ dialogues:
     turns:
       - T: "a food bag."
         acts: inform(obj=food_bag)
-      - L: "okay, a food bag."
+      - L: "okay, food bag."
         acts: ack(obj=food_bag)
   - id: gen-learner-wh-food_bag-5
     truth: {obj: food_bag, color: red}
@@ -1442,7 +1442,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "what is it then?"
+      - L: "so what is it?"
         acts: ask()
       - T: "this is a food bag"
         acts: inform(obj=food_bag)
@@ -1470,7 +1470,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "is it a water bottle?"
+      - L: "I think this is a water bottle, am I right?"
         acts: polar(obj=water_bottle)
       - T: "no, it is not water bottle, it is a food box."
         acts: reject(obj=water_bottle); inform(obj=food_box)
@@ -1509,7 +1509,7 @@ dialogues:
     turns:
       - L: "what is this object?"
         acts: ask()
-      - T: "this is a food box"
+      - T: "it's a food box"
         acts: inform(obj=food_box)
       - L: "okay, food box."
         acts: ack(obj=food_box)
@@ -1542,7 +1542,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "sorry, I don't know."
+      - L: "I don't know what this is."
         acts: dont_know()
       - T: "a food can."
         acts: inform(obj=food_can)
@@ -1557,7 +1557,7 @@ dialogues:
         acts: ask()
       - T: "it's a food can"
         acts: inform(obj=food_can)
-      - L: "okay."
+      - L: "okay, got it."
         acts: ack()
       - T: "correct!"
         acts: ack()
@@ -1618,7 +1618,7 @@ dialogues:
     initiative: tutor
     learner_confidence: null
     turns:
-      - T: "it is a food can"
+      - T: "that's a food can"
         acts: inform(obj=food_can)
       - L: "okay, food can."
         acts: ack(obj=food_can)
@@ -1648,7 +1648,7 @@ dialogues:
         acts: polar(obj=food_cup)
       - L: "okay, food cup."
         acts: ack(obj=food_cup)
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
       - T: "bye"
         acts: bye()
@@ -1798,7 +1798,7 @@ dialogues:
         acts: dont_know()
       - T: "a food jar."
         acts: inform(obj=food_jar)
-      - L: "great, a food jar."
+      - L: "okay, a food jar. got it."
         acts: ack(obj=food_jar)
   - id: gen-learner-polar-right-garlic-0
     truth: {obj: garlic, color: white, shape: round}
@@ -1820,7 +1820,7 @@ dialogues:
         acts: polar(obj=garlic)
       - T: "yes, some garlic"
         acts: ack(obj=garlic)
-      - L: "great, some garlic."
+      - L: "okay, garlic. got it."
         acts: ack(obj=garlic)
   - id: gen-tutor-asks-learner-unsure-garlic-2
     truth: {obj: garlic, color: white, shape: round}
@@ -1829,7 +1829,7 @@ dialogues:
     turns:
       - T: "do you know what this is?"
         acts: ask()
-      - L: "I have no idea."
+      - L: "I don't know."
         acts: dont_know()
       - T: "it's some garlic"
         acts: inform(obj=garlic)
@@ -1888,7 +1888,7 @@ dialogues:
     turns:
       - L: ""
         acts: listen()
-      - T: "that's a glue stick"
+      - T: "this one is a glue stick"
         acts: inform(obj=glue_stick)
       - L: "okay, glue stick."
         acts: ack(obj=glue_stick)
@@ -1925,7 +1925,7 @@ dialogues:
         acts: reject(obj=hand_towel)
       - L: "so what is it?"
         acts: ask()
-      - T: "a glue stick"
+      - T: "it's a glue stick"
         acts: inform(obj=glue_stick)
       - L: "okay, got it."
         acts: ack()
@@ -1986,14 +1986,14 @@ dialogues:
         acts: reject()
       - T: "some greens."
         acts: inform(obj=greens)
-      - L: "great, some greens."
+      - L: "okay, some greens. got it."
         acts: ack(obj=greens)
   - id: gen-tutor-asks-learner-wrong-greens-2
     truth: {obj: greens, color: green}
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "what's this?"
+      - T: "do you know what this is?"
         acts: ask()
       - L: "it is a bell pepper."
         acts: inform(obj=bell_pepper)
@@ -2021,7 +2021,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "what is it then?"
+      - L: "so what is it?"
         acts: ask()
       - T: "some greens."
         acts: inform(obj=greens)
@@ -2036,13 +2036,13 @@ dialogues:
         acts: greet()
       - L: "hello!"
         acts: greet()
-      - T: "what is this object?"
+      - T: "what's this?"
         acts: ask()
       - L: "I have no idea."
         acts: dont_know()
-      - T: "this one is some greens"
+      - T: "some greens."
         acts: inform(obj=greens)
-      - L: "great, some greens."
+      - L: "okay, greens. got it."
         acts: ack(obj=greens)
   - id: gen-learner-wh-greens-6
     truth: {obj: greens, color: green}
@@ -2068,7 +2068,7 @@ dialogues:
         acts: repeat()
       - T: "it's a hand towel"
         acts: inform(obj=hand_towel)
-      - L: "okay, a hand towel. got it."
+      - L: "okay, hand towel. got it."
         acts: ack(obj=hand_towel)
   - id: gen-tutor-asks-learner-unsure-hand_towel-1
     truth: {obj: hand_towel, color: blue, shape: flat}
@@ -2077,7 +2077,7 @@ dialogues:
     turns:
       - T: "can you tell me what this is?"
         acts: ask()
-      - L: "sorry, I don't know."
+      - L: "I don't know what this is."
         acts: dont_know()
       - T: "a hand towel."
         acts: inform(obj=hand_towel)
@@ -2105,7 +2105,7 @@ dialogues:
     turns:
       - L: "I don't know what this is."
         acts: dont_know()
-      - T: "it is a hand towel"
+      - T: "that's a hand towel"
         acts: inform(obj=hand_towel)
       - L: "okay, hand towel."
         acts: ack(obj=hand_towel)
@@ -2162,7 +2162,7 @@ dialogues:
     turns:
       - L: "what is this?"
         acts: ask()
-      - T: "it is some instant noodles"
+      - T: "that's some instant noodles"
         acts: inform(obj=instant_noodles)
       - L: "okay, instant noodles."
         acts: ack(obj=instant_noodles)
@@ -2231,11 +2231,11 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "so what is it?"
+      - L: "what is this object called?"
         acts: ask()
       - T: "it's some instant noodles"
         acts: inform(obj=instant_noodles)
-      - L: "got it."
+      - L: "okay."
         acts: ack()
   - id: gen-tutor-asks-learner-right-keyboard-0
     truth: {obj: keyboard, color: black, shape: rectangular}
@@ -2244,7 +2244,7 @@ dialogues:
     turns:
       - T: "do you know what this is?"
         acts: ask()
-      - L: "this is a keyboard."
+      - L: "I think it is a keyboard."
         acts: inform(obj=keyboard)
       - T: "yes, a keyboard"
         acts: ack(obj=keyboard)
@@ -2255,7 +2255,7 @@ dialogues:
     turns:
       - L: ""
         acts: listen()
-      - T: "a keyboard"
+      - T: "it's a keyboard"
         acts: inform(obj=keyboard)
       - L: "okay, keyboard."
         acts: ack(obj=keyboard)
@@ -2292,7 +2292,7 @@ dialogues:
     turns:
       - T: "what is this object?"
         acts: ask()
-      - L: "I have no idea."
+      - L: "sorry, I don't know."
         acts: dont_know()
       - T: "that's a keyboard"
         acts: inform(obj=keyboard)
@@ -2322,7 +2322,7 @@ dialogues:
     turns:
       - T: "hello robot"
         acts: greet()
-      - L: "hi!"
+      - L: "hello!"
         acts: greet()
       - L: "this is a keyboard, right?"
         acts: polar(obj=keyboard)
@@ -2339,7 +2339,7 @@ dialogues:
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "is it a food bag?"
+      - T: "is this a food bag?"
         acts: polar(obj=food_bag)
       - L: "no, it is not."
         acts: reject()
@@ -2358,7 +2358,7 @@ dialogues:
         acts: reject()
       - L: "what is this?"
         acts: ask()
-      - T: "it is a box of kleenex"
+      - T: "that's a box of kleenex"
         acts: inform(obj=kleenex)
       - L: "okay, kleenex."
         acts: ack(obj=kleenex)
@@ -2382,7 +2382,7 @@ dialogues:
     turns:
       - L: "is this a box of kleenex?"
         acts: polar(obj=kleenex)
-      - T: "yes it is"
+      - T: "well done"
         acts: ack()
   - id: gen-tutor-asks-learner-wrong-kleenex-4
     truth: {obj: kleenex, color: white, shape: rectangular}
@@ -2404,7 +2404,7 @@ dialogues:
     turns:
       - L: "what is this?"
         acts: ask()
-      - T: "this is a box of kleenex"
+      - T: "it's a box of kleenex"
         acts: inform(obj=kleenex)
       - L: "okay, kleenex. got it."
         acts: ack(obj=kleenex)
@@ -2434,7 +2434,7 @@ dialogues:
         acts: polar(obj=coffee_mug)
       - T: "no, that's a lemon"
         acts: reject(); inform(obj=lemon)
-      - L: "okay, lemon. got it."
+      - L: "okay, lemon."
         acts: ack(obj=lemon)
       - T: "good job."
         acts: ack()
@@ -2458,7 +2458,7 @@ dialogues:
     turns:
       - T: "do you know what this is?"
         acts: ask()
-      - L: "sorry, I don't know."
+      - L: "I don't know what this is."
         acts: dont_know()
       - T: "a lemon."
         acts: inform(obj=lemon)
@@ -2477,7 +2477,7 @@ dialogues:
         acts: inform(obj=lemon)
       - L: "pardon?"
         acts: repeat()
-      - T: "that's a lemon"
+      - T: "this one is a lemon"
         acts: inform(obj=lemon)
       - L: "okay, lemon."
         acts: ack(obj=lemon)
@@ -2486,7 +2486,7 @@ dialogues:
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "what's this?"
+      - T: "do you know what this is?"
         acts: ask()
       - L: "it is a flashlight."
         acts: inform(obj=flashlight)
@@ -2501,7 +2501,7 @@ dialogues:
     turns:
       - L: ""
         acts: listen()
-      - T: "this one is a lemon"
+      - T: "a lemon."
         acts: inform(obj=lemon)
       - L: "okay, lemon."
         acts: ack(obj=lemon)
@@ -2518,7 +2518,7 @@ dialogues:
         acts: ack(obj=lemon)
       - T: "bye"
         acts: bye()
-      - L: "goodbye."
+      - L: "bye!"
         acts: bye()
   - id: gen-colour-guessed-lightbulb-0
     truth: {obj: lightbulb, color: yellow, shape: round}
@@ -2540,11 +2540,11 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a cap, right?"
+      - L: "is this a cap?"
         acts: polar(obj=cap)
       - T: "it's not a cap"
         acts: reject(obj=cap)
-      - L: "what is it then?"
+      - L: "so what is it?"
         acts: ask()
       - T: "this is a lightbulb"
         acts: inform(obj=lightbulb)
@@ -2581,7 +2581,7 @@ dialogues:
     turns:
       - L: "I have no idea."
         acts: dont_know()
-      - T: "this one is a lightbulb"
+      - T: "a lightbulb."
         acts: inform(obj=lightbulb)
       - L: "okay, lightbulb."
         acts: ack(obj=lightbulb)
@@ -2611,7 +2611,7 @@ dialogues:
         acts: ack()
       - T: "bye"
         acts: bye()
-      - L: "goodbye."
+      - L: "bye!"
         acts: bye()
   - id: gen-learner-polar-wrong-corrected-lime-0
     truth: {obj: lime, color: green, shape: oval}
@@ -2640,9 +2640,9 @@ dialogues:
     initiative: tutor
     learner_confidence: low
     turns:
-      - T: "hello robot"
+      - T: "hi there"
         acts: greet()
-      - L: "hi!"
+      - L: "hello!"
         acts: greet()
       - T: "a lime."
         acts: inform(obj=lime)
@@ -2676,7 +2676,7 @@ dialogues:
         acts: greet()
       - L: "is this a notebook?"
         acts: polar(obj=notebook)
-      - T: "no, it is not."
+      - T: "no"
         acts: reject()
       - L: "what is this object?"
         acts: ask()
@@ -2758,7 +2758,7 @@ dialogues:
         acts: ack(obj=marker)
       - T: "bye"
         acts: bye()
-      - L: "goodbye."
+      - L: "bye!"
         acts: bye()
   - id: gen-learner-polar-wrong-corrected-marker-4
     truth: {obj: marker, color: green, shape: long}
@@ -2776,7 +2776,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "a marker, am I right?"
+      - L: "is it a marker?"
         acts: polar(obj=marker)
       - T: "yes"
         acts: ack()
@@ -2811,7 +2811,7 @@ dialogues:
         acts: inform(obj=dry_battery)
       - T: "no, it's a mushroom"
         acts: reject(); inform(obj=mushroom)
-      - L: "okay, mushroom. got it."
+      - L: "okay, mushroom."
         acts: ack(obj=mushroom)
   - id: gen-tutor-quiz-yes-mushroom-2
     truth: {obj: mushroom, color: brown, shape: round}
@@ -2822,7 +2822,7 @@ dialogues:
         acts: polar(obj=mushroom)
       - L: "okay, mushroom."
         acts: ack(obj=mushroom)
-      - T: "perfect"
+      - T: "good"
         acts: ack()
   - id: gen-colour-asked-after-label-mushroom-3
     truth: {obj: mushroom, color: white, shape: round}
@@ -2861,7 +2861,7 @@ dialogues:
     turns:
       - T: "can you tell me what this is?"
         acts: ask()
-      - L: "I have no idea."
+      - L: "I don't know."
         acts: dont_know()
       - T: "a mushroom."
         acts: inform(obj=mushroom)
@@ -2872,7 +2872,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - T: "hello robot"
+      - T: "hi there"
         acts: greet()
       - L: "hi!"
         acts: greet()
@@ -2882,7 +2882,7 @@ dialogues:
         acts: ack()
       - L: "what shape is it?"
         acts: ask(attr=shape)
-      - T: "round"
+      - T: "it is round"
         acts: inform(shape=round)
       - L: "okay, round."
         acts: ack(shape=round)
@@ -2904,7 +2904,7 @@ dialogues:
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "is it a notebook?"
+      - T: "is this a notebook?"
         acts: polar(obj=notebook)
       - L: "okay, notebook."
         acts: ack(obj=notebook)
@@ -2926,7 +2926,7 @@ dialogues:
     turns:
       - L: "I don't know what this is."
         acts: dont_know()
-      - T: "a notebook"
+      - T: "it's a notebook"
         acts: inform(obj=notebook)
       - L: "okay, notebook."
         acts: ack(obj=notebook)
@@ -2939,7 +2939,7 @@ dialogues:
         acts: ask()
       - T: "it's a notebook"
         acts: inform(obj=notebook)
-      - L: "great, a notebook. what colour is it?"
+      - L: "okay, notebook. got it. what colour is it?"
         acts: ack(obj=notebook); ask(attr=color)
       - T: "it is green"
         acts: inform(color=green)
@@ -2958,7 +2958,7 @@ dialogues:
         acts: inform(obj=notebook)
       - L: "okay, notebook."
         acts: ack(obj=notebook)
-      - T: "yes"
+      - T: "good job."
         acts: ack()
   - id: gen-learner-wh-notebook-6
     truth: {obj: notebook, color: red, shape: flat}
@@ -2989,7 +2989,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "what is it then?"
+      - L: "so what is it?"
         acts: ask()
       - T: "an onion."
         acts: inform(obj=onion)
@@ -3004,7 +3004,7 @@ dialogues:
     turns:
       - L: ""
         acts: listen()
-      - T: "this one is an onion"
+      - T: "an onion."
         acts: inform(obj=onion)
       - L: "okay, onion."
         acts: ack(obj=onion)
@@ -3036,7 +3036,7 @@ dialogues:
         acts: ack()
       - T: "bye"
         acts: bye()
-      - L: "goodbye."
+      - L: "bye!"
         acts: bye()
   - id: gen-learner-wh-onion-5
     truth: {obj: onion, color: purple, shape: round}
@@ -3058,7 +3058,7 @@ dialogues:
         acts: greet()
       - L: "hello!"
         acts: greet()
-      - L: "I don't know."
+      - L: "sorry, I don't know."
         acts: dont_know()
       - T: "an onion."
         acts: inform(obj=onion)
@@ -3095,7 +3095,7 @@ dialogues:
     turns:
       - T: "what is this object?"
         acts: ask()
-      - L: "sorry, I don't know."
+      - L: "I don't know what this is."
         acts: dont_know()
       - T: "it's an orange"
         acts: inform(obj=orange)
@@ -3110,13 +3110,13 @@ dialogues:
     turns:
       - L: "what is this object called?"
         acts: ask()
-      - T: "it is an orange"
+      - T: "that's an orange"
         acts: inform(obj=orange)
-      - L: "okay, orange. got it."
+      - L: "okay, orange."
         acts: ack(obj=orange)
       - T: "bye"
         acts: bye()
-      - L: "goodbye."
+      - L: "bye!"
         acts: bye()
   - id: gen-learner-wh-orange-4
     truth: {obj: orange, color: orange, shape: round}
@@ -3125,9 +3125,9 @@ dialogues:
     turns:
       - L: "what is this?"
         acts: ask()
-      - T: "this is an orange"
+      - T: "an orange"
         acts: inform(obj=orange)
-      - L: "okay, an orange. got it."
+      - L: "okay, orange. got it."
         acts: ack(obj=orange)
       - T: "that's right, well done"
         acts: ack()
@@ -3183,7 +3183,7 @@ dialogues:
         acts: ask()
       - L: "I don't know what this is."
         acts: dont_know()
-      - T: "that's a peach"
+      - T: "this one is a peach"
         acts: inform(obj=peach)
       - L: "okay, peach. got it."
         acts: ack(obj=peach)
@@ -3294,7 +3294,7 @@ dialogues:
         acts: ask()
       - T: "a pear."
         acts: inform(obj=pear)
-      - L: "great, a pear. and what colour is it?"
+      - L: "okay, a pear. got it. and what colour is it?"
         acts: ack(obj=pear); ask(attr=color)
       - T: "yellow"
         acts: inform(color=yellow)
@@ -3363,7 +3363,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "a cap, am I right?"
+      - L: "is it a cap?"
         acts: polar(obj=cap)
       - T: "no, it is not cap, it is a pitcher."
         acts: reject(obj=cap); inform(obj=pitcher)
@@ -3394,7 +3394,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "I don't know."
+      - L: "sorry, I don't know."
         acts: dont_know()
       - T: "it's a pitcher"
         acts: inform(obj=pitcher)
@@ -3415,14 +3415,14 @@ dialogues:
         acts: inform(obj=pitcher)
       - L: "okay, pitcher."
         acts: ack(obj=pitcher)
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
   - id: gen-learner-polar-wrong-corrected-pitcher-6
     truth: {obj: pitcher, color: blue}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "a coffee mug, am I right?"
+      - L: "is it a coffee mug?"
         acts: polar(obj=coffee_mug)
       - T: "no, it is not coffee mug, it is a pitcher."
         acts: reject(obj=coffee_mug); inform(obj=pitcher)
@@ -3439,9 +3439,9 @@ dialogues:
         acts: reject()
       - L: "so what is it?"
         acts: ask()
-      - T: "it is a plate"
+      - T: "that's a plate"
         acts: inform(obj=plate)
-      - L: "okay, plate. got it."
+      - L: "okay, plate."
         acts: ack(obj=plate)
   - id: gen-learner-polar-wrong-then-ask-plate-1
     truth: {obj: plate, color: white, shape: flat}
@@ -3489,7 +3489,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "sorry, I don't know."
+      - L: "I don't know what this is."
         acts: dont_know()
       - T: "a plate."
         acts: inform(obj=plate)
@@ -3519,9 +3519,9 @@ dialogues:
         acts: reject()
       - L: "so what is it?"
         acts: ask()
-      - T: "it is a plate"
+      - T: "that's a plate"
         acts: inform(obj=plate)
-      - L: "okay, plate. got it."
+      - L: "okay, a plate."
         acts: ack(obj=plate)
   - id: gen-learner-polar-right-pliers-0
     truth: {obj: pliers, color: black}
@@ -3543,7 +3543,7 @@ dialogues:
         acts: ask()
       - T: "a pair of pliers."
         acts: inform(obj=pliers)
-      - L: "got it."
+      - L: "okay."
         acts: ack()
       - T: "good job."
         acts: ack()
@@ -3552,13 +3552,13 @@ dialogues:
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "is it a marker?"
+      - T: "is this a marker?"
         acts: polar(obj=marker)
       - L: "no, it is not."
         acts: reject()
       - T: "a pair of pliers."
         acts: inform(obj=pliers)
-      - L: "great, a pair of pliers."
+      - L: "okay, pliers. got it."
         acts: ack(obj=pliers)
   - id: gen-learner-wh-pliers-3
     truth: {obj: pliers, color: blue}
@@ -3567,7 +3567,7 @@ dialogues:
     turns:
       - L: "can you tell me what this is?"
         acts: ask()
-      - T: "this is a pair of pliers"
+      - T: "a pair of pliers"
         acts: inform(obj=pliers)
       - L: "okay, pliers. got it."
         acts: ack(obj=pliers)
@@ -3591,7 +3591,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a lime, right?"
+      - L: "is this a lime?"
         acts: polar(obj=lime)
       - T: "no, it is not."
         acts: reject()
@@ -3606,7 +3606,7 @@ dialogues:
     initiative: tutor
     learner_confidence: low
     turns:
-      - T: "can you tell me what this is?"
+      - T: "do you know what this is?"
         acts: ask()
       - L: "sorry, I don't know."
         acts: dont_know()
@@ -3660,7 +3660,7 @@ dialogues:
         acts: polar(obj=potato)
       - T: "good job."
         acts: ack()
-      - L: "okay."
+      - L: "okay, got it."
         acts: ack()
   - id: gen-tutor-teaches-potato-4
     truth: {obj: potato, color: yellow, shape: oval}
@@ -3702,7 +3702,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - T: "hello robot"
+      - T: "hi there"
         acts: greet()
       - L: "hello!"
         acts: greet()
@@ -3719,7 +3719,7 @@ dialogues:
     turns:
       - L: "I'm not sure."
         acts: dont_know()
-      - T: "this is a rubber eraser"
+      - T: "it's a rubber eraser"
         acts: inform(obj=rubber_eraser)
       - L: "okay, rubber eraser. got it."
         acts: ack(obj=rubber_eraser)
@@ -3782,7 +3782,7 @@ dialogues:
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "what's this?"
+      - T: "do you know what this is?"
         acts: ask()
       - L: "it is a box of kleenex."
         acts: inform(obj=kleenex)
@@ -3797,11 +3797,11 @@ dialogues:
     turns:
       - T: "hello robot"
         acts: greet()
-      - L: "hi!"
+      - L: "hello!"
         acts: greet()
       - L: "is this a pair of scissors?"
         acts: polar(obj=scissors)
-      - T: "yes, it is a pair of scissors."
+      - T: "yes, a pair of scissors"
         acts: ack(obj=scissors)
       - L: "okay, got it."
         acts: ack()
@@ -3827,9 +3827,9 @@ dialogues:
     turns:
       - L: "so what is it?"
         acts: ask()
-      - T: "it is a pair of scissors"
+      - T: "that's a pair of scissors"
         acts: inform(obj=scissors)
-      - L: "okay, scissors. got it."
+      - L: "okay, scissors."
         acts: ack(obj=scissors)
       - T: "great"
         acts: ack()
@@ -3842,7 +3842,7 @@ dialogues:
         acts: polar(obj=peach)
       - T: "no, it is not."
         acts: reject()
-      - L: "what is this object?"
+      - L: "what is this?"
         acts: ask()
       - T: "a pair of scissors."
         acts: inform(obj=scissors)
@@ -3887,7 +3887,7 @@ dialogues:
         acts: inform(obj=scissors)
       - L: "okay, scissors."
         acts: ack(obj=scissors)
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
   - id: gen-tutor-asks-learner-right-shampoo-0
     truth: {obj: shampoo, color: purple}
@@ -3929,7 +3929,7 @@ dialogues:
     turns:
       - L: ""
         acts: listen()
-      - T: "this is a shampoo"
+      - T: "a shampoo"
         acts: inform(obj=shampoo)
       - L: "okay, shampoo."
         acts: ack(obj=shampoo)
@@ -3938,7 +3938,7 @@ dialogues:
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "can you tell me what this is?"
+      - T: "do you know what this is?"
         acts: ask()
       - L: "it is a shampoo."
         acts: inform(obj=shampoo)
@@ -4002,7 +4002,7 @@ dialogues:
     turns:
       - T: "what is this object?"
         acts: ask()
-      - L: "sorry, I don't know."
+      - L: "I don't know what this is."
         acts: dont_know()
       - T: "a soda can."
         acts: inform(obj=soda_can)
@@ -4013,7 +4013,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a soda can, right?"
+      - L: "a soda can, am I right?"
         acts: polar(obj=soda_can)
       - T: "good job."
         acts: ack()
@@ -4034,7 +4034,7 @@ dialogues:
         acts: polar(color=yellow)
       - T: "yes, it's red"
         acts: ack(color=red)
-      - L: "okay, it is red."
+      - L: "okay, red."
         acts: ack(color=red)
   - id: gen-learner-polar-wrong-then-ask-soda_can-6
     truth: {obj: soda_can, color: blue, shape: cylindrical}
@@ -4056,7 +4056,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "I don't know."
+      - L: "sorry, I don't know."
         acts: dont_know()
       - T: "a sponge."
         acts: inform(obj=sponge)
@@ -4116,7 +4116,7 @@ dialogues:
         acts: ask()
       - T: "it's a sponge"
         acts: inform(obj=sponge)
-      - L: "okay."
+      - L: "okay, got it."
         acts: ack()
   - id: gen-learner-polar-right-sponge-5
     truth: {obj: sponge, color: blue, shape: rectangular}
@@ -4153,7 +4153,7 @@ dialogues:
     turns:
       - T: "a stapler."
         acts: inform(obj=stapler)
-      - L: "okay, stapler. got it."
+      - L: "okay, a stapler."
         acts: ack(obj=stapler)
       - T: "great"
         acts: ack()
@@ -4162,7 +4162,7 @@ dialogues:
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "can you tell me what this is?"
+      - T: "do you know what this is?"
         acts: ask()
       - L: "this is a battery."
         acts: inform(obj=dry_battery)
@@ -4187,7 +4187,7 @@ dialogues:
         acts: ack(obj=stapler)
       - T: "bye"
         acts: bye()
-      - L: "goodbye."
+      - L: "bye!"
         acts: bye()
   - id: gen-learner-wh-stapler-3
     truth: {obj: stapler, color: grey}
@@ -4196,7 +4196,7 @@ dialogues:
     turns:
       - L: "what is this?"
         acts: ask()
-      - T: "it is a stapler"
+      - T: "that's a stapler"
         acts: inform(obj=stapler)
       - L: "okay, stapler."
         acts: ack(obj=stapler)
@@ -4229,7 +4229,7 @@ dialogues:
     turns:
       - L: "is this a stapler?"
         acts: polar(obj=stapler)
-      - T: "yes, it is a stapler."
+      - T: "yes, a stapler"
         acts: ack(obj=stapler)
       - L: "okay, got it."
         acts: ack()
@@ -4246,20 +4246,20 @@ dialogues:
         acts: ask(attr=color)
       - L: "I don't know the colour."
         acts: dont_know(attr=color)
-      - T: "it is red"
+      - T: "red"
         acts: inform(color=red)
   - id: gen-tutor-asks-learner-unsure-tomato-1
     truth: {obj: tomato, color: red, shape: round}
     initiative: tutor
     learner_confidence: low
     turns:
-      - T: "what is this object?"
+      - T: "what's this?"
         acts: ask()
-      - L: "I have no idea."
+      - L: "I don't know."
         acts: dont_know()
       - T: "a tomato."
         acts: inform(obj=tomato)
-      - L: "great, a tomato."
+      - L: "okay, tomato. got it."
         acts: ack(obj=tomato)
       - T: "yes"
         acts: ack()
@@ -4270,7 +4270,7 @@ dialogues:
     turns:
       - L: "what is this?"
         acts: ask()
-      - T: "it is a tomato"
+      - T: "that's a tomato"
         acts: inform(obj=tomato)
       - L: "okay, tomato. and what colour is it?"
         acts: ack(obj=tomato); ask(attr=color)
@@ -4294,7 +4294,7 @@ dialogues:
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "what's this?"
+      - T: "do you know what this is?"
         acts: ask()
       - L: "it is a plate."
         acts: inform(obj=plate)
@@ -4339,7 +4339,7 @@ dialogues:
         acts: ack(obj=toothbrush)
       - T: "bye"
         acts: bye()
-      - L: "goodbye."
+      - L: "bye!"
         acts: bye()
   - id: gen-learner-polar-right-toothbrush-1
     truth: {obj: toothbrush, color: pink, shape: long}
@@ -4348,7 +4348,7 @@ dialogues:
     turns:
       - L: "is this a toothbrush?"
         acts: polar(obj=toothbrush)
-      - T: "that's right, well done"
+      - T: "great"
         acts: ack()
       - L: "okay, got it."
         acts: ack()
@@ -4376,7 +4376,7 @@ dialogues:
         acts: greet()
       - L: "hi!"
         acts: greet()
-      - L: "what is this object called?"
+      - L: "what is this?"
         acts: ask()
       - T: "it is a toothbrush"
         acts: inform(obj=toothbrush)
@@ -4389,7 +4389,7 @@ dialogues:
     initiative: tutor
     learner_confidence: null
     turns:
-      - T: "it's a toothbrush"
+      - T: "it is a toothbrush"
         acts: inform(obj=toothbrush)
       - L: "okay, toothbrush."
         acts: ack(obj=toothbrush)
@@ -4411,9 +4411,9 @@ dialogues:
     initiative: tutor
     learner_confidence: low
     turns:
-      - T: "what's this?"
+      - T: "do you know what this is?"
         acts: ask()
-      - L: "sorry, I don't know."
+      - L: "I don't know what this is."
         acts: dont_know()
       - T: "it's a toothbrush"
         acts: inform(obj=toothbrush)
@@ -4474,7 +4474,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "a tube of toothpaste, am I right?"
+      - L: "is it a tube of toothpaste?"
         acts: polar(obj=toothpaste)
       - T: "good"
         acts: ack()
@@ -4482,7 +4482,7 @@ dialogues:
         acts: ask(attr=shape)
       - T: "long"
         acts: inform(shape=long)
-      - L: "okay, it is long."
+      - L: "okay, long."
         acts: ack(shape=long)
   - id: gen-learner-wh-toothpaste-5
     truth: {obj: toothpaste, color: red, shape: long}
@@ -4508,7 +4508,7 @@ dialogues:
         acts: polar(obj=toothpaste)
       - L: "okay, toothpaste."
         acts: ack(obj=toothpaste)
-      - T: "yes"
+      - T: "good job."
         acts: ack()
   - id: gen-learner-listens-water_bottle-0
     truth: {obj: water_bottle, color: white, shape: cylindrical}
@@ -4543,7 +4543,7 @@ dialogues:
     turns:
       - L: "this is a water bottle, right?"
         acts: polar(obj=water_bottle)
-      - T: "yes it is"
+      - T: "well done"
         acts: ack()
       - L: "what shape is this?"
         acts: ask(attr=shape)
@@ -4556,7 +4556,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "I don't know what this is."
+      - L: "I'm not sure."
         acts: dont_know()
       - T: "a water bottle."
         acts: inform(obj=water_bottle)
@@ -4567,7 +4567,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "what do you call this?"
+      - L: "what is this called?"
         acts: ask()
       - T: "a water bottle."
         acts: inform(obj=water_bottle)
@@ -4604,7 +4604,7 @@ dialogues:
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "what's this?"
+      - T: "do you know what this is?"
         acts: ask()
       - L: "I think it is a kettle."
         acts: inform(obj=kettle)
@@ -4634,7 +4634,7 @@ dialogues:
         acts: greet()
       - L: "hello!"
         acts: greet()
-      - L: "then what is it?"
+      - L: "what is it then?"
         acts: ask()
       - T: "this is a kettle"
         acts: inform(obj=kettle)
@@ -4649,7 +4649,7 @@ dialogues:
         acts: polar(obj=peach)
       - T: "no, it is not."
         acts: reject()
-      - L: "what do you call this?"
+      - L: "what is this called?"
         acts: ask()
       - T: "it's a kettle"
         acts: inform(obj=kettle)
@@ -4701,7 +4701,7 @@ dialogues:
     turns:
       - L: ""
         acts: listen()
-      - T: "this one is a teapot"
+      - T: "a teapot."
         acts: inform(obj=teapot)
       - L: "okay, teapot."
         acts: ack(obj=teapot)
@@ -4716,7 +4716,7 @@ dialogues:
         acts: ack()
       - L: "what shape is it?"
         acts: ask(attr=shape)
-      - T: "it is round"
+      - T: "it's round"
         acts: inform(shape=round)
       - L: "okay, round."
         acts: ack(shape=round)
@@ -4788,7 +4788,7 @@ dialogues:
     turns:
       - L: "what is this called?"
         acts: ask()
-      - T: "this one is a remote control"
+      - T: "a remote control."
         acts: inform(obj=remote_control)
       - L: "okay, remote control."
         acts: ack(obj=remote_control)
@@ -4814,9 +4814,9 @@ dialogues:
         acts: greet()
       - L: "what is this called?"
         acts: ask()
-      - T: "it's a remote control"
+      - T: "it is a remote control"
         acts: inform(obj=remote_control)
-      - L: "got it."
+      - L: "okay."
         acts: ack()
       - T: "yes it is"
         acts: ack()
@@ -4825,7 +4825,7 @@ dialogues:
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "is it a box of kleenex?"
+      - T: "is this a box of kleenex?"
         acts: polar(obj=kleenex)
       - L: "no."
         acts: reject()
@@ -4863,7 +4863,7 @@ dialogues:
         acts: ack(shape=rectangular)
       - T: "bye"
         acts: bye()
-      - L: "goodbye."
+      - L: "bye!"
         acts: bye()
   - id: gen-learner-polar-wrong-corrected-remote_control-6
     truth: {obj: remote_control, color: black, shape: rectangular}
@@ -4903,9 +4903,9 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "what is it then?"
+      - L: "so what is it?"
         acts: ask()
-      - T: "a headphones"
+      - T: "it's a headphones"
         acts: inform(obj=headphones)
       - L: "okay, headphones. got it."
         acts: ack(obj=headphones)
@@ -4970,14 +4970,14 @@ dialogues:
         acts: reject()
       - T: "a wallet."
         acts: inform(obj=wallet)
-      - L: "great, a wallet."
+      - L: "okay, a wallet. got it."
         acts: ack(obj=wallet)
   - id: gen-learner-polar-wrong-corrected-wallet-1
     truth: {obj: wallet, color: black, shape: rectangular}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "some instant noodles, am I right?"
+      - L: "is it some instant noodles?"
         acts: polar(obj=instant_noodles)
       - T: "no, it's a wallet"
         acts: reject(); inform(obj=wallet)
@@ -4988,7 +4988,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "I don't know."
+      - L: "sorry, I don't know."
         acts: dont_know()
       - T: "a wallet."
         acts: inform(obj=wallet)
@@ -5010,7 +5010,7 @@ dialogues:
     initiative: tutor
     learner_confidence: null
     turns:
-      - T: "that's a wallet"
+      - T: "this one is a wallet"
         acts: inform(obj=wallet)
       - L: "okay, wallet."
         acts: ack(obj=wallet)
