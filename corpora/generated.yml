@@ -18,11 +18,11 @@ dialogues:
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "what is this object?"
+      - T: "what do you think this is?"
         acts: ask()
       - L: "it is an apple."
         acts: inform(obj=apple)
-      - T: "yes it is"
+      - T: "yep"
         acts: ack()
   - id: gen-shape-asked-apple-2
     truth: {obj: apple, color: green, shape: round}
@@ -31,7 +31,7 @@ dialogues:
     turns:
       - L: "this is an apple, right?"
         acts: polar(obj=apple)
-      - T: "correct!"
+      - T: "great"
         acts: ack()
       - L: "what shape is it?"
         acts: ask(attr=shape)
@@ -48,9 +48,9 @@ dialogues:
         acts: ask()
       - T: "an apple."
         acts: inform(obj=apple)
-      - L: "okay, an apple. got it."
+      - L: "yes, it is an apple."
         acts: ack(obj=apple)
-      - T: "yes"
+      - T: "good job."
         acts: ack()
   - id: gen-tutor-asks-learner-wrong-apple-4
     truth: {obj: apple, color: red, shape: round}
@@ -63,7 +63,7 @@ dialogues:
         acts: inform(obj=notebook)
       - T: "no, it is not notebook, it is an apple."
         acts: reject(obj=notebook); inform(obj=apple)
-      - L: "okay, apple. got it."
+      - L: "okay, an apple. got it."
         acts: ack(obj=apple)
   - id: gen-learner-wh-apple-5
     truth: {obj: apple, color: red, shape: round}
@@ -76,9 +76,9 @@ dialogues:
         acts: inform(obj=apple)
       - L: "okay, apple."
         acts: ack(obj=apple)
-      - T: "yes"
+      - T: "good job."
         acts: ack()
-      - T: "bye"
+      - T: "that's all for today, bye"
         acts: bye()
       - L: "bye!"
         acts: bye()
@@ -95,7 +95,7 @@ dialogues:
         acts: inform(obj=apple)
       - L: "okay, apple."
         acts: ack(obj=apple)
-      - T: "well done"
+      - T: "exactly"
         acts: ack()
   - id: gen-learner-wh-repeat-ball-0
     truth: {obj: ball, color: yellow, shape: round}
@@ -110,7 +110,7 @@ dialogues:
         acts: repeat()
       - T: "a ball."
         acts: inform(obj=ball)
-      - L: "okay, ball. got it."
+      - L: "okay, a ball. got it."
         acts: ack(obj=ball)
   - id: gen-learner-polar-right-ball-1
     truth: {obj: ball, color: red, shape: round}
@@ -119,7 +119,7 @@ dialogues:
     turns:
       - L: "is this a ball?"
         acts: polar(obj=ball)
-      - T: "perfect"
+      - T: "yes thats right"
         acts: ack()
   - id: gen-learner-polar-right-ball-2
     truth: {obj: ball, color: red, shape: round}
@@ -128,7 +128,7 @@ dialogues:
     turns:
       - L: "a ball, am I right?"
         acts: polar(obj=ball)
-      - T: "yes it is"
+      - T: "yep"
         acts: ack()
   - id: gen-learner-polar-wrong-then-ask-ball-3
     truth: {obj: ball, color: blue, shape: round}
@@ -178,7 +178,7 @@ dialogues:
     turns:
       - L: "is this a ball?"
         acts: polar(obj=ball)
-      - T: "yes it is"
+      - T: "exactly"
         acts: ack()
       - L: "okay, got it."
         acts: ack()
@@ -193,7 +193,7 @@ dialogues:
         acts: inform(obj=banana)
       - L: "okay, got it."
         acts: ack()
-      - T: "bye"
+      - T: "that's all for today, bye"
         acts: bye()
       - L: "goodbye."
         acts: bye()
@@ -202,7 +202,7 @@ dialogues:
     initiative: tutor
     learner_confidence: null
     turns:
-      - T: "hi there"
+      - T: "good morning robot"
         acts: greet()
       - L: "hi!"
         acts: greet()
@@ -230,11 +230,11 @@ dialogues:
     turns:
       - L: "a stapler, am I right?"
         acts: polar(obj=stapler)
-      - T: "no, that's a banana"
+      - T: "no, it is a banana"
         acts: reject(); inform(obj=banana)
       - L: "okay, got it."
         acts: ack()
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
   - id: gen-learner-listens-banana-4
     truth: {obj: banana, color: green, shape: long}
@@ -258,280 +258,158 @@ dialogues:
         acts: inform(obj=banana)
       - L: "okay, banana. what colour is it?"
         acts: ack(obj=banana); ask(attr=color)
-      - T: "yellow"
+      - T: "it's yellow"
         acts: inform(color=yellow)
       - L: "okay, yellow."
         acts: ack(color=yellow)
-  - id: gen-learner-wh-repeat-banana-6
+  - id: gen-tutor-teaches-banana-6
     truth: {obj: banana, color: yellow, shape: long}
-    initiative: learner
-    learner_confidence: low
+    initiative: tutor
+    learner_confidence: null
     turns:
-      - L: "what is it then?"
-        acts: ask()
-      - T: "a banana."
+      - T: "it's a banana"
         acts: inform(obj=banana)
-      - L: "sorry, can you say that again?"
-        acts: repeat()
-      - T: "a banana."
-        acts: inform(obj=banana)
-      - L: "okay, banana."
+      - L: "okay, banana. got it."
         acts: ack(obj=banana)
-  - id: gen-tutor-asks-learner-wrong-bell_pepper-0
+      - T: "well done"
+        acts: ack()
+  - id: gen-learner-polar-wrong-corrected-bell_pepper-0
+    truth: {obj: bell_pepper, color: red}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is it a pitcher?"
+        acts: polar(obj=pitcher)
+      - T: "it isn't a pitcher, it's a bell pepper"
+        acts: reject(obj=pitcher); inform(obj=bell_pepper)
+      - L: "okay."
+        acts: ack()
+  - id: gen-tutor-asks-learner-unsure-bell_pepper-1
     truth: {obj: bell_pepper, color: orange}
     initiative: tutor
-    learner_confidence: high
-    turns:
-      - T: "can you tell me what this is?"
-        acts: ask()
-      - L: "I think it is a tube of toothpaste."
-        acts: inform(obj=toothpaste)
-      - T: "no, it is not toothpaste, it is a bell pepper."
-        acts: reject(obj=toothpaste); inform(obj=bell_pepper)
-      - L: "okay, bell pepper. got it."
-        acts: ack(obj=bell_pepper)
-  - id: gen-learner-polar-right-bell_pepper-1
-    truth: {obj: bell_pepper, color: orange}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "is this a bell pepper?"
-        acts: polar(obj=bell_pepper)
-      - T: "correct!"
-        acts: ack()
-      - L: "okay, got it."
-        acts: ack()
-      - T: "bye"
-        acts: bye()
-      - L: "bye!"
-        acts: bye()
-  - id: gen-learner-dont-know-bell_pepper-2
-    truth: {obj: bell_pepper, color: green}
-    initiative: learner
     learner_confidence: low
     turns:
-      - T: "hi there"
-        acts: greet()
-      - L: "hello!"
-        acts: greet()
-      - L: "I don't know what this is."
+      - T: "what's this?"
+        acts: ask()
+      - L: "I have no idea."
         acts: dont_know()
-      - T: "a bell pepper."
+      - T: "this is a bell pepper"
         acts: inform(obj=bell_pepper)
       - L: "okay, bell pepper."
         acts: ack(obj=bell_pepper)
-  - id: gen-colour-guessed-bell_pepper-3
-    truth: {obj: bell_pepper, color: yellow}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "is this a bell pepper?"
-        acts: polar(obj=bell_pepper)
       - T: "great"
         acts: ack()
-      - L: "is it black?"
-        acts: polar(color=black)
-      - T: "yes, it's yellow"
-        acts: ack(color=yellow)
-      - L: "okay, got it."
-        acts: ack()
-  - id: gen-tutor-asks-learner-right-bell_pepper-4
-    truth: {obj: bell_pepper, color: orange}
-    initiative: tutor
-    learner_confidence: high
-    turns:
-      - T: "hello robot"
-        acts: greet()
-      - L: "hello!"
-        acts: greet()
-      - T: "what is this object?"
-        acts: ask()
-      - L: "I think it is a bell pepper."
-        acts: inform(obj=bell_pepper)
-      - T: "correct!"
-        acts: ack()
-  - id: gen-tutor-asks-learner-right-bell_pepper-5
-    truth: {obj: bell_pepper, color: orange}
-    initiative: tutor
-    learner_confidence: high
-    turns:
-      - T: "what is this object?"
-        acts: ask()
-      - L: "I think it is a bell pepper."
-        acts: inform(obj=bell_pepper)
-      - T: "yes, a bell pepper"
-        acts: ack(obj=bell_pepper)
-  - id: gen-learner-dont-know-bell_pepper-6
+  - id: gen-learner-polar-wrong-then-ask-bell_pepper-2
     truth: {obj: bell_pepper, color: orange}
     initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this a marker?"
+        acts: polar(obj=marker)
+      - T: "nope, guess again"
+        acts: reject()
+      - L: "what is this called?"
+        acts: ask()
+      - T: "this is a bell pepper"
+        acts: inform(obj=bell_pepper)
+      - L: "okay, bell pepper. got it."
+        acts: ack(obj=bell_pepper)
+  - id: gen-colour-guessed-bell_pepper-3
+    truth: {obj: bell_pepper, color: orange}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "a bell pepper, am I right?"
+        acts: polar(obj=bell_pepper)
+      - T: "good job."
+        acts: ack()
+      - L: "is it red?"
+        acts: polar(color=red)
+      - T: "no, it's orange"
+        acts: reject(); inform(color=orange)
+      - L: "okay, orange."
+        acts: ack(color=orange)
+  - id: gen-tutor-asks-learner-unsure-bell_pepper-4
+    truth: {obj: bell_pepper, color: yellow}
+    initiative: tutor
     learner_confidence: low
     turns:
-      - L: "I don't know."
+      - T: "what do you think this is?"
+        acts: ask()
+      - L: "sorry, I don't know."
         acts: dont_know()
-      - T: "it's a bell pepper"
+      - T: "this is a bell pepper"
         acts: inform(obj=bell_pepper)
       - L: "okay, bell pepper."
         acts: ack(obj=bell_pepper)
-  - id: gen-learner-polar-wrong-then-ask-binder-0
-    truth: {obj: binder, color: blue, shape: rectangular}
+  - id: gen-learner-wh-bell_pepper-5
+    truth: {obj: bell_pepper, color: red}
     initiative: learner
-    learner_confidence: high
+    learner_confidence: low
     turns:
-      - L: "this is a food bag, right?"
-        acts: polar(obj=food_bag)
-      - T: "it's not a food bag"
-        acts: reject(obj=food_bag)
-      - L: "what is this called?"
+      - L: "what do you call this?"
         acts: ask()
-      - T: "it's a binder"
-        acts: inform(obj=binder)
-      - L: "okay, binder."
-        acts: ack(obj=binder)
-  - id: gen-learner-polar-right-binder-1
+      - T: "a bell pepper."
+        acts: inform(obj=bell_pepper)
+      - L: "okay, got it."
+        acts: ack()
+      - T: "yes"
+        acts: ack()
+  - id: gen-tutor-teaches-bell_pepper-6
+    truth: {obj: bell_pepper, color: green}
+    initiative: tutor
+    learner_confidence: null
+    turns:
+      - T: "that's a bell pepper"
+        acts: inform(obj=bell_pepper)
+      - L: "okay, bell pepper."
+        acts: ack(obj=bell_pepper)
+  - id: gen-learner-polar-right-binder-0
     truth: {obj: binder, color: blue, shape: rectangular}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "a binder, am I right?"
+      - L: "this is a binder, right?"
+        acts: polar(obj=binder)
+      - T: "yes thats right"
+        acts: ack()
+  - id: gen-learner-polar-wrong-corrected-binder-1
+    truth: {obj: binder, color: red, shape: rectangular}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "this is an onion, right?"
+        acts: polar(obj=onion)
+      - T: "it isn't an onion, it's a binder"
+        acts: reject(obj=onion); inform(obj=binder)
+      - L: "okay, binder. got it."
+        acts: ack(obj=binder)
+  - id: gen-learner-polar-right-binder-2
+    truth: {obj: binder, color: blue, shape: rectangular}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "this is a binder, right?"
         acts: polar(obj=binder)
       - T: "yes, a binder"
         acts: ack(obj=binder)
-      - L: "okay, binder."
-        acts: ack(obj=binder)
-  - id: gen-tutor-asks-colour-binder-2
-    truth: {obj: binder, color: blue, shape: rectangular}
-    initiative: tutor
-    learner_confidence: low
-    turns:
-      - T: "it's a binder"
-        acts: inform(obj=binder)
-      - L: "okay, binder."
-        acts: ack(obj=binder)
-      - T: "what colour is it?"
-        acts: ask(attr=color)
-      - L: "I don't know the colour."
-        acts: dont_know(attr=color)
-      - T: "it's blue"
-        acts: inform(color=blue)
-  - id: gen-learner-dont-know-binder-3
-    truth: {obj: binder, color: white, shape: rectangular}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "I don't know what this is."
-        acts: dont_know()
-      - T: "this is a binder"
-        acts: inform(obj=binder)
-      - L: "okay, binder. got it."
-        acts: ack(obj=binder)
-      - T: "bye"
-        acts: bye()
-      - L: "goodbye."
-        acts: bye()
-  - id: gen-learner-wh-binder-4
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-tutor-asks-learner-wrong-binder-3
     truth: {obj: binder, color: red, shape: rectangular}
-    initiative: learner
-    learner_confidence: low
+    initiative: tutor
+    learner_confidence: high
     turns:
-      - L: "what is this?"
+      - T: "what's this?"
         acts: ask()
-      - T: "this is a binder"
-        acts: inform(obj=binder)
+      - L: "it is a cap."
+        acts: inform(obj=cap)
+      - T: "no, it's a binder"
+        acts: reject(); inform(obj=binder)
       - L: "okay, binder."
         acts: ack(obj=binder)
-      - T: "correct!"
-        acts: ack()
-  - id: gen-learner-wh-binder-5
+  - id: gen-learner-polar-wrong-corrected-binder-4
     truth: {obj: binder, color: blue, shape: rectangular}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "so what is it?"
-        acts: ask()
-      - T: "this is a binder"
-        acts: inform(obj=binder)
-      - L: "okay, got it."
-        acts: ack()
-  - id: gen-colour-asked-after-label-binder-6
-    truth: {obj: binder, color: black, shape: rectangular}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "what is this?"
-        acts: ask()
-      - T: "that's a binder"
-        acts: inform(obj=binder)
-      - L: "okay, binder. what is its colour?"
-        acts: ack(obj=binder); ask(attr=color)
-      - T: "it's black"
-        acts: inform(color=black)
-      - L: "okay, black."
-        acts: ack(color=black)
-  - id: gen-learner-polar-wrong-corrected-bowl-0
-    truth: {obj: bowl, color: white, shape: round}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "is it a hand towel?"
-        acts: polar(obj=hand_towel)
-      - T: "no, it's a bowl"
-        acts: reject(); inform(obj=bowl)
-      - L: "okay, bowl."
-        acts: ack(obj=bowl)
-      - T: "good"
-        acts: ack()
-  - id: gen-learner-wh-bowl-1
-    truth: {obj: bowl, color: blue, shape: round}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "what is this?"
-        acts: ask()
-      - T: "a bowl."
-        acts: inform(obj=bowl)
-      - L: "okay, bowl. got it."
-        acts: ack(obj=bowl)
-      - T: "yes"
-        acts: ack()
-  - id: gen-learner-dont-know-bowl-2
-    truth: {obj: bowl, color: red, shape: round}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "I don't know."
-        acts: dont_know()
-      - T: "a bowl."
-        acts: inform(obj=bowl)
-      - L: "okay, bowl. got it."
-        acts: ack(obj=bowl)
-  - id: gen-learner-polar-wrong-then-ask-bowl-3
-    truth: {obj: bowl, color: white, shape: round}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "is it a peach?"
-        acts: polar(obj=peach)
-      - T: "it's not a peach"
-        acts: reject(obj=peach)
-      - L: "what is this object called?"
-        acts: ask()
-      - T: "it is a bowl"
-        acts: inform(obj=bowl)
-      - L: "okay, bowl."
-        acts: ack(obj=bowl)
-  - id: gen-learner-wh-bowl-4
-    truth: {obj: bowl, color: white, shape: round}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "what is this called?"
-        acts: ask()
-      - T: "this one is a bowl"
-        acts: inform(obj=bowl)
-      - L: "okay, got it."
-        acts: ack()
-  - id: gen-learner-polar-wrong-corrected-bowl-5
-    truth: {obj: bowl, color: white, shape: round}
     initiative: learner
     learner_confidence: high
     turns:
@@ -539,51 +417,59 @@ dialogues:
         acts: greet()
       - L: "hello!"
         acts: greet()
-      - L: "could this be a lemon?"
-        acts: polar(obj=lemon)
-      - T: "no, it is not lemon, it is a bowl."
-        acts: reject(obj=lemon); inform(obj=bowl)
-      - L: "okay, bowl."
-        acts: ack(obj=bowl)
-      - T: "yes it is"
+      - L: "is it a notebook?"
+        acts: polar(obj=notebook)
+      - T: "not a notebook, it's a binder"
+        acts: reject(obj=notebook); inform(obj=binder)
+      - L: "okay, got it."
         acts: ack()
-  - id: gen-tutor-asks-learner-unsure-bowl-6
-    truth: {obj: bowl, color: red, shape: round}
-    initiative: tutor
-    learner_confidence: low
-    turns:
-      - T: "do you know what this is?"
-        acts: ask()
-      - L: "I'm not sure."
-        acts: dont_know()
-      - T: "it's a bowl"
-        acts: inform(obj=bowl)
-      - L: "okay, bowl."
-        acts: ack(obj=bowl)
-  - id: gen-learner-polar-right-calculator-0
-    truth: {obj: calculator, color: grey, shape: rectangular}
+  - id: gen-learner-polar-wrong-corrected-binder-5
+    truth: {obj: binder, color: red, shape: rectangular}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "is this a calculator?"
-        acts: polar(obj=calculator)
-      - T: "yes, it is a calculator."
-        acts: ack(obj=calculator)
-      - L: "okay, calculator."
-        acts: ack(obj=calculator)
-  - id: gen-learner-wh-calculator-1
-    truth: {obj: calculator, color: grey, shape: rectangular}
+      - T: "good morning robot"
+        acts: greet()
+      - L: "hi!"
+        acts: greet()
+      - L: "is it a tomato?"
+        acts: polar(obj=tomato)
+      - T: "no, it is not tomato, it is a binder."
+        acts: reject(obj=tomato); inform(obj=binder)
+      - L: "okay, binder."
+        acts: ack(obj=binder)
+      - T: "perfect"
+        acts: ack()
+  - id: gen-learner-wh-binder-6
+    truth: {obj: binder, color: blue, shape: rectangular}
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "so what is it?"
+      - L: "what is this called?"
         acts: ask()
-      - T: "it's a calculator"
-        acts: inform(obj=calculator)
-      - L: "okay, calculator."
-        acts: ack(obj=calculator)
-  - id: gen-learner-polar-wrong-then-ask-calculator-2
-    truth: {obj: calculator, color: grey, shape: rectangular}
+      - T: "this one is a binder"
+        acts: inform(obj=binder)
+      - L: "okay, got it."
+        acts: ack()
+      - T: "very good"
+        acts: ack()
+  - id: gen-colour-asked-after-label-bowl-0
+    truth: {obj: bowl, color: white, shape: round}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "what is this?"
+        acts: ask()
+      - T: "a bowl."
+        acts: inform(obj=bowl)
+      - L: "okay, bowl. what colour is it?"
+        acts: ack(obj=bowl); ask(attr=color)
+      - T: "white"
+        acts: inform(color=white)
+      - L: "okay, white."
+        acts: ack(color=white)
+  - id: gen-learner-polar-wrong-then-ask-bowl-1
+    truth: {obj: bowl, color: blue, shape: round}
     initiative: learner
     learner_confidence: high
     turns:
@@ -593,80 +479,189 @@ dialogues:
         acts: reject(obj=greens)
       - L: "what is this?"
         acts: ask()
-      - T: "a calculator."
-        acts: inform(obj=calculator)
-      - L: "okay, calculator."
-        acts: ack(obj=calculator)
-  - id: gen-learner-polar-wrong-corrected-calculator-3
-    truth: {obj: calculator, color: black, shape: rectangular}
+      - T: "it is a bowl"
+        acts: inform(obj=bowl)
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-tutor-quiz-yes-bowl-2
+    truth: {obj: bowl, color: blue, shape: round}
+    initiative: tutor
+    learner_confidence: high
+    turns:
+      - T: "is it a bowl?"
+        acts: polar(obj=bowl)
+      - L: "okay, bowl."
+        acts: ack(obj=bowl)
+      - T: "good job."
+        acts: ack()
+  - id: gen-tutor-quiz-yes-bowl-3
+    truth: {obj: bowl, color: white, shape: round}
+    initiative: tutor
+    learner_confidence: high
+    turns:
+      - T: "is this a bowl?"
+        acts: polar(obj=bowl)
+      - L: "great, a bowl."
+        acts: ack(obj=bowl)
+      - T: "yes, you got it"
+        acts: ack()
+      - T: "that's all for today, bye"
+        acts: bye()
+      - L: "goodbye."
+        acts: bye()
+  - id: gen-tutor-teaches-bowl-4
+    truth: {obj: bowl, color: blue, shape: round}
+    initiative: tutor
+    learner_confidence: null
+    turns:
+      - T: "a bowl."
+        acts: inform(obj=bowl)
+      - L: "okay, bowl."
+        acts: ack(obj=bowl)
+      - T: "yes it is"
+        acts: ack()
+  - id: gen-learner-polar-wrong-then-ask-bowl-5
+    truth: {obj: bowl, color: blue, shape: round}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "is this a binder?"
-        acts: polar(obj=binder)
-      - T: "no, that's a calculator"
-        acts: reject(); inform(obj=calculator)
-      - L: "okay, got it."
-        acts: ack()
-      - T: "yes it is"
-        acts: ack()
-  - id: gen-learner-wh-calculator-4
-    truth: {obj: calculator, color: grey, shape: rectangular}
-    initiative: learner
-    learner_confidence: low
-    turns:
+      - L: "is it a toothbrush?"
+        acts: polar(obj=toothbrush)
+      - T: "it's not a toothbrush"
+        acts: reject(obj=toothbrush)
       - L: "what is this object?"
         acts: ask()
-      - T: "a calculator."
-        acts: inform(obj=calculator)
-      - L: "okay, calculator."
-        acts: ack(obj=calculator)
-  - id: gen-learner-dont-know-calculator-5
-    truth: {obj: calculator, color: grey, shape: rectangular}
+      - T: "a bowl."
+        acts: inform(obj=bowl)
+      - L: "okay."
+        acts: ack()
+  - id: gen-learner-wh-bowl-6
+    truth: {obj: bowl, color: blue, shape: round}
     initiative: learner
     learner_confidence: low
     turns:
       - T: "hi there"
         acts: greet()
-      - L: "hi!"
+      - L: "hello!"
         acts: greet()
-      - L: "I'm not sure."
-        acts: dont_know()
-      - T: "that's a calculator"
-        acts: inform(obj=calculator)
-      - L: "okay, calculator."
-        acts: ack(obj=calculator)
-  - id: gen-shape-asked-calculator-6
+      - L: "what is this called?"
+        acts: ask()
+      - T: "that's a bowl"
+        acts: inform(obj=bowl)
+      - L: "okay, bowl."
+        acts: ack(obj=bowl)
+      - T: "well done"
+        acts: ack()
+  - id: gen-colour-asked-after-label-calculator-0
     truth: {obj: calculator, color: grey, shape: rectangular}
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "this is a calculator, right?"
-        acts: polar(obj=calculator)
-      - T: "yes"
+      - L: "what is this object?"
+        acts: ask()
+      - T: "a calculator."
+        acts: inform(obj=calculator)
+      - L: "okay, calculator. what colour is it?"
+        acts: ack(obj=calculator); ask(attr=color)
+      - T: "it's grey"
+        acts: inform(color=grey)
+      - L: "okay, grey."
+        acts: ack(color=grey)
+  - id: gen-learner-listens-calculator-1
+    truth: {obj: calculator, color: grey, shape: rectangular}
+    initiative: tutor
+    learner_confidence: low
+    turns:
+      - L: ""
+        acts: listen()
+      - T: "a calculator."
+        acts: inform(obj=calculator)
+      - L: "okay, calculator. got it."
+        acts: ack(obj=calculator)
+  - id: gen-learner-polar-wrong-corrected-calculator-2
+    truth: {obj: calculator, color: grey, shape: rectangular}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this a pear?"
+        acts: polar(obj=pear)
+      - T: "not a pear, it's a calculator"
+        acts: reject(obj=pear); inform(obj=calculator)
+      - L: "okay, got it."
         acts: ack()
-      - L: "what is its shape?"
-        acts: ask(attr=shape)
-      - T: "rectangular"
-        acts: inform(shape=rectangular)
-      - L: "okay, rectangular."
-        acts: ack(shape=rectangular)
-  - id: gen-learner-polar-wrong-then-ask-camera-0
+  - id: gen-learner-polar-wrong-then-ask-calculator-3
+    truth: {obj: calculator, color: black, shape: rectangular}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this a keyboard?"
+        acts: polar(obj=keyboard)
+      - T: "nope, guess again"
+        acts: reject()
+      - L: "what is this object called?"
+        acts: ask()
+      - T: "a calculator."
+        acts: inform(obj=calculator)
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-learner-dont-know-calculator-4
+    truth: {obj: calculator, color: black, shape: rectangular}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "I have no idea."
+        acts: dont_know()
+      - T: "this one is a calculator"
+        acts: inform(obj=calculator)
+      - L: "okay, calculator."
+        acts: ack(obj=calculator)
+  - id: gen-tutor-teaches-calculator-5
+    truth: {obj: calculator, color: grey, shape: rectangular}
+    initiative: tutor
+    learner_confidence: null
+    turns:
+      - T: "this is a calculator"
+        acts: inform(obj=calculator)
+      - L: "okay, calculator."
+        acts: ack(obj=calculator)
+  - id: gen-learner-wh-calculator-6
+    truth: {obj: calculator, color: black, shape: rectangular}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "what do you call this?"
+        acts: ask()
+      - T: "that's a calculator"
+        acts: inform(obj=calculator)
+      - L: "okay, calculator."
+        acts: ack(obj=calculator)
+  - id: gen-colour-guessed-camera-0
     truth: {obj: camera, color: grey}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a pair of scissors, right?"
-        acts: polar(obj=scissors)
-      - T: "no, it is not."
-        acts: reject()
+      - L: "is it a camera?"
+        acts: polar(obj=camera)
+      - T: "yep"
+        acts: ack()
+      - L: "is it brown?"
+        acts: polar(color=brown)
+      - T: "no, it's grey"
+        acts: reject(); inform(color=grey)
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-learner-wh-camera-1
+    truth: {obj: camera, color: black}
+    initiative: learner
+    learner_confidence: low
+    turns:
       - L: "what is this object?"
         acts: ask()
       - T: "that's a camera"
         acts: inform(obj=camera)
-      - L: "okay, got it."
-        acts: ack()
-  - id: gen-learner-dont-know-camera-1
+      - L: "okay, camera."
+        acts: ack(obj=camera)
+  - id: gen-learner-dont-know-camera-2
     truth: {obj: camera, color: black}
     initiative: learner
     learner_confidence: low
@@ -677,7 +672,7 @@ dialogues:
         acts: inform(obj=camera)
       - L: "okay, camera."
         acts: ack(obj=camera)
-  - id: gen-learner-polar-right-camera-2
+  - id: gen-learner-polar-right-camera-3
     truth: {obj: camera, color: black}
     initiative: learner
     learner_confidence: high
@@ -688,13 +683,13 @@ dialogues:
         acts: greet()
       - L: "is this a camera?"
         acts: polar(obj=camera)
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
       - T: "bye"
         acts: bye()
       - L: "goodbye."
         acts: bye()
-  - id: gen-tutor-teaches-camera-3
+  - id: gen-tutor-teaches-camera-4
     truth: {obj: camera, color: grey}
     initiative: tutor
     learner_confidence: null
@@ -703,7 +698,7 @@ dialogues:
         acts: inform(obj=camera)
       - L: "okay, camera."
         acts: ack(obj=camera)
-  - id: gen-tutor-asks-colour-camera-4
+  - id: gen-tutor-asks-colour-camera-5
     truth: {obj: camera, color: black}
     initiative: tutor
     learner_confidence: low
@@ -716,9 +711,9 @@ dialogues:
         acts: ask(attr=color)
       - L: "I think it is black."
         acts: inform(color=black)
-      - T: "great"
+      - T: "good"
         acts: ack()
-  - id: gen-learner-wh-camera-5
+  - id: gen-learner-wh-camera-6
     truth: {obj: camera, color: black}
     initiative: learner
     learner_confidence: low
@@ -729,10 +724,10 @@ dialogues:
         acts: inform(obj=camera)
       - L: "okay, got it."
         acts: ack()
-      - T: "yes"
+      - T: "good job."
         acts: ack()
-  - id: gen-learner-polar-right-camera-6
-    truth: {obj: camera, color: black}
+  - id: gen-learner-polar-right-cap-0
+    truth: {obj: cap, color: black}
     initiative: learner
     learner_confidence: high
     turns:
@@ -740,13 +735,13 @@ dialogues:
         acts: greet()
       - L: "hello!"
         acts: greet()
-      - L: "is this a camera?"
-        acts: polar(obj=camera)
-      - T: "correct!"
+      - L: "is this a cap?"
+        acts: polar(obj=cap)
+      - T: "great"
         acts: ack()
       - L: "got it."
         acts: ack()
-  - id: gen-learner-polar-right-cap-0
+  - id: gen-learner-polar-right-cap-1
     truth: {obj: cap, color: white}
     initiative: learner
     learner_confidence: high
@@ -757,7 +752,7 @@ dialogues:
         acts: ack(obj=cap)
       - L: "okay, cap."
         acts: ack(obj=cap)
-  - id: gen-learner-polar-wrong-then-ask-cap-1
+  - id: gen-learner-polar-wrong-then-ask-cap-2
     truth: {obj: cap, color: blue}
     initiative: learner
     learner_confidence: high
@@ -772,12 +767,12 @@ dialogues:
         acts: inform(obj=cap)
       - L: "okay."
         acts: ack()
-  - id: gen-learner-wh-cap-2
+  - id: gen-learner-wh-cap-3
     truth: {obj: cap, color: red}
     initiative: learner
     learner_confidence: low
     turns:
-      - T: "hello robot"
+      - T: "hi there"
         acts: greet()
       - L: "hello!"
         acts: greet()
@@ -787,9 +782,9 @@ dialogues:
         acts: inform(obj=cap)
       - L: "okay, got it."
         acts: ack()
-      - T: "correct!"
+      - T: "well done"
         acts: ack()
-  - id: gen-tutor-quiz-no-cap-3
+  - id: gen-tutor-quiz-no-cap-4
     truth: {obj: cap, color: black}
     initiative: tutor
     learner_confidence: high
@@ -802,7 +797,7 @@ dialogues:
         acts: inform(obj=cap)
       - L: "okay, cap."
         acts: ack(obj=cap)
-  - id: gen-tutor-asks-learner-unsure-cap-4
+  - id: gen-tutor-asks-learner-unsure-cap-5
     truth: {obj: cap, color: red}
     initiative: tutor
     learner_confidence: low
@@ -815,13 +810,13 @@ dialogues:
         acts: inform(obj=cap)
       - L: "okay, cap."
         acts: ack(obj=cap)
-      - T: "correct!"
+      - T: "well done"
         acts: ack()
       - T: "bye"
         acts: bye()
       - L: "bye!"
         acts: bye()
-  - id: gen-learner-dont-know-cap-5
+  - id: gen-learner-dont-know-cap-6
     truth: {obj: cap, color: blue}
     initiative: learner
     learner_confidence: low
@@ -832,18 +827,18 @@ dialogues:
         acts: inform(obj=cap)
       - L: "okay, cap."
         acts: ack(obj=cap)
-  - id: gen-learner-polar-right-cap-6
-    truth: {obj: cap, color: red}
+  - id: gen-learner-polar-right-cell_phone-0
+    truth: {obj: cell_phone, color: white, shape: rectangular}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "is this a cap?"
-        acts: polar(obj=cap)
+      - L: "is this a cell phone?"
+        acts: polar(obj=cell_phone)
       - T: "yes"
         acts: ack()
       - L: "okay, got it."
         acts: ack()
-  - id: gen-learner-wh-cell_phone-0
+  - id: gen-learner-wh-cell_phone-1
     truth: {obj: cell_phone, color: white, shape: rectangular}
     initiative: learner
     learner_confidence: low
@@ -854,7 +849,7 @@ dialogues:
         acts: inform(obj=cell_phone)
       - L: "okay, got it."
         acts: ack()
-  - id: gen-tutor-teaches-cell_phone-1
+  - id: gen-tutor-teaches-cell_phone-2
     truth: {obj: cell_phone, color: grey, shape: rectangular}
     initiative: tutor
     learner_confidence: null
@@ -863,7 +858,7 @@ dialogues:
         acts: inform(obj=cell_phone)
       - L: "okay, cell phone."
         acts: ack(obj=cell_phone)
-  - id: gen-learner-polar-wrong-corrected-cell_phone-2
+  - id: gen-learner-polar-wrong-corrected-cell_phone-3
     truth: {obj: cell_phone, color: grey, shape: rectangular}
     initiative: learner
     learner_confidence: high
@@ -874,20 +869,20 @@ dialogues:
         acts: reject(); inform(obj=cell_phone)
       - L: "okay, got it."
         acts: ack()
-      - T: "correct!"
+      - T: "great"
         acts: ack()
-  - id: gen-learner-polar-right-cell_phone-3
+  - id: gen-learner-polar-right-cell_phone-4
     truth: {obj: cell_phone, color: black, shape: rectangular}
     initiative: learner
     learner_confidence: high
     turns:
       - L: "is it a cell phone?"
         acts: polar(obj=cell_phone)
-      - T: "perfect"
+      - T: "yes thats right"
         acts: ack()
       - L: "okay, got it."
         acts: ack()
-  - id: gen-learner-listens-cell_phone-4
+  - id: gen-learner-listens-cell_phone-5
     truth: {obj: cell_phone, color: white, shape: rectangular}
     initiative: tutor
     learner_confidence: low
@@ -898,7 +893,7 @@ dialogues:
         acts: inform(obj=cell_phone)
       - L: "okay, cell phone. got it."
         acts: ack(obj=cell_phone)
-  - id: gen-learner-polar-right-cell_phone-5
+  - id: gen-learner-polar-right-cell_phone-6
     truth: {obj: cell_phone, color: grey, shape: rectangular}
     initiative: learner
     learner_confidence: high
@@ -907,18 +902,18 @@ dialogues:
         acts: polar(obj=cell_phone)
       - T: "yes, a cell phone"
         acts: ack(obj=cell_phone)
-  - id: gen-learner-polar-wrong-corrected-cell_phone-6
-    truth: {obj: cell_phone, color: white, shape: rectangular}
+  - id: gen-learner-polar-wrong-corrected-cereal_box-0
+    truth: {obj: cereal_box, color: blue, shape: rectangular}
     initiative: learner
     learner_confidence: high
     turns:
       - L: "is this a comb?"
         acts: polar(obj=comb)
-      - T: "no, that's a cell phone"
-        acts: reject(); inform(obj=cell_phone)
-      - L: "okay, cell phone."
-        acts: ack(obj=cell_phone)
-  - id: gen-learner-polar-wrong-then-ask-cereal_box-0
+      - T: "no, it is a cereal box"
+        acts: reject(); inform(obj=cereal_box)
+      - L: "okay, cereal box."
+        acts: ack(obj=cereal_box)
+  - id: gen-learner-polar-wrong-then-ask-cereal_box-1
     truth: {obj: cereal_box, color: red, shape: rectangular}
     initiative: learner
     learner_confidence: high
@@ -933,14 +928,14 @@ dialogues:
         acts: inform(obj=cereal_box)
       - L: "okay, got it."
         acts: ack()
-  - id: gen-shape-asked-cereal_box-1
+  - id: gen-shape-asked-cereal_box-2
     truth: {obj: cereal_box, color: blue, shape: rectangular}
     initiative: learner
     learner_confidence: low
     turns:
       - L: "this is a cereal box, right?"
         acts: polar(obj=cereal_box)
-      - T: "well done"
+      - T: "very good"
         acts: ack()
       - L: "what shape is this?"
         acts: ask(attr=shape)
@@ -948,16 +943,16 @@ dialogues:
         acts: inform(shape=rectangular)
       - L: "okay, rectangular."
         acts: ack(shape=rectangular)
-  - id: gen-learner-polar-right-cereal_box-2
+  - id: gen-learner-polar-right-cereal_box-3
     truth: {obj: cereal_box, color: red, shape: rectangular}
     initiative: learner
     learner_confidence: high
     turns:
       - L: "this is a cereal box, right?"
         acts: polar(obj=cereal_box)
-      - T: "correct!"
+      - T: "great"
         acts: ack()
-  - id: gen-tutor-asks-learner-right-cereal_box-3
+  - id: gen-tutor-asks-learner-right-cereal_box-4
     truth: {obj: cereal_box, color: red, shape: rectangular}
     initiative: tutor
     learner_confidence: high
@@ -968,16 +963,16 @@ dialogues:
         acts: inform(obj=cereal_box)
       - T: "yes, a cereal box"
         acts: ack(obj=cereal_box)
-  - id: gen-learner-polar-right-cereal_box-4
+  - id: gen-learner-polar-right-cereal_box-5
     truth: {obj: cereal_box, color: blue, shape: rectangular}
     initiative: learner
     learner_confidence: high
     turns:
       - L: "this is a cereal box, right?"
         acts: polar(obj=cereal_box)
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
-  - id: gen-learner-polar-wrong-corrected-cereal_box-5
+  - id: gen-learner-polar-wrong-corrected-cereal_box-6
     truth: {obj: cereal_box, color: red, shape: rectangular}
     initiative: learner
     learner_confidence: high
@@ -988,10 +983,10 @@ dialogues:
         acts: reject(); inform(obj=cereal_box)
       - L: "okay, got it."
         acts: ack()
-      - T: "correct!"
+      - T: "that's right, well done"
         acts: ack()
-  - id: gen-colour-asked-after-label-cereal_box-6
-    truth: {obj: cereal_box, color: yellow, shape: rectangular}
+  - id: gen-colour-asked-after-label-coffee_mug-0
+    truth: {obj: coffee_mug, color: black, shape: cylindrical}
     initiative: learner
     learner_confidence: low
     turns:
@@ -1001,195 +996,200 @@ dialogues:
         acts: greet()
       - L: "so what is it?"
         acts: ask()
-      - T: "it's a cereal box"
-        acts: inform(obj=cereal_box)
-      - L: "okay, cereal box. and what colour is it?"
-        acts: ack(obj=cereal_box); ask(attr=color)
-      - T: "it's yellow"
-        acts: inform(color=yellow)
-      - L: "okay, yellow."
-        acts: ack(color=yellow)
-  - id: gen-tutor-asks-learner-unsure-coffee_mug-0
-    truth: {obj: coffee_mug, color: red, shape: cylindrical}
+      - T: "it's a coffee mug"
+        acts: inform(obj=coffee_mug)
+      - L: "okay, coffee mug. and what colour is it?"
+        acts: ack(obj=coffee_mug); ask(attr=color)
+      - T: "it's black"
+        acts: inform(color=black)
+      - L: "okay, black."
+        acts: ack(color=black)
+  - id: gen-tutor-asks-learner-right-coffee_mug-1
+    truth: {obj: coffee_mug, color: black, shape: cylindrical}
     initiative: tutor
-    learner_confidence: low
+    learner_confidence: high
     turns:
-      - T: "what's this?"
+      - T: "what is this object?"
         acts: ask()
-      - L: "I don't know what this is."
-        acts: dont_know()
-      - T: "a coffee mug."
+      - L: "it is a coffee mug."
         acts: inform(obj=coffee_mug)
-      - L: "okay, coffee mug. got it."
+      - T: "yes, a coffee mug"
         acts: ack(obj=coffee_mug)
-      - T: "well done"
-        acts: ack()
-  - id: gen-learner-listens-coffee_mug-1
-    truth: {obj: coffee_mug, color: blue, shape: cylindrical}
-    initiative: tutor
-    learner_confidence: low
-    turns:
-      - L: ""
-        acts: listen()
-      - T: "a coffee mug."
-        acts: inform(obj=coffee_mug)
-      - L: "okay, coffee mug."
-        acts: ack(obj=coffee_mug)
-  - id: gen-learner-polar-right-coffee_mug-2
-    truth: {obj: coffee_mug, color: blue, shape: cylindrical}
+  - id: gen-colour-guessed-coffee_mug-2
+    truth: {obj: coffee_mug, color: black, shape: cylindrical}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "is this a coffee mug?"
+      - L: "a coffee mug, am I right?"
         acts: polar(obj=coffee_mug)
-      - T: "correct!"
+      - T: "yes, you got it"
         acts: ack()
-      - L: "okay, coffee mug."
-        acts: ack(obj=coffee_mug)
-  - id: gen-learner-polar-wrong-corrected-coffee_mug-3
-    truth: {obj: coffee_mug, color: blue, shape: cylindrical}
+      - L: "is it grey?"
+        acts: polar(color=grey)
+      - T: "yes, it's black"
+        acts: ack(color=black)
+      - L: "okay, black."
+        acts: ack(color=black)
+  - id: gen-learner-polar-right-coffee_mug-3
+    truth: {obj: coffee_mug, color: red, shape: cylindrical}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "is this a pitcher?"
-        acts: polar(obj=pitcher)
-      - T: "no, it's a coffee mug"
-        acts: reject(); inform(obj=coffee_mug)
-      - L: "okay, coffee mug. got it."
+      - L: "this is a coffee mug, right?"
+        acts: polar(obj=coffee_mug)
+      - T: "yes, a coffee mug"
         acts: ack(obj=coffee_mug)
-  - id: gen-tutor-asks-learner-unsure-coffee_mug-4
-    truth: {obj: coffee_mug, color: blue, shape: cylindrical}
-    initiative: tutor
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-learner-wh-coffee_mug-4
+    truth: {obj: coffee_mug, color: red, shape: cylindrical}
+    initiative: learner
     learner_confidence: low
     turns:
-      - T: "what's this?"
+      - L: "what is this object called?"
         acts: ask()
-      - L: "I don't know what this is."
-        acts: dont_know()
       - T: "a coffee mug."
         acts: inform(obj=coffee_mug)
       - L: "okay, coffee mug."
         acts: ack(obj=coffee_mug)
+      - T: "yes, you got it"
+        acts: ack()
   - id: gen-learner-wh-coffee_mug-5
     truth: {obj: coffee_mug, color: black, shape: cylindrical}
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "so what is it?"
+      - L: "what is this object called?"
         acts: ask()
-      - T: "this is a coffee mug"
+      - T: "this one is a coffee mug"
         acts: inform(obj=coffee_mug)
-      - L: "okay, got it."
-        acts: ack()
-  - id: gen-learner-wh-coffee_mug-6
-    truth: {obj: coffee_mug, color: black, shape: cylindrical}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "what is this object?"
-        acts: ask()
-      - T: "a coffee mug."
-        acts: inform(obj=coffee_mug)
-      - L: "great, a coffee mug."
+      - L: "okay, coffee mug."
         acts: ack(obj=coffee_mug)
-      - T: "correct!"
+      - T: "perfect"
         acts: ack()
-  - id: gen-learner-polar-right-comb-0
-    truth: {obj: comb, color: pink, shape: long}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "a comb, am I right?"
-        acts: polar(obj=comb)
-      - T: "well done"
-        acts: ack()
-      - L: "okay, got it."
-        acts: ack()
-  - id: gen-tutor-quiz-no-comb-1
-    truth: {obj: comb, color: pink, shape: long}
+  - id: gen-tutor-asks-learner-wrong-coffee_mug-6
+    truth: {obj: coffee_mug, color: white, shape: cylindrical}
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "is it a food cup?"
-        acts: polar(obj=food_cup)
-      - L: "no, it is not."
-        acts: reject()
-      - T: "a comb."
+      - T: "do you know what this is?"
+        acts: ask()
+      - L: "it is a comb."
         acts: inform(obj=comb)
-      - L: "okay, comb."
-        acts: ack(obj=comb)
-  - id: gen-learner-polar-right-comb-2
-    truth: {obj: comb, color: pink, shape: long}
+      - T: "no, it is not comb, it is a coffee mug."
+        acts: reject(obj=comb); inform(obj=coffee_mug)
+      - L: "okay, coffee mug."
+        acts: ack(obj=coffee_mug)
+      - T: "bye"
+        acts: bye()
+      - L: "bye!"
+        acts: bye()
+  - id: gen-learner-wh-comb-0
+    truth: {obj: comb, color: pink, shape: flat}
     initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "this is a comb, right?"
-        acts: polar(obj=comb)
-      - T: "correct!"
-        acts: ack()
-      - L: "okay, comb."
-        acts: ack(obj=comb)
-  - id: gen-learner-listens-comb-3
-    truth: {obj: comb, color: pink, shape: long}
-    initiative: tutor
     learner_confidence: low
     turns:
-      - L: ""
-        acts: listen()
+      - L: "can you tell me what this is?"
+        acts: ask()
       - T: "a comb."
         acts: inform(obj=comb)
-      - L: "okay, comb. got it."
-        acts: ack(obj=comb)
-  - id: gen-tutor-teaches-comb-4
+      - L: "okay, got it."
+        acts: ack()
+      - T: "correct!"
+        acts: ack()
+  - id: gen-tutor-quiz-yes-comb-1
     truth: {obj: comb, color: pink, shape: flat}
     initiative: tutor
-    learner_confidence: null
+    learner_confidence: high
     turns:
-      - T: "a comb."
+      - T: "is it a comb?"
+        acts: polar(obj=comb)
+      - L: "okay, comb. got it."
+        acts: ack(obj=comb)
+      - T: "good job."
+        acts: ack()
+  - id: gen-tutor-asks-learner-unsure-comb-2
+    truth: {obj: comb, color: pink, shape: long}
+    initiative: tutor
+    learner_confidence: low
+    turns:
+      - T: "do you know what this is?"
+        acts: ask()
+      - L: "I don't know."
+        acts: dont_know()
+      - T: "it's a comb"
         acts: inform(obj=comb)
       - L: "okay, comb."
         acts: ack(obj=comb)
-  - id: gen-learner-polar-wrong-corrected-comb-5
-    truth: {obj: comb, color: pink, shape: long}
+  - id: gen-learner-polar-wrong-then-ask-comb-3
+    truth: {obj: comb, color: brown, shape: long}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a flashlight, right?"
-        acts: polar(obj=flashlight)
-      - T: "no, it's a comb"
-        acts: reject(); inform(obj=comb)
+      - L: "this is an orange, right?"
+        acts: polar(obj=orange)
+      - T: "no, it is not an orange"
+        acts: reject(obj=orange)
+      - L: "so what is it?"
+        acts: ask()
+      - T: "a comb."
+        acts: inform(obj=comb)
       - L: "okay, got it."
         acts: ack()
+  - id: gen-colour-asked-after-label-comb-4
+    truth: {obj: comb, color: brown, shape: flat}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "what is this object called?"
+        acts: ask()
+      - T: "a comb."
+        acts: inform(obj=comb)
+      - L: "okay, comb. what colour is it?"
+        acts: ack(obj=comb); ask(attr=color)
+      - T: "it is brown"
+        acts: inform(color=brown)
+      - L: "okay, brown."
+        acts: ack(color=brown)
+  - id: gen-colour-asked-after-label-comb-5
+    truth: {obj: comb, color: black, shape: long}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "what is this?"
+        acts: ask()
+      - T: "it is a comb"
+        acts: inform(obj=comb)
+      - L: "okay, comb. what colour is it?"
+        acts: ack(obj=comb); ask(attr=color)
+      - T: "black"
+        acts: inform(color=black)
+      - L: "okay, black."
+        acts: ack(color=black)
   - id: gen-tutor-quiz-yes-comb-6
-    truth: {obj: comb, color: black, shape: flat}
+    truth: {obj: comb, color: pink, shape: long}
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "hi there"
-        acts: greet()
-      - L: "hello!"
-        acts: greet()
       - T: "is this a comb?"
         acts: polar(obj=comb)
       - L: "okay, comb."
         acts: ack(obj=comb)
-      - T: "well done"
+      - T: "yes it is"
         acts: ack()
-  - id: gen-learner-polar-wrong-then-ask-dry_battery-0
-    truth: {obj: dry_battery, color: black, shape: cylindrical}
+  - id: gen-learner-polar-wrong-corrected-dry_battery-0
+    truth: {obj: dry_battery, color: grey, shape: cylindrical}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "is this a glue stick?"
-        acts: polar(obj=glue_stick)
-      - T: "it's not a glue stick"
-        acts: reject(obj=glue_stick)
-      - L: "can you tell me what this is?"
-        acts: ask()
-      - T: "a battery."
-        acts: inform(obj=dry_battery)
+      - L: "is this some garlic?"
+        acts: polar(obj=garlic)
+      - T: "no its a battery"
+        acts: reject(); inform(obj=dry_battery)
       - L: "okay, battery. got it."
         acts: ack(obj=dry_battery)
+      - T: "yes, well done"
+        acts: ack()
   - id: gen-tutor-quiz-yes-dry_battery-1
     truth: {obj: dry_battery, color: black, shape: cylindrical}
     initiative: tutor
@@ -1197,9 +1197,9 @@ dialogues:
     turns:
       - T: "is this a battery?"
         acts: polar(obj=dry_battery)
-      - L: "okay, a battery. got it."
+      - L: "yes, it is a battery."
         acts: ack(obj=dry_battery)
-      - T: "correct!"
+      - T: "great"
         acts: ack()
   - id: gen-tutor-asks-learner-wrong-dry_battery-2
     truth: {obj: dry_battery, color: grey, shape: cylindrical}
@@ -1210,7 +1210,7 @@ dialogues:
         acts: ask()
       - L: "it is a tomato."
         acts: inform(obj=tomato)
-      - T: "no, it is not tomato, it is a battery."
+      - T: "it isn't a tomato, it's a battery"
         acts: reject(obj=tomato); inform(obj=dry_battery)
       - L: "okay, battery."
         acts: ack(obj=dry_battery)
@@ -1221,7 +1221,7 @@ dialogues:
     turns:
       - L: "a potato, am I right?"
         acts: polar(obj=potato)
-      - T: "nope"
+      - T: "nope, guess again"
         acts: reject()
       - L: "what is this?"
         acts: ask()
@@ -1258,11 +1258,11 @@ dialogues:
     initiative: tutor
     learner_confidence: low
     turns:
-      - T: "hello robot"
+      - T: "hi there"
         acts: greet()
       - L: "hello!"
         acts: greet()
-      - T: "what is this object?"
+      - T: "what do you think this is?"
         acts: ask()
       - L: "sorry, I don't know."
         acts: dont_know()
@@ -1277,9 +1277,9 @@ dialogues:
     turns:
       - T: "a flashlight."
         acts: inform(obj=flashlight)
-      - L: "okay, flashlight. got it."
+      - L: "great, a flashlight."
         acts: ack(obj=flashlight)
-      - T: "well done"
+      - T: "very good"
         acts: ack()
   - id: gen-shape-asked-flashlight-1
     truth: {obj: flashlight, color: grey, shape: cylindrical}
@@ -1292,7 +1292,7 @@ dialogues:
         acts: greet()
       - L: "is this a flashlight?"
         acts: polar(obj=flashlight)
-      - T: "well done"
+      - T: "perfect"
         acts: ack()
       - L: "and what shape is it?"
         acts: ask(attr=shape)
@@ -1305,7 +1305,7 @@ dialogues:
     initiative: tutor
     learner_confidence: low
     turns:
-      - T: "what's this?"
+      - T: "what is this object?"
         acts: ask()
       - L: "I don't know what this is."
         acts: dont_know()
@@ -1320,7 +1320,7 @@ dialogues:
     turns:
       - L: "is it a flashlight?"
         acts: polar(obj=flashlight)
-      - T: "yes it is"
+      - T: "yep"
         acts: ack()
       - L: "okay, got it."
         acts: ack()
@@ -1373,7 +1373,7 @@ dialogues:
     turns:
       - L: "this is a food bag, right?"
         acts: polar(obj=food_bag)
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
       - L: "is it brown?"
         acts: polar(color=brown)
@@ -1386,15 +1386,15 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - T: "hi there"
+      - T: "good morning robot"
         acts: greet()
       - L: "hello!"
         acts: greet()
       - L: "is it a lemon?"
         acts: polar(obj=lemon)
-      - T: "no, it is not lemon, it is a food bag."
+      - T: "not a lemon, it's a food bag"
         acts: reject(obj=lemon); inform(obj=food_bag)
-      - L: "okay, food bag."
+      - L: "okay, food bag. got it."
         acts: ack(obj=food_bag)
   - id: gen-colour-guessed-food_bag-3
     truth: {obj: food_bag, color: blue}
@@ -1403,7 +1403,7 @@ dialogues:
     turns:
       - L: "is this a food bag?"
         acts: polar(obj=food_bag)
-      - T: "correct!"
+      - T: "that's right, well done"
         acts: ack()
       - L: "it is red, right?"
         acts: polar(color=red)
@@ -1418,14 +1418,14 @@ dialogues:
     turns:
       - T: "a food bag."
         acts: inform(obj=food_bag)
-      - L: "okay, food bag."
+      - L: "okay, food bag. got it."
         acts: ack(obj=food_bag)
   - id: gen-learner-wh-food_bag-5
     truth: {obj: food_bag, color: red}
     initiative: learner
     learner_confidence: low
     turns:
-      - T: "hello robot"
+      - T: "hi there"
         acts: greet()
       - L: "hello!"
         acts: greet()
@@ -1435,7 +1435,7 @@ dialogues:
         acts: inform(obj=food_bag)
       - L: "okay, food bag. got it."
         acts: ack(obj=food_bag)
-      - T: "that's right, well done"
+      - T: "yes it is"
         acts: ack()
   - id: gen-learner-wh-food_bag-6
     truth: {obj: food_bag, color: yellow}
@@ -1448,7 +1448,7 @@ dialogues:
         acts: inform(obj=food_bag)
       - L: "okay, got it."
         acts: ack()
-      - T: "correct!"
+      - T: "that's right, well done"
         acts: ack()
   - id: gen-colour-guessed-food_box-0
     truth: {obj: food_box, color: yellow, shape: rectangular}
@@ -1457,7 +1457,7 @@ dialogues:
     turns:
       - L: "is this a food box?"
         acts: polar(obj=food_box)
-      - T: "yes it is"
+      - T: "yep"
         acts: ack()
       - L: "is it purple?"
         acts: polar(color=purple)
@@ -1476,7 +1476,7 @@ dialogues:
         acts: reject(obj=water_bottle); inform(obj=food_box)
       - L: "okay, got it."
         acts: ack()
-      - T: "yes"
+      - T: "good job."
         acts: ack()
   - id: gen-learner-polar-wrong-then-ask-food_box-2
     truth: {obj: food_box, color: yellow, shape: rectangular}
@@ -1513,7 +1513,7 @@ dialogues:
         acts: inform(obj=food_box)
       - L: "okay, food box."
         acts: ack(obj=food_box)
-      - T: "well done"
+      - T: "exactly"
         acts: ack()
   - id: gen-learner-dont-know-food_box-5
     truth: {obj: food_box, color: red, shape: rectangular}
@@ -1559,7 +1559,7 @@ dialogues:
         acts: inform(obj=food_can)
       - L: "okay, got it."
         acts: ack()
-      - T: "correct!"
+      - T: "that's right, well done"
         acts: ack()
   - id: gen-learner-wh-food_can-2
     truth: {obj: food_can, color: red, shape: cylindrical}
@@ -1577,7 +1577,7 @@ dialogues:
     initiative: tutor
     learner_confidence: low
     turns:
-      - T: "what's this?"
+      - T: "what is this object?"
         acts: ask()
       - L: "I'm not sure."
         acts: dont_know()
@@ -1585,7 +1585,7 @@ dialogues:
         acts: inform(obj=food_can)
       - L: "okay, food can."
         acts: ack(obj=food_can)
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
   - id: gen-learner-wh-food_can-4
     truth: {obj: food_can, color: green, shape: cylindrical}
@@ -1605,7 +1605,7 @@ dialogues:
     turns:
       - L: "is this a food can?"
         acts: polar(obj=food_can)
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
       - L: "what shape is this?"
         acts: ask(attr=shape)
@@ -1622,7 +1622,7 @@ dialogues:
         acts: inform(obj=food_can)
       - L: "okay, food can."
         acts: ack(obj=food_can)
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
   - id: gen-colour-guessed-food_cup-0
     truth: {obj: food_cup, color: pink, shape: cylindrical}
@@ -1631,7 +1631,7 @@ dialogues:
     turns:
       - L: "this is a food cup, right?"
         acts: polar(obj=food_cup)
-      - T: "well done"
+      - T: "perfect"
         acts: ack()
       - L: "is it pink?"
         acts: polar(color=pink)
@@ -1648,9 +1648,9 @@ dialogues:
         acts: polar(obj=food_cup)
       - L: "okay, food cup."
         acts: ack(obj=food_cup)
-      - T: "correct!"
+      - T: "that's right, well done"
         acts: ack()
-      - T: "bye"
+      - T: "that's all for today, bye"
         acts: bye()
       - L: "bye!"
         acts: bye()
@@ -1663,19 +1663,19 @@ dialogues:
         acts: ask()
       - T: "a food cup."
         acts: inform(obj=food_cup)
-      - L: "okay, food cup. and what colour is it?"
+      - L: "okay, food cup. what colour is it?"
         acts: ack(obj=food_cup); ask(attr=color)
-      - T: "it's white"
+      - T: "it is white"
         acts: inform(color=white)
       - L: "okay, white."
         acts: ack(color=white)
-  - id: gen-learner-listens-food_cup-3
+  - id: gen-learner-dont-know-food_cup-3
     truth: {obj: food_cup, color: pink, shape: cylindrical}
-    initiative: tutor
+    initiative: learner
     learner_confidence: low
     turns:
-      - L: ""
-        acts: listen()
+      - L: "I don't know what this is."
+        acts: dont_know()
       - T: "it's a food cup"
         acts: inform(obj=food_cup)
       - L: "okay, food cup."
@@ -1700,7 +1700,7 @@ dialogues:
         acts: polar(obj=food_cup)
       - L: "okay, food cup."
         acts: ack(obj=food_cup)
-      - T: "that's right, well done"
+      - T: "well done"
         acts: ack()
   - id: gen-tutor-asks-learner-right-food_cup-6
     truth: {obj: food_cup, color: pink, shape: round}
@@ -1711,7 +1711,7 @@ dialogues:
         acts: ask()
       - L: "it is a food cup."
         acts: inform(obj=food_cup)
-      - T: "well done"
+      - T: "perfect"
         acts: ack()
   - id: gen-learner-polar-wrong-then-ask-food_jar-0
     truth: {obj: food_jar, color: white, shape: cylindrical}
@@ -1741,7 +1741,7 @@ dialogues:
         acts: ask(attr=color)
       - L: "it is orange."
         acts: inform(color=orange)
-      - T: "well done"
+      - T: "exactly"
         acts: ack()
   - id: gen-learner-wh-food_jar-2
     truth: {obj: food_jar, color: orange, shape: cylindrical}
@@ -1763,7 +1763,7 @@ dialogues:
         acts: inform(obj=food_jar)
       - L: "okay, food jar."
         acts: ack(obj=food_jar)
-      - T: "that's right, well done"
+      - T: "well done"
         acts: ack()
   - id: gen-learner-polar-wrong-corrected-food_jar-4
     truth: {obj: food_jar, color: red, shape: cylindrical}
@@ -1798,7 +1798,7 @@ dialogues:
         acts: dont_know()
       - T: "a food jar."
         acts: inform(obj=food_jar)
-      - L: "okay, a food jar. got it."
+      - L: "yes, it is a food jar."
         acts: ack(obj=food_jar)
   - id: gen-learner-polar-right-garlic-0
     truth: {obj: garlic, color: white, shape: round}
@@ -1820,7 +1820,7 @@ dialogues:
         acts: polar(obj=garlic)
       - T: "yes, some garlic"
         acts: ack(obj=garlic)
-      - L: "okay, garlic. got it."
+      - L: "yes, it is some garlic."
         acts: ack(obj=garlic)
   - id: gen-tutor-asks-learner-unsure-garlic-2
     truth: {obj: garlic, color: white, shape: round}
@@ -1842,7 +1842,7 @@ dialogues:
     turns:
       - L: "this is some garlic, right?"
         acts: polar(obj=garlic)
-      - T: "yes"
+      - T: "good job."
         acts: ack()
       - L: "okay, got it."
         acts: ack()
@@ -1855,81 +1855,39 @@ dialogues:
         acts: ask()
       - T: "some garlic."
         acts: inform(obj=garlic)
-      - L: "okay, garlic. and what colour is it?"
+      - L: "okay, garlic. what colour is it?"
         acts: ack(obj=garlic); ask(attr=color)
       - T: "it is white"
         acts: inform(color=white)
       - L: "okay, white."
         acts: ack(color=white)
-  - id: gen-learner-polar-right-garlic-5
+  - id: gen-learner-wh-garlic-5
     truth: {obj: garlic, color: white, shape: round}
     initiative: learner
-    learner_confidence: high
+    learner_confidence: low
     turns:
-      - L: "this is some garlic, right?"
-        acts: polar(obj=garlic)
-      - T: "good job."
-        acts: ack()
-  - id: gen-tutor-teaches-garlic-6
-    truth: {obj: garlic, color: white, shape: round}
-    initiative: tutor
-    learner_confidence: null
-    turns:
-      - T: "some garlic."
+      - L: "what is this?"
+        acts: ask()
+      - T: "that's some garlic"
         acts: inform(obj=garlic)
       - L: "okay, garlic."
         acts: ack(obj=garlic)
       - T: "yes it is"
         acts: ack()
-  - id: gen-learner-listens-glue_stick-0
-    truth: {obj: glue_stick, color: red, shape: cylindrical}
-    initiative: tutor
+  - id: gen-learner-wh-garlic-6
+    truth: {obj: garlic, color: white, shape: round}
+    initiative: learner
     learner_confidence: low
     turns:
-      - L: ""
-        acts: listen()
-      - T: "this one is a glue stick"
-        acts: inform(obj=glue_stick)
-      - L: "okay, glue stick."
-        acts: ack(obj=glue_stick)
-  - id: gen-learner-polar-right-glue_stick-1
-    truth: {obj: glue_stick, color: purple, shape: cylindrical}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "is this a glue stick?"
-        acts: polar(obj=glue_stick)
-      - T: "that's right, well done"
-        acts: ack()
-      - L: "great, a glue stick."
-        acts: ack(obj=glue_stick)
-  - id: gen-tutor-teaches-glue_stick-2
-    truth: {obj: glue_stick, color: red, shape: cylindrical}
-    initiative: tutor
-    learner_confidence: null
-    turns:
-      - T: "this is a glue stick"
-        acts: inform(obj=glue_stick)
-      - L: "okay, glue stick."
-        acts: ack(obj=glue_stick)
-      - T: "yes"
-        acts: ack()
-  - id: gen-learner-polar-wrong-then-ask-glue_stick-3
-    truth: {obj: glue_stick, color: red, shape: cylindrical}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "this is a hand towel, right?"
-        acts: polar(obj=hand_towel)
-      - T: "no, it is not a hand towel"
-        acts: reject(obj=hand_towel)
-      - L: "so what is it?"
+      - L: "then what is it?"
         acts: ask()
-      - T: "it's a glue stick"
-        acts: inform(obj=glue_stick)
-      - L: "okay, got it."
+      - T: "it's some garlic"
+        acts: inform(obj=garlic)
+      - L: "okay, garlic."
+        acts: ack(obj=garlic)
+      - T: "great"
         acts: ack()
-  - id: gen-learner-polar-right-glue_stick-4
+  - id: gen-learner-polar-wrong-then-ask-glue_stick-0
     truth: {obj: glue_stick, color: purple, shape: cylindrical}
     initiative: learner
     learner_confidence: high
@@ -1938,167 +1896,201 @@ dialogues:
         acts: greet()
       - L: "hello!"
         acts: greet()
-      - L: "this is a glue stick, right?"
-        acts: polar(obj=glue_stick)
-      - T: "yes"
+      - L: "this is a pear, right?"
+        acts: polar(obj=pear)
+      - T: "no, it is not."
+        acts: reject()
+      - L: "what is this object?"
+        acts: ask()
+      - T: "a glue stick."
+        acts: inform(obj=glue_stick)
+      - L: "yes, it is a glue stick."
+        acts: ack(obj=glue_stick)
+  - id: gen-tutor-teaches-glue_stick-1
+    truth: {obj: glue_stick, color: purple, shape: cylindrical}
+    initiative: tutor
+    learner_confidence: null
+    turns:
+      - T: "it's a glue stick"
+        acts: inform(obj=glue_stick)
+      - L: "okay, glue stick."
+        acts: ack(obj=glue_stick)
+  - id: gen-learner-polar-wrong-corrected-glue_stick-2
+    truth: {obj: glue_stick, color: white, shape: cylindrical}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this a bell pepper?"
+        acts: polar(obj=bell_pepper)
+      - T: "no, that's a glue stick"
+        acts: reject(); inform(obj=glue_stick)
+      - L: "okay, got it."
         acts: ack()
-  - id: gen-learner-dont-know-glue_stick-5
+      - T: "good"
+        acts: ack()
+  - id: gen-learner-listens-glue_stick-3
+    truth: {obj: glue_stick, color: purple, shape: cylindrical}
+    initiative: tutor
+    learner_confidence: low
+    turns:
+      - L: ""
+        acts: listen()
+      - T: "this is a glue stick"
+        acts: inform(obj=glue_stick)
+      - L: "okay, glue stick."
+        acts: ack(obj=glue_stick)
+  - id: gen-learner-polar-right-glue_stick-4
     truth: {obj: glue_stick, color: purple, shape: cylindrical}
     initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "I have no idea."
-        acts: dont_know()
-      - T: "it's a glue stick"
-        acts: inform(obj=glue_stick)
-      - L: "okay, glue stick."
-        acts: ack(obj=glue_stick)
-  - id: gen-learner-listens-glue_stick-6
-    truth: {obj: glue_stick, color: red, shape: cylindrical}
-    initiative: tutor
-    learner_confidence: low
-    turns:
-      - L: ""
-        acts: listen()
-      - T: "it's a glue stick"
-        acts: inform(obj=glue_stick)
-      - L: "okay, glue stick."
-        acts: ack(obj=glue_stick)
-  - id: gen-learner-listens-greens-0
-    truth: {obj: greens, color: green}
-    initiative: tutor
-    learner_confidence: low
-    turns:
-      - L: ""
-        acts: listen()
-      - T: "some greens."
-        acts: inform(obj=greens)
-      - L: "okay, greens. got it."
-        acts: ack(obj=greens)
-  - id: gen-tutor-quiz-no-greens-1
-    truth: {obj: greens, color: green}
-    initiative: tutor
     learner_confidence: high
     turns:
-      - T: "is it a food jar?"
-        acts: polar(obj=food_jar)
-      - L: "no, it is not."
-        acts: reject()
-      - T: "some greens."
-        acts: inform(obj=greens)
-      - L: "okay, some greens. got it."
-        acts: ack(obj=greens)
-  - id: gen-tutor-asks-learner-wrong-greens-2
-    truth: {obj: greens, color: green}
-    initiative: tutor
-    learner_confidence: high
-    turns:
-      - T: "do you know what this is?"
-        acts: ask()
-      - L: "it is a bell pepper."
-        acts: inform(obj=bell_pepper)
-      - T: "no, it is not bell pepper, it is some greens."
-        acts: reject(obj=bell_pepper); inform(obj=greens)
-      - L: "okay, greens."
-        acts: ack(obj=greens)
-  - id: gen-learner-listens-greens-3
-    truth: {obj: greens, color: green}
-    initiative: tutor
-    learner_confidence: low
-    turns:
-      - L: ""
-        acts: listen()
-      - T: "this is some greens"
-        acts: inform(obj=greens)
-      - L: "great, some greens."
-        acts: ack(obj=greens)
-      - T: "bye"
-        acts: bye()
-      - L: "goodbye."
-        acts: bye()
-  - id: gen-learner-wh-greens-4
-    truth: {obj: greens, color: green}
+      - L: "this is a glue stick, right?"
+        acts: polar(obj=glue_stick)
+      - T: "yes, a glue stick"
+        acts: ack(obj=glue_stick)
+      - L: "okay, glue stick. got it."
+        acts: ack(obj=glue_stick)
+  - id: gen-learner-wh-glue_stick-5
+    truth: {obj: glue_stick, color: white, shape: cylindrical}
     initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "so what is it?"
-        acts: ask()
-      - T: "some greens."
-        acts: inform(obj=greens)
-      - L: "okay, greens."
-        acts: ack(obj=greens)
-  - id: gen-tutor-asks-learner-unsure-greens-5
-    truth: {obj: greens, color: green}
-    initiative: tutor
     learner_confidence: low
     turns:
       - T: "hello robot"
         acts: greet()
       - L: "hello!"
         acts: greet()
-      - T: "what's this?"
+      - L: "then what is it?"
         acts: ask()
-      - L: "I have no idea."
-        acts: dont_know()
-      - T: "some greens."
-        acts: inform(obj=greens)
-      - L: "okay, greens. got it."
-        acts: ack(obj=greens)
-  - id: gen-learner-wh-greens-6
+      - T: "it's a glue stick"
+        acts: inform(obj=glue_stick)
+      - L: "okay, glue stick."
+        acts: ack(obj=glue_stick)
+      - T: "good job."
+        acts: ack()
+  - id: gen-tutor-asks-colour-glue_stick-6
+    truth: {obj: glue_stick, color: white, shape: cylindrical}
+    initiative: tutor
+    learner_confidence: low
+    turns:
+      - T: "it is a glue stick"
+        acts: inform(obj=glue_stick)
+      - L: "okay, glue stick."
+        acts: ack(obj=glue_stick)
+      - T: "what colour is it?"
+        acts: ask(attr=color)
+      - L: "I don't know the colour."
+        acts: dont_know(attr=color)
+      - T: "white"
+        acts: inform(color=white)
+  - id: gen-learner-wh-greens-0
     truth: {obj: greens, color: green}
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "what is this?"
+      - L: "can you tell me what this is?"
         acts: ask()
       - T: "some greens."
         acts: inform(obj=greens)
-      - L: "okay, got it."
+      - L: "okay, greens."
+        acts: ack(obj=greens)
+  - id: gen-learner-polar-wrong-corrected-greens-1
+    truth: {obj: greens, color: green}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this a banana?"
+        acts: polar(obj=banana)
+      - T: "no, it's some greens"
+        acts: reject(); inform(obj=greens)
+      - L: "okay, greens."
+        acts: ack(obj=greens)
+      - T: "yes thats right"
         acts: ack()
-  - id: gen-learner-wh-repeat-hand_towel-0
-    truth: {obj: hand_towel, color: pink, shape: flat}
+  - id: gen-learner-wh-greens-2
+    truth: {obj: greens, color: green}
     initiative: learner
     learner_confidence: low
     turns:
       - L: "so what is it?"
         acts: ask()
-      - T: "a hand towel."
-        acts: inform(obj=hand_towel)
-      - L: "pardon?"
-        acts: repeat()
-      - T: "it's a hand towel"
-        acts: inform(obj=hand_towel)
-      - L: "okay, hand towel. got it."
-        acts: ack(obj=hand_towel)
-  - id: gen-tutor-asks-learner-unsure-hand_towel-1
-    truth: {obj: hand_towel, color: blue, shape: flat}
+      - T: "this is some greens"
+        acts: inform(obj=greens)
+      - L: "okay, greens. got it."
+        acts: ack(obj=greens)
+  - id: gen-learner-polar-wrong-then-ask-greens-3
+    truth: {obj: greens, color: green}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "this is a flashlight, right?"
+        acts: polar(obj=flashlight)
+      - T: "no"
+        acts: reject()
+      - L: "what is this?"
+        acts: ask()
+      - T: "it's some greens"
+        acts: inform(obj=greens)
+      - L: "okay, greens."
+        acts: ack(obj=greens)
+      - T: "bye"
+        acts: bye()
+      - L: "bye!"
+        acts: bye()
+  - id: gen-colour-guessed-greens-4
+    truth: {obj: greens, color: green}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this some greens?"
+        acts: polar(obj=greens)
+      - T: "yes, you got it"
+        acts: ack()
+      - L: "is it green?"
+        acts: polar(color=green)
+      - T: "no, it's green"
+        acts: reject(); inform(color=green)
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-learner-polar-wrong-corrected-greens-5
+    truth: {obj: greens, color: green}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "a cap, am I right?"
+        acts: polar(obj=cap)
+      - T: "no, it is not cap, it is some greens."
+        acts: reject(obj=cap); inform(obj=greens)
+      - L: "got it."
+        acts: ack()
+  - id: gen-tutor-asks-learner-unsure-greens-6
+    truth: {obj: greens, color: green}
     initiative: tutor
     learner_confidence: low
     turns:
       - T: "can you tell me what this is?"
         acts: ask()
+      - L: "I'm not sure."
+        acts: dont_know()
+      - T: "some greens."
+        acts: inform(obj=greens)
+      - L: "okay, greens."
+        acts: ack(obj=greens)
+  - id: gen-tutor-asks-learner-unsure-hand_towel-0
+    truth: {obj: hand_towel, color: white, shape: rectangular}
+    initiative: tutor
+    learner_confidence: low
+    turns:
+      - T: "do you know what this is?"
+        acts: ask()
       - L: "I don't know what this is."
         acts: dont_know()
-      - T: "a hand towel."
+      - T: "that's a hand towel"
         acts: inform(obj=hand_towel)
-      - L: "okay, hand towel."
+      - L: "great, a hand towel."
         acts: ack(obj=hand_towel)
-      - T: "yes"
+      - T: "yes it is"
         acts: ack()
-  - id: gen-tutor-quiz-no-hand_towel-2
-    truth: {obj: hand_towel, color: white, shape: flat}
-    initiative: tutor
-    learner_confidence: high
-    turns:
-      - T: "is it a food can?"
-        acts: polar(obj=food_can)
-      - L: "no, it is not."
-        acts: reject()
-      - T: "a hand towel."
-        acts: inform(obj=hand_towel)
-      - L: "okay, hand towel."
-        acts: ack(obj=hand_towel)
-  - id: gen-learner-dont-know-hand_towel-3
+  - id: gen-learner-dont-know-hand_towel-1
     truth: {obj: hand_towel, color: white, shape: rectangular}
     initiative: learner
     learner_confidence: low
@@ -2109,7 +2101,7 @@ dialogues:
         acts: inform(obj=hand_towel)
       - L: "okay, hand towel."
         acts: ack(obj=hand_towel)
-  - id: gen-learner-polar-wrong-corrected-hand_towel-4
+  - id: gen-learner-polar-wrong-corrected-hand_towel-2
     truth: {obj: hand_towel, color: pink, shape: rectangular}
     initiative: learner
     learner_confidence: high
@@ -2120,12 +2112,12 @@ dialogues:
         acts: reject(); inform(obj=hand_towel)
       - L: "okay, got it."
         acts: ack()
-  - id: gen-tutor-asks-learner-unsure-hand_towel-5
+  - id: gen-tutor-asks-learner-unsure-hand_towel-3
     truth: {obj: hand_towel, color: pink, shape: flat}
     initiative: tutor
     learner_confidence: low
     turns:
-      - T: "what is this object?"
+      - T: "what do you think this is?"
         acts: ask()
       - L: "I don't know what this is."
         acts: dont_know()
@@ -2133,30 +2125,99 @@ dialogues:
         acts: inform(obj=hand_towel)
       - L: "okay, hand towel. got it."
         acts: ack(obj=hand_towel)
-  - id: gen-learner-polar-right-hand_towel-6
+  - id: gen-learner-polar-right-hand_towel-4
     truth: {obj: hand_towel, color: grey, shape: rectangular}
     initiative: learner
     learner_confidence: high
     turns:
       - L: "a hand towel, am I right?"
         acts: polar(obj=hand_towel)
-      - T: "well done"
+      - T: "perfect"
         acts: ack()
       - L: "okay, hand towel."
         acts: ack(obj=hand_towel)
-  - id: gen-tutor-quiz-yes-instant_noodles-0
-    truth: {obj: instant_noodles, color: yellow}
+  - id: gen-tutor-quiz-no-hand_towel-5
+    truth: {obj: hand_towel, color: blue, shape: rectangular}
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "is this some instant noodles?"
-        acts: polar(obj=instant_noodles)
+      - T: "is this a food jar?"
+        acts: polar(obj=food_jar)
+      - L: "no, it is not."
+        acts: reject()
+      - T: "this is a hand towel"
+        acts: inform(obj=hand_towel)
+      - L: "okay, hand towel."
+        acts: ack(obj=hand_towel)
+      - T: "bye"
+        acts: bye()
+      - L: "goodbye."
+        acts: bye()
+  - id: gen-tutor-asks-learner-wrong-hand_towel-6
+    truth: {obj: hand_towel, color: blue, shape: rectangular}
+    initiative: tutor
+    learner_confidence: high
+    turns:
+      - T: "what is this object?"
+        acts: ask()
+      - L: "it is some instant noodles."
+        acts: inform(obj=instant_noodles)
+      - T: "not some instant noodles, it's a hand towel"
+        acts: reject(obj=instant_noodles); inform(obj=hand_towel)
+      - L: "okay, hand towel."
+        acts: ack(obj=hand_towel)
+  - id: gen-learner-polar-wrong-corrected-instant_noodles-0
+    truth: {obj: instant_noodles, color: yellow}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this a lemon?"
+        acts: polar(obj=lemon)
+      - T: "it isn't a lemon, it's some instant noodles"
+        acts: reject(obj=lemon); inform(obj=instant_noodles)
+      - L: "okay."
+        acts: ack()
+  - id: gen-learner-wh-instant_noodles-1
+    truth: {obj: instant_noodles, color: orange}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "what is this?"
+        acts: ask()
+      - T: "it's some instant noodles"
+        acts: inform(obj=instant_noodles)
+      - L: "okay, instant noodles."
+        acts: ack(obj=instant_noodles)
+      - T: "yes, well done"
+        acts: ack()
+  - id: gen-tutor-asks-learner-unsure-instant_noodles-2
+    truth: {obj: instant_noodles, color: yellow}
+    initiative: tutor
+    learner_confidence: low
+    turns:
+      - T: "what do you think this is?"
+        acts: ask()
+      - L: "I'm not sure."
+        acts: dont_know()
+      - T: "it's some instant noodles"
+        acts: inform(obj=instant_noodles)
       - L: "okay, instant noodles."
         acts: ack(obj=instant_noodles)
       - T: "yes"
         acts: ack()
-  - id: gen-learner-wh-instant_noodles-1
-    truth: {obj: instant_noodles, color: orange}
+  - id: gen-learner-dont-know-instant_noodles-3
+    truth: {obj: instant_noodles, color: red}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "I have no idea."
+        acts: dont_know()
+      - T: "it's some instant noodles"
+        acts: inform(obj=instant_noodles)
+      - L: "okay, instant noodles."
+        acts: ack(obj=instant_noodles)
+  - id: gen-learner-wh-instant_noodles-4
+    truth: {obj: instant_noodles, color: red}
     initiative: learner
     learner_confidence: low
     turns:
@@ -2166,654 +2227,659 @@ dialogues:
         acts: inform(obj=instant_noodles)
       - L: "okay, instant noodles."
         acts: ack(obj=instant_noodles)
-  - id: gen-learner-polar-wrong-then-ask-instant_noodles-2
-    truth: {obj: instant_noodles, color: orange}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "is this a coffee mug?"
-        acts: polar(obj=coffee_mug)
-      - T: "nope"
-        acts: reject()
-      - L: "what is this?"
-        acts: ask()
-      - T: "it is some instant noodles"
-        acts: inform(obj=instant_noodles)
-      - L: "great."
+      - T: "correct!"
         acts: ack()
-  - id: gen-learner-polar-right-instant_noodles-3
-    truth: {obj: instant_noodles, color: yellow}
-    initiative: learner
+  - id: gen-tutor-quiz-no-instant_noodles-5
+    truth: {obj: instant_noodles, color: orange}
+    initiative: tutor
     learner_confidence: high
     turns:
-      - L: "this is some instant noodles, right?"
-        acts: polar(obj=instant_noodles)
-      - T: "yes, it is some instant noodles."
-        acts: ack(obj=instant_noodles)
+      - T: "is this a glue stick?"
+        acts: polar(obj=glue_stick)
+      - L: "no, it is not."
+        acts: reject()
+      - T: "some instant noodles."
+        acts: inform(obj=instant_noodles)
       - L: "okay, instant noodles. got it."
         acts: ack(obj=instant_noodles)
-  - id: gen-learner-polar-right-instant_noodles-4
-    truth: {obj: instant_noodles, color: orange}
+  - id: gen-colour-guessed-instant_noodles-6
+    truth: {obj: instant_noodles, color: red}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "some instant noodles, am I right?"
-        acts: polar(obj=instant_noodles)
-      - T: "good job."
-        acts: ack()
-      - L: "okay, instant noodles."
-        acts: ack(obj=instant_noodles)
-      - T: "bye"
-        acts: bye()
-      - L: "goodbye."
-        acts: bye()
-  - id: gen-colour-guessed-instant_noodles-5
-    truth: {obj: instant_noodles, color: orange}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - T: "hi there"
-        acts: greet()
-      - L: "hi!"
-        acts: greet()
       - L: "is this some instant noodles?"
         acts: polar(obj=instant_noodles)
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
-      - L: "is it grey?"
-        acts: polar(color=grey)
-      - T: "yes, it's orange"
-        acts: ack(color=orange)
-      - L: "okay, got it."
+      - L: "is it red?"
+        acts: polar(color=red)
+      - T: "no, it's red"
+        acts: reject(); inform(color=red)
+      - L: "great."
         acts: ack()
-  - id: gen-learner-wh-instant_noodles-6
-    truth: {obj: instant_noodles, color: orange}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "what is this object called?"
-        acts: ask()
-      - T: "it's some instant noodles"
-        acts: inform(obj=instant_noodles)
-      - L: "okay."
-        acts: ack()
-  - id: gen-tutor-asks-learner-right-keyboard-0
-    truth: {obj: keyboard, color: black, shape: rectangular}
-    initiative: tutor
-    learner_confidence: high
-    turns:
-      - T: "do you know what this is?"
-        acts: ask()
-      - L: "I think it is a keyboard."
-        acts: inform(obj=keyboard)
-      - T: "yes, a keyboard"
-        acts: ack(obj=keyboard)
-  - id: gen-learner-listens-keyboard-1
-    truth: {obj: keyboard, color: black, shape: rectangular}
-    initiative: tutor
-    learner_confidence: low
-    turns:
-      - L: ""
-        acts: listen()
-      - T: "it's a keyboard"
-        acts: inform(obj=keyboard)
-      - L: "okay, keyboard."
-        acts: ack(obj=keyboard)
-  - id: gen-learner-polar-right-keyboard-2
-    truth: {obj: keyboard, color: grey, shape: rectangular}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "is this a keyboard?"
-        acts: polar(obj=keyboard)
-      - T: "yes, a keyboard"
-        acts: ack(obj=keyboard)
-      - L: "okay, keyboard."
-        acts: ack(obj=keyboard)
-  - id: gen-learner-wh-repeat-keyboard-3
+  - id: gen-tutor-asks-learner-wrong-keyboard-0
     truth: {obj: keyboard, color: black, shape: flat}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "so what is it?"
-        acts: ask()
-      - T: "a keyboard."
-        acts: inform(obj=keyboard)
-      - L: "sorry, can you say that again?"
-        acts: repeat()
-      - T: "a keyboard."
-        acts: inform(obj=keyboard)
-      - L: "okay, keyboard."
-        acts: ack(obj=keyboard)
-  - id: gen-tutor-asks-learner-unsure-keyboard-4
-    truth: {obj: keyboard, color: white, shape: rectangular}
-    initiative: tutor
-    learner_confidence: low
-    turns:
-      - T: "what is this object?"
-        acts: ask()
-      - L: "sorry, I don't know."
-        acts: dont_know()
-      - T: "that's a keyboard"
-        acts: inform(obj=keyboard)
-      - L: "okay, keyboard."
-        acts: ack(obj=keyboard)
-      - T: "yes it is"
-        acts: ack()
-      - T: "bye"
-        acts: bye()
-      - L: "goodbye."
-        acts: bye()
-  - id: gen-tutor-asks-learner-right-keyboard-5
-    truth: {obj: keyboard, color: black, shape: rectangular}
     initiative: tutor
     learner_confidence: high
-    turns:
-      - T: "what's this?"
-        acts: ask()
-      - L: "this is a keyboard."
-        acts: inform(obj=keyboard)
-      - T: "yes, a keyboard"
-        acts: ack(obj=keyboard)
-  - id: gen-shape-asked-keyboard-6
-    truth: {obj: keyboard, color: grey, shape: rectangular}
-    initiative: learner
-    learner_confidence: low
     turns:
       - T: "hello robot"
         acts: greet()
       - L: "hello!"
         acts: greet()
-      - L: "this is a keyboard, right?"
-        acts: polar(obj=keyboard)
-      - T: "perfect"
-        acts: ack()
-      - L: "what shape is it?"
-        acts: ask(attr=shape)
-      - T: "rectangular"
-        acts: inform(shape=rectangular)
-      - L: "okay, rectangular."
-        acts: ack(shape=rectangular)
-  - id: gen-tutor-quiz-no-kleenex-0
-    truth: {obj: kleenex, color: blue, shape: rectangular}
-    initiative: tutor
-    learner_confidence: high
-    turns:
-      - T: "is this a food bag?"
-        acts: polar(obj=food_bag)
-      - L: "no, it is not."
-        acts: reject()
-      - T: "it's a box of kleenex"
-        acts: inform(obj=kleenex)
-      - L: "okay, kleenex."
-        acts: ack(obj=kleenex)
-  - id: gen-learner-polar-wrong-then-ask-kleenex-1
-    truth: {obj: kleenex, color: white, shape: rectangular}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "this is a mushroom, right?"
-        acts: polar(obj=mushroom)
-      - T: "no, it is not."
-        acts: reject()
-      - L: "what is this?"
+      - T: "do you know what this is?"
         acts: ask()
-      - T: "that's a box of kleenex"
-        acts: inform(obj=kleenex)
-      - L: "okay, kleenex."
-        acts: ack(obj=kleenex)
-  - id: gen-tutor-asks-learner-unsure-kleenex-2
-    truth: {obj: kleenex, color: white, shape: rectangular}
+      - L: "I think it is a hand towel."
+        acts: inform(obj=hand_towel)
+      - T: "not a hand towel, it's a keyboard"
+        acts: reject(obj=hand_towel); inform(obj=keyboard)
+      - L: "okay, keyboard."
+        acts: ack(obj=keyboard)
+  - id: gen-tutor-asks-learner-unsure-keyboard-1
+    truth: {obj: keyboard, color: white, shape: flat}
     initiative: tutor
     learner_confidence: low
-    turns:
-      - T: "can you tell me what this is?"
-        acts: ask()
-      - L: "sorry, I don't know."
-        acts: dont_know()
-      - T: "a box of kleenex."
-        acts: inform(obj=kleenex)
-      - L: "okay, kleenex."
-        acts: ack(obj=kleenex)
-  - id: gen-learner-polar-right-kleenex-3
-    truth: {obj: kleenex, color: green, shape: rectangular}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "is this a box of kleenex?"
-        acts: polar(obj=kleenex)
-      - T: "well done"
-        acts: ack()
-  - id: gen-tutor-asks-learner-wrong-kleenex-4
-    truth: {obj: kleenex, color: white, shape: rectangular}
-    initiative: tutor
-    learner_confidence: high
     turns:
       - T: "what's this?"
         acts: ask()
-      - L: "it is a bell pepper."
-        acts: inform(obj=bell_pepper)
-      - T: "no, it's a box of kleenex"
-        acts: reject(); inform(obj=kleenex)
-      - L: "okay, kleenex."
-        acts: ack(obj=kleenex)
-  - id: gen-learner-wh-kleenex-5
-    truth: {obj: kleenex, color: white, shape: rectangular}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "what is this?"
-        acts: ask()
-      - T: "it's a box of kleenex"
-        acts: inform(obj=kleenex)
-      - L: "okay, kleenex. got it."
-        acts: ack(obj=kleenex)
-      - T: "yes"
-        acts: ack()
-  - id: gen-learner-polar-wrong-then-ask-kleenex-6
-    truth: {obj: kleenex, color: white, shape: rectangular}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "is this a comb?"
-        acts: polar(obj=comb)
-      - T: "nope"
-        acts: reject()
-      - L: "what is this?"
-        acts: ask()
-      - T: "a box of kleenex."
-        acts: inform(obj=kleenex)
-      - L: "okay, got it."
-        acts: ack()
-  - id: gen-learner-polar-wrong-corrected-lemon-0
-    truth: {obj: lemon, color: yellow, shape: oval}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "this is a coffee mug, right?"
-        acts: polar(obj=coffee_mug)
-      - T: "no, that's a lemon"
-        acts: reject(); inform(obj=lemon)
-      - L: "okay, lemon."
-        acts: ack(obj=lemon)
-      - T: "good job."
-        acts: ack()
-  - id: gen-tutor-asks-learner-wrong-lemon-1
-    truth: {obj: lemon, color: yellow, shape: oval}
-    initiative: tutor
-    learner_confidence: high
-    turns:
-      - T: "can you tell me what this is?"
-        acts: ask()
-      - L: "I think it is a rubber eraser."
-        acts: inform(obj=rubber_eraser)
-      - T: "no, it is not rubber eraser, it is a lemon."
-        acts: reject(obj=rubber_eraser); inform(obj=lemon)
-      - L: "okay, lemon."
-        acts: ack(obj=lemon)
-  - id: gen-tutor-asks-learner-unsure-lemon-2
-    truth: {obj: lemon, color: yellow, shape: oval}
-    initiative: tutor
-    learner_confidence: low
-    turns:
-      - T: "do you know what this is?"
-        acts: ask()
-      - L: "I don't know what this is."
+      - L: "sorry, I don't know."
         acts: dont_know()
-      - T: "a lemon."
-        acts: inform(obj=lemon)
-      - L: "okay, lemon."
-        acts: ack(obj=lemon)
-      - T: "great"
-        acts: ack()
-  - id: gen-learner-wh-repeat-lemon-3
-    truth: {obj: lemon, color: yellow, shape: oval}
+      - T: "it's a keyboard"
+        acts: inform(obj=keyboard)
+      - L: "okay, keyboard."
+        acts: ack(obj=keyboard)
+  - id: gen-learner-wh-keyboard-2
+    truth: {obj: keyboard, color: white, shape: rectangular}
     initiative: learner
     learner_confidence: low
     turns:
       - L: "what is this object?"
         acts: ask()
-      - T: "it's a lemon"
-        acts: inform(obj=lemon)
-      - L: "pardon?"
-        acts: repeat()
-      - T: "this one is a lemon"
-        acts: inform(obj=lemon)
-      - L: "okay, lemon."
-        acts: ack(obj=lemon)
-  - id: gen-tutor-asks-learner-wrong-lemon-4
-    truth: {obj: lemon, color: yellow, shape: oval}
-    initiative: tutor
-    learner_confidence: high
-    turns:
-      - T: "do you know what this is?"
-        acts: ask()
-      - L: "it is a flashlight."
-        acts: inform(obj=flashlight)
-      - T: "no, it's a lemon"
-        acts: reject(); inform(obj=lemon)
-      - L: "okay, lemon."
-        acts: ack(obj=lemon)
-  - id: gen-learner-listens-lemon-5
-    truth: {obj: lemon, color: yellow, shape: oval}
-    initiative: tutor
-    learner_confidence: low
-    turns:
-      - L: ""
-        acts: listen()
-      - T: "a lemon."
-        acts: inform(obj=lemon)
-      - L: "okay, lemon."
-        acts: ack(obj=lemon)
-  - id: gen-learner-listens-lemon-6
-    truth: {obj: lemon, color: yellow, shape: oval}
-    initiative: tutor
-    learner_confidence: low
-    turns:
-      - L: ""
-        acts: listen()
-      - T: "a lemon."
-        acts: inform(obj=lemon)
-      - L: "okay, lemon. got it."
-        acts: ack(obj=lemon)
-      - T: "bye"
-        acts: bye()
-      - L: "bye!"
-        acts: bye()
-  - id: gen-colour-guessed-lightbulb-0
-    truth: {obj: lightbulb, color: yellow, shape: round}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "is this a lightbulb?"
-        acts: polar(obj=lightbulb)
-      - T: "perfect"
-        acts: ack()
-      - L: "it is blue, right?"
-        acts: polar(color=blue)
-      - T: "yes, it's yellow"
-        acts: ack(color=yellow)
-      - L: "okay, got it."
-        acts: ack()
-  - id: gen-learner-polar-wrong-then-ask-lightbulb-1
-    truth: {obj: lightbulb, color: white, shape: round}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "is this a cap?"
-        acts: polar(obj=cap)
-      - T: "it's not a cap"
-        acts: reject(obj=cap)
-      - L: "so what is it?"
-        acts: ask()
-      - T: "this is a lightbulb"
-        acts: inform(obj=lightbulb)
-      - L: "okay, got it."
-        acts: ack()
-  - id: gen-learner-dont-know-lightbulb-2
-    truth: {obj: lightbulb, color: white, shape: round}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "I don't know what this is."
-        acts: dont_know()
-      - T: "a lightbulb."
-        acts: inform(obj=lightbulb)
-      - L: "okay, lightbulb."
-        acts: ack(obj=lightbulb)
-  - id: gen-tutor-asks-learner-unsure-lightbulb-3
-    truth: {obj: lightbulb, color: white, shape: round}
-    initiative: tutor
-    learner_confidence: low
-    turns:
-      - T: "do you know what this is?"
-        acts: ask()
-      - L: "I don't know what this is."
-        acts: dont_know()
-      - T: "a lightbulb."
-        acts: inform(obj=lightbulb)
-      - L: "okay, lightbulb."
-        acts: ack(obj=lightbulb)
-  - id: gen-learner-dont-know-lightbulb-4
-    truth: {obj: lightbulb, color: yellow, shape: round}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "I have no idea."
-        acts: dont_know()
-      - T: "a lightbulb."
-        acts: inform(obj=lightbulb)
-      - L: "okay, lightbulb."
-        acts: ack(obj=lightbulb)
-  - id: gen-tutor-teaches-lightbulb-5
-    truth: {obj: lightbulb, color: white, shape: round}
-    initiative: tutor
-    learner_confidence: null
-    turns:
-      - T: "hi there"
-        acts: greet()
-      - L: "hi!"
-        acts: greet()
-      - T: "a lightbulb."
-        acts: inform(obj=lightbulb)
-      - L: "okay, lightbulb."
-        acts: ack(obj=lightbulb)
-  - id: gen-learner-polar-wrong-corrected-lightbulb-6
-    truth: {obj: lightbulb, color: yellow, shape: round}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "this is a marker, right?"
-        acts: polar(obj=marker)
-      - T: "no, it's a lightbulb"
-        acts: reject(); inform(obj=lightbulb)
-      - L: "got it."
-        acts: ack()
-      - T: "bye"
-        acts: bye()
-      - L: "bye!"
-        acts: bye()
-  - id: gen-learner-polar-wrong-corrected-lime-0
-    truth: {obj: lime, color: green, shape: oval}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "this is a notebook, right?"
-        acts: polar(obj=notebook)
-      - T: "no, it is not notebook, it is a lime."
-        acts: reject(obj=notebook); inform(obj=lime)
-      - L: "okay, lime."
-        acts: ack(obj=lime)
-  - id: gen-learner-polar-right-lime-1
-    truth: {obj: lime, color: green, shape: round}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "is this a lime?"
-        acts: polar(obj=lime)
-      - T: "well done"
-        acts: ack()
-      - L: "okay, lime."
-        acts: ack(obj=lime)
-  - id: gen-tutor-asks-colour-lime-2
-    truth: {obj: lime, color: green, shape: oval}
-    initiative: tutor
-    learner_confidence: low
-    turns:
-      - T: "hi there"
-        acts: greet()
-      - L: "hello!"
-        acts: greet()
-      - T: "a lime."
-        acts: inform(obj=lime)
-      - L: "okay, lime."
-        acts: ack(obj=lime)
-      - T: "what colour is it?"
-        acts: ask(attr=color)
-      - L: "I don't know its colour."
-        acts: dont_know(attr=color)
-      - T: "yes it is"
-        acts: ack()
-  - id: gen-tutor-asks-learner-right-lime-3
-    truth: {obj: lime, color: green, shape: round}
-    initiative: tutor
-    learner_confidence: high
-    turns:
-      - T: "do you know what this is?"
-        acts: ask()
-      - L: "this is a lime."
-        acts: inform(obj=lime)
-      - T: "good"
-        acts: ack()
-  - id: gen-learner-polar-wrong-then-ask-lime-4
-    truth: {obj: lime, color: green, shape: round}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - T: "hi there"
-        acts: greet()
-      - L: "hello!"
-        acts: greet()
-      - L: "is this a notebook?"
-        acts: polar(obj=notebook)
-      - T: "no"
-        acts: reject()
-      - L: "what is this object?"
-        acts: ask()
-      - T: "it's a lime"
-        acts: inform(obj=lime)
-      - L: "great, a lime."
-        acts: ack(obj=lime)
-  - id: gen-learner-wh-lime-5
-    truth: {obj: lime, color: green, shape: round}
+      - T: "a keyboard."
+        acts: inform(obj=keyboard)
+      - L: "okay, keyboard."
+        acts: ack(obj=keyboard)
+  - id: gen-learner-wh-keyboard-3
+    truth: {obj: keyboard, color: grey, shape: rectangular}
     initiative: learner
     learner_confidence: low
     turns:
       - L: "what is this object called?"
         acts: ask()
+      - T: "a keyboard."
+        acts: inform(obj=keyboard)
+      - L: "okay, keyboard."
+        acts: ack(obj=keyboard)
+      - T: "yes"
+        acts: ack()
+  - id: gen-learner-polar-wrong-then-ask-keyboard-4
+    truth: {obj: keyboard, color: white, shape: rectangular}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this a glue stick?"
+        acts: polar(obj=glue_stick)
+      - T: "nope, guess again"
+        acts: reject()
+      - L: "so what is it?"
+        acts: ask()
+      - T: "a keyboard."
+        acts: inform(obj=keyboard)
+      - L: "great, a keyboard."
+        acts: ack(obj=keyboard)
+  - id: gen-learner-wh-keyboard-5
+    truth: {obj: keyboard, color: white, shape: flat}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "what is this?"
+        acts: ask()
+      - T: "this one is a keyboard"
+        acts: inform(obj=keyboard)
+      - L: "okay, keyboard."
+        acts: ack(obj=keyboard)
+      - T: "good job."
+        acts: ack()
+  - id: gen-tutor-quiz-no-keyboard-6
+    truth: {obj: keyboard, color: grey, shape: rectangular}
+    initiative: tutor
+    learner_confidence: high
+    turns:
+      - T: "is this an onion?"
+        acts: polar(obj=onion)
+      - L: "no, it is not."
+        acts: reject()
+      - T: "a keyboard."
+        acts: inform(obj=keyboard)
+      - L: "yes, it is a keyboard."
+        acts: ack(obj=keyboard)
+  - id: gen-tutor-asks-colour-kleenex-0
+    truth: {obj: kleenex, color: blue, shape: rectangular}
+    initiative: tutor
+    learner_confidence: low
+    turns:
+      - T: "a box of kleenex."
+        acts: inform(obj=kleenex)
+      - L: "okay, kleenex."
+        acts: ack(obj=kleenex)
+      - T: "what colour is it?"
+        acts: ask(attr=color)
+      - L: "it is blue."
+        acts: inform(color=blue)
+      - T: "good"
+        acts: ack()
+  - id: gen-tutor-quiz-no-kleenex-1
+    truth: {obj: kleenex, color: blue, shape: rectangular}
+    initiative: tutor
+    learner_confidence: high
+    turns:
+      - T: "is this a bell pepper?"
+        acts: polar(obj=bell_pepper)
+      - L: "no, it is not."
+        acts: reject()
+      - T: "this is a box of kleenex"
+        acts: inform(obj=kleenex)
+      - L: "okay, kleenex."
+        acts: ack(obj=kleenex)
+  - id: gen-shape-asked-kleenex-2
+    truth: {obj: kleenex, color: white, shape: rectangular}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "is this a box of kleenex?"
+        acts: polar(obj=kleenex)
+      - T: "yes, well done"
+        acts: ack()
+      - L: "what shape is it?"
+        acts: ask(attr=shape)
+      - T: "it's rectangular"
+        acts: inform(shape=rectangular)
+      - L: "okay, rectangular."
+        acts: ack(shape=rectangular)
+  - id: gen-learner-polar-wrong-then-ask-kleenex-3
+    truth: {obj: kleenex, color: blue, shape: rectangular}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "this is a plate, right?"
+        acts: polar(obj=plate)
+      - T: "no"
+        acts: reject()
+      - L: "what is it then?"
+        acts: ask()
+      - T: "it's a box of kleenex"
+        acts: inform(obj=kleenex)
+      - L: "okay, kleenex."
+        acts: ack(obj=kleenex)
+  - id: gen-learner-wh-kleenex-4
+    truth: {obj: kleenex, color: white, shape: rectangular}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "then what is it?"
+        acts: ask()
+      - T: "a box of kleenex."
+        acts: inform(obj=kleenex)
+      - L: "okay, kleenex."
+        acts: ack(obj=kleenex)
+  - id: gen-tutor-asks-learner-wrong-kleenex-5
+    truth: {obj: kleenex, color: white, shape: rectangular}
+    initiative: tutor
+    learner_confidence: high
+    turns:
+      - T: "what is this object?"
+        acts: ask()
+      - L: "I think it is a cap."
+        acts: inform(obj=cap)
+      - T: "not a cap, it's a box of kleenex"
+        acts: reject(obj=cap); inform(obj=kleenex)
+      - L: "okay, kleenex."
+        acts: ack(obj=kleenex)
+  - id: gen-learner-polar-wrong-corrected-kleenex-6
+    truth: {obj: kleenex, color: blue, shape: rectangular}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "this is a tube of toothpaste, right?"
+        acts: polar(obj=toothpaste)
+      - T: "it isn't a tube of toothpaste, it's a box of kleenex"
+        acts: reject(obj=toothpaste); inform(obj=kleenex)
+      - L: "okay, kleenex."
+        acts: ack(obj=kleenex)
+  - id: gen-tutor-quiz-no-lemon-0
+    truth: {obj: lemon, color: yellow, shape: oval}
+    initiative: tutor
+    learner_confidence: high
+    turns:
+      - T: "is this a food jar?"
+        acts: polar(obj=food_jar)
+      - L: "no, it is not."
+        acts: reject()
+      - T: "it's a lemon"
+        acts: inform(obj=lemon)
+      - L: "okay, lemon."
+        acts: ack(obj=lemon)
+  - id: gen-colour-guessed-lemon-1
+    truth: {obj: lemon, color: yellow, shape: oval}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "this is a lemon, right?"
+        acts: polar(obj=lemon)
+      - T: "exactly"
+        acts: ack()
+      - L: "is it yellow?"
+        acts: polar(color=yellow)
+      - T: "yes, it's yellow"
+        acts: ack(color=yellow)
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-tutor-asks-learner-unsure-lemon-2
+    truth: {obj: lemon, color: yellow, shape: oval}
+    initiative: tutor
+    learner_confidence: low
+    turns:
+      - T: "what is this object?"
+        acts: ask()
+      - L: "I don't know what this is."
+        acts: dont_know()
+      - T: "a lemon."
+        acts: inform(obj=lemon)
+      - L: "okay, lemon. got it."
+        acts: ack(obj=lemon)
+      - T: "yes"
+        acts: ack()
+      - T: "that's all for today, bye"
+        acts: bye()
+      - L: "bye!"
+        acts: bye()
+  - id: gen-learner-listens-lemon-3
+    truth: {obj: lemon, color: yellow, shape: oval}
+    initiative: tutor
+    learner_confidence: low
+    turns:
+      - T: "good morning robot"
+        acts: greet()
+      - L: "hello!"
+        acts: greet()
+      - L: ""
+        acts: listen()
+      - T: "a lemon."
+        acts: inform(obj=lemon)
+      - L: "great, a lemon."
+        acts: ack(obj=lemon)
+  - id: gen-tutor-teaches-lemon-4
+    truth: {obj: lemon, color: yellow, shape: oval}
+    initiative: tutor
+    learner_confidence: null
+    turns:
+      - T: "a lemon."
+        acts: inform(obj=lemon)
+      - L: "okay, lemon."
+        acts: ack(obj=lemon)
+  - id: gen-shape-asked-lemon-5
+    truth: {obj: lemon, color: yellow, shape: oval}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "this is a lemon, right?"
+        acts: polar(obj=lemon)
+      - T: "good job."
+        acts: ack()
+      - L: "what shape is this?"
+        acts: ask(attr=shape)
+      - T: "oval"
+        acts: inform(shape=oval)
+      - L: "okay, oval."
+        acts: ack(shape=oval)
+  - id: gen-learner-polar-right-lemon-6
+    truth: {obj: lemon, color: yellow, shape: oval}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this a lemon?"
+        acts: polar(obj=lemon)
+      - T: "yes"
+        acts: ack()
+  - id: gen-learner-wh-lightbulb-0
+    truth: {obj: lightbulb, color: white, shape: round}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "so what is it?"
+        acts: ask()
+      - T: "that's a lightbulb"
+        acts: inform(obj=lightbulb)
+      - L: "okay, got it."
+        acts: ack()
+      - T: "correct!"
+        acts: ack()
+  - id: gen-tutor-quiz-yes-lightbulb-1
+    truth: {obj: lightbulb, color: yellow, shape: round}
+    initiative: tutor
+    learner_confidence: high
+    turns:
+      - T: "is this a lightbulb?"
+        acts: polar(obj=lightbulb)
+      - L: "okay, lightbulb. got it."
+        acts: ack(obj=lightbulb)
+      - T: "yes, you got it"
+        acts: ack()
+  - id: gen-learner-polar-wrong-then-ask-lightbulb-2
+    truth: {obj: lightbulb, color: yellow, shape: round}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is it a flashlight?"
+        acts: polar(obj=flashlight)
+      - T: "nope"
+        acts: reject()
+      - L: "what is this object?"
+        acts: ask()
+      - T: "a lightbulb."
+        acts: inform(obj=lightbulb)
+      - L: "okay, lightbulb."
+        acts: ack(obj=lightbulb)
+  - id: gen-tutor-quiz-no-lightbulb-3
+    truth: {obj: lightbulb, color: white, shape: round}
+    initiative: tutor
+    learner_confidence: high
+    turns:
+      - T: "is this a marker?"
+        acts: polar(obj=marker)
+      - L: "no, it is not."
+        acts: reject()
+      - T: "a lightbulb."
+        acts: inform(obj=lightbulb)
+      - L: "okay, lightbulb."
+        acts: ack(obj=lightbulb)
+  - id: gen-learner-wh-lightbulb-4
+    truth: {obj: lightbulb, color: yellow, shape: round}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "what is this?"
+        acts: ask()
+      - T: "a lightbulb."
+        acts: inform(obj=lightbulb)
+      - L: "okay, lightbulb."
+        acts: ack(obj=lightbulb)
+  - id: gen-learner-wh-lightbulb-5
+    truth: {obj: lightbulb, color: yellow, shape: round}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "what is this object?"
+        acts: ask()
+      - T: "it is a lightbulb"
+        acts: inform(obj=lightbulb)
+      - L: "okay, lightbulb."
+        acts: ack(obj=lightbulb)
+      - T: "yes"
+        acts: ack()
+  - id: gen-colour-asked-after-label-lightbulb-6
+    truth: {obj: lightbulb, color: yellow, shape: round}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "what is this?"
+        acts: ask()
+      - T: "a lightbulb."
+        acts: inform(obj=lightbulb)
+      - L: "okay, lightbulb. what colour is it?"
+        acts: ack(obj=lightbulb); ask(attr=color)
+      - T: "yellow"
+        acts: inform(color=yellow)
+      - L: "okay, yellow."
+        acts: ack(color=yellow)
+  - id: gen-learner-polar-wrong-corrected-lime-0
+    truth: {obj: lime, color: green, shape: round}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this a rubber eraser?"
+        acts: polar(obj=rubber_eraser)
+      - T: "no, it is a lime"
+        acts: reject(); inform(obj=lime)
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-tutor-asks-learner-right-lime-1
+    truth: {obj: lime, color: green, shape: oval}
+    initiative: tutor
+    learner_confidence: high
+    turns:
+      - T: "can you tell me what this is?"
+        acts: ask()
+      - L: "I think it is a lime."
+        acts: inform(obj=lime)
+      - T: "yes, a lime"
+        acts: ack(obj=lime)
+  - id: gen-tutor-teaches-lime-2
+    truth: {obj: lime, color: green, shape: oval}
+    initiative: tutor
+    learner_confidence: null
+    turns:
       - T: "a lime."
         acts: inform(obj=lime)
       - L: "okay, lime. got it."
         acts: ack(obj=lime)
-      - T: "that's right, well done"
+      - T: "good job."
         acts: ack()
-  - id: gen-learner-polar-right-lime-6
-    truth: {obj: lime, color: green, shape: oval}
+  - id: gen-learner-polar-right-lime-3
+    truth: {obj: lime, color: green, shape: round}
     initiative: learner
     learner_confidence: high
     turns:
       - L: "this is a lime, right?"
         acts: polar(obj=lime)
-      - T: "good job."
+      - T: "yes"
         acts: ack()
-  - id: gen-colour-asked-after-label-marker-0
-    truth: {obj: marker, color: blue, shape: cylindrical}
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-learner-polar-right-lime-4
+    truth: {obj: lime, color: green, shape: oval}
     initiative: learner
-    learner_confidence: low
+    learner_confidence: high
     turns:
-      - T: "hi there"
-        acts: greet()
-      - L: "hello!"
-        acts: greet()
-      - L: "what is this?"
-        acts: ask()
-      - T: "a marker."
-        acts: inform(obj=marker)
-      - L: "okay, marker. what colour is this?"
-        acts: ack(obj=marker); ask(attr=color)
-      - T: "it is blue"
-        acts: inform(color=blue)
-      - L: "okay, blue."
-        acts: ack(color=blue)
-  - id: gen-tutor-asks-learner-right-marker-1
-    truth: {obj: marker, color: red, shape: cylindrical}
+      - L: "a lime, am I right?"
+        acts: polar(obj=lime)
+      - T: "correct!"
+        acts: ack()
+      - L: "okay, lime."
+        acts: ack(obj=lime)
+  - id: gen-tutor-asks-learner-right-lime-5
+    truth: {obj: lime, color: green, shape: round}
     initiative: tutor
     learner_confidence: high
     turns:
       - T: "what's this?"
         acts: ask()
+      - L: "I think it is a lime."
+        acts: inform(obj=lime)
+      - T: "yes, it is a lime."
+        acts: ack(obj=lime)
+  - id: gen-learner-polar-wrong-corrected-lime-6
+    truth: {obj: lime, color: green, shape: oval}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "a flashlight, am I right?"
+        acts: polar(obj=flashlight)
+      - T: "not a flashlight, it's a lime"
+        acts: reject(obj=flashlight); inform(obj=lime)
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-tutor-asks-learner-right-marker-0
+    truth: {obj: marker, color: black, shape: long}
+    initiative: tutor
+    learner_confidence: high
+    turns:
+      - T: "what is this object?"
+        acts: ask()
       - L: "it is a marker."
         acts: inform(obj=marker)
       - T: "yes, a marker"
         acts: ack(obj=marker)
-  - id: gen-learner-polar-right-marker-2
-    truth: {obj: marker, color: red, shape: cylindrical}
+  - id: gen-learner-polar-right-marker-1
+    truth: {obj: marker, color: blue, shape: long}
     initiative: learner
     learner_confidence: high
     turns:
+      - T: "hi there"
+        acts: greet()
+      - L: "hello!"
+        acts: greet()
       - L: "this is a marker, right?"
         acts: polar(obj=marker)
-      - T: "correct!"
-        acts: ack()
-      - L: "okay, got it."
-        acts: ack()
-  - id: gen-tutor-teaches-marker-3
-    truth: {obj: marker, color: black, shape: long}
-    initiative: tutor
-    learner_confidence: null
-    turns:
-      - T: "it is a marker"
-        acts: inform(obj=marker)
-      - L: "okay, marker."
+      - T: "yes, a marker"
         acts: ack(obj=marker)
-      - T: "bye"
-        acts: bye()
-      - L: "bye!"
-        acts: bye()
-  - id: gen-learner-polar-wrong-corrected-marker-4
-    truth: {obj: marker, color: green, shape: long}
+      - L: "okay, marker. got it."
+        acts: ack(obj=marker)
+  - id: gen-colour-asked-after-label-marker-2
+    truth: {obj: marker, color: green, shape: cylindrical}
     initiative: learner
-    learner_confidence: high
+    learner_confidence: low
     turns:
-      - L: "a tube of toothpaste, am I right?"
-        acts: polar(obj=toothpaste)
-      - T: "no, that's a marker"
-        acts: reject(); inform(obj=marker)
-      - L: "okay, marker."
-        acts: ack(obj=marker)
-  - id: gen-learner-polar-right-marker-5
+      - L: "what is this called?"
+        acts: ask()
+      - T: "a marker."
+        acts: inform(obj=marker)
+      - L: "okay, marker. what colour is it?"
+        acts: ack(obj=marker); ask(attr=color)
+      - T: "green"
+        acts: inform(color=green)
+      - L: "okay, green."
+        acts: ack(color=green)
+  - id: gen-learner-polar-wrong-corrected-marker-3
     truth: {obj: marker, color: red, shape: long}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "is it a marker?"
-        acts: polar(obj=marker)
-      - T: "yes"
-        acts: ack()
-  - id: gen-learner-polar-right-marker-6
+      - L: "is this some instant noodles?"
+        acts: polar(obj=instant_noodles)
+      - T: "no its a marker"
+        acts: reject(); inform(obj=marker)
+      - L: "okay, marker."
+        acts: ack(obj=marker)
+      - T: "that's all for today, bye"
+        acts: bye()
+      - L: "goodbye."
+        acts: bye()
+  - id: gen-tutor-teaches-marker-4
     truth: {obj: marker, color: red, shape: cylindrical}
-    initiative: learner
-    learner_confidence: high
+    initiative: tutor
+    learner_confidence: null
     turns:
-      - L: "this is a marker, right?"
-        acts: polar(obj=marker)
-      - T: "yes"
+      - T: "a marker."
+        acts: inform(obj=marker)
+      - L: "okay, marker."
+        acts: ack(obj=marker)
+      - T: "yes, you got it"
         acts: ack()
-  - id: gen-learner-polar-right-mushroom-0
-    truth: {obj: mushroom, color: brown, shape: round}
-    initiative: learner
-    learner_confidence: high
+  - id: gen-learner-listens-marker-5
+    truth: {obj: marker, color: blue, shape: cylindrical}
+    initiative: tutor
+    learner_confidence: low
     turns:
-      - L: "a mushroom, am I right?"
-        acts: polar(obj=mushroom)
-      - T: "yes, it is a mushroom."
-        acts: ack(obj=mushroom)
+      - L: ""
+        acts: listen()
+      - T: "that's a marker"
+        acts: inform(obj=marker)
+      - L: "okay, marker."
+        acts: ack(obj=marker)
+  - id: gen-shape-asked-marker-6
+    truth: {obj: marker, color: blue, shape: cylindrical}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "is this a marker?"
+        acts: polar(obj=marker)
+      - T: "yes it is"
+        acts: ack()
+      - L: "what is its shape?"
+        acts: ask(attr=shape)
+      - T: "it is cylindrical"
+        acts: inform(shape=cylindrical)
+      - L: "okay, cylindrical."
+        acts: ack(shape=cylindrical)
+  - id: gen-tutor-teaches-mushroom-0
+    truth: {obj: mushroom, color: white, shape: round}
+    initiative: tutor
+    learner_confidence: null
+    turns:
+      - T: "a mushroom."
+        acts: inform(obj=mushroom)
       - L: "okay, mushroom."
         acts: ack(obj=mushroom)
-  - id: gen-tutor-asks-learner-wrong-mushroom-1
-    truth: {obj: mushroom, color: brown, shape: round}
+  - id: gen-learner-wh-mushroom-1
+    truth: {obj: mushroom, color: white, shape: round}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "what is this object?"
+        acts: ask()
+      - T: "that's a mushroom"
+        acts: inform(obj=mushroom)
+      - L: "okay, mushroom."
+        acts: ack(obj=mushroom)
+  - id: gen-tutor-asks-colour-mushroom-2
+    truth: {obj: mushroom, color: white, shape: round}
+    initiative: tutor
+    learner_confidence: low
+    turns:
+      - T: "a mushroom."
+        acts: inform(obj=mushroom)
+      - L: "okay, mushroom."
+        acts: ack(obj=mushroom)
+      - T: "what colour is it?"
+        acts: ask(attr=color)
+      - L: "I don't know its colour."
+        acts: dont_know(attr=color)
+      - T: "perfect"
+        acts: ack()
+  - id: gen-learner-polar-wrong-corrected-mushroom-3
+    truth: {obj: mushroom, color: white, shape: round}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - T: "hi there"
+        acts: greet()
+      - L: "hello!"
+        acts: greet()
+      - L: "this is a lime, right?"
+        acts: polar(obj=lime)
+      - T: "no, it's a mushroom"
+        acts: reject(); inform(obj=mushroom)
+      - L: "yes, it is a mushroom."
+        acts: ack(obj=mushroom)
+      - T: "yes, you got it"
+        acts: ack()
+  - id: gen-learner-wh-repeat-mushroom-4
+    truth: {obj: mushroom, color: white, shape: round}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "what is this?"
+        acts: ask()
+      - T: "this is a mushroom"
+        acts: inform(obj=mushroom)
+      - L: "sorry, can you say that again?"
+        acts: repeat()
+      - T: "that's a mushroom"
+        acts: inform(obj=mushroom)
+      - L: "yes, it is a mushroom."
+        acts: ack(obj=mushroom)
+  - id: gen-tutor-asks-learner-right-mushroom-5
+    truth: {obj: mushroom, color: white, shape: round}
     initiative: tutor
     learner_confidence: high
     turns:
       - T: "do you know what this is?"
         acts: ask()
-      - L: "it is a battery."
-        acts: inform(obj=dry_battery)
-      - T: "no, it's a mushroom"
-        acts: reject(); inform(obj=mushroom)
-      - L: "okay, mushroom."
-        acts: ack(obj=mushroom)
-  - id: gen-tutor-quiz-yes-mushroom-2
+      - L: "it is a mushroom."
+        acts: inform(obj=mushroom)
+      - T: "yes, you got it"
+        acts: ack()
+  - id: gen-tutor-quiz-yes-mushroom-6
     truth: {obj: mushroom, color: brown, shape: round}
     initiative: tutor
     learner_confidence: high
@@ -2822,302 +2888,226 @@ dialogues:
         acts: polar(obj=mushroom)
       - L: "okay, mushroom."
         acts: ack(obj=mushroom)
-      - T: "good"
+      - T: "yep"
         acts: ack()
-  - id: gen-colour-asked-after-label-mushroom-3
-    truth: {obj: mushroom, color: white, shape: round}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "can you tell me what this is?"
-        acts: ask()
-      - T: "this is a mushroom"
-        acts: inform(obj=mushroom)
-      - L: "okay, mushroom. got it. what colour is this?"
-        acts: ack(obj=mushroom); ask(attr=color)
-      - T: "white"
-        acts: inform(color=white)
-      - L: "okay, white."
-        acts: ack(color=white)
-  - id: gen-learner-polar-wrong-then-ask-mushroom-4
-    truth: {obj: mushroom, color: brown, shape: round}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "is this a bell pepper?"
-        acts: polar(obj=bell_pepper)
-      - T: "it's not a bell pepper"
-        acts: reject(obj=bell_pepper)
-      - L: "what is this object?"
-        acts: ask()
-      - T: "this is a mushroom"
-        acts: inform(obj=mushroom)
-      - L: "okay, mushroom."
-        acts: ack(obj=mushroom)
-  - id: gen-tutor-asks-learner-unsure-mushroom-5
-    truth: {obj: mushroom, color: white, shape: round}
-    initiative: tutor
-    learner_confidence: low
-    turns:
-      - T: "can you tell me what this is?"
-        acts: ask()
-      - L: "I don't know."
-        acts: dont_know()
-      - T: "a mushroom."
-        acts: inform(obj=mushroom)
-      - L: "great, a mushroom."
-        acts: ack(obj=mushroom)
-  - id: gen-shape-asked-mushroom-6
-    truth: {obj: mushroom, color: white, shape: round}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - T: "hi there"
-        acts: greet()
-      - L: "hi!"
-        acts: greet()
-      - L: "a mushroom, am I right?"
-        acts: polar(obj=mushroom)
-      - T: "great"
-        acts: ack()
-      - L: "what shape is it?"
-        acts: ask(attr=shape)
-      - T: "it is round"
-        acts: inform(shape=round)
-      - L: "okay, round."
-        acts: ack(shape=round)
-  - id: gen-learner-wh-notebook-0
+  - id: gen-colour-guessed-notebook-0
     truth: {obj: notebook, color: green, shape: flat}
     initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "what is this?"
-        acts: ask()
-      - T: "a notebook."
-        acts: inform(obj=notebook)
-      - L: "okay, got it."
-        acts: ack()
-      - T: "great"
-        acts: ack()
-  - id: gen-tutor-quiz-yes-notebook-1
-    truth: {obj: notebook, color: black, shape: rectangular}
-    initiative: tutor
     learner_confidence: high
     turns:
-      - T: "is this a notebook?"
+      - L: "this is a notebook, right?"
         acts: polar(obj=notebook)
-      - L: "okay, notebook."
-        acts: ack(obj=notebook)
-      - T: "correct!"
+      - T: "yes"
         acts: ack()
-  - id: gen-tutor-teaches-notebook-2
-    truth: {obj: notebook, color: green, shape: rectangular}
-    initiative: tutor
-    learner_confidence: null
-    turns:
-      - T: "a notebook."
-        acts: inform(obj=notebook)
-      - L: "okay, notebook."
-        acts: ack(obj=notebook)
-  - id: gen-learner-dont-know-notebook-3
-    truth: {obj: notebook, color: green, shape: flat}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "I don't know what this is."
-        acts: dont_know()
-      - T: "it's a notebook"
-        acts: inform(obj=notebook)
-      - L: "okay, notebook."
-        acts: ack(obj=notebook)
-  - id: gen-colour-asked-after-label-notebook-4
-    truth: {obj: notebook, color: green, shape: rectangular}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "what is this called?"
-        acts: ask()
-      - T: "it's a notebook"
-        acts: inform(obj=notebook)
-      - L: "okay, notebook. got it. what colour is it?"
-        acts: ack(obj=notebook); ask(attr=color)
-      - T: "it is green"
-        acts: inform(color=green)
+      - L: "is it green?"
+        acts: polar(color=green)
+      - T: "no, it's green"
+        acts: reject(); inform(color=green)
       - L: "okay, green."
         acts: ack(color=green)
-  - id: gen-tutor-asks-learner-unsure-notebook-5
-    truth: {obj: notebook, color: black, shape: rectangular}
+  - id: gen-learner-listens-notebook-1
+    truth: {obj: notebook, color: red, shape: rectangular}
     initiative: tutor
     learner_confidence: low
     turns:
-      - T: "do you know what this is?"
-        acts: ask()
-      - L: "I'm not sure."
-        acts: dont_know()
+      - L: ""
+        acts: listen()
       - T: "a notebook."
         acts: inform(obj=notebook)
+      - L: "yes, it is a notebook."
+        acts: ack(obj=notebook)
+  - id: gen-learner-polar-wrong-corrected-notebook-2
+    truth: {obj: notebook, color: blue, shape: flat}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "some greens, am I right?"
+        acts: polar(obj=greens)
+      - T: "no its a notebook"
+        acts: reject(); inform(obj=notebook)
       - L: "okay, notebook."
         acts: ack(obj=notebook)
-      - T: "good job."
-        acts: ack()
-  - id: gen-learner-wh-notebook-6
-    truth: {obj: notebook, color: red, shape: flat}
+  - id: gen-colour-guessed-notebook-3
+    truth: {obj: notebook, color: blue, shape: rectangular}
     initiative: learner
-    learner_confidence: low
+    learner_confidence: high
     turns:
-      - L: "what is this?"
+      - L: "is this a notebook?"
+        acts: polar(obj=notebook)
+      - T: "perfect"
+        acts: ack()
+      - L: "is it blue?"
+        acts: polar(color=blue)
+      - T: "no, it's blue"
+        acts: reject(); inform(color=blue)
+      - L: "okay, blue."
+        acts: ack(color=blue)
+  - id: gen-learner-polar-wrong-then-ask-notebook-4
+    truth: {obj: notebook, color: green, shape: flat}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this a stapler?"
+        acts: polar(obj=stapler)
+      - T: "no"
+        acts: reject()
+      - L: "what is this object?"
         acts: ask()
       - T: "this is a notebook"
         acts: inform(obj=notebook)
-      - L: "okay, notebook. got it."
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-learner-polar-wrong-corrected-notebook-5
+    truth: {obj: notebook, color: blue, shape: flat}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "this is a binder, right?"
+        acts: polar(obj=binder)
+      - T: "no, it is a notebook"
+        acts: reject(); inform(obj=notebook)
+      - L: "okay, notebook."
         acts: ack(obj=notebook)
-      - T: "well done"
-        acts: ack()
-  - id: gen-learner-listens-onion-0
-    truth: {obj: onion, color: brown, shape: round}
+  - id: gen-tutor-quiz-yes-notebook-6
+    truth: {obj: notebook, color: blue, shape: flat}
     initiative: tutor
-    learner_confidence: low
-    turns:
-      - L: ""
-        acts: listen()
-      - T: "this is an onion"
-        acts: inform(obj=onion)
-      - L: "okay, onion. got it."
-        acts: ack(obj=onion)
-  - id: gen-learner-wh-onion-1
-    truth: {obj: onion, color: purple, shape: round}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "so what is it?"
-        acts: ask()
-      - T: "an onion."
-        acts: inform(obj=onion)
-      - L: "okay, onion."
-        acts: ack(obj=onion)
-      - T: "yes"
-        acts: ack()
-  - id: gen-learner-listens-onion-2
-    truth: {obj: onion, color: white, shape: round}
-    initiative: tutor
-    learner_confidence: low
-    turns:
-      - L: ""
-        acts: listen()
-      - T: "an onion."
-        acts: inform(obj=onion)
-      - L: "okay, onion."
-        acts: ack(obj=onion)
-  - id: gen-learner-wh-onion-3
-    truth: {obj: onion, color: purple, shape: round}
-    initiative: learner
-    learner_confidence: low
+    learner_confidence: high
     turns:
       - T: "hi there"
         acts: greet()
       - L: "hello!"
         acts: greet()
+      - T: "is it a notebook?"
+        acts: polar(obj=notebook)
+      - L: "okay, notebook. got it."
+        acts: ack(obj=notebook)
+      - T: "well done"
+        acts: ack()
+  - id: gen-learner-wh-onion-0
+    truth: {obj: onion, color: brown, shape: round}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "what is this object called?"
+        acts: ask()
+      - T: "an onion."
+        acts: inform(obj=onion)
+      - L: "okay, got it."
+        acts: ack()
+      - T: "good job."
+        acts: ack()
+  - id: gen-learner-wh-onion-1
+    truth: {obj: onion, color: purple, shape: round}
+    initiative: learner
+    learner_confidence: low
+    turns:
       - L: "then what is it?"
         acts: ask()
       - T: "an onion."
         acts: inform(obj=onion)
       - L: "okay, onion."
         acts: ack(obj=onion)
-  - id: gen-tutor-teaches-onion-4
-    truth: {obj: onion, color: white, shape: round}
+  - id: gen-tutor-teaches-onion-2
+    truth: {obj: onion, color: purple, shape: round}
     initiative: tutor
     learner_confidence: null
     turns:
-      - T: "an onion."
+      - T: "that's an onion"
         acts: inform(obj=onion)
       - L: "okay, onion."
         acts: ack(obj=onion)
-      - T: "good job."
-        acts: ack()
-      - T: "bye"
-        acts: bye()
-      - L: "bye!"
-        acts: bye()
-  - id: gen-learner-wh-onion-5
-    truth: {obj: onion, color: purple, shape: round}
+  - id: gen-learner-polar-right-onion-3
+    truth: {obj: onion, color: brown, shape: round}
     initiative: learner
-    learner_confidence: low
+    learner_confidence: high
     turns:
+      - L: "is it an onion?"
+        acts: polar(obj=onion)
+      - T: "perfect"
+        acts: ack()
+  - id: gen-learner-polar-right-onion-4
+    truth: {obj: onion, color: white, shape: round}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this an onion?"
+        acts: polar(obj=onion)
+      - T: "yes, it is an onion."
+        acts: ack(obj=onion)
+      - L: "okay, onion."
+        acts: ack(obj=onion)
+  - id: gen-learner-polar-wrong-then-ask-onion-5
+    truth: {obj: onion, color: brown, shape: round}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "some greens, am I right?"
+        acts: polar(obj=greens)
+      - T: "it's not some greens"
+        acts: reject(obj=greens)
       - L: "what is this?"
         acts: ask()
       - T: "an onion."
         acts: inform(obj=onion)
-      - L: "okay, onion. got it."
-        acts: ack(obj=onion)
-  - id: gen-learner-dont-know-onion-6
-    truth: {obj: onion, color: purple, shape: round}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - T: "hello robot"
-        acts: greet()
-      - L: "hello!"
-        acts: greet()
-      - L: "sorry, I don't know."
-        acts: dont_know()
-      - T: "an onion."
-        acts: inform(obj=onion)
-      - L: "okay, onion. got it."
-        acts: ack(obj=onion)
-  - id: gen-tutor-asks-colour-orange-0
-    truth: {obj: orange, color: orange, shape: round}
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-tutor-asks-learner-unsure-onion-6
+    truth: {obj: onion, color: white, shape: round}
     initiative: tutor
     learner_confidence: low
     turns:
-      - T: "an orange."
-        acts: inform(obj=orange)
+      - T: "can you tell me what this is?"
+        acts: ask()
+      - L: "I have no idea."
+        acts: dont_know()
+      - T: "it's an onion"
+        acts: inform(obj=onion)
+      - L: "okay, onion."
+        acts: ack(obj=onion)
+      - T: "yes, you got it"
+        acts: ack()
+  - id: gen-tutor-quiz-yes-orange-0
+    truth: {obj: orange, color: orange, shape: round}
+    initiative: tutor
+    learner_confidence: high
+    turns:
+      - T: "is it an orange?"
+        acts: polar(obj=orange)
       - L: "okay, orange."
         acts: ack(obj=orange)
-      - T: "what colour is it?"
-        acts: ask(attr=color)
-      - L: "I don't know the colour."
-        acts: dont_know(attr=color)
-      - T: "it is orange"
-        acts: inform(color=orange)
-  - id: gen-tutor-teaches-orange-1
+      - T: "well done"
+        acts: ack()
+  - id: gen-learner-polar-right-orange-1
+    truth: {obj: orange, color: orange, shape: round}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "this is an orange, right?"
+        acts: polar(obj=orange)
+      - T: "good"
+        acts: ack()
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-tutor-teaches-orange-2
     truth: {obj: orange, color: orange, shape: round}
     initiative: tutor
     learner_confidence: null
     turns:
-      - T: "an orange."
-        acts: inform(obj=orange)
-      - L: "okay, orange. got it."
-        acts: ack(obj=orange)
-  - id: gen-tutor-asks-learner-unsure-orange-2
-    truth: {obj: orange, color: orange, shape: round}
-    initiative: tutor
-    learner_confidence: low
-    turns:
-      - T: "what is this object?"
-        acts: ask()
-      - L: "I don't know what this is."
-        acts: dont_know()
-      - T: "it's an orange"
-        acts: inform(obj=orange)
-      - L: "okay, orange. got it."
-        acts: ack(obj=orange)
-      - T: "correct!"
-        acts: ack()
-  - id: gen-learner-wh-orange-3
-    truth: {obj: orange, color: orange, shape: round}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "what is this object called?"
-        acts: ask()
-      - T: "that's an orange"
+      - T: "this is an orange"
         acts: inform(obj=orange)
       - L: "okay, orange."
         acts: ack(obj=orange)
-      - T: "bye"
-        acts: bye()
-      - L: "bye!"
-        acts: bye()
+  - id: gen-learner-polar-right-orange-3
+    truth: {obj: orange, color: orange, shape: round}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is it an orange?"
+        acts: polar(obj=orange)
+      - T: "yes it is"
+        acts: ack()
+      - L: "okay, orange."
+        acts: ack(obj=orange)
   - id: gen-learner-wh-orange-4
     truth: {obj: orange, color: orange, shape: round}
     initiative: learner
@@ -3125,108 +3115,100 @@ dialogues:
     turns:
       - L: "what is this?"
         acts: ask()
-      - T: "an orange"
-        acts: inform(obj=orange)
-      - L: "okay, orange. got it."
-        acts: ack(obj=orange)
-      - T: "that's right, well done"
-        acts: ack()
-  - id: gen-learner-polar-wrong-then-ask-orange-5
-    truth: {obj: orange, color: orange, shape: round}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - T: "hello robot"
-        acts: greet()
-      - L: "hello!"
-        acts: greet()
-      - L: "an apple, am I right?"
-        acts: polar(obj=apple)
-      - T: "no, it is not."
-        acts: reject()
-      - L: "so what is it?"
-        acts: ask()
-      - T: "it's an orange"
-        acts: inform(obj=orange)
-      - L: "okay, got it."
-        acts: ack()
-  - id: gen-learner-polar-wrong-then-ask-orange-6
-    truth: {obj: orange, color: orange, shape: round}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "this is a lightbulb, right?"
-        acts: polar(obj=lightbulb)
-      - T: "no, it is not a lightbulb"
-        acts: reject(obj=lightbulb)
-      - L: "what is this?"
-        acts: ask()
       - T: "an orange."
         acts: inform(obj=orange)
       - L: "okay, orange."
         acts: ack(obj=orange)
-  - id: gen-learner-polar-right-peach-0
-    truth: {obj: peach, color: orange, shape: round}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "this is a peach, right?"
-        acts: polar(obj=peach)
-      - T: "that's right, well done"
-        acts: ack()
-  - id: gen-tutor-asks-learner-unsure-peach-1
-    truth: {obj: peach, color: yellow, shape: round}
+      - T: "that's all for today, bye"
+        acts: bye()
+      - L: "goodbye."
+        acts: bye()
+  - id: gen-tutor-asks-learner-unsure-orange-5
+    truth: {obj: orange, color: orange, shape: round}
     initiative: tutor
     learner_confidence: low
     turns:
-      - T: "can you tell me what this is?"
+      - T: "what do you think this is?"
         acts: ask()
-      - L: "I don't know what this is."
+      - L: "I'm not sure."
         acts: dont_know()
-      - T: "this one is a peach"
-        acts: inform(obj=peach)
-      - L: "okay, peach. got it."
-        acts: ack(obj=peach)
-      - T: "correct!"
-        acts: ack()
-  - id: gen-learner-wh-peach-2
-    truth: {obj: peach, color: pink, shape: round}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "what is this?"
-        acts: ask()
-      - T: "that's a peach"
-        acts: inform(obj=peach)
-      - L: "okay, peach. got it."
-        acts: ack(obj=peach)
-      - T: "great"
-        acts: ack()
-  - id: gen-tutor-quiz-no-peach-3
-    truth: {obj: peach, color: pink, shape: round}
-    initiative: tutor
-    learner_confidence: high
-    turns:
-      - T: "is it a tomato?"
-        acts: polar(obj=tomato)
-      - L: "no, it is not."
-        acts: reject()
-      - T: "this is a peach"
-        acts: inform(obj=peach)
-      - L: "okay, peach. got it."
-        acts: ack(obj=peach)
-  - id: gen-learner-polar-right-peach-4
-    truth: {obj: peach, color: orange, shape: round}
+      - T: "an orange."
+        acts: inform(obj=orange)
+      - L: "great, an orange."
+        acts: ack(obj=orange)
+  - id: gen-learner-polar-right-orange-6
+    truth: {obj: orange, color: orange, shape: round}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a peach, right?"
-        acts: polar(obj=peach)
-      - T: "good job."
+      - L: "this is an orange, right?"
+        acts: polar(obj=orange)
+      - T: "very good"
         acts: ack()
+  - id: gen-learner-polar-wrong-corrected-peach-0
+    truth: {obj: peach, color: pink, shape: round}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "a food cup, am I right?"
+        acts: polar(obj=food_cup)
+      - T: "no, it is not food cup, it is a peach."
+        acts: reject(obj=food_cup); inform(obj=peach)
       - L: "okay, got it."
         acts: ack()
-  - id: gen-learner-polar-right-peach-5
+  - id: gen-tutor-asks-learner-wrong-peach-1
+    truth: {obj: peach, color: pink, shape: round}
+    initiative: tutor
+    learner_confidence: high
+    turns:
+      - T: "what's this?"
+        acts: ask()
+      - L: "it is a hand towel."
+        acts: inform(obj=hand_towel)
+      - T: "no, it's a peach"
+        acts: reject(); inform(obj=peach)
+      - L: "okay, peach."
+        acts: ack(obj=peach)
+  - id: gen-learner-polar-wrong-then-ask-peach-2
+    truth: {obj: peach, color: orange, shape: round}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this a plate?"
+        acts: polar(obj=plate)
+      - T: "it's not a plate"
+        acts: reject(obj=plate)
+      - L: "what is this object called?"
+        acts: ask()
+      - T: "a peach."
+        acts: inform(obj=peach)
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-learner-wh-peach-3
+    truth: {obj: peach, color: yellow, shape: round}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "what is this object?"
+        acts: ask()
+      - T: "a peach."
+        acts: inform(obj=peach)
+      - L: "okay, peach."
+        acts: ack(obj=peach)
+      - T: "correct!"
+        acts: ack()
+  - id: gen-learner-polar-wrong-corrected-peach-4
+    truth: {obj: peach, color: pink, shape: round}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "this is a lemon, right?"
+        acts: polar(obj=lemon)
+      - T: "no, it's a peach"
+        acts: reject(); inform(obj=peach)
+      - L: "okay, peach."
+        acts: ack(obj=peach)
+  - id: gen-colour-guessed-peach-5
     truth: {obj: peach, color: yellow, shape: round}
     initiative: learner
     learner_confidence: high
@@ -3234,15 +3216,6 @@ dialogues:
       - L: "is this a peach?"
         acts: polar(obj=peach)
       - T: "correct!"
-        acts: ack()
-  - id: gen-colour-guessed-peach-6
-    truth: {obj: peach, color: yellow, shape: round}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "is this a peach?"
-        acts: polar(obj=peach)
-      - T: "good job."
         acts: ack()
       - L: "is this blue?"
         acts: polar(color=blue)
@@ -3250,23 +3223,23 @@ dialogues:
         acts: reject(); inform(color=yellow)
       - L: "okay, it is yellow."
         acts: ack(color=yellow)
-  - id: gen-learner-polar-right-pear-0
-    truth: {obj: pear, color: brown}
+  - id: gen-learner-polar-right-peach-6
+    truth: {obj: peach, color: yellow, shape: round}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "a pear, am I right?"
-        acts: polar(obj=pear)
-      - T: "good"
+      - L: "a peach, am I right?"
+        acts: polar(obj=peach)
+      - T: "yes, well done"
         acts: ack()
-  - id: gen-colour-guessed-pear-1
+  - id: gen-colour-guessed-pear-0
     truth: {obj: pear, color: brown}
     initiative: learner
     learner_confidence: high
     turns:
       - L: "a pear, am I right?"
         acts: polar(obj=pear)
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
       - L: "is it grey?"
         acts: polar(color=grey)
@@ -3274,18 +3247,18 @@ dialogues:
         acts: reject(); inform(color=brown)
       - L: "okay, brown."
         acts: ack(color=brown)
-  - id: gen-learner-polar-wrong-corrected-pear-2
+  - id: gen-learner-polar-wrong-corrected-pear-1
     truth: {obj: pear, color: brown}
     initiative: learner
     learner_confidence: high
     turns:
       - L: "is this a lime?"
         acts: polar(obj=lime)
-      - T: "no, that's a pear"
+      - T: "no its a pear"
         acts: reject(); inform(obj=pear)
       - L: "great."
         acts: ack()
-  - id: gen-colour-asked-after-label-pear-3
+  - id: gen-colour-asked-after-label-pear-2
     truth: {obj: pear, color: yellow}
     initiative: learner
     learner_confidence: low
@@ -3294,285 +3267,291 @@ dialogues:
         acts: ask()
       - T: "a pear."
         acts: inform(obj=pear)
-      - L: "okay, a pear. got it. and what colour is it?"
+      - L: "okay, pear. what is its colour?"
         acts: ack(obj=pear); ask(attr=color)
-      - T: "yellow"
+      - T: "it is yellow"
         acts: inform(color=yellow)
-      - L: "okay, yellow."
+      - L: "okay, it is yellow."
         acts: ack(color=yellow)
-  - id: gen-learner-polar-wrong-corrected-pear-4
+  - id: gen-tutor-teaches-pear-3
     truth: {obj: pear, color: yellow}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - T: "hi there"
-        acts: greet()
-      - L: "hello!"
-        acts: greet()
-      - L: "is this a lightbulb?"
-        acts: polar(obj=lightbulb)
-      - T: "no, it's a pear"
-        acts: reject(); inform(obj=pear)
-      - L: "okay, pear."
-        acts: ack(obj=pear)
-  - id: gen-tutor-quiz-no-pear-5
-    truth: {obj: pear, color: yellow}
-    initiative: tutor
-    learner_confidence: high
-    turns:
-      - T: "is this a food cup?"
-        acts: polar(obj=food_cup)
-      - L: "no, it is not."
-        acts: reject()
-      - T: "a pear."
-        acts: inform(obj=pear)
-      - L: "great, a pear."
-        acts: ack(obj=pear)
-  - id: gen-learner-polar-wrong-corrected-pear-6
-    truth: {obj: pear, color: yellow}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "this is a water bottle, right?"
-        acts: polar(obj=water_bottle)
-      - T: "no, it's a pear"
-        acts: reject(); inform(obj=pear)
-      - L: "okay, got it."
-        acts: ack()
-  - id: gen-colour-asked-after-label-pitcher-0
-    truth: {obj: pitcher, color: blue}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "what is this called?"
-        acts: ask()
-      - T: "a pitcher."
-        acts: inform(obj=pitcher)
-      - L: "okay, pitcher. what colour is it?"
-        acts: ack(obj=pitcher); ask(attr=color)
-      - T: "blue"
-        acts: inform(color=blue)
-      - L: "okay, blue."
-        acts: ack(color=blue)
-      - T: "bye"
-        acts: bye()
-      - L: "goodbye."
-        acts: bye()
-  - id: gen-learner-polar-wrong-corrected-pitcher-1
-    truth: {obj: pitcher, color: blue}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "is it a cap?"
-        acts: polar(obj=cap)
-      - T: "no, it is not cap, it is a pitcher."
-        acts: reject(obj=cap); inform(obj=pitcher)
-      - L: "okay, pitcher."
-        acts: ack(obj=pitcher)
-  - id: gen-learner-polar-right-pitcher-2
-    truth: {obj: pitcher, color: white}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "this is a pitcher, right?"
-        acts: polar(obj=pitcher)
-      - T: "good job."
-        acts: ack()
-  - id: gen-tutor-teaches-pitcher-3
-    truth: {obj: pitcher, color: blue}
     initiative: tutor
     learner_confidence: null
     turns:
-      - T: "this is a pitcher"
-        acts: inform(obj=pitcher)
-      - L: "okay, pitcher."
-        acts: ack(obj=pitcher)
-      - T: "well done"
-        acts: ack()
-  - id: gen-learner-dont-know-pitcher-4
-    truth: {obj: pitcher, color: white}
-    initiative: learner
+      - T: "a pear."
+        acts: inform(obj=pear)
+      - L: "okay, pear."
+        acts: ack(obj=pear)
+  - id: gen-tutor-asks-learner-unsure-pear-4
+    truth: {obj: pear, color: brown}
+    initiative: tutor
     learner_confidence: low
     turns:
+      - T: "what's this?"
+        acts: ask()
       - L: "sorry, I don't know."
         acts: dont_know()
-      - T: "it's a pitcher"
-        acts: inform(obj=pitcher)
-      - L: "okay, pitcher."
-        acts: ack(obj=pitcher)
-  - id: gen-learner-wh-pitcher-5
-    truth: {obj: pitcher, color: grey}
+      - T: "a pear."
+        acts: inform(obj=pear)
+      - L: "okay, pear."
+        acts: ack(obj=pear)
+      - T: "yes"
+        acts: ack()
+  - id: gen-learner-wh-pear-5
+    truth: {obj: pear, color: yellow}
     initiative: learner
     learner_confidence: low
     turns:
-      - T: "hi there"
-        acts: greet()
-      - L: "hello!"
-        acts: greet()
+      - L: "so what is it?"
+        acts: ask()
+      - T: "a pear."
+        acts: inform(obj=pear)
+      - L: "okay, got it."
+        acts: ack()
+      - T: "well done"
+        acts: ack()
+  - id: gen-learner-polar-wrong-corrected-pear-6
+    truth: {obj: pear, color: brown}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this a stapler?"
+        acts: polar(obj=stapler)
+      - T: "no, it is not stapler, it is a pear."
+        acts: reject(obj=stapler); inform(obj=pear)
+      - L: "great, a pear."
+        acts: ack(obj=pear)
+      - T: "very good"
+        acts: ack()
+  - id: gen-learner-wh-pitcher-0
+    truth: {obj: pitcher, color: blue}
+    initiative: learner
+    learner_confidence: low
+    turns:
       - L: "what is this?"
         acts: ask()
       - T: "a pitcher."
         acts: inform(obj=pitcher)
-      - L: "okay, pitcher."
-        acts: ack(obj=pitcher)
-      - T: "correct!"
+      - L: "got it."
         acts: ack()
-  - id: gen-learner-polar-wrong-corrected-pitcher-6
+  - id: gen-learner-polar-wrong-then-ask-pitcher-1
     truth: {obj: pitcher, color: blue}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "is it a coffee mug?"
-        acts: polar(obj=coffee_mug)
-      - T: "no, it is not coffee mug, it is a pitcher."
-        acts: reject(obj=coffee_mug); inform(obj=pitcher)
+      - L: "is this an onion?"
+        acts: polar(obj=onion)
+      - T: "no"
+        acts: reject()
+      - L: "then what is it?"
+        acts: ask()
+      - T: "a pitcher."
+        acts: inform(obj=pitcher)
       - L: "okay, got it."
         acts: ack()
-  - id: gen-learner-polar-wrong-then-ask-plate-0
+  - id: gen-learner-polar-right-pitcher-2
+    truth: {obj: pitcher, color: grey}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this a pitcher?"
+        acts: polar(obj=pitcher)
+      - T: "yes"
+        acts: ack()
+      - L: "okay, pitcher."
+        acts: ack(obj=pitcher)
+  - id: gen-learner-wh-pitcher-3
+    truth: {obj: pitcher, color: white}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "what is this?"
+        acts: ask()
+      - T: "a pitcher."
+        acts: inform(obj=pitcher)
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-learner-polar-right-pitcher-4
+    truth: {obj: pitcher, color: blue}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - T: "hi there"
+        acts: greet()
+      - L: "hello!"
+        acts: greet()
+      - L: "this is a pitcher, right?"
+        acts: polar(obj=pitcher)
+      - T: "very good"
+        acts: ack()
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-tutor-quiz-no-pitcher-5
+    truth: {obj: pitcher, color: white}
+    initiative: tutor
+    learner_confidence: high
+    turns:
+      - T: "is it a bell pepper?"
+        acts: polar(obj=bell_pepper)
+      - L: "no, it is not."
+        acts: reject()
+      - T: "a pitcher."
+        acts: inform(obj=pitcher)
+      - L: "okay, pitcher. got it."
+        acts: ack(obj=pitcher)
+  - id: gen-tutor-quiz-no-pitcher-6
+    truth: {obj: pitcher, color: grey}
+    initiative: tutor
+    learner_confidence: high
+    turns:
+      - T: "is this a pair of pliers?"
+        acts: polar(obj=pliers)
+      - L: "no, it is not."
+        acts: reject()
+      - T: "it's a pitcher"
+        acts: inform(obj=pitcher)
+      - L: "okay, pitcher."
+        acts: ack(obj=pitcher)
+  - id: gen-learner-wh-repeat-plate-0
+    truth: {obj: plate, color: white, shape: round}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "what is this object called?"
+        acts: ask()
+      - T: "it is a plate"
+        acts: inform(obj=plate)
+      - L: "sorry, can you say that again?"
+        acts: repeat()
+      - T: "this is a plate"
+        acts: inform(obj=plate)
+      - L: "okay, plate. got it."
+        acts: ack(obj=plate)
+  - id: gen-learner-polar-wrong-then-ask-plate-1
     truth: {obj: plate, color: blue, shape: flat}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a binder, right?"
-        acts: polar(obj=binder)
-      - T: "no, it is not."
-        acts: reject()
-      - L: "so what is it?"
+      - L: "is this a coffee mug?"
+        acts: polar(obj=coffee_mug)
+      - T: "it's not a coffee mug"
+        acts: reject(obj=coffee_mug)
+      - L: "what is this called?"
         acts: ask()
-      - T: "that's a plate"
+      - T: "a plate."
         acts: inform(obj=plate)
       - L: "okay, plate."
         acts: ack(obj=plate)
-  - id: gen-learner-polar-wrong-then-ask-plate-1
+  - id: gen-learner-polar-right-plate-2
+    truth: {obj: plate, color: blue, shape: flat}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this a plate?"
+        acts: polar(obj=plate)
+      - T: "yes, a plate"
+        acts: ack(obj=plate)
+      - T: "bye"
+        acts: bye()
+      - L: "bye!"
+        acts: bye()
+  - id: gen-learner-polar-right-plate-3
+    truth: {obj: plate, color: blue, shape: flat}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - T: "hi there"
+        acts: greet()
+      - L: "hello!"
+        acts: greet()
+      - L: "a plate, am I right?"
+        acts: polar(obj=plate)
+      - T: "great"
+        acts: ack()
+      - L: "okay, plate."
+        acts: ack(obj=plate)
+  - id: gen-learner-polar-wrong-then-ask-plate-4
     truth: {obj: plate, color: white, shape: flat}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "is this a food can?"
-        acts: polar(obj=food_can)
-      - T: "it's not a food can"
-        acts: reject(obj=food_can)
-      - L: "then what is it?"
-        acts: ask()
-      - T: "a plate."
-        acts: inform(obj=plate)
-      - L: "okay, plate."
-        acts: ack(obj=plate)
-  - id: gen-learner-wh-plate-2
-    truth: {obj: plate, color: white, shape: round}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - T: "hi there"
-        acts: greet()
-      - L: "hi!"
-        acts: greet()
-      - L: "what is this object?"
-        acts: ask()
-      - T: "a plate."
-        acts: inform(obj=plate)
-      - L: "okay, plate."
-        acts: ack(obj=plate)
-  - id: gen-learner-polar-right-plate-3
-    truth: {obj: plate, color: white, shape: round}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "I think this is a plate, am I right?"
-        acts: polar(obj=plate)
-      - T: "yes"
-        acts: ack()
-      - L: "okay, plate."
-        acts: ack(obj=plate)
-  - id: gen-learner-dont-know-plate-4
-    truth: {obj: plate, color: blue, shape: flat}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "I don't know what this is."
-        acts: dont_know()
-      - T: "a plate."
-        acts: inform(obj=plate)
-      - L: "okay, plate."
-        acts: ack(obj=plate)
-  - id: gen-learner-wh-plate-5
-    truth: {obj: plate, color: blue, shape: flat}
-    initiative: learner
-    learner_confidence: low
-    turns:
+      - L: "is this a pitcher?"
+        acts: polar(obj=pitcher)
+      - T: "no"
+        acts: reject()
       - L: "what is this called?"
         acts: ask()
       - T: "this is a plate"
         acts: inform(obj=plate)
+      - L: "okay, plate."
+        acts: ack(obj=plate)
+  - id: gen-learner-polar-right-plate-5
+    truth: {obj: plate, color: blue, shape: round}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "a plate, am I right?"
+        acts: polar(obj=plate)
+      - T: "yes, a plate"
+        acts: ack(obj=plate)
       - L: "okay, got it."
         acts: ack()
-      - T: "good job."
-        acts: ack()
-  - id: gen-learner-polar-wrong-then-ask-plate-6
+  - id: gen-colour-guessed-plate-6
     truth: {obj: plate, color: blue, shape: flat}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a flashlight, right?"
-        acts: polar(obj=flashlight)
-      - T: "nope"
-        acts: reject()
-      - L: "so what is it?"
-        acts: ask()
-      - T: "that's a plate"
-        acts: inform(obj=plate)
-      - L: "okay, a plate."
-        acts: ack(obj=plate)
-  - id: gen-learner-polar-right-pliers-0
-    truth: {obj: pliers, color: black}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "is this a pair of pliers?"
-        acts: polar(obj=pliers)
-      - T: "yes, it is a pair of pliers."
-        acts: ack(obj=pliers)
+      - L: "could this be a plate?"
+        acts: polar(obj=plate)
+      - T: "good"
+        acts: ack()
+      - L: "is it green?"
+        acts: polar(color=green)
+      - T: "yes, it's blue"
+        acts: ack(color=blue)
       - L: "okay, got it."
         acts: ack()
-  - id: gen-learner-wh-pliers-1
-    truth: {obj: pliers, color: black}
+  - id: gen-learner-wh-pliers-0
+    truth: {obj: pliers, color: grey}
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "so what is it?"
+      - L: "what is this?"
         acts: ask()
       - T: "a pair of pliers."
         acts: inform(obj=pliers)
-      - L: "okay."
+      - L: "okay, got it."
         acts: ack()
-      - T: "good job."
-        acts: ack()
-  - id: gen-tutor-quiz-no-pliers-2
-    truth: {obj: pliers, color: blue}
+  - id: gen-tutor-quiz-no-pliers-1
+    truth: {obj: pliers, color: red}
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "is this a marker?"
-        acts: polar(obj=marker)
+      - T: "is this a food bag?"
+        acts: polar(obj=food_bag)
       - L: "no, it is not."
         acts: reject()
       - T: "a pair of pliers."
         acts: inform(obj=pliers)
-      - L: "okay, pliers. got it."
+      - L: "okay, pliers."
         acts: ack(obj=pliers)
-  - id: gen-learner-wh-pliers-3
-    truth: {obj: pliers, color: blue}
-    initiative: learner
+  - id: gen-tutor-asks-learner-unsure-pliers-2
+    truth: {obj: pliers, color: black}
+    initiative: tutor
     learner_confidence: low
     turns:
-      - L: "can you tell me what this is?"
+      - T: "can you tell me what this is?"
         acts: ask()
-      - T: "a pair of pliers"
+      - L: "sorry, I don't know."
+        acts: dont_know()
+      - T: "a pair of pliers."
         acts: inform(obj=pliers)
-      - L: "okay, pliers. got it."
+      - L: "okay, pliers."
         acts: ack(obj=pliers)
-  - id: gen-learner-polar-wrong-then-ask-pliers-4
-    truth: {obj: pliers, color: grey}
+      - T: "yep"
+        acts: ack()
+  - id: gen-learner-polar-wrong-then-ask-pliers-3
+    truth: {obj: pliers, color: black}
     initiative: learner
     learner_confidence: high
     turns:
@@ -3586,7 +3565,7 @@ dialogues:
         acts: inform(obj=pliers)
       - L: "okay, pliers."
         acts: ack(obj=pliers)
-  - id: gen-learner-polar-wrong-then-ask-pliers-5
+  - id: gen-learner-polar-wrong-then-ask-pliers-4
     truth: {obj: pliers, color: black}
     initiative: learner
     learner_confidence: high
@@ -3601,7 +3580,7 @@ dialogues:
         acts: inform(obj=pliers)
       - L: "okay, got it."
         acts: ack()
-  - id: gen-tutor-asks-learner-unsure-pliers-6
+  - id: gen-tutor-asks-learner-unsure-pliers-5
     truth: {obj: pliers, color: red}
     initiative: tutor
     learner_confidence: low
@@ -3614,20 +3593,20 @@ dialogues:
         acts: inform(obj=pliers)
       - L: "okay, pliers."
         acts: ack(obj=pliers)
-  - id: gen-learner-wh-potato-0
-    truth: {obj: potato, color: brown, shape: oval}
+  - id: gen-learner-wh-pliers-6
+    truth: {obj: pliers, color: red}
     initiative: learner
     learner_confidence: low
     turns:
       - L: "what is this?"
         acts: ask()
-      - T: "this is a potato"
-        acts: inform(obj=potato)
-      - L: "okay, potato."
-        acts: ack(obj=potato)
-      - T: "yes it is"
+      - T: "this is a pair of pliers"
+        acts: inform(obj=pliers)
+      - L: "okay, pliers."
+        acts: ack(obj=pliers)
+      - T: "yep"
         acts: ack()
-  - id: gen-tutor-asks-learner-unsure-potato-1
+  - id: gen-tutor-asks-learner-unsure-potato-0
     truth: {obj: potato, color: yellow, shape: oval}
     initiative: tutor
     learner_confidence: low
@@ -3642,7 +3621,7 @@ dialogues:
         acts: ack(obj=potato)
       - T: "yes"
         acts: ack()
-  - id: gen-tutor-teaches-potato-2
+  - id: gen-tutor-teaches-potato-1
     truth: {obj: potato, color: yellow, shape: oval}
     initiative: tutor
     learner_confidence: null
@@ -3651,7 +3630,7 @@ dialogues:
         acts: inform(obj=potato)
       - L: "okay, potato."
         acts: ack(obj=potato)
-  - id: gen-learner-polar-right-potato-3
+  - id: gen-learner-polar-right-potato-2
     truth: {obj: potato, color: brown, shape: oval}
     initiative: learner
     learner_confidence: high
@@ -3662,7 +3641,7 @@ dialogues:
         acts: ack()
       - L: "okay, got it."
         acts: ack()
-  - id: gen-tutor-teaches-potato-4
+  - id: gen-tutor-teaches-potato-3
     truth: {obj: potato, color: yellow, shape: oval}
     initiative: tutor
     learner_confidence: null
@@ -3671,7 +3650,7 @@ dialogues:
         acts: inform(obj=potato)
       - L: "okay, potato."
         acts: ack(obj=potato)
-  - id: gen-learner-dont-know-potato-5
+  - id: gen-learner-dont-know-potato-4
     truth: {obj: potato, color: brown, shape: oval}
     initiative: learner
     learner_confidence: low
@@ -3682,7 +3661,7 @@ dialogues:
         acts: inform(obj=potato)
       - L: "okay, potato."
         acts: ack(obj=potato)
-  - id: gen-learner-polar-wrong-then-ask-potato-6
+  - id: gen-learner-polar-wrong-then-ask-potato-5
     truth: {obj: potato, color: brown, shape: oval}
     initiative: learner
     learner_confidence: high
@@ -3697,8 +3676,8 @@ dialogues:
         acts: inform(obj=potato)
       - L: "okay, potato."
         acts: ack(obj=potato)
-  - id: gen-learner-dont-know-rubber_eraser-0
-    truth: {obj: rubber_eraser, color: white, shape: rectangular}
+  - id: gen-learner-dont-know-potato-6
+    truth: {obj: potato, color: yellow, shape: oval}
     initiative: learner
     learner_confidence: low
     turns:
@@ -3708,11 +3687,11 @@ dialogues:
         acts: greet()
       - L: "I have no idea."
         acts: dont_know()
-      - T: "it's a rubber eraser"
-        acts: inform(obj=rubber_eraser)
-      - L: "okay, rubber eraser. got it."
-        acts: ack(obj=rubber_eraser)
-  - id: gen-learner-dont-know-rubber_eraser-1
+      - T: "it's a potato"
+        acts: inform(obj=potato)
+      - L: "okay, potato. got it."
+        acts: ack(obj=potato)
+  - id: gen-learner-dont-know-rubber_eraser-0
     truth: {obj: rubber_eraser, color: white, shape: rectangular}
     initiative: learner
     learner_confidence: low
@@ -3723,7 +3702,7 @@ dialogues:
         acts: inform(obj=rubber_eraser)
       - L: "okay, rubber eraser. got it."
         acts: ack(obj=rubber_eraser)
-  - id: gen-learner-listens-rubber_eraser-2
+  - id: gen-learner-listens-rubber_eraser-1
     truth: {obj: rubber_eraser, color: pink, shape: rectangular}
     initiative: tutor
     learner_confidence: low
@@ -3738,20 +3717,20 @@ dialogues:
         acts: inform(obj=rubber_eraser)
       - L: "okay, rubber eraser."
         acts: ack(obj=rubber_eraser)
-  - id: gen-tutor-asks-learner-wrong-rubber_eraser-3
+  - id: gen-tutor-asks-learner-wrong-rubber_eraser-2
     truth: {obj: rubber_eraser, color: pink, shape: rectangular}
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "what is this object?"
+      - T: "what do you think this is?"
         acts: ask()
       - L: "it is a stapler."
         acts: inform(obj=stapler)
-      - T: "no, it is not stapler, it is a rubber eraser."
+      - T: "it isn't a stapler, it's a rubber eraser"
         acts: reject(obj=stapler); inform(obj=rubber_eraser)
-      - L: "okay, rubber eraser. got it."
+      - L: "great, a rubber eraser."
         acts: ack(obj=rubber_eraser)
-  - id: gen-tutor-asks-learner-wrong-rubber_eraser-4
+  - id: gen-tutor-asks-learner-wrong-rubber_eraser-3
     truth: {obj: rubber_eraser, color: pink, shape: rectangular}
     initiative: tutor
     learner_confidence: high
@@ -3764,7 +3743,7 @@ dialogues:
         acts: reject(obj=calculator); inform(obj=rubber_eraser)
       - L: "okay, rubber eraser."
         acts: ack(obj=rubber_eraser)
-  - id: gen-tutor-asks-learner-wrong-rubber_eraser-5
+  - id: gen-tutor-asks-learner-wrong-rubber_eraser-4
     truth: {obj: rubber_eraser, color: pink, shape: rectangular}
     initiative: tutor
     learner_confidence: high
@@ -3773,16 +3752,16 @@ dialogues:
         acts: ask()
       - L: "this is a food box."
         acts: inform(obj=food_box)
-      - T: "no, it is not food box, it is a rubber eraser."
+      - T: "it isn't a food box, it's a rubber eraser"
         acts: reject(obj=food_box); inform(obj=rubber_eraser)
       - L: "okay, rubber eraser."
         acts: ack(obj=rubber_eraser)
-  - id: gen-tutor-asks-learner-wrong-rubber_eraser-6
+  - id: gen-tutor-asks-learner-wrong-rubber_eraser-5
     truth: {obj: rubber_eraser, color: pink, shape: rectangular}
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "do you know what this is?"
+      - T: "what's this?"
         acts: ask()
       - L: "it is a box of kleenex."
         acts: inform(obj=kleenex)
@@ -3790,22 +3769,22 @@ dialogues:
         acts: reject(); inform(obj=rubber_eraser)
       - L: "okay, rubber eraser."
         acts: ack(obj=rubber_eraser)
-  - id: gen-learner-polar-right-scissors-0
-    truth: {obj: scissors, color: orange}
+  - id: gen-learner-polar-right-rubber_eraser-6
+    truth: {obj: rubber_eraser, color: white, shape: rectangular}
     initiative: learner
     learner_confidence: high
     turns:
-      - T: "hello robot"
+      - T: "hi there"
         acts: greet()
       - L: "hello!"
         acts: greet()
-      - L: "is this a pair of scissors?"
-        acts: polar(obj=scissors)
-      - T: "yes, a pair of scissors"
-        acts: ack(obj=scissors)
+      - L: "is this a rubber eraser?"
+        acts: polar(obj=rubber_eraser)
+      - T: "yes, a rubber eraser"
+        acts: ack(obj=rubber_eraser)
       - L: "okay, got it."
         acts: ack()
-  - id: gen-learner-polar-wrong-then-ask-scissors-1
+  - id: gen-learner-polar-wrong-then-ask-scissors-0
     truth: {obj: scissors, color: blue}
     initiative: learner
     learner_confidence: high
@@ -3820,7 +3799,7 @@ dialogues:
         acts: inform(obj=scissors)
       - L: "okay, scissors."
         acts: ack(obj=scissors)
-  - id: gen-learner-wh-scissors-2
+  - id: gen-learner-wh-scissors-1
     truth: {obj: scissors, color: blue}
     initiative: learner
     learner_confidence: low
@@ -3829,11 +3808,11 @@ dialogues:
         acts: ask()
       - T: "that's a pair of scissors"
         acts: inform(obj=scissors)
-      - L: "okay, scissors."
+      - L: "okay, scissors. got it."
         acts: ack(obj=scissors)
-      - T: "great"
+      - T: "good"
         acts: ack()
-  - id: gen-learner-polar-wrong-then-ask-scissors-3
+  - id: gen-learner-polar-wrong-then-ask-scissors-2
     truth: {obj: scissors, color: black}
     initiative: learner
     learner_confidence: high
@@ -3848,7 +3827,7 @@ dialogues:
         acts: inform(obj=scissors)
       - L: "okay, got it."
         acts: ack()
-  - id: gen-tutor-asks-learner-right-scissors-4
+  - id: gen-tutor-asks-learner-right-scissors-3
     truth: {obj: scissors, color: blue}
     initiative: tutor
     learner_confidence: high
@@ -3857,9 +3836,9 @@ dialogues:
         acts: ask()
       - L: "it is a pair of scissors."
         acts: inform(obj=scissors)
-      - T: "yes it is"
+      - T: "exactly"
         acts: ack()
-  - id: gen-colour-asked-after-label-scissors-5
+  - id: gen-colour-asked-after-label-scissors-4
     truth: {obj: scissors, color: red}
     initiative: learner
     learner_confidence: low
@@ -3868,182 +3847,178 @@ dialogues:
         acts: ask()
       - T: "it is a pair of scissors"
         acts: inform(obj=scissors)
-      - L: "okay, scissors. and what colour is it?"
+      - L: "okay, scissors. what colour is it?"
         acts: ack(obj=scissors); ask(attr=color)
-      - T: "it's red"
+      - T: "it is red"
         acts: inform(color=red)
       - L: "okay, red."
         acts: ack(color=red)
-  - id: gen-tutor-asks-learner-unsure-scissors-6
-    truth: {obj: scissors, color: orange}
-    initiative: tutor
-    learner_confidence: low
+  - id: gen-learner-polar-right-scissors-5
+    truth: {obj: scissors, color: blue}
+    initiative: learner
+    learner_confidence: high
     turns:
-      - T: "what's this?"
-        acts: ask()
-      - L: "I have no idea."
-        acts: dont_know()
-      - T: "a pair of scissors."
-        acts: inform(obj=scissors)
-      - L: "okay, scissors."
-        acts: ack(obj=scissors)
+      - L: "this is a pair of scissors, right?"
+        acts: polar(obj=scissors)
       - T: "correct!"
         acts: ack()
-  - id: gen-tutor-asks-learner-right-shampoo-0
-    truth: {obj: shampoo, color: purple}
+      - L: "okay, scissors."
+        acts: ack(obj=scissors)
+  - id: gen-tutor-teaches-scissors-6
+    truth: {obj: scissors, color: orange}
     initiative: tutor
-    learner_confidence: high
+    learner_confidence: null
     turns:
-      - T: "what is this object?"
-        acts: ask()
-      - L: "it is a shampoo."
-        acts: inform(obj=shampoo)
-      - T: "well done"
-        acts: ack()
-  - id: gen-tutor-quiz-yes-shampoo-1
-    truth: {obj: shampoo, color: purple}
-    initiative: tutor
-    learner_confidence: high
-    turns:
-      - T: "is this a shampoo?"
-        acts: polar(obj=shampoo)
-      - L: "okay, shampoo. got it."
-        acts: ack(obj=shampoo)
-      - T: "yes it is"
-        acts: ack()
-  - id: gen-tutor-asks-learner-right-shampoo-2
-    truth: {obj: shampoo, color: blue}
-    initiative: tutor
-    learner_confidence: high
-    turns:
-      - T: "what is this object?"
-        acts: ask()
-      - L: "it is a shampoo."
-        acts: inform(obj=shampoo)
-      - T: "yes, it is a shampoo."
-        acts: ack(obj=shampoo)
-  - id: gen-learner-listens-shampoo-3
-    truth: {obj: shampoo, color: purple}
-    initiative: tutor
+      - T: "this is a pair of scissors"
+        acts: inform(obj=scissors)
+      - L: "okay, scissors. got it."
+        acts: ack(obj=scissors)
+  - id: gen-learner-wh-shampoo-0
+    truth: {obj: shampoo, color: green}
+    initiative: learner
     learner_confidence: low
     turns:
-      - L: ""
-        acts: listen()
-      - T: "a shampoo"
-        acts: inform(obj=shampoo)
-      - L: "okay, shampoo."
-        acts: ack(obj=shampoo)
-  - id: gen-tutor-asks-learner-right-shampoo-4
-    truth: {obj: shampoo, color: purple}
-    initiative: tutor
-    learner_confidence: high
-    turns:
-      - T: "do you know what this is?"
+      - L: "what is this?"
         acts: ask()
-      - L: "it is a shampoo."
+      - T: "a shampoo."
         acts: inform(obj=shampoo)
-      - T: "perfect"
+      - L: "okay, got it."
         acts: ack()
-  - id: gen-tutor-asks-learner-wrong-shampoo-5
-    truth: {obj: shampoo, color: blue}
+  - id: gen-tutor-asks-learner-wrong-shampoo-1
+    truth: {obj: shampoo, color: green}
     initiative: tutor
     learner_confidence: high
     turns:
       - T: "can you tell me what this is?"
         acts: ask()
-      - L: "it is a stapler."
-        acts: inform(obj=stapler)
-      - T: "no, it is not stapler, it is a shampoo."
-        acts: reject(obj=stapler); inform(obj=shampoo)
-      - L: "okay, shampoo. got it."
+      - L: "I think it is a banana."
+        acts: inform(obj=banana)
+      - T: "no, it is not banana, it is a shampoo."
+        acts: reject(obj=banana); inform(obj=shampoo)
+      - L: "okay, shampoo."
         acts: ack(obj=shampoo)
-  - id: gen-learner-dont-know-shampoo-6
-    truth: {obj: shampoo, color: white}
+  - id: gen-learner-wh-shampoo-2
+    truth: {obj: shampoo, color: green}
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "I'm not sure."
+      - L: "then what is it?"
+        acts: ask()
+      - T: "a shampoo"
+        acts: inform(obj=shampoo)
+      - L: "okay, shampoo."
+        acts: ack(obj=shampoo)
+  - id: gen-tutor-asks-learner-right-shampoo-3
+    truth: {obj: shampoo, color: green}
+    initiative: tutor
+    learner_confidence: high
+    turns:
+      - T: "what do you think this is?"
+        acts: ask()
+      - L: "this is a shampoo."
+        acts: inform(obj=shampoo)
+      - T: "yes, a shampoo"
+        acts: ack(obj=shampoo)
+  - id: gen-colour-asked-after-label-shampoo-4
+    truth: {obj: shampoo, color: purple}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "what is this called?"
+        acts: ask()
+      - T: "it's a shampoo"
+        acts: inform(obj=shampoo)
+      - L: "okay, shampoo. got it. what colour is it?"
+        acts: ack(obj=shampoo); ask(attr=color)
+      - T: "purple"
+        acts: inform(color=purple)
+      - L: "okay, purple."
+        acts: ack(color=purple)
+  - id: gen-tutor-asks-learner-unsure-shampoo-5
+    truth: {obj: shampoo, color: green}
+    initiative: tutor
+    learner_confidence: low
+    turns:
+      - T: "what do you think this is?"
+        acts: ask()
+      - L: "I don't know."
         acts: dont_know()
-      - T: "this is a shampoo"
+      - T: "a shampoo."
+        acts: inform(obj=shampoo)
+      - L: "okay, shampoo."
+        acts: ack(obj=shampoo)
+  - id: gen-tutor-teaches-shampoo-6
+    truth: {obj: shampoo, color: purple}
+    initiative: tutor
+    learner_confidence: null
+    turns:
+      - T: "a shampoo."
         acts: inform(obj=shampoo)
       - L: "okay, shampoo."
         acts: ack(obj=shampoo)
   - id: gen-tutor-teaches-soda_can-0
-    truth: {obj: soda_can, color: green, shape: cylindrical}
+    truth: {obj: soda_can, color: blue, shape: cylindrical}
     initiative: tutor
     learner_confidence: null
     turns:
-      - T: "this is a soda can"
+      - T: "it is a soda can"
         acts: inform(obj=soda_can)
-      - L: "okay, soda can. got it."
+      - L: "yes, it is a soda can."
         acts: ack(obj=soda_can)
-  - id: gen-learner-polar-right-soda_can-1
-    truth: {obj: soda_can, color: blue, shape: cylindrical}
+  - id: gen-learner-polar-wrong-corrected-soda_can-1
+    truth: {obj: soda_can, color: grey, shape: cylindrical}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a soda can, right?"
-        acts: polar(obj=soda_can)
-      - T: "yes"
+      - L: "is this a mushroom?"
+        acts: polar(obj=mushroom)
+      - T: "not a mushroom, it's a soda can"
+        acts: reject(obj=mushroom); inform(obj=soda_can)
+      - L: "okay, got it."
+        acts: ack()
+      - T: "good job."
         acts: ack()
   - id: gen-learner-polar-right-soda_can-2
-    truth: {obj: soda_can, color: blue, shape: cylindrical}
+    truth: {obj: soda_can, color: red, shape: cylindrical}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a soda can, right?"
+      - L: "is this a soda can?"
         acts: polar(obj=soda_can)
-      - T: "yes, it is a soda can."
-        acts: ack(obj=soda_can)
-  - id: gen-tutor-asks-learner-unsure-soda_can-3
-    truth: {obj: soda_can, color: green, shape: cylindrical}
+      - T: "yes it is"
+        acts: ack()
+  - id: gen-tutor-teaches-soda_can-3
+    truth: {obj: soda_can, color: grey, shape: cylindrical}
     initiative: tutor
-    learner_confidence: low
+    learner_confidence: null
     turns:
-      - T: "what is this object?"
-        acts: ask()
-      - L: "I don't know what this is."
-        acts: dont_know()
       - T: "a soda can."
         acts: inform(obj=soda_can)
       - L: "okay, soda can."
         acts: ack(obj=soda_can)
-  - id: gen-learner-polar-right-soda_can-4
-    truth: {obj: soda_can, color: red, shape: cylindrical}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "a soda can, am I right?"
-        acts: polar(obj=soda_can)
-      - T: "good job."
+      - T: "yes thats right"
         acts: ack()
-      - T: "bye"
-        acts: bye()
-      - L: "goodbye."
-        acts: bye()
-  - id: gen-colour-guessed-soda_can-5
-    truth: {obj: soda_can, color: red, shape: cylindrical}
+  - id: gen-learner-wh-soda_can-4
+    truth: {obj: soda_can, color: grey, shape: cylindrical}
     initiative: learner
-    learner_confidence: high
+    learner_confidence: low
     turns:
-      - L: "this is a soda can, right?"
-        acts: polar(obj=soda_can)
-      - T: "well done"
+      - L: "so what is it?"
+        acts: ask()
+      - T: "this is a soda can"
+        acts: inform(obj=soda_can)
+      - L: "yes, it is a soda can."
+        acts: ack(obj=soda_can)
+      - T: "yes, well done"
         acts: ack()
-      - L: "is it yellow?"
-        acts: polar(color=yellow)
-      - T: "yes, it's red"
-        acts: ack(color=red)
-      - L: "okay, red."
-        acts: ack(color=red)
-  - id: gen-learner-polar-wrong-then-ask-soda_can-6
+  - id: gen-learner-polar-wrong-then-ask-soda_can-5
     truth: {obj: soda_can, color: blue, shape: cylindrical}
     initiative: learner
     learner_confidence: high
     turns:
       - L: "this is a bell pepper, right?"
         acts: polar(obj=bell_pepper)
-      - T: "nope"
+      - T: "nope, guess again"
         acts: reject()
       - L: "what is this?"
         acts: ask()
@@ -4051,23 +4026,23 @@ dialogues:
         acts: inform(obj=soda_can)
       - L: "okay, got it."
         acts: ack()
-  - id: gen-learner-dont-know-sponge-0
-    truth: {obj: sponge, color: yellow, shape: rectangular}
+  - id: gen-learner-dont-know-soda_can-6
+    truth: {obj: soda_can, color: red, shape: cylindrical}
     initiative: learner
     learner_confidence: low
     turns:
       - L: "sorry, I don't know."
         acts: dont_know()
-      - T: "a sponge."
-        acts: inform(obj=sponge)
-      - L: "okay, sponge."
-        acts: ack(obj=sponge)
-  - id: gen-tutor-asks-learner-wrong-sponge-1
+      - T: "a soda can."
+        acts: inform(obj=soda_can)
+      - L: "okay, soda can."
+        acts: ack(obj=soda_can)
+  - id: gen-tutor-asks-learner-wrong-sponge-0
     truth: {obj: sponge, color: blue, shape: rectangular}
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "what is this object?"
+      - T: "what do you think this is?"
         acts: ask()
       - L: "I think it is a food box."
         acts: inform(obj=food_box)
@@ -4075,22 +4050,22 @@ dialogues:
         acts: reject(); inform(obj=sponge)
       - L: "okay, sponge."
         acts: ack(obj=sponge)
-      - T: "bye"
+      - T: "that's all for today, bye"
         acts: bye()
       - L: "goodbye."
         acts: bye()
-  - id: gen-learner-polar-right-sponge-2
+  - id: gen-learner-polar-right-sponge-1
     truth: {obj: sponge, color: blue, shape: rectangular}
     initiative: learner
     learner_confidence: high
     turns:
       - L: "this is a sponge, right?"
         acts: polar(obj=sponge)
-      - T: "yes it is"
+      - T: "yep"
         acts: ack()
       - L: "okay, got it."
         acts: ack()
-  - id: gen-tutor-asks-learner-wrong-sponge-3
+  - id: gen-tutor-asks-learner-wrong-sponge-2
     truth: {obj: sponge, color: yellow, shape: rectangular}
     initiative: tutor
     learner_confidence: high
@@ -4103,7 +4078,7 @@ dialogues:
         acts: reject(obj=food_bag); inform(obj=sponge)
       - L: "okay, sponge."
         acts: ack(obj=sponge)
-  - id: gen-learner-polar-wrong-then-ask-sponge-4
+  - id: gen-learner-polar-wrong-then-ask-sponge-3
     truth: {obj: sponge, color: blue, shape: rectangular}
     initiative: learner
     learner_confidence: high
@@ -4118,22 +4093,22 @@ dialogues:
         acts: inform(obj=sponge)
       - L: "okay, got it."
         acts: ack()
-  - id: gen-learner-polar-right-sponge-5
+  - id: gen-learner-polar-right-sponge-4
     truth: {obj: sponge, color: blue, shape: rectangular}
     initiative: learner
     learner_confidence: high
     turns:
-      - T: "hi there"
+      - T: "good morning robot"
         acts: greet()
       - L: "hello!"
         acts: greet()
       - L: "is it a sponge?"
         acts: polar(obj=sponge)
-      - T: "good"
+      - T: "yes, you got it"
         acts: ack()
       - L: "okay, sponge."
         acts: ack(obj=sponge)
-  - id: gen-learner-polar-wrong-corrected-sponge-6
+  - id: gen-learner-polar-wrong-corrected-sponge-5
     truth: {obj: sponge, color: green, shape: rectangular}
     initiative: learner
     learner_confidence: high
@@ -4144,20 +4119,20 @@ dialogues:
         acts: reject(); inform(obj=sponge)
       - L: "okay, sponge."
         acts: ack(obj=sponge)
-      - T: "perfect"
+      - T: "yes, well done"
         acts: ack()
-  - id: gen-tutor-teaches-stapler-0
-    truth: {obj: stapler, color: grey}
+  - id: gen-tutor-teaches-sponge-6
+    truth: {obj: sponge, color: blue, shape: rectangular}
     initiative: tutor
     learner_confidence: null
     turns:
-      - T: "a stapler."
-        acts: inform(obj=stapler)
-      - L: "okay, a stapler."
-        acts: ack(obj=stapler)
-      - T: "great"
+      - T: "a sponge."
+        acts: inform(obj=sponge)
+      - L: "okay, sponge. got it."
+        acts: ack(obj=sponge)
+      - T: "good"
         acts: ack()
-  - id: gen-tutor-asks-learner-wrong-stapler-1
+  - id: gen-tutor-asks-learner-wrong-stapler-0
     truth: {obj: stapler, color: black}
     initiative: tutor
     learner_confidence: high
@@ -4166,11 +4141,11 @@ dialogues:
         acts: ask()
       - L: "this is a battery."
         acts: inform(obj=dry_battery)
-      - T: "no, that's a stapler"
+      - T: "no, it is a stapler"
         acts: reject(); inform(obj=stapler)
       - L: "okay, stapler."
         acts: ack(obj=stapler)
-  - id: gen-learner-polar-wrong-then-ask-stapler-2
+  - id: gen-learner-polar-wrong-then-ask-stapler-1
     truth: {obj: stapler, color: grey}
     initiative: learner
     learner_confidence: high
@@ -4189,7 +4164,7 @@ dialogues:
         acts: bye()
       - L: "bye!"
         acts: bye()
-  - id: gen-learner-wh-stapler-3
+  - id: gen-learner-wh-stapler-2
     truth: {obj: stapler, color: grey}
     initiative: learner
     learner_confidence: low
@@ -4200,7 +4175,7 @@ dialogues:
         acts: inform(obj=stapler)
       - L: "okay, stapler."
         acts: ack(obj=stapler)
-  - id: gen-learner-listens-stapler-4
+  - id: gen-learner-listens-stapler-3
     truth: {obj: stapler, color: grey}
     initiative: tutor
     learner_confidence: low
@@ -4211,7 +4186,7 @@ dialogues:
         acts: inform(obj=stapler)
       - L: "okay, stapler."
         acts: ack(obj=stapler)
-  - id: gen-learner-polar-wrong-corrected-stapler-5
+  - id: gen-learner-polar-wrong-corrected-stapler-4
     truth: {obj: stapler, color: black}
     initiative: learner
     learner_confidence: high
@@ -4222,7 +4197,7 @@ dialogues:
         acts: reject(); inform(obj=stapler)
       - L: "okay, got it."
         acts: ack()
-  - id: gen-learner-polar-right-stapler-6
+  - id: gen-learner-polar-right-stapler-5
     truth: {obj: stapler, color: grey}
     initiative: learner
     learner_confidence: high
@@ -4233,37 +4208,37 @@ dialogues:
         acts: ack(obj=stapler)
       - L: "okay, got it."
         acts: ack()
-  - id: gen-tutor-asks-colour-tomato-0
-    truth: {obj: tomato, color: red, shape: round}
+  - id: gen-tutor-asks-colour-stapler-6
+    truth: {obj: stapler, color: black}
     initiative: tutor
     learner_confidence: low
     turns:
-      - T: "a tomato."
-        acts: inform(obj=tomato)
-      - L: "okay, tomato."
-        acts: ack(obj=tomato)
+      - T: "a stapler."
+        acts: inform(obj=stapler)
+      - L: "okay, stapler."
+        acts: ack(obj=stapler)
       - T: "what colour is it?"
         acts: ask(attr=color)
       - L: "I don't know the colour."
         acts: dont_know(attr=color)
-      - T: "red"
-        acts: inform(color=red)
-  - id: gen-tutor-asks-learner-unsure-tomato-1
+      - T: "black"
+        acts: inform(color=black)
+  - id: gen-tutor-asks-learner-unsure-tomato-0
     truth: {obj: tomato, color: red, shape: round}
     initiative: tutor
     learner_confidence: low
     turns:
-      - T: "what's this?"
+      - T: "what is this object?"
         acts: ask()
       - L: "I don't know."
         acts: dont_know()
       - T: "a tomato."
         acts: inform(obj=tomato)
-      - L: "okay, tomato. got it."
+      - L: "yes, it is a tomato."
         acts: ack(obj=tomato)
-      - T: "yes"
+      - T: "good job."
         acts: ack()
-  - id: gen-colour-asked-after-label-tomato-2
+  - id: gen-colour-asked-after-label-tomato-1
     truth: {obj: tomato, color: orange, shape: round}
     initiative: learner
     learner_confidence: low
@@ -4278,212 +4253,229 @@ dialogues:
         acts: inform(color=orange)
       - L: "okay, orange."
         acts: ack(color=orange)
-  - id: gen-learner-polar-wrong-corrected-tomato-3
+  - id: gen-learner-polar-wrong-then-ask-tomato-2
     truth: {obj: tomato, color: orange, shape: round}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "is this a sponge?"
+      - L: "this is a sponge, right?"
         acts: polar(obj=sponge)
-      - T: "no, it is not sponge, it is a tomato."
-        acts: reject(obj=sponge); inform(obj=tomato)
-      - L: "okay, tomato."
+      - T: "it's not a sponge"
+        acts: reject(obj=sponge)
+      - L: "what is this object?"
+        acts: ask()
+      - T: "this is a tomato"
+        acts: inform(obj=tomato)
+      - L: "okay, tomato. got it."
         acts: ack(obj=tomato)
-  - id: gen-tutor-asks-learner-wrong-tomato-4
+  - id: gen-tutor-asks-learner-wrong-tomato-3
     truth: {obj: tomato, color: red, shape: round}
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "do you know what this is?"
+      - T: "what's this?"
         acts: ask()
-      - L: "it is a plate."
-        acts: inform(obj=plate)
-      - T: "no, it is not plate, it is a tomato."
-        acts: reject(obj=plate); inform(obj=tomato)
+      - L: "it is a food cup."
+        acts: inform(obj=food_cup)
+      - T: "it isn't a food cup, it's a tomato"
+        acts: reject(obj=food_cup); inform(obj=tomato)
       - L: "okay, tomato. got it."
         acts: ack(obj=tomato)
-  - id: gen-learner-polar-right-tomato-5
+  - id: gen-learner-polar-right-tomato-4
     truth: {obj: tomato, color: orange, shape: round}
     initiative: learner
     learner_confidence: high
     turns:
       - L: "this is a tomato, right?"
         acts: polar(obj=tomato)
-      - T: "perfect"
-        acts: ack()
-  - id: gen-colour-guessed-tomato-6
+      - T: "yes, a tomato"
+        acts: ack(obj=tomato)
+      - L: "great, a tomato."
+        acts: ack(obj=tomato)
+  - id: gen-tutor-teaches-tomato-5
     truth: {obj: tomato, color: red, shape: round}
-    initiative: learner
-    learner_confidence: high
+    initiative: tutor
+    learner_confidence: null
     turns:
-      - L: "is this a tomato?"
-        acts: polar(obj=tomato)
-      - T: "good job."
+      - T: "it's a tomato"
+        acts: inform(obj=tomato)
+      - L: "okay, tomato."
+        acts: ack(obj=tomato)
+      - T: "correct!"
         acts: ack()
-      - L: "is it red?"
-        acts: polar(color=red)
-      - T: "no, it's red"
-        acts: reject(); inform(color=red)
-      - L: "okay."
-        acts: ack()
-  - id: gen-learner-wh-toothbrush-0
-    truth: {obj: toothbrush, color: pink, shape: long}
+      - T: "that's all for today, bye"
+        acts: bye()
+      - L: "goodbye."
+        acts: bye()
+  - id: gen-learner-wh-tomato-6
+    truth: {obj: tomato, color: red, shape: round}
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "what is this object called?"
+      - L: "so what is it?"
         acts: ask()
-      - T: "a toothbrush."
-        acts: inform(obj=toothbrush)
+      - T: "a tomato."
+        acts: inform(obj=tomato)
+      - L: "okay, tomato."
+        acts: ack(obj=tomato)
+      - T: "very good"
+        acts: ack()
+  - id: gen-learner-polar-right-toothbrush-0
+    truth: {obj: toothbrush, color: blue, shape: long}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this a toothbrush?"
+        acts: polar(obj=toothbrush)
+      - T: "yes it is"
+        acts: ack()
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-colour-guessed-toothbrush-1
+    truth: {obj: toothbrush, color: blue, shape: long}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "this is a toothbrush, right?"
+        acts: polar(obj=toothbrush)
+      - T: "very good"
+        acts: ack()
+      - L: "it is blue, right?"
+        acts: polar(color=blue)
+      - T: "yes, it's blue"
+        acts: ack(color=blue)
+      - L: "okay, blue."
+        acts: ack(color=blue)
+  - id: gen-learner-polar-wrong-corrected-toothbrush-2
+    truth: {obj: toothbrush, color: white, shape: long}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - T: "good morning robot"
+        acts: greet()
+      - L: "hi!"
+        acts: greet()
+      - L: "this is a bell pepper, right?"
+        acts: polar(obj=bell_pepper)
+      - T: "no, it's a toothbrush"
+        acts: reject(); inform(obj=toothbrush)
       - L: "okay, toothbrush."
         acts: ack(obj=toothbrush)
-      - T: "bye"
-        acts: bye()
-      - L: "bye!"
-        acts: bye()
-  - id: gen-learner-polar-right-toothbrush-1
+  - id: gen-colour-guessed-toothbrush-3
     truth: {obj: toothbrush, color: pink, shape: long}
     initiative: learner
     learner_confidence: high
     turns:
       - L: "is this a toothbrush?"
         acts: polar(obj=toothbrush)
-      - T: "great"
+      - T: "yes it is"
         acts: ack()
+      - L: "is it pink?"
+        acts: polar(color=pink)
+      - T: "yes, it's pink"
+        acts: ack(color=pink)
       - L: "okay, got it."
         acts: ack()
-  - id: gen-colour-guessed-toothbrush-2
-    truth: {obj: toothbrush, color: green, shape: long}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "a toothbrush, am I right?"
-        acts: polar(obj=toothbrush)
-      - T: "perfect"
-        acts: ack()
-      - L: "is it green?"
-        acts: polar(color=green)
-      - T: "yes, it's green"
-        acts: ack(color=green)
-      - L: "okay, green."
-        acts: ack(color=green)
-  - id: gen-learner-wh-toothbrush-3
-    truth: {obj: toothbrush, color: green, shape: long}
+  - id: gen-learner-dont-know-toothbrush-4
+    truth: {obj: toothbrush, color: white, shape: long}
     initiative: learner
     learner_confidence: low
     turns:
-      - T: "hi there"
-        acts: greet()
-      - L: "hi!"
-        acts: greet()
-      - L: "what is this?"
-        acts: ask()
-      - T: "it is a toothbrush"
-        acts: inform(obj=toothbrush)
-      - L: "okay, toothbrush."
-        acts: ack(obj=toothbrush)
-      - T: "good"
-        acts: ack()
-  - id: gen-tutor-teaches-toothbrush-4
-    truth: {obj: toothbrush, color: pink, shape: long}
-    initiative: tutor
-    learner_confidence: null
-    turns:
-      - T: "it is a toothbrush"
-        acts: inform(obj=toothbrush)
-      - L: "okay, toothbrush."
-        acts: ack(obj=toothbrush)
-  - id: gen-learner-wh-toothbrush-5
-    truth: {obj: toothbrush, color: green, shape: long}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "what is this?"
-        acts: ask()
+      - L: "I have no idea."
+        acts: dont_know()
       - T: "a toothbrush."
         acts: inform(obj=toothbrush)
       - L: "okay, toothbrush."
         acts: ack(obj=toothbrush)
-      - T: "that's right, well done"
-        acts: ack()
-  - id: gen-tutor-asks-learner-unsure-toothbrush-6
+  - id: gen-learner-polar-right-toothbrush-5
     truth: {obj: toothbrush, color: green, shape: long}
-    initiative: tutor
-    learner_confidence: low
+    initiative: learner
+    learner_confidence: high
     turns:
-      - T: "do you know what this is?"
-        acts: ask()
-      - L: "I don't know what this is."
-        acts: dont_know()
-      - T: "it's a toothbrush"
-        acts: inform(obj=toothbrush)
+      - L: "this is a toothbrush, right?"
+        acts: polar(obj=toothbrush)
+      - T: "yes, a toothbrush"
+        acts: ack(obj=toothbrush)
       - L: "okay, toothbrush."
         acts: ack(obj=toothbrush)
-  - id: gen-learner-wh-toothpaste-0
-    truth: {obj: toothpaste, color: red, shape: long}
+  - id: gen-learner-wh-toothbrush-6
+    truth: {obj: toothbrush, color: pink, shape: long}
     initiative: learner
     learner_confidence: low
     turns:
       - L: "so what is it?"
         acts: ask()
-      - T: "a tube of toothpaste."
-        acts: inform(obj=toothpaste)
-      - L: "okay, toothpaste."
-        acts: ack(obj=toothpaste)
-  - id: gen-tutor-asks-learner-unsure-toothpaste-1
+      - T: "a toothbrush."
+        acts: inform(obj=toothbrush)
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-tutor-asks-learner-unsure-toothpaste-0
     truth: {obj: toothpaste, color: blue, shape: long}
     initiative: tutor
     learner_confidence: low
     turns:
-      - T: "can you tell me what this is?"
+      - T: "what's this?"
         acts: ask()
+      - L: "sorry, I don't know."
+        acts: dont_know()
+      - T: "a tube of toothpaste."
+        acts: inform(obj=toothpaste)
+      - L: "okay, toothpaste."
+        acts: ack(obj=toothpaste)
+      - T: "perfect"
+        acts: ack()
+  - id: gen-learner-listens-toothpaste-1
+    truth: {obj: toothpaste, color: white, shape: long}
+    initiative: tutor
+    learner_confidence: low
+    turns:
+      - L: ""
+        acts: listen()
+      - T: "a tube of toothpaste."
+        acts: inform(obj=toothpaste)
+      - L: "okay, toothpaste."
+        acts: ack(obj=toothpaste)
+  - id: gen-learner-dont-know-toothpaste-2
+    truth: {obj: toothpaste, color: blue, shape: long}
+    initiative: learner
+    learner_confidence: low
+    turns:
       - L: "sorry, I don't know."
         acts: dont_know()
       - T: "it's a tube of toothpaste"
         acts: inform(obj=toothpaste)
-      - L: "okay, toothpaste. got it."
-        acts: ack(obj=toothpaste)
-  - id: gen-learner-polar-wrong-corrected-toothpaste-2
-    truth: {obj: toothpaste, color: blue, shape: long}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "a notebook, am I right?"
-        acts: polar(obj=notebook)
-      - T: "no, it is not notebook, it is a tube of toothpaste."
-        acts: reject(obj=notebook); inform(obj=toothpaste)
       - L: "okay, toothpaste."
         acts: ack(obj=toothpaste)
-  - id: gen-colour-guessed-toothpaste-3
-    truth: {obj: toothpaste, color: white, shape: long}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "is this a tube of toothpaste?"
-        acts: polar(obj=toothpaste)
-      - T: "good job."
-        acts: ack()
-      - L: "is this white?"
-        acts: polar(color=white)
-      - T: "no, it's white"
-        acts: reject(); inform(color=white)
-      - L: "okay, it is white."
-        acts: ack(color=white)
-  - id: gen-shape-asked-toothpaste-4
+  - id: gen-learner-wh-repeat-toothpaste-3
     truth: {obj: toothpaste, color: red, shape: long}
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "is it a tube of toothpaste?"
-        acts: polar(obj=toothpaste)
-      - T: "good"
-        acts: ack()
-      - L: "what shape is this?"
-        acts: ask(attr=shape)
-      - T: "long"
-        acts: inform(shape=long)
-      - L: "okay, long."
-        acts: ack(shape=long)
+      - L: "what is this object?"
+        acts: ask()
+      - T: "a tube of toothpaste."
+        acts: inform(obj=toothpaste)
+      - L: "pardon?"
+        acts: repeat()
+      - T: "it is a tube of toothpaste"
+        acts: inform(obj=toothpaste)
+      - L: "okay, toothpaste. got it."
+        acts: ack(obj=toothpaste)
+  - id: gen-colour-asked-after-label-toothpaste-4
+    truth: {obj: toothpaste, color: red, shape: long}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "what is this?"
+        acts: ask()
+      - T: "a tube of toothpaste."
+        acts: inform(obj=toothpaste)
+      - L: "okay, toothpaste. what colour is it?"
+        acts: ack(obj=toothpaste); ask(attr=color)
+      - T: "red"
+        acts: inform(color=red)
+      - L: "okay, red."
+        acts: ack(color=red)
   - id: gen-learner-wh-toothpaste-5
     truth: {obj: toothpaste, color: red, shape: long}
     initiative: learner
@@ -4493,125 +4485,112 @@ dialogues:
         acts: ask()
       - T: "a tube of toothpaste."
         acts: inform(obj=toothpaste)
-      - L: "okay, toothpaste."
-        acts: ack(obj=toothpaste)
-  - id: gen-tutor-quiz-yes-toothpaste-6
-    truth: {obj: toothpaste, color: white, shape: long}
-    initiative: tutor
-    learner_confidence: high
-    turns:
-      - T: "hi there"
-        acts: greet()
-      - L: "hello!"
-        acts: greet()
-      - T: "is this a tube of toothpaste?"
-        acts: polar(obj=toothpaste)
-      - L: "okay, toothpaste."
-        acts: ack(obj=toothpaste)
-      - T: "good job."
-        acts: ack()
-  - id: gen-learner-listens-water_bottle-0
-    truth: {obj: water_bottle, color: white, shape: cylindrical}
-    initiative: tutor
-    learner_confidence: low
-    turns:
-      - T: "hi there"
-        acts: greet()
-      - L: "hello!"
-        acts: greet()
-      - L: ""
-        acts: listen()
-      - T: "a water bottle."
-        acts: inform(obj=water_bottle)
-      - L: "okay, water bottle."
-        acts: ack(obj=water_bottle)
-  - id: gen-learner-polar-wrong-corrected-water_bottle-1
-    truth: {obj: water_bottle, color: green, shape: cylindrical}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "this is a pair of pliers, right?"
-        acts: polar(obj=pliers)
-      - T: "no, it's a water bottle"
-        acts: reject(); inform(obj=water_bottle)
       - L: "okay, got it."
         acts: ack()
-  - id: gen-shape-asked-water_bottle-2
+      - T: "yes"
+        acts: ack()
+  - id: gen-learner-polar-right-toothpaste-6
+    truth: {obj: toothpaste, color: red, shape: long}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this a tube of toothpaste?"
+        acts: polar(obj=toothpaste)
+      - T: "great"
+        acts: ack()
+      - L: "okay, toothpaste. got it."
+        acts: ack(obj=toothpaste)
+  - id: gen-learner-dont-know-water_bottle-0
     truth: {obj: water_bottle, color: white, shape: cylindrical}
     initiative: learner
     learner_confidence: low
+    turns:
+      - L: "I don't know what this is."
+        acts: dont_know()
+      - T: "that's a water bottle"
+        acts: inform(obj=water_bottle)
+      - L: "great, a water bottle."
+        acts: ack(obj=water_bottle)
+  - id: gen-learner-polar-right-water_bottle-1
+    truth: {obj: water_bottle, color: white, shape: cylindrical}
+    initiative: learner
+    learner_confidence: high
     turns:
       - L: "this is a water bottle, right?"
         acts: polar(obj=water_bottle)
       - T: "well done"
         acts: ack()
-      - L: "what shape is this?"
-        acts: ask(attr=shape)
-      - T: "it's cylindrical"
-        acts: inform(shape=cylindrical)
-      - L: "okay, it is cylindrical."
-        acts: ack(shape=cylindrical)
-  - id: gen-learner-dont-know-water_bottle-3
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-tutor-asks-learner-right-water_bottle-2
     truth: {obj: water_bottle, color: grey, shape: cylindrical}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "I'm not sure."
-        acts: dont_know()
-      - T: "a water bottle."
-        acts: inform(obj=water_bottle)
-      - L: "okay, water bottle. got it."
-        acts: ack(obj=water_bottle)
-  - id: gen-learner-wh-water_bottle-4
-    truth: {obj: water_bottle, color: blue, shape: cylindrical}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "what is this called?"
-        acts: ask()
-      - T: "a water bottle."
-        acts: inform(obj=water_bottle)
-      - L: "okay, water bottle. got it."
-        acts: ack(obj=water_bottle)
-      - T: "good job."
-        acts: ack()
-  - id: gen-tutor-teaches-water_bottle-5
-    truth: {obj: water_bottle, color: green, shape: cylindrical}
-    initiative: tutor
-    learner_confidence: null
-    turns:
-      - T: "this is a water bottle"
-        acts: inform(obj=water_bottle)
-      - L: "okay, water bottle."
-        acts: ack(obj=water_bottle)
-  - id: gen-tutor-asks-colour-water_bottle-6
-    truth: {obj: water_bottle, color: green, shape: cylindrical}
-    initiative: tutor
-    learner_confidence: low
-    turns:
-      - T: "a water bottle."
-        acts: inform(obj=water_bottle)
-      - L: "okay, water bottle. got it."
-        acts: ack(obj=water_bottle)
-      - T: "what colour is it?"
-        acts: ask(attr=color)
-      - L: "I don't know the colour."
-        acts: dont_know(attr=color)
-      - T: "that's right, well done"
-        acts: ack()
-  - id: gen-tutor-asks-learner-right-kettle-0
-    truth: {obj: kettle, color: black}
     initiative: tutor
     learner_confidence: high
     turns:
-      - T: "do you know what this is?"
+      - T: "can you tell me what this is?"
         acts: ask()
-      - L: "I think it is a kettle."
-        acts: inform(obj=kettle)
-      - T: "correct!"
+      - L: "it is a water bottle."
+        acts: inform(obj=water_bottle)
+      - T: "yes, a water bottle"
+        acts: ack(obj=water_bottle)
+  - id: gen-learner-wh-water_bottle-3
+    truth: {obj: water_bottle, color: white, shape: cylindrical}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "what is this object?"
+        acts: ask()
+      - T: "a water bottle."
+        acts: inform(obj=water_bottle)
+      - L: "okay, water bottle."
+        acts: ack(obj=water_bottle)
+  - id: gen-learner-wh-water_bottle-4
+    truth: {obj: water_bottle, color: white, shape: cylindrical}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "what is this?"
+        acts: ask()
+      - T: "a water bottle."
+        acts: inform(obj=water_bottle)
+      - L: "okay, a water bottle. got it."
+        acts: ack(obj=water_bottle)
+  - id: gen-tutor-asks-colour-water_bottle-5
+    truth: {obj: water_bottle, color: green, shape: cylindrical}
+    initiative: tutor
+    learner_confidence: low
+    turns:
+      - T: "good morning robot"
+        acts: greet()
+      - L: "hello!"
+        acts: greet()
+      - T: "a water bottle."
+        acts: inform(obj=water_bottle)
+      - L: "okay, water bottle."
+        acts: ack(obj=water_bottle)
+      - T: "what colour is it?"
+        acts: ask(attr=color)
+      - L: "I think it is green."
+        acts: inform(color=green)
+      - T: "exactly"
         acts: ack()
-  - id: gen-colour-asked-after-label-kettle-1
-    truth: {obj: kettle, color: white}
+  - id: gen-colour-guessed-water_bottle-6
+    truth: {obj: water_bottle, color: grey, shape: cylindrical}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this a water bottle?"
+        acts: polar(obj=water_bottle)
+      - T: "yes"
+        acts: ack()
+      - L: "is it white?"
+        acts: polar(color=white)
+      - T: "no, it's grey"
+        acts: reject(); inform(color=grey)
+      - L: "okay, grey."
+        acts: ack(color=grey)
+  - id: gen-colour-asked-after-label-kettle-0
+    truth: {obj: kettle, color: grey}
     initiative: learner
     learner_confidence: low
     turns:
@@ -4619,122 +4598,118 @@ dialogues:
         acts: ask()
       - T: "this is a kettle"
         acts: inform(obj=kettle)
-      - L: "okay, kettle. what colour is it?"
+      - L: "okay, kettle. got it. what colour is it?"
         acts: ack(obj=kettle); ask(attr=color)
-      - T: "white"
-        acts: inform(color=white)
-      - L: "okay, white."
-        acts: ack(color=white)
-  - id: gen-learner-wh-kettle-2
-    truth: {obj: kettle, color: grey}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - T: "hi there"
-        acts: greet()
-      - L: "hello!"
-        acts: greet()
-      - L: "what is it then?"
-        acts: ask()
-      - T: "this is a kettle"
-        acts: inform(obj=kettle)
-      - L: "okay, kettle."
-        acts: ack(obj=kettle)
-  - id: gen-learner-polar-wrong-then-ask-kettle-3
+      - T: "it's grey"
+        acts: inform(color=grey)
+      - L: "okay, grey."
+        acts: ack(color=grey)
+  - id: gen-learner-polar-wrong-then-ask-kettle-1
     truth: {obj: kettle, color: grey}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "is this a peach?"
-        acts: polar(obj=peach)
-      - T: "no, it is not."
+      - L: "is this a cap?"
+        acts: polar(obj=cap)
+      - T: "nope"
         acts: reject()
-      - L: "what is this called?"
+      - L: "what is this object called?"
         acts: ask()
-      - T: "it's a kettle"
+      - T: "a kettle."
         acts: inform(obj=kettle)
       - L: "okay, got it."
         acts: ack()
-  - id: gen-tutor-asks-learner-wrong-kettle-4
+  - id: gen-learner-listens-kettle-2
     truth: {obj: kettle, color: white}
     initiative: tutor
-    learner_confidence: high
+    learner_confidence: low
     turns:
-      - T: "hi there"
+      - T: "hello robot"
         acts: greet()
       - L: "hello!"
         acts: greet()
-      - T: "what is this object?"
-        acts: ask()
-      - L: "I think it is a camera."
-        acts: inform(obj=camera)
-      - T: "no, it's a kettle"
-        acts: reject(); inform(obj=kettle)
-      - L: "okay, kettle."
-        acts: ack(obj=kettle)
-  - id: gen-learner-listens-kettle-5
-    truth: {obj: kettle, color: white}
-    initiative: tutor
-    learner_confidence: low
-    turns:
       - L: ""
         acts: listen()
-      - T: "a kettle."
+      - T: "it's a kettle"
         acts: inform(obj=kettle)
       - L: "okay, kettle."
         acts: ack(obj=kettle)
-  - id: gen-learner-dont-know-kettle-6
-    truth: {obj: kettle, color: grey}
+  - id: gen-colour-guessed-kettle-3
+    truth: {obj: kettle, color: white}
     initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this a kettle?"
+        acts: polar(obj=kettle)
+      - T: "that's right, well done"
+        acts: ack()
+      - L: "is it green?"
+        acts: polar(color=green)
+      - T: "yes, it's white"
+        acts: ack(color=white)
+      - L: "okay, white."
+        acts: ack(color=white)
+  - id: gen-tutor-asks-learner-unsure-kettle-4
+    truth: {obj: kettle, color: black}
+    initiative: tutor
     learner_confidence: low
     turns:
-      - L: "I have no idea."
+      - T: "do you know what this is?"
+        acts: ask()
+      - L: "sorry, I don't know."
         acts: dont_know()
       - T: "a kettle."
         acts: inform(obj=kettle)
-      - L: "okay, kettle. got it."
+      - L: "okay, kettle."
         acts: ack(obj=kettle)
-  - id: gen-learner-listens-teapot-0
-    truth: {obj: teapot, color: blue, shape: round}
-    initiative: tutor
-    learner_confidence: low
-    turns:
-      - L: ""
-        acts: listen()
-      - T: "a teapot."
-        acts: inform(obj=teapot)
-      - L: "okay, teapot."
-        acts: ack(obj=teapot)
-  - id: gen-shape-asked-teapot-1
-    truth: {obj: teapot, color: blue, shape: round}
+      - T: "good job."
+        acts: ack()
+  - id: gen-learner-dont-know-kettle-5
+    truth: {obj: kettle, color: white}
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "is this a teapot?"
-        acts: polar(obj=teapot)
-      - T: "yes"
-        acts: ack()
-      - L: "what shape is it?"
-        acts: ask(attr=shape)
-      - T: "it's round"
-        acts: inform(shape=round)
-      - L: "okay, round."
-        acts: ack(shape=round)
-  - id: gen-tutor-asks-learner-wrong-teapot-2
-    truth: {obj: teapot, color: white, shape: round}
+      - L: "I'm not sure."
+        acts: dont_know()
+      - T: "a kettle."
+        acts: inform(obj=kettle)
+      - L: "okay, kettle."
+        acts: ack(obj=kettle)
+  - id: gen-tutor-asks-learner-unsure-kettle-6
+    truth: {obj: kettle, color: grey}
     initiative: tutor
-    learner_confidence: high
+    learner_confidence: low
     turns:
-      - T: "what's this?"
+      - T: "what do you think this is?"
         acts: ask()
-      - L: "I think it is some garlic."
-        acts: inform(obj=garlic)
-      - T: "no, that's a teapot"
-        acts: reject(); inform(obj=teapot)
+      - L: "I'm not sure."
+        acts: dont_know()
+      - T: "this is a kettle"
+        acts: inform(obj=kettle)
+      - L: "okay, kettle. got it."
+        acts: ack(obj=kettle)
+  - id: gen-tutor-teaches-teapot-0
+    truth: {obj: teapot, color: blue, shape: round}
+    initiative: tutor
+    learner_confidence: null
+    turns:
+      - T: "this is a teapot"
+        acts: inform(obj=teapot)
       - L: "okay, teapot. got it."
         acts: ack(obj=teapot)
-  - id: gen-tutor-asks-learner-unsure-teapot-3
-    truth: {obj: teapot, color: brown, shape: round}
+  - id: gen-learner-polar-right-teapot-1
+    truth: {obj: teapot, color: white, shape: round}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "this is a teapot, right?"
+        acts: polar(obj=teapot)
+      - T: "very good"
+        acts: ack()
+      - L: "okay, a teapot. got it."
+        acts: ack(obj=teapot)
+  - id: gen-tutor-asks-learner-unsure-teapot-2
+    truth: {obj: teapot, color: blue, shape: round}
     initiative: tutor
     learner_confidence: low
     turns:
@@ -4746,18 +4721,18 @@ dialogues:
         acts: inform(obj=teapot)
       - L: "okay, teapot."
         acts: ack(obj=teapot)
-      - T: "that's right, well done"
+      - T: "yes it is"
         acts: ack()
-  - id: gen-learner-polar-right-teapot-4
+  - id: gen-learner-polar-right-teapot-3
     truth: {obj: teapot, color: brown, shape: round}
     initiative: learner
     learner_confidence: high
     turns:
       - L: "could this be a teapot?"
         acts: polar(obj=teapot)
-      - T: "that's right, well done"
+      - T: "yes it is"
         acts: ack()
-  - id: gen-learner-polar-wrong-corrected-teapot-5
+  - id: gen-learner-polar-wrong-corrected-teapot-4
     truth: {obj: teapot, color: blue, shape: round}
     initiative: learner
     learner_confidence: high
@@ -4768,77 +4743,77 @@ dialogues:
         acts: reject(); inform(obj=teapot)
       - L: "okay, got it."
         acts: ack()
-  - id: gen-tutor-asks-learner-wrong-teapot-6
+  - id: gen-tutor-asks-learner-wrong-teapot-5
     truth: {obj: teapot, color: blue, shape: round}
+    initiative: tutor
+    learner_confidence: high
+    turns:
+      - T: "what's this?"
+        acts: ask()
+      - L: "it is a tomato."
+        acts: inform(obj=tomato)
+      - T: "it isn't a tomato, it's a teapot"
+        acts: reject(obj=tomato); inform(obj=teapot)
+      - L: "okay, teapot. got it."
+        acts: ack(obj=teapot)
+  - id: gen-learner-wh-teapot-6
+    truth: {obj: teapot, color: brown, shape: round}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "then what is it?"
+        acts: ask()
+      - T: "a teapot."
+        acts: inform(obj=teapot)
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-learner-polar-right-remote_control-0
+    truth: {obj: remote_control, color: grey, shape: long}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "a remote control, am I right?"
+        acts: polar(obj=remote_control)
+      - T: "good job."
+        acts: ack()
+  - id: gen-learner-polar-wrong-then-ask-remote_control-1
+    truth: {obj: remote_control, color: grey, shape: long}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is this a binder?"
+        acts: polar(obj=binder)
+      - T: "no, it is not."
+        acts: reject()
+      - L: "what is this object?"
+        acts: ask()
+      - T: "this one is a remote control"
+        acts: inform(obj=remote_control)
+      - L: "great, a remote control."
+        acts: ack(obj=remote_control)
+      - T: "bye"
+        acts: bye()
+      - L: "bye!"
+        acts: bye()
+  - id: gen-tutor-asks-learner-wrong-remote_control-2
+    truth: {obj: remote_control, color: black, shape: long}
     initiative: tutor
     learner_confidence: high
     turns:
       - T: "do you know what this is?"
         acts: ask()
-      - L: "it is a tomato."
-        acts: inform(obj=tomato)
-      - T: "no, it is not tomato, it is a teapot."
-        acts: reject(obj=tomato); inform(obj=teapot)
-      - L: "okay, teapot. got it."
-        acts: ack(obj=teapot)
-  - id: gen-learner-wh-remote_control-0
-    truth: {obj: remote_control, color: grey, shape: rectangular}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "what is this called?"
-        acts: ask()
-      - T: "a remote control."
-        acts: inform(obj=remote_control)
-      - L: "okay, remote control."
-        acts: ack(obj=remote_control)
-      - T: "perfect"
-        acts: ack()
-  - id: gen-learner-polar-right-remote_control-1
-    truth: {obj: remote_control, color: black, shape: long}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "is this a remote control?"
-        acts: polar(obj=remote_control)
-      - T: "yes, a remote control"
-        acts: ack(obj=remote_control)
-  - id: gen-learner-wh-remote_control-2
-    truth: {obj: remote_control, color: black, shape: long}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - T: "hello robot"
-        acts: greet()
-      - L: "hello!"
-        acts: greet()
-      - L: "what is this called?"
-        acts: ask()
-      - T: "it is a remote control"
-        acts: inform(obj=remote_control)
-      - L: "okay."
-        acts: ack()
-      - T: "yes it is"
-        acts: ack()
-  - id: gen-tutor-quiz-no-remote_control-3
-    truth: {obj: remote_control, color: black, shape: rectangular}
-    initiative: tutor
-    learner_confidence: high
-    turns:
-      - T: "is this a box of kleenex?"
-        acts: polar(obj=kleenex)
-      - L: "no."
-        acts: reject()
-      - T: "this is a remote control"
-        acts: inform(obj=remote_control)
+      - L: "this is a cap."
+        acts: inform(obj=cap)
+      - T: "no, it is not cap, it is a remote control."
+        acts: reject(obj=cap); inform(obj=remote_control)
       - L: "okay, remote control. got it."
         acts: ack(obj=remote_control)
-  - id: gen-tutor-asks-learner-unsure-remote_control-4
+  - id: gen-tutor-asks-learner-unsure-remote_control-3
     truth: {obj: remote_control, color: grey, shape: long}
     initiative: tutor
     learner_confidence: low
     turns:
-      - T: "what's this?"
+      - T: "what is this object?"
         acts: ask()
       - L: "I'm not sure."
         acts: dont_know()
@@ -4846,14 +4821,14 @@ dialogues:
         acts: inform(obj=remote_control)
       - L: "okay, remote control."
         acts: ack(obj=remote_control)
-  - id: gen-shape-asked-remote_control-5
+  - id: gen-shape-asked-remote_control-4
     truth: {obj: remote_control, color: black, shape: rectangular}
     initiative: learner
     learner_confidence: low
     turns:
       - L: "is this a remote control?"
         acts: polar(obj=remote_control)
-      - T: "that's right, well done"
+      - T: "yes it is"
         acts: ack()
       - L: "what shape is it?"
         acts: ask(attr=shape)
@@ -4865,7 +4840,7 @@ dialogues:
         acts: bye()
       - L: "bye!"
         acts: bye()
-  - id: gen-learner-polar-wrong-corrected-remote_control-6
+  - id: gen-learner-polar-wrong-corrected-remote_control-5
     truth: {obj: remote_control, color: black, shape: rectangular}
     initiative: learner
     learner_confidence: high
@@ -4876,104 +4851,102 @@ dialogues:
         acts: reject(); inform(obj=remote_control)
       - L: "okay, got it."
         acts: ack()
-  - id: gen-learner-wh-headphones-0
-    truth: {obj: headphones, color: white}
+  - id: gen-learner-wh-remote_control-6
+    truth: {obj: remote_control, color: black, shape: rectangular}
     initiative: learner
     learner_confidence: low
     turns:
       - L: "so what is it?"
         acts: ask()
-      - T: "this is a headphones"
-        acts: inform(obj=headphones)
-      - L: "okay, headphones."
-        acts: ack(obj=headphones)
-  - id: gen-learner-polar-wrong-corrected-headphones-1
+      - T: "this is a remote control"
+        acts: inform(obj=remote_control)
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-learner-polar-wrong-corrected-headphones-0
     truth: {obj: headphones, color: white}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "is this a marker?"
-        acts: polar(obj=marker)
-      - T: "no, it is not marker, it is a headphones."
-        acts: reject(obj=marker); inform(obj=headphones)
-      - L: "okay, got it."
-        acts: ack()
-  - id: gen-learner-wh-headphones-2
-    truth: {obj: headphones, color: black}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "so what is it?"
-        acts: ask()
-      - T: "it's a headphones"
-        acts: inform(obj=headphones)
-      - L: "okay, headphones. got it."
+      - L: "this is a mushroom, right?"
+        acts: polar(obj=mushroom)
+      - T: "not a mushroom, it's a headphones"
+        acts: reject(obj=mushroom); inform(obj=headphones)
+      - L: "okay, headphones."
         acts: ack(obj=headphones)
-      - T: "perfect"
-        acts: ack()
-  - id: gen-tutor-teaches-headphones-3
-    truth: {obj: headphones, color: black}
+  - id: gen-tutor-teaches-headphones-1
+    truth: {obj: headphones, color: red}
     initiative: tutor
     learner_confidence: null
     turns:
-      - T: "this is a headphones"
-        acts: inform(obj=headphones)
-      - L: "okay, headphones."
-        acts: ack(obj=headphones)
-  - id: gen-learner-polar-right-headphones-4
-    truth: {obj: headphones, color: black}
-    initiative: learner
-    learner_confidence: high
-    turns:
-      - L: "this is a headphones, right?"
-        acts: polar(obj=headphones)
-      - T: "yes, a headphones"
-        acts: ack(obj=headphones)
-      - L: "okay, headphones."
-        acts: ack(obj=headphones)
-  - id: gen-colour-asked-after-label-headphones-5
-    truth: {obj: headphones, color: white}
-    initiative: learner
-    learner_confidence: low
-    turns:
-      - L: "what is this?"
-        acts: ask()
       - T: "a headphones."
         acts: inform(obj=headphones)
-      - L: "okay, headphones. what colour is it?"
-        acts: ack(obj=headphones); ask(attr=color)
-      - T: "it's white"
-        acts: inform(color=white)
-      - L: "okay, white."
-        acts: ack(color=white)
-  - id: gen-tutor-asks-learner-wrong-headphones-6
+      - L: "okay, headphones."
+        acts: ack(obj=headphones)
+      - T: "yep"
+        acts: ack()
+  - id: gen-colour-guessed-headphones-2
     truth: {obj: headphones, color: black}
-    initiative: tutor
+    initiative: learner
     learner_confidence: high
     turns:
-      - T: "what is this object?"
-        acts: ask()
-      - L: "it is a food bag."
-        acts: inform(obj=food_bag)
-      - T: "no, it's a headphones"
+      - L: "is this a headphones?"
+        acts: polar(obj=headphones)
+      - T: "good job."
+        acts: ack()
+      - L: "is it black?"
+        acts: polar(color=black)
+      - T: "yes, it's black"
+        acts: ack(color=black)
+      - L: "okay, got it."
+        acts: ack()
+  - id: gen-learner-polar-wrong-corrected-headphones-3
+    truth: {obj: headphones, color: black}
+    initiative: learner
+    learner_confidence: high
+    turns:
+      - L: "is it a lightbulb?"
+        acts: polar(obj=lightbulb)
+      - T: "no, that's a headphones"
         acts: reject(); inform(obj=headphones)
       - L: "okay, headphones."
         acts: ack(obj=headphones)
-  - id: gen-tutor-quiz-no-wallet-0
-    truth: {obj: wallet, color: brown, shape: flat}
-    initiative: tutor
+  - id: gen-learner-polar-right-headphones-4
+    truth: {obj: headphones, color: white}
+    initiative: learner
     learner_confidence: high
     turns:
-      - T: "is this a shampoo?"
-        acts: polar(obj=shampoo)
-      - L: "no, it is not."
-        acts: reject()
-      - T: "a wallet."
-        acts: inform(obj=wallet)
-      - L: "okay, a wallet. got it."
-        acts: ack(obj=wallet)
-  - id: gen-learner-polar-wrong-corrected-wallet-1
-    truth: {obj: wallet, color: black, shape: rectangular}
+      - L: "is this a headphones?"
+        acts: polar(obj=headphones)
+      - T: "exactly"
+        acts: ack()
+      - L: "okay, headphones. got it."
+        acts: ack(obj=headphones)
+  - id: gen-tutor-asks-learner-unsure-headphones-5
+    truth: {obj: headphones, color: red}
+    initiative: tutor
+    learner_confidence: low
+    turns:
+      - T: "what do you think this is?"
+        acts: ask()
+      - L: "I don't know."
+        acts: dont_know()
+      - T: "a headphones."
+        acts: inform(obj=headphones)
+      - L: "okay, headphones."
+        acts: ack(obj=headphones)
+  - id: gen-learner-dont-know-headphones-6
+    truth: {obj: headphones, color: black}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - L: "I don't know."
+        acts: dont_know()
+      - T: "a headphones."
+        acts: inform(obj=headphones)
+      - L: "yes, it is a headphones."
+        acts: ack(obj=headphones)
+  - id: gen-learner-polar-wrong-corrected-wallet-0
+    truth: {obj: wallet, color: brown, shape: rectangular}
     initiative: learner
     learner_confidence: high
     turns:
@@ -4983,7 +4956,7 @@ dialogues:
         acts: reject(); inform(obj=wallet)
       - L: "okay, wallet."
         acts: ack(obj=wallet)
-  - id: gen-learner-dont-know-wallet-2
+  - id: gen-learner-dont-know-wallet-1
     truth: {obj: wallet, color: black, shape: flat}
     initiative: learner
     learner_confidence: low
@@ -4994,7 +4967,7 @@ dialogues:
         acts: inform(obj=wallet)
       - L: "okay, wallet."
         acts: ack(obj=wallet)
-  - id: gen-tutor-quiz-yes-wallet-3
+  - id: gen-tutor-quiz-yes-wallet-2
     truth: {obj: wallet, color: black, shape: flat}
     initiative: tutor
     learner_confidence: high
@@ -5005,7 +4978,7 @@ dialogues:
         acts: ack(obj=wallet)
       - T: "good job."
         acts: ack()
-  - id: gen-tutor-teaches-wallet-4
+  - id: gen-tutor-teaches-wallet-3
     truth: {obj: wallet, color: brown, shape: rectangular}
     initiative: tutor
     learner_confidence: null
@@ -5014,7 +4987,7 @@ dialogues:
         acts: inform(obj=wallet)
       - L: "okay, wallet."
         acts: ack(obj=wallet)
-  - id: gen-tutor-teaches-wallet-5
+  - id: gen-tutor-teaches-wallet-4
     truth: {obj: wallet, color: brown, shape: flat}
     initiative: tutor
     learner_confidence: null
@@ -5025,7 +4998,7 @@ dialogues:
         acts: ack(obj=wallet)
       - T: "yes"
         acts: ack()
-  - id: gen-learner-dont-know-wallet-6
+  - id: gen-learner-dont-know-wallet-5
     truth: {obj: wallet, color: black, shape: flat}
     initiative: learner
     learner_confidence: low
@@ -5034,5 +5007,20 @@ dialogues:
         acts: dont_know()
       - T: "this one is a wallet"
         acts: inform(obj=wallet)
-      - L: "great, a wallet."
+      - L: "yes, it is a wallet."
+        acts: ack(obj=wallet)
+  - id: gen-learner-wh-wallet-6
+    truth: {obj: wallet, color: brown, shape: flat}
+    initiative: learner
+    learner_confidence: low
+    turns:
+      - T: "good morning robot"
+        acts: greet()
+      - L: "hi!"
+        acts: greet()
+      - L: "so what is it?"
+        acts: ask()
+      - T: "this is a wallet"
+        acts: inform(obj=wallet)
+      - L: "okay, wallet."
         acts: ack(obj=wallet)

@@ -63,6 +63,20 @@ templates:
     - okay, {obj}. got it.
     - okay, {obj:a}. got it.
     - great, {obj:a}.
+    - yes, it is {obj:a}.
+  ack(obj, color):
+    - okay, {color} {obj}.
+  ack(obj, color, shape):
+    - okay, {color} {shape} {obj}.
+  ack(obj); ask(attr=color):
+    - okay, {obj}. what colour is it?
+    - okay, {obj}. and what colour is it?
+    - okay, {obj}. got it. what colour is it?
+    - okay, {obj:a}. got it. and what colour is it?
+    - okay, {obj}. what is its colour?
+  ack(obj); ask(attr=shape):
+    - okay, {obj}. what shape is it?
+    - okay, {obj}. and what shape is it?
   ack(color):
     - okay, {color}.
     - okay, it is {color}.
@@ -78,6 +92,7 @@ templates:
     - I think it is {color}.
   inform(shape):
     - it is {shape}.
+    - it's {shape}.
     - I think it is {shape}.
   listen():
     - ""

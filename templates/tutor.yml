@@ -30,6 +30,12 @@ templates:
     - yes it is
     - good
     - perfect
+    - very good
+    - exactly
+    - yep
+    - yes, you got it
+    - yes, well done
+    - yes thats right
   ack(obj):
     - yes, it is {obj:a}.
     - yes, {obj:a}
@@ -41,6 +47,15 @@ templates:
     - no, it is not.
     - "no"
     - nope
+    - nope, guess again
+  inform(obj); ask(attr=color):
+    - here is {obj:a}. what colour is it?
+    - this is {obj:a}. what colour is it?
+  inform(obj); ask(attr=shape):
+    - this is {obj:a}. what shape is it?
+  inform(obj, color):
+    - this is {obj:a}, {color:a} one
+    - it's {obj:a}. it is {color}
   reject(obj):
     - it's not {obj:a}
     - no, it is not {obj:a}
@@ -51,13 +66,18 @@ templates:
   reject(); inform(obj):
     - no, it's {obj:a}
     - no, that's {obj:a}
+    - no, it is {obj:a}
+    - no its {obj:a}
   reject(); inform(color):
     - no, it's {color}
   reject(); inform(shape):
     - no, it's {shape}
   reject(obj); inform(obj):
     - no, it is not {obj}, it is {obj:a}.
+    - not {obj:a}, it's {obj:a}
+    - it isn't {obj:a}, it's {obj:a}
   ask():
+    - what do you think this is?
     - what is this object?
     - what's this?
     - do you know what this is?
@@ -78,7 +98,10 @@ templates:
   greet():
     - hello robot
     - hi there
+    - good morning robot
   bye():
     - bye
+    - that's all for today, bye
   repeat():
     - sorry, what did you say?
+    - pardon?
