@@ -6,7 +6,7 @@ template slot the act does not have; a learner act (one the policy may choose,
 or one the corpus shows) without templates, and tutor acts of the corpus the
 simulator could not say; a template whose words the NLU does not understand as
 its act; a corpus utterance the NLU does not parse to its annotated acts
-(read with the previous turn's acts as context, as in a live dialogue).
+(read with the acts of the two turns before it as context, as in a live dialogue).
 Exit status 0 when all is clean, 1 when there are problems.
 """
 
@@ -102,17 +102,21 @@ def validate_all(grammars: Path, templates: Path, corpora: Path) -> Report:
         dialogues.extend(found)
     for dialogue in dialogues:
         report.dialogues += 1
-        previous = ()
+        earlier: tuple = ()
+        previous: tuple = ()
         for turn in dialogue.turns:
             report.turns += 1
             if not turn.is_listen:
-                got = nlu.parse(turn.text, previous)
+                # Context: what a listener has just heard, the last two turns, the latest last
+                # (a learner may echo its own guess after the tutor's "yes").
+                context = earlier + previous
+                got = nlu.parse(turn.text, context)
                 if _unordered(got) != _unordered(turn.acts):
                     report.problems.append((dialogue.source, turn.line,
                         f"{dialogue.id}: {turn.text!r} is understood as {format_acts(got) or 'nothing'!r}, "
                         f"annotated {format_acts(turn.acts)!r}"
-                        + (f" (after {format_acts(previous)!r})" if previous else "")))
-            previous = turn.acts
+                        + (f" (after {format_acts(context)!r})" if context else "")))
+            earlier, previous = previous, turn.acts
 
     # Templates: schema, slots, coverage, and that each one says what it means.
     sample = {a: nlu.values(a)[0] for a in nlu.attributes}
