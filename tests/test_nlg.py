@@ -32,7 +32,8 @@ def tutor(nlu):
 
 VALUES = {
     "obj": ["apple", "coffee_mug", "scissors", "kettle", "orange", "instant_noodles", "umbrella", "soda_can"],
-    "color": ["red", "orange", "grey"],
+    # (never obj=orange with color=orange: "an orange orange" reads as a stutter)
+    "color": ["red", "grey", "orange"],
     "shape": ["round", "cylindrical"],
 }
 

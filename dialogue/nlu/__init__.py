@@ -101,8 +101,10 @@ class NLU:
         context_attributes = self._context_attributes(context)
         labels_after_question = any(a.name in self.grammar.language.labels_after for a in context)
         acts: list[Act] = []
+        taken: set[str] = set()
         for sentence in self._cleaner.sentences(text):
-            acts.extend(self._matcher.sentence_acts(sentence, context, context_attributes, labels_after_question))
+            acts.extend(self._matcher.sentence_acts(sentence, context, context_attributes, labels_after_question,
+                                                    taken))
         return self._combiner.combine(acts, context)
 
     def parse_nbest(self, hyps: Sequence[tuple[str, float | None]], context: Sequence[Act] = ()) -> Interpretation:

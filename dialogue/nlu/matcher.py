@@ -66,8 +66,14 @@ class Matcher:
             rules.sort(key=lambda r: r.order)
 
     def sentence_acts(self, sentence: str, context: Sequence[Act], context_attributes: Sequence[str],
-                      labels_after_question: bool) -> list[Act]:
-        """Acts of one cleaned sentence (``" w1 w2 ..."``)."""
+                      labels_after_question: bool, taken: set[str] | None = None) -> list[Act]:
+        """Acts of one cleaned sentence (``" w1 w2 ..."``).
+
+        ``taken`` holds the attributes this turn has already given a value (it is
+        updated): the context's question about them is answered, so it no longer
+        decides what an ambiguous word means.
+        """
+        taken = taken if taken is not None else set()
         context_labels = frozenset(pair for act in context if ACT_SLOT_RULES[act.name] != "attr"
                                    for pair in act.slots)
         context_names = frozenset(act.name for act in context)
@@ -94,7 +100,8 @@ class Matcher:
                         continue
                     key = (match.end(), rule.pattern.literal_words, -rule.order)
                     if best is None or key > best[0]:
-                        acts_here = self._acts_of(rule, match, context_attributes, labels_after_question,
+                        open_context = [a for a in context_attributes if a not in taken]
+                        acts_here = self._acts_of(rule, match, open_context, labels_after_question,
                                                   context_labels)
                         if acts_here is not None:
                             best = (key, match.end(), acts_here)
@@ -102,6 +109,7 @@ class Matcher:
                 pos = word_end
                 continue
             acts.extend(best[2])
+            taken.update(k for act in best[2] if act.name in ("inform", "ack") for k, _ in act.slots)
             pos = best[1]
         return acts
 

@@ -15,8 +15,10 @@ A value phrase is what a pattern's ``{value}`` captured ("a can of soda",
    are a new label of an open attribute ("a red kettle" -> obj=kettle, color=red),
    when the caller allows labels.
 
-A form of several attributes ("orange") takes the attribute the context is
-about, else a noun attribute after an article, else a non-noun one.
+A form of several attributes ("orange") is the adjective when a noun follows
+("an orange ball", "an orange one"); else it takes the attribute the context is
+about (unless this turn already gave it: "it's a mug. it is orange"); else a
+noun attribute after an article ("an orange"), a non-noun one without.
 """
 
 from __future__ import annotations
@@ -97,9 +99,10 @@ class Vocabulary:
                 if pairs:
                     pairs = [p for p in pairs if p[0] in allowed and p[0] not in found]
                     if pairs:
-                        # "an orange ball": a noun still to come makes "orange" the adjective.
+                        # "an orange ball", "an orange one": a noun still to come makes
+                        # "orange" the adjective.
                         noun_follows = len(pairs) > 1 and self._noun_ahead(words[i + length:], allowed)
-                        hit = (length, self._choose(pairs, context_attributes, had_article and not noun_follows))
+                        hit = (length, self._choose(pairs, context_attributes, had_article, noun_follows))
                         break
             if hit is None:
                 if words[i] not in self._dropped:  # "a red *one*", "*light* green": ignored
@@ -116,6 +119,8 @@ class Vocabulary:
         return tuple((a, found[a]) for a in self.order if a in found)
 
     def _noun_ahead(self, rest: list[str], allowed: Sequence[str]) -> bool:
+        if rest and rest[0] in self._language.empty_words:
+            return True
         for i in range(len(rest)):
             for length in range(min(self._longest_form, len(rest) - i), 0, -1):
                 for attribute, _ in self._forms.get(" ".join(rest[i : i + length]), ()):
@@ -124,9 +129,13 @@ class Vocabulary:
         return False
 
     def _choose(self, pairs: list[tuple[str, str]], context_attributes: Sequence[str],
-                had_article: bool) -> tuple[str, str]:
+                had_article: bool, noun_follows: bool = False) -> tuple[str, str]:
         if len(pairs) == 1:
             return pairs[0]
+        if noun_follows:
+            adjectives = [p for p in pairs if not self.attributes[p[0]].noun]
+            if adjectives:
+                return adjectives[0]
         for attribute in context_attributes:
             for pair in pairs:
                 if pair[0] == attribute:
