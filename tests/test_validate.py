@@ -115,3 +115,18 @@ def test_broken_yaml_is_reported_not_raised(copy, capsys):
     (copy / "corpora" / "broken.yml").write_text("version: 1\ndialogues: [\n")
     code, out, _ = validate(copy, capsys)
     assert code == 1 and "broken.yml:3: YAML syntax error" in out
+
+
+def test_stats_shows_act_and_template_frequencies(capsys):
+    import json
+
+    assert main(["stats", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    learner = data["speakers"]["learner"]
+    assert data["dialogues"] >= 300 and learner["acts"]["polar"] > 0
+    polar = [row for row in learner["templates"] if row["signature"] == "polar(obj)"]
+    assert sum(row["probability"] for row in polar) == pytest.approx(1.0, abs=1e-3)
+    assert sum(row["count"] for row in polar) > 0
+    assert main(["stats", "--speaker", "tutor"]) == 0
+    out = capsys.readouterr().out
+    assert "== tutor" in out and "templates (corpus count, selection probability):" in out
