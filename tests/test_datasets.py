@@ -184,8 +184,12 @@ def test_cache_round_trip_and_corruption(tmp_path):
     got, missing = FeatureCache(tmp_path, "ns").get(["c", "x", "a"])
     assert missing == [1] and np.array_equal(got[[0, 2]], rows[[2, 0]])
     assert FeatureCache(tmp_path, "other").get(["a"]) == (None, [0])
-    npy = next((tmp_path / "features" / "ns").glob("*.npy"))
-    npy.write_bytes(npy.read_bytes()[:-4])
+    reader = FeatureCache(tmp_path, "ns")
+    assert reader.get(["e"]) == (None, [0])
+    cache.put(["e"], rows[:1])  # written by another process after the reader looked
+    assert reader.get(["e"])[1] == []
+    for npy in (tmp_path / "features" / "ns").glob("*.npy"):
+        npy.write_bytes(npy.read_bytes()[:-4])
     with pytest.raises(FormatError, match="do not match"):
         FeatureCache(tmp_path, "ns").get(["a"])
     with pytest.raises(ValueError, match="non-finite"):

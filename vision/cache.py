@@ -80,21 +80,27 @@ class FeatureCache:
         self.folder = Path(folder) / "features" / namespace
         self.namespace = namespace
         self._index: dict[str, tuple[str, int]] | None = None
+        self._seen: set[str] = set()
         self._arrays: dict[str, np.ndarray] = {}
 
     # -- index ------------------------------------------------------------------------------
 
-    def _load_index(self) -> dict[str, tuple[str, int]]:
+    def _load_index(self, refresh: bool = False) -> dict[str, tuple[str, int]]:
+        """Key -> (shard, row); ``refresh`` also reads shards other processes wrote since."""
         if self._index is None:
-            self._index = {}
-            if self.folder.is_dir():
-                for meta in sorted(self.folder.glob("*.json")):
-                    try:
-                        doc = read_versioned_json(meta, SHARD_FORMAT, {1})
-                    except FormatError:
-                        continue  # a shard being written by another process, or junk: not ours to use
-                    for row, key in enumerate(doc.get("keys", [])):
-                        self._index[key] = (meta.stem, row)
+            self._index, self._seen = {}, set()
+            refresh = True
+        if refresh and self.folder.is_dir():
+            for meta in sorted(self.folder.glob("*.json")):
+                if meta.stem in self._seen:
+                    continue
+                try:
+                    doc = read_versioned_json(meta, SHARD_FORMAT, {1})
+                except FormatError:
+                    continue  # a shard being written by another process, or junk: not ours to use
+                self._seen.add(meta.stem)
+                for row, key in enumerate(doc.get("keys", [])):
+                    self._index[key] = (meta.stem, row)
         return self._index
 
     def __contains__(self, key: str) -> bool:
@@ -123,6 +129,8 @@ class FeatureCache:
     def get(self, keys: Sequence[str]) -> tuple[np.ndarray | None, list[int]]:
         """Rows for ``keys`` (None when none is cached) and the positions that are missing."""
         index = self._load_index()
+        if any(k not in index for k in keys):
+            index = self._load_index(refresh=True)  # another process may have computed them
         missing = [i for i, k in enumerate(keys) if k not in index]
         found = [i for i, k in enumerate(keys) if k in index]
         if not found:
@@ -153,6 +161,7 @@ class FeatureCache:
             "sha256": hashlib.sha256(raw).hexdigest(), "keys": list(keys)})
         self._arrays[shard] = features
         index = self._load_index()
+        self._seen.add(shard)
         for row, key in enumerate(keys):
             index[key] = (shard, row)
 
