@@ -92,6 +92,17 @@ def test_a_torchscript_file_plugs_in_by_path(tmp_path):
     assert from_file.key.startswith("torchscript-") and from_file.key != from_module.key
 
 
+def test_a_torch_export_program_plugs_in_by_path(tmp_path):
+    net = TinyNet().eval()
+    path = tmp_path / "tiny.pt2"
+    batch = {"x": {0: torch.export.Dim("batch")}}
+    torch.export.save(torch.export.export(net, (torch.zeros(2, 3, 64, 64),), dynamic_shapes=batch), str(path))
+    from_file = FeatureExtractor(FeatureConfig(backbone=str(path), image_size=64))
+    views = object_views(2)
+    expected = FeatureExtractor(FeatureConfig(image_size=64), backbone=net).features(views)
+    assert np.allclose(from_file.features(views), expected, atol=1e-5)
+
+
 def test_bad_backbones_give_clear_errors(tmp_path):
     with pytest.raises(ValueError, match="no such TorchScript file"):
         backbone_identity(tmp_path / "absent.pt")
