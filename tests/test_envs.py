@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from stub_perception import CentroidPerceiver, FixedPerceiver, gaussian_world
 
 from dialogue.acts import parse_acts
@@ -35,6 +37,9 @@ class ScriptedTutor:
         else:
             acts = ()
         return acts, "", acts
+
+
+CORPUS_TUTOR = TutorSimulator(NgramTutor.fit(load_corpus().dialogues, 3, ["obj"]))
 
 
 def options(label="lemon", confidence=0.7, truth="lime", threshold=0.95):
@@ -167,3 +172,25 @@ def test_cost_weight_adds_cost_to_the_threshold_reward():
     _, reward, _, _, info = env.step("keep")
     bin_ = info["bin"]
     assert reward == pytest.approx(2 * bin_.accuracy - 1 - bin_.cost / (8 * 5.0))
+
+
+@given(st.lists(st.integers(0, 5), min_size=1, max_size=12), st.floats(0, 0.99), st.booleans())
+@settings(max_examples=60)
+def test_any_dialogue_returns_r_glob(actions, confidence, right):
+    """Whatever the learner does, an episode's rewards add up to 10 - Cost - Penal (0 if cut off)."""
+    env = DialogueEnv(CORPUS_TUTOR, Config(), seed=1)
+    env.reset(options=options(label="lime" if right else "lemon", confidence=confidence, threshold=1.0))
+    total, done, term = 0.0, False, False
+    for a in actions:
+        mask = env.action_mask()
+        legal = [i for i in range(6) if mask[i]]
+        _, r, term, trunc, _ = env.step(legal[a % len(legal)])
+        total += r
+        if term or trunc:
+            done = True
+            break
+    s = env.state
+    assert total == pytest.approx((10.0 if term else 0.0) - s.cost - s.penalty)
+    assert s.finished == term
+    if done and term:
+        assert s.taught == "lime"  # the simulated tutor only ever teaches the truth
