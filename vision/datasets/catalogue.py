@@ -71,8 +71,12 @@ class PartSpec(StrictModel):
 class CategorySpec(StrictModel):
     parts: list[PartSpec] = Field(min_length=1)
     materials: dict[str, MaterialSpec] = Field(min_length=1)
-    scale: tuple[float, float] = Field((0.8, 1.25), description="instance scale range")
-    stretch: float = Field(0.12, ge=0, lt=1, description="extra per-axis stretch, +- this fraction")
+    scale: tuple[float, float] = Field((0.7, 1.35), description="instance scale range")
+    stretch: float = Field(0.2, ge=0, lt=1, description="extra per-axis stretch, +- this fraction")
+    free: float = Field(0.0, ge=0, le=1, description="chance that a material ignores its palette and "
+                        "textures (man-made things come in any colour)")
+    poses: list[Vec3] = Field([(0.0, 0.0, 0.0)], min_length=1,
+                              description="resting orientations (x, y, z degrees), one drawn per instance")
 
     @model_validator(mode="after")
     def _materials_exist(self) -> CategorySpec:
@@ -125,7 +129,7 @@ class InstanceModel:
 
     @property
     def height(self) -> float:
-        return max(float(p.at[1] + np.abs(p.rot @ (p.size / 2)).max()) for p in self.parts)
+        return max(float(p.at[1] + (np.abs(p.rot[1]) * p.size / 2).sum()) for p in self.parts)
 
     @property
     def radius(self) -> float:
@@ -151,7 +155,18 @@ def _smooth_noise(rng: np.random.Generator, cells: tuple[int, int]) -> np.ndarra
     return big / max(float(big.max()), 1e-6)
 
 
-def _sample_material(spec: MaterialSpec, rng: np.random.Generator) -> Material:
+_ANY_TEXTURES: tuple[str, ...] = ("plain", "blotch", "speckle", "stripes", "vstripes", "band", "checker",
+                                   "grid", "dots", "noise")
+
+
+def _free_colour(rng: np.random.Generator) -> np.ndarray:
+    """Any household colour: a uniform hue, mostly saturated, sometimes grey, black or white."""
+    if rng.random() < 0.25:
+        return np.full(3, rng.choice([0.1, 0.5, 0.92]) * rng.uniform(0.9, 1.05)).clip(0, 1)
+    return np.array(colorsys.hsv_to_rgb(rng.random(), rng.uniform(0.4, 0.95), rng.uniform(0.35, 0.95)))
+
+
+def _sample_material(spec: MaterialSpec, rng: np.random.Generator, free: float) -> Material:
     base_index = int(rng.integers(len(spec.colours)))
     colour = _jitter_colour(_hex_colour(spec.colours[base_index]), spec.hue, rng)
     if spec.second:
@@ -160,19 +175,35 @@ def _sample_material(spec: MaterialSpec, rng: np.random.Generator) -> Material:
         others = [c for i, c in enumerate(spec.colours) if i != base_index] or spec.colours
         second = _jitter_colour(_hex_colour(others[int(rng.integers(len(others)))]), 0.08, rng)
     texture = spec.textures[int(rng.integers(len(spec.textures)))]
+    if rng.random() < free:
+        colour, second = _free_colour(rng), _free_colour(rng)
+    if rng.random() < free:
+        texture = _ANY_TEXTURES[int(rng.integers(len(_ANY_TEXTURES)))]
     return Material(colour, second, texture, float(rng.uniform(3, 9)), spec.shine,
                     _smooth_noise(rng, (int(rng.integers(3, 9)), int(rng.integers(5, 17)))),
                     rng.random((64, 128)).astype(np.float32))
 
 
+def _rest_on_table(parts: list[Part], pose: np.ndarray) -> tuple[Part, ...]:
+    """Turn the whole object by ``pose`` about its centre and set it down on y = 0, centred."""
+    from vision.datasets.render import part_corners
+
+    turned = [Part(p.shape, p.size, pose @ p.at, pose @ p.rot, p.material, p.taper) for p in parts]
+    corners = np.concatenate([part_corners(p) for p in turned])
+    shift = np.array([-(corners[:, 0].max() + corners[:, 0].min()) / 2, -corners[:, 1].min(),
+                      -(corners[:, 2].max() + corners[:, 2].min()) / 2])
+    return tuple(Part(p.shape, p.size, p.at + shift, p.rot, p.material, p.taper) for p in turned)
+
+
 def sample_instance(name: str, spec: CategorySpec, rng: np.random.Generator) -> InstanceModel:
-    """Draw an instance: scale, per-axis stretch, colours and textures."""
+    """Draw an instance: scale, per-axis stretch, colours, textures and resting pose."""
     scale = rng.uniform(*spec.scale) * (1 + rng.uniform(-spec.stretch, spec.stretch, size=3))
     names = list(spec.materials)
-    materials = tuple(_sample_material(spec.materials[m], rng) for m in names)
-    parts = tuple(
+    materials = tuple(_sample_material(spec.materials[m], rng, spec.free) for m in names)
+    parts = [
         Part(p.shape, np.asarray(p.size) * scale, np.asarray(p.at) * scale, rotation(p.tilt),
              names.index(p.material), p.taper)
         for p in spec.parts
-    )
-    return InstanceModel(name, parts, materials)
+    ]
+    pose = rotation(tuple(spec.poses[int(rng.integers(len(spec.poses)))]))
+    return InstanceModel(name, _rest_on_table(parts, pose), materials)

@@ -45,7 +45,7 @@ from vision.preprocess import KINECT
 
 __all__ = ["ELEVATIONS", "FRAMES", "WorldSpec", "ensure_world", "generate_world", "render_view"]
 
-GENERATOR_VERSION = 1
+GENERATOR_VERSION = 2
 MANIFEST = "world.json"
 MANIFEST_FORMAT = "robot-tutor.synthetic-world"
 #: Camera elevations above the turntable, degrees (Washington: about 30, 45, 60).
@@ -121,7 +121,7 @@ def _shade(albedo, normal_cam, view_dir, light, shine, ambient):
 # --- one view ----------------------------------------------------------------------------------
 
 def render_view(model: InstanceModel, elevation: float, azimuth: float, rng: np.random.Generator,
-                distance: float = 0.85):
+                distance: float = 0.85, white: np.ndarray | None = None):
     """One cropped view: (rgb uint8 (h, w, 3), depth uint16 mm, mask bool, (left, top) in 640x480)."""
     cam = KINECT
     target = np.array([0.0, model.height / 2, 0.0])
@@ -183,9 +183,10 @@ def render_view(model: InstanceModel, elevation: float, azimuth: float, rng: np.
     wall = ~obj & ~on_table
     colour[wall] = np.array([0.62, 0.58, 0.52]) * (0.85 + 0.3 * (vs.reshape(-1)[wall] - y0) / max(h, 1))[:, None]
 
-    exposure = rng.uniform(0.9, 1.1) * 255
-    rgb = colour.reshape(h, w, 3) * exposure + rng.standard_normal((h, w, 3), dtype=np.float32) * 2.5
-    rgb = cv2.GaussianBlur(np.clip(rgb, 0, 255).astype(np.uint8), (3, 3), 0.6)
+    # Exposure and white balance drift (the sensor's auto-exposure; each session's lighting).
+    exposure = rng.uniform(0.8, 1.2) * 255 * (white if white is not None else 1.0)
+    rgb = colour.reshape(h, w, 3) * exposure + rng.standard_normal((h, w, 3), dtype=np.float32) * 3.0
+    rgb = cv2.GaussianBlur(np.clip(rgb, 0, 255).astype(np.uint8), (5, 5), rng.uniform(0.5, 1.4))
     depth_mm = _sensor_depth(depth.reshape(h, w), obj.reshape(h, w), spec.reshape(h, w),
                              facing.reshape(h, w), noise.reshape(4, h, w), rng)
     mask = _sensor_mask(obj.reshape(h, w), rng)
@@ -248,12 +249,13 @@ def _write_instance(args: tuple[Path, int, str, CategorySpec, int, int, tuple[fl
     folder = root / category / name
     folder.mkdir(parents=True, exist_ok=True)
     start = rng.uniform(0, 360)
+    white = 1 + rng.uniform(-0.12, 0.12, 3)  # this instance's session lighting colour
     for video, elevation in enumerate(elevations, start=1):
         distance = rng.uniform(0.78, 0.92)
         for frame in range(1, frames + 1):
             azimuth = start + (frame - 1) * 360.0 / frames + rng.normal(0, 1.5)
             rgb, depth, mask, (left, top) = render_view(model, elevation + rng.normal(0, 1.0), azimuth, rng,
-                                                        distance + rng.normal(0, 0.005))
+                                                        distance + rng.normal(0, 0.005), white)
             stem = folder / view_stem(name, video, frame)
             Path(f"{stem}_{SUFFIXES['rgb']}").write_bytes(_encode_png(cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)))
             Path(f"{stem}_{SUFFIXES['depth']}").write_bytes(_encode_png(depth))
