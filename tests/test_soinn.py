@@ -122,7 +122,7 @@ def _pair_extremes(net: LBSOINN) -> tuple[float, float, float, float]:
 
 
 @pytest.mark.parametrize("seed", [0, 1])
-def test_bounds_are_the_extremes_over_every_node_pair_ever(seed):
+def test_bounds_track_the_extremes_over_node_pairs(seed):
     X, y = blobs(seed, 300, spread=1.0)
     X += 8.0  # keep away from the origin so cosines are well conditioned
     net = LBSOINN(lambda_=50, denoise=False, load_ratio=2.0)
@@ -132,11 +132,15 @@ def test_bounds_are_the_extremes_over_every_node_pair_ever(seed):
         if net.n_nodes_ >= 2:
             lo_e, hi_e, lo_c, hi_c = _pair_extremes(net)
             seen = [min(seen[0], lo_e), max(seen[1], hi_e), min(seen[2], lo_c), max(seen[3], hi_c)]
+            got = np.array(net.bounds_)
             # float32 weights and dot products: distances agree to the rounding of the
             # squared norms, about sqrt(1e-7) times the norms (here ~10)
-            got = np.array(net.bounds_)
-            np.testing.assert_allclose(got[[0, 1]], seen[:2], rtol=1e-4, atol=5e-3)
-            np.testing.assert_allclose(got[[2, 3]], seen[2:], rtol=1e-4, atol=1e-6)
+            np.testing.assert_allclose(got[1], seen[1], rtol=1e-4)  # maxima: exact
+            np.testing.assert_allclose(got[3], seen[3], rtol=1e-4, atol=1e-6)
+            # minima: widen-only, never below any pair seen, and at most a neighbour's
+            # 1/(100 M) nudge above the smallest one (see _widen_after_move)
+            assert seen[0] - 5e-3 <= got[0] <= seen[0] * 1.02 + 5e-3
+            assert seen[2] - 1e-6 <= got[2] <= seen[2] * 1.05 + 1e-6
 
 
 def test_mini_batches_give_the_same_network_as_one_input_at_a_time():

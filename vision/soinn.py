@@ -32,11 +32,13 @@ Q2 distance bounds
     any two nodes in the network") and only ever widen: they are the extremes over every
     pair of nodes that existed after any learning step. Shrinking after deletions would
     rescale every distance at once (and the stored densities with it) for no gain in
-    stability. They are kept exact incrementally: a new node's distances to all nodes come
-    free with the search; for nodes that move, the triangle inequality through the input
-    (``|EU(w', j) - EU(x, j)| <= EU(x, w')``, and the same for the chordal distance on the
-    unit sphere, which orders like the cosine distance) selects the few nodes that could
-    set a new extreme, and only those distances are computed.
+    stability. They are kept incrementally, never with O(N^2) work: a new node's (input's
+    or load balancing's) distances to all nodes come free with the search or cost one
+    product; for a moving winner, the triangle inequality through the input selects the
+    few nodes that could set a new minimum and convexity the few that could set a new
+    maximum, and only those pairs are computed. The one approximation: a neighbour's
+    1/(100 M) nudge is not checked against every node for a new minimum (see
+    ``_widen_after_move`` for why).
 Q3 load balancing
     Load is the win count ``M``. Every ``lambda_`` inputs, in each class, the node with the
     largest ``M`` is split if ``M > load_ratio x`` its class mean and it has a neighbour:
@@ -174,7 +176,7 @@ class _Chunk:
     moved, so any row is always exact.
     """
 
-    def __init__(self, X: np.ndarray, W: np.ndarray, n: int):
+    def __init__(self, X: np.ndarray, W: np.ndarray, sq_nodes: np.ndarray, n: int):
         self.X = X
         self.sq = np.einsum("ij,ij->i", X, X)
         self.Q = X @ X.T
@@ -183,8 +185,17 @@ class _Chunk:
         self.EU = np.empty_like(self.P)
         self.CO = np.empty_like(self.P)
         if n:
-            self.P[:, :n] = X @ W[:n].T
-            self.refresh(np.arange(n), np.einsum("ij,ij->i", W[:n], W[:n]))
+            P, EU, CO = self.P[:, :n], self.EU[:, :n], self.CO[:, :n]
+            np.matmul(X, W[:n].T, out=P)
+            # the same maths as _eu_co, in place: this is the bulk of a chunk's set-up
+            np.multiply(P, -2.0, out=EU)
+            EU += self.sq[:, None]
+            EU += sq_nodes[None, :n]
+            np.maximum(EU, 0.0, out=EU)
+            np.sqrt(EU, out=EU)
+            np.multiply(P, 1.0 / np.maximum(np.sqrt(self.sq), 1e-30)[:, None], out=CO)
+            CO *= (1.0 / np.maximum(np.sqrt(sq_nodes[:n]), 1e-30))[None, :]
+            np.subtract(1.0, CO, out=CO)
 
     def refresh(self, cols: np.ndarray, sq_nodes: np.ndarray) -> None:
         eu, co = _eu_co(self.P[:, cols], self.sq[:, None], sq_nodes[None, :])
@@ -472,7 +483,7 @@ class LBSOINN:
 
     def _learn_chunk(self, X: np.ndarray, labels: list[int]) -> None:
         self._ensure_capacity(self._n + len(X))
-        chunk = _Chunk(X, self._W, self._n)
+        chunk = _Chunk(X, self._W, self._sq, self._n)
         alpha = self.alpha_
         for i, c in enumerate(labels):
             self._t += 1
@@ -569,20 +580,25 @@ class LBSOINN:
             del adj[j][a1]
 
     def _widen_after_move(self, chunk: _Chunk, i: int, moved: np.ndarray) -> None:
-        """Fold the distances of the moved nodes to every node into the bounds, exactly.
+        """Fold the distances of the moved nodes (winner first, then its neighbours) into the bounds.
 
         Pairs inside ``moved`` are computed directly. For the others, with x the input
         (the chunk row holds EU(x, j) and CO(x, j) for every node j) and w' = (1-e) w + e x:
 
-        * new minimum: ``EU(w', j) >= EU(x, j) - EU(x, w')`` (triangle inequality), and the
-          same for the chordal distance sqrt(2 CO) between directions; so only nodes j
-          within ``max EU(x, w')`` of the current minimum can set a new one;
-        * new maximum: ``EU(w', j) <= (1-e) EU(w, j) + e EU(x, j)`` (convexity) with
-          ``EU(w, j) <= EU_max`` before the move; so only nodes with ``EU(x, j) > EU_max``
-          can set a new one. The cosine bound follows the same way while ``CO_max <= 1``
-          (always so for non-negative features); beyond that every node is checked.
+        * maximum, for every moved node: ``EU(w', j) <= (1-e) EU(w, j) + e EU(x, j)``
+          (convexity) with ``EU(w, j) <= EU_max`` before the move, so only nodes with
+          ``EU(x, j) > EU_max`` can set a new maximum. The cosine bound follows the same way
+          while ``CO_max <= 1`` (always so for non-negative features); beyond that every node
+          is checked.
+        * minimum, for the winner: ``EU(w', j) >= EU(x, j) - EU(x, w')`` (triangle
+          inequality; the same for the chordal distance sqrt(2 CO)), and the winner is the
+          node nearest x, so only the few nodes within ``EU(x, w')`` of the minimum are
+          candidates. A neighbour's nudge (rate 1/(100 M)) is checked against the winner
+          and the other neighbours only: in high dimension distances concentrate, the
+          triangle filter keeps nearly every node for a neighbour, and checking them all
+          would double the cost of a step for a change of at most 1% of one distance.
 
-        Only the candidate pairs are computed, so a step costs O(N) plus O(candidates d).
+        Only candidate pairs are computed, so a step costs O(N) plus O(candidates x d).
         """
         bounds = self._bounds
         n = self._n
@@ -592,23 +608,21 @@ class LBSOINN:
             bounds.fold(eu[off], co[off])
         eu_x = chunk.EU[i, :n]
         co_x = chunk.CO[i, :n]
+        winner = moved[:1]
         slack = 1.0 + _FILTER_SLACK
-        r_eu = float(eu_x[moved].max()) * slack + _FILTER_SLACK
-        r_ch = math.sqrt(2.0 * max(float(co_x[moved].max()), 0.0)) * slack + _FILTER_SLACK
+        r_eu = float(eu_x[winner[0]]) * slack + _FILTER_SLACK
+        r_ch = math.sqrt(2.0 * max(float(co_x[winner[0]]), 0.0)) * slack + _FILTER_SLACK
         co_near = (math.sqrt(2.0 * max(bounds.co_lo, 0.0)) + r_ch) ** 2 / 2.0
+        near = (eu_x < bounds.eu_lo + r_eu) | (co_x < co_near)
+        near[moved] = False
         co_far = bounds.co_hi / slack - _FILTER_SLACK if bounds.co_hi <= 1.0 else -math.inf
-        mask = (eu_x < bounds.eu_lo + r_eu) | (co_x < co_near)
-        mask |= (eu_x > bounds.eu_hi / slack - _FILTER_SLACK) | (co_x > co_far)
-        mask[moved] = False
-        cand = np.flatnonzero(mask)
-        if 4 * cand.size > n:  # most nodes: one product with all rows beats gathering them
-            eu, co = self._node_distances_block(moved, None)
-            eu[np.arange(len(moved)), moved] = eu[np.arange(len(moved)), (moved + 1) % n]
-            co[np.arange(len(moved)), moved] = co[np.arange(len(moved)), (moved + 1) % n]
-            bounds.fold(eu, co)
-        elif cand.size:
-            eu, co = self._node_distances_block(moved, cand)
-            bounds.fold(eu, co)
+        far = (eu_x > bounds.eu_hi / slack - _FILTER_SLACK) | (co_x > co_far)
+        far[moved] = False
+        for rows, mask in ((winner, near), (moved, far)):
+            cand = np.flatnonzero(mask)
+            if cand.size:
+                eu, co = self._node_distances_block(rows, cand)
+                bounds.fold(eu, co)
 
     def _node_distances_block(self, rows: np.ndarray, cols: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         """EU and CO between nodes ``rows`` and nodes ``cols`` (all nodes when None)."""
@@ -684,14 +698,14 @@ class LBSOINN:
         if not doomed.any():
             return
         labels = self._label[:n]
-        C = len(self._classes)
-        survivors = np.bincount(labels[~doomed], minlength=C)
-        for c in np.flatnonzero(survivors < self.min_class_nodes).tolist():
-            cand = np.flatnonzero(doomed & (labels == c))
-            spare = self.min_class_nodes - survivors[c]
-            # keep the densest, then the most used, then the oldest candidates
-            best = cand[np.lexsort((cand, -self._wins[cand], -h[cand]))[:spare]]
-            doomed[best] = False
+        need = np.maximum(self.min_class_nodes - np.bincount(labels[~doomed], minlength=len(self._classes)), 0)
+        if need.any():
+            # spare, per class, the densest doomed nodes (then the most used, then the oldest)
+            cand = np.flatnonzero(doomed & (need[labels] > 0))
+            cand = cand[np.lexsort((cand, -self._wins[cand], -h[cand], labels[cand]))]
+            cls = labels[cand]
+            first = np.searchsorted(cls, cls)  # position of each class's first candidate
+            doomed[cand[np.arange(len(cand)) - first < need[cls]]] = False
         for r in np.flatnonzero(doomed)[::-1].tolist():  # descending: the last row is never doomed
             self._swap_remove(r)
 

@@ -1,0 +1,88 @@
+"""LB-SOINN speed and accuracy (issue 3). Prints its figures; the last line is JSON.
+
+* learning throughput (samples/s) at d = 1280 once the network holds about 2000 nodes,
+  on synthetic CNN-like features (non-negative; 100 classes, each a 6-d manifold of views
+  plus noise), with the default settings;
+* latency of classifying one 30-view object against that network;
+* accuracy on scikit-learn's digits (online, one pass, 70/30 stratified held-out split),
+  with and without denoising, beside scikit-learn's 1-nearest-neighbour on the same split
+  and the published ESOINN figure (94.3% on optdigits, Shen et al. 2007).
+
+Run: .venv/bin/python benchmarks/soinn.py
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from vision.soinn import LBSOINN  # noqa: E402
+
+D, CLASSES, MANIFOLD = 1280, 100, 6
+
+
+def synthetic_stream(rng: np.random.Generator, centres: np.ndarray, axes: np.ndarray, n: int):
+    y = rng.integers(0, CLASSES, n)
+    z = rng.normal(0, 1, (n, MANIFOLD)).astype(np.float32)
+    X = centres[y] + np.einsum("nk,nkd->nd", z, axes[y]) + rng.normal(0, 0.02, (n, D)).astype(np.float32)
+    return np.maximum(X, 0), y
+
+
+def speed() -> dict[str, float]:
+    rng = np.random.default_rng(0)
+    centres = rng.gamma(2.0, 0.25, (CLASSES, D)).astype(np.float32)
+    axes = (rng.normal(0, 1, (CLASSES, MANIFOLD, D)) * 0.08).astype(np.float32)
+    net = LBSOINN()
+    while net.n_nodes_ < 1900:  # grow to about 2000 nodes first
+        net.partial_fit(*synthetic_stream(rng, centres, axes, 5000))
+    X, y = synthetic_stream(rng, centres, axes, 20_000)
+    nodes_before = net.n_nodes_
+    start = time.perf_counter()
+    net.partial_fit(X, y)
+    learn_s = time.perf_counter() - start
+    obj, _ = synthetic_stream(rng, centres, axes, 30)
+    net.classify_object(obj)  # warm caches
+    times = []
+    for _ in range(200):
+        t = time.perf_counter()
+        net.classify_object(obj)
+        times.append(time.perf_counter() - t)
+    return {
+        "learn_samples_per_s": len(X) / learn_s,
+        "nodes_during_learning": (nodes_before + net.n_nodes_) / 2,
+        "nodes_after": net.n_nodes_,
+        "classify_30_views_ms_median": 1e3 * float(np.median(times)),
+        "classify_30_views_ms_p90": 1e3 * float(np.percentile(times, 90)),
+    }
+
+
+def digits() -> dict[str, float]:
+    from sklearn.datasets import load_digits
+    from sklearn.model_selection import train_test_split
+    from sklearn.neighbors import KNeighborsClassifier
+
+    X, y = load_digits(return_X_y=True)
+    Xtr, Xte, ytr, yte = train_test_split(X.astype(np.float32), y, test_size=0.3, random_state=0, stratify=y)
+    out = {"digits_1nn": KNeighborsClassifier(1).fit(Xtr, ytr).score(Xte, yte), "esoinn_published_optdigits": 0.943}
+    for name, kw in (("digits_lbsoinn_default", {}), ("digits_lbsoinn_no_denoise", {"denoise": False})):
+        net = LBSOINN(**kw).partial_fit(Xtr, ytr)
+        out[name] = float((net.predict(Xte) == yte).mean())
+        out[name + "_nodes"] = net.n_nodes_
+    return out
+
+
+def main() -> None:
+    figures = {**speed(), **digits()}
+    for key, value in figures.items():
+        print(f"{key:34s} {value:.4g}" if isinstance(value, float) else f"{key:34s} {value}")
+    print(json.dumps({k: round(v, 4) if isinstance(v, float) else v for k, v in figures.items()}))
+
+
+if __name__ == "__main__":
+    main()
