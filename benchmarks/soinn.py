@@ -1,8 +1,9 @@
 """LB-SOINN speed and accuracy (issue 3). Prints its figures; the last line is JSON.
 
 * learning throughput (samples/s) at d = 1280 once the network holds about 2000 nodes,
-  on synthetic CNN-like features (non-negative; 100 classes, each a 6-d manifold of views
-  plus noise), with the default settings;
+  on synthetic CNN-like features (non-negative; 700 classes, each a 6-d manifold of views
+  plus noise; with the default settings the denoising guard then holds ~2000 nodes),
+  as wall-clock rate and as rate per CPU-second (the machine is shared: both are printed);
 * latency of classifying one 30-view object against that network;
 * accuracy on scikit-learn's digits (online, one pass, 70/30 stratified held-out split),
   with and without denoising, beside scikit-learn's 1-nearest-neighbour on the same split
@@ -24,7 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from vision.soinn import LBSOINN  # noqa: E402
 
-D, CLASSES, MANIFOLD = 1280, 100, 6
+D, CLASSES, MANIFOLD, SPREAD = 1280, 700, 6, 0.15
 
 
 def synthetic_stream(rng: np.random.Generator, centres: np.ndarray, axes: np.ndarray, n: int):
@@ -37,15 +38,15 @@ def synthetic_stream(rng: np.random.Generator, centres: np.ndarray, axes: np.nda
 def speed() -> dict[str, float]:
     rng = np.random.default_rng(0)
     centres = rng.gamma(2.0, 0.25, (CLASSES, D)).astype(np.float32)
-    axes = (rng.normal(0, 1, (CLASSES, MANIFOLD, D)) * 0.08).astype(np.float32)
+    axes = (rng.normal(0, 1, (CLASSES, MANIFOLD, D)) * SPREAD).astype(np.float32)
     net = LBSOINN()
-    while net.n_nodes_ < 1900:  # grow to about 2000 nodes first
-        net.partial_fit(*synthetic_stream(rng, centres, axes, 5000))
-    X, y = synthetic_stream(rng, centres, axes, 20_000)
+    for _ in range(5):  # grow to about 2000 nodes first
+        net.partial_fit(*synthetic_stream(rng, centres, axes, 2000))
+    X, y = synthetic_stream(rng, centres, axes, 10_000)
     nodes_before = net.n_nodes_
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     net.partial_fit(X, y)
-    learn_s = time.perf_counter() - start
+    learn_s, learn_cpu = time.perf_counter() - start, time.process_time() - cpu
     obj, _ = synthetic_stream(rng, centres, axes, 30)
     net.classify_object(obj)  # warm caches
     times = []
@@ -55,6 +56,7 @@ def speed() -> dict[str, float]:
         times.append(time.perf_counter() - t)
     return {
         "learn_samples_per_s": len(X) / learn_s,
+        "learn_samples_per_cpu_s": len(X) / learn_cpu,
         "nodes_during_learning": (nodes_before + net.n_nodes_) / 2,
         "nodes_after": net.n_nodes_,
         "classify_30_views_ms_median": 1e3 * float(np.median(times)),

@@ -105,6 +105,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from threadpoolctl import ThreadpoolController
 
 from robotio.atomic import FormatError, atomic_write_bytes
 
@@ -116,6 +117,23 @@ _ARRAYS = ("weights", "labels", "wins", "points", "sum_eu", "sum_co", "periods",
 # A (relative) safety margin for the triangle-inequality filters: float32 distances are
 # rounded, and a pair that is only *nearly* excluded is cheaper to check than to miss.
 _FILTER_SLACK = 1e-5
+
+
+_BLAS: ThreadpoolController | None = None
+
+
+def _one_blas_thread() -> Any:
+    """A context with BLAS limited to one thread, for learning.
+
+    Learning is mostly many small products (a few rows, or one row against all nodes),
+    where BLAS threads only add synchronisation: with two threads, learning ran four
+    times slower on a busy 2-core machine (measured); on an idle one the chunk's big
+    product would gain about 2x, a small share of a step. Prediction keeps every thread.
+    """
+    global _BLAS
+    if _BLAS is None:
+        _BLAS = ThreadpoolController()
+    return _BLAS.limit(limits=1, user_api="blas")
 
 
 @dataclass(frozen=True)
@@ -466,6 +484,11 @@ class LBSOINN:
             self._d = X.shape[1]
             self._alloc(self._d, 16)
         labels = self._label_indices(y, len(X))  # validate before changing anything
+        with _one_blas_thread():
+            self._learn(X, labels)
+        return self
+
+    def _learn(self, X: np.ndarray, labels: list[int]) -> None:
         start = 0
         while start < len(X):
             # a chunk never crosses a period boundary, so periodic passes see a clean state
@@ -474,7 +497,6 @@ class LBSOINN:
             start += size
             if self._t % self.lambda_ == 0:
                 self._periodic()
-        return self
 
     def fit(self, X: Any, y: Any) -> LBSOINN:
         """Forget everything, then learn ``X`` in one pass."""
@@ -484,6 +506,11 @@ class LBSOINN:
     def _learn_chunk(self, X: np.ndarray, labels: list[int]) -> None:
         self._ensure_capacity(self._n + len(X))
         chunk = _Chunk(X, self._W, self._sq, self._n)
+        self._learn_inputs(chunk, labels)
+        self._fresh[: self._n] = -1
+        self._version += 1
+
+    def _learn_inputs(self, chunk: _Chunk, labels: list[int]) -> None:
         alpha = self.alpha_
         for i, c in enumerate(labels):
             self._t += 1
@@ -503,8 +530,6 @@ class LBSOINN:
                 self._insert(chunk, i, c)
             else:
                 self._update(chunk, i, c, a1, a2)
-        self._fresh[: self._n] = -1
-        self._version += 1
 
     def _threshold(self, node: int, chunk: _Chunk, a: float, b: float) -> float:
         """Similarity threshold (ESOINN eq. 1-2 with D): the largest D to a neighbour, or,
@@ -747,18 +772,28 @@ class LBSOINN:
         present = sizes > 0  # every class keeps nodes (denoising guard), but be safe
         a, b, c = self._bounds.mix(self.alpha_)
         W = self._W[: self._n]
-        sq_w = self._sq[: self._n][None, :]
+        sq_w = self._sq[: self._n]
+        inv_w = 1.0 / np.maximum(np.sqrt(sq_w), 1e-30)
         out = np.empty((len(X), len(self._classes)))
         for start in range(0, len(X), self.batch_size):
             block = X[start : start + self.batch_size]
-            sq_x = np.einsum("ij,ij->i", block, block)[:, None]
-            eu, co = _eu_co(block @ W.T, sq_x, sq_w)
-            D = eu
+            sq_x = np.einsum("ij,ij->i", block, block)
+            # eq. (3) in place (this is the latency of classifying an object's views):
+            # D = a EU + b CO + c = a EU - b cos + (b + c)
+            dots = block @ W.T
+            D = np.multiply(dots, -2.0)
+            D += sq_x[:, None]
+            D += sq_w[None, :]
+            np.maximum(D, 0.0, out=D)
+            np.sqrt(D, out=D)
             D *= a
-            D += b * co
-            D += c
+            dots *= (b / np.maximum(np.sqrt(sq_x), 1e-30))[:, None]
+            dots *= inv_w[None, :]
+            D -= dots
+            D += b + c
             np.maximum(D, self.distance_floor, out=D)
-            score = (1.0 / D.astype(np.float64)) @ onehot
+            np.reciprocal(D, out=D)
+            score = (D @ onehot).astype(np.float64)  # eq. (1): sum of inverse distances per class
             score[:, present] /= sizes[present]
             score[:, ~present] = 0.0
             out[start : start + len(block)] = score / score.sum(axis=1, keepdims=True)
@@ -773,7 +808,7 @@ class LBSOINN:
 
     def classify_object(self, views: Any) -> ObjectVote:
         """Label an object from its views by voting (see Q10 in the module docstring)."""
-        proba = self.predict_proba(self._check_X(views, "views"))
+        proba = self.predict_proba(views)
         if proba.shape[1] == 0 or len(proba) == 0:
             return ObjectVote(None, 0.0, {})
         votes = np.bincount(proba.argmax(axis=1), minlength=proba.shape[1])
