@@ -40,12 +40,12 @@ Q2 distance bounds
     1/(100 M) nudge is not checked against every node for a new minimum (see
     ``_widen_after_move`` for why).
 Q3 load balancing
-    Load is the win count ``M``. Every ``lambda_`` inputs, in each class, the node with the
-    largest ``M`` is split if ``M > load_ratio x`` its class mean and it has a neighbour:
-    a node is inserted halfway to its busiest neighbour (the port's rule, decay
-    ``1 - 1/(2d)`` included). The port only looks at the single busiest node of the whole
-    network, which starves every class but the most frequent; one split per class per
-    period keeps each class balanced and bounds the growth.
+    Load is the win count ``M``. Every ``lambda_`` inputs the node with the largest ``M``
+    is split if ``M > load_ratio x`` the mean of its class and it has a neighbour: a node
+    is inserted halfway to its busiest neighbour, both loads decay by ``1 - 1/(2d)`` (the
+    port's rule, one insertion per period). We also tried one split per class per period:
+    on digits it added ten times the nodes and cost a point of accuracy, because an edge
+    may span a gap and its midpoint then lands near another class.
 Q4 neighbour learning rate
     ``1 / (100 M_winner)`` as in the ESOINN paper (the Python ports use the neighbour's
     own count, a deviation from the paper).
@@ -525,30 +525,31 @@ class LBSOINN:
             d_row[a1] = np.inf
             a2 = int(d_row.argmin())
             d2 = float(d_row[a2])
-            if (c != self._label[a1] or d1 > self._threshold(a1, chunk, a, b)
-                    or d2 > self._threshold(a2, chunk, a, b)):
+            if (c != self._label[a1] or self._beyond_threshold(d1, a1, chunk, i, a, b)
+                    or self._beyond_threshold(d2, a2, chunk, i, a, b)):
                 self._insert(chunk, i, c)
             else:
                 self._update(chunk, i, c, a1, a2)
 
-    def _threshold(self, node: int, chunk: _Chunk, a: float, b: float) -> float:
-        """Similarity threshold (ESOINN eq. 1-2 with D): the largest D to a neighbour, or,
-        for an isolated node, the smallest D to any other node. The constant of D is left
-        out on both sides of every comparison."""
+    def _beyond_threshold(self, dist: float, node: int, chunk: _Chunk, i: int, a: float, b: float) -> bool:
+        """Whether input ``i``, at distance ``dist`` from ``node``, is beyond its similarity
+        threshold (ESOINN eq. 1-2 with D): the largest D to a neighbour or, for an isolated
+        node, the smallest D to any other node. D's constant is left out on both sides."""
         nbrs = self._adj[node]
         if nbrs:
             idx = np.fromiter(nbrs, dtype=np.int64, count=len(nbrs))
             eu, co = self._node_distances(node, idx)
-            return float((a * eu + b * co).max())
+            return dist > float((a * eu + b * co).max())
         n = self._n
         row = int(self._fresh[node])
         if row >= 0:  # the node still sits on a chunk input: its distances are known
             d_row = a * chunk.EU[row, :n] + b * chunk.CO[row, :n]
-        else:
-            eu, co = self._node_distances(node, None)
-            d_row = a * eu + b * co
+            d_row[node] = np.inf
+            return dist > float(d_row.min())
+        eu, co = self._node_distances(node, None)
+        d_row = a * eu + b * co
         d_row[node] = np.inf
-        return float(d_row.min())
+        return dist > float(d_row.min())
 
     def _node_distances(self, node: int, others: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         """EU and CO between node ``node`` and nodes ``others`` (all nodes when None)."""
@@ -668,22 +669,16 @@ class LBSOINN:
         self._version += 1
 
     def _balance_load(self) -> None:
-        """In each class, split the busiest node if it wins ``load_ratio`` x the class mean."""
+        """Split the busiest node if it wins more than ``load_ratio`` x its class's mean."""
         n = self._n
         if n < 2:
             return
-        labels = self._label[:n]
         wins = self._wins[:n]
-        counts = np.bincount(labels, minlength=len(self._classes))
-        means = np.bincount(labels, weights=wins, minlength=len(self._classes)) / np.maximum(counts, 1)
-        order = np.lexsort((-wins, labels))  # by class, busiest first
-        firsts = order[np.r_[0, np.flatnonzero(np.diff(labels[order])) + 1]]
-        decay = 1.0 - 1.0 / (2.0 * self._d)
-        for q in firsts.tolist():
-            if wins[q] <= self.load_ratio * means[labels[q]] or not self._adj[q]:
-                continue
-            f = max(self._adj[q], key=lambda j: (self._wins[j], -j))
-            self._split(q, f, decay)
+        labels = self._label[:n]
+        q = int(wins.argmax())
+        if wins[q] > self.load_ratio * float(wins[labels == labels[q]].mean()) and self._adj[q]:
+            f = max(self._adj[q], key=lambda j: (self._wins[j], -j))  # busiest neighbour
+            self._split(q, f, 1.0 - 1.0 / (2.0 * self._d))
 
     def _split(self, q: int, f: int, decay: float) -> None:
         self._ensure_capacity(self._n + 1)
