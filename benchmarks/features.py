@@ -32,15 +32,18 @@ from vision.datasets.synthetic import world_matches  # noqa: E402
 from vision.features import FeatureExtractor  # noqa: E402
 
 
-def timed(fn, repeats: int) -> float:
-    """Median wall time of ``fn`` over ``repeats`` runs (after one warm-up run)."""
-    fn()
-    times = []
+def timed_together(fns: dict, repeats: int) -> dict:
+    """Median wall time of each function; the runs are interleaved so that every one of them
+    sees the same background load (this machine's cores are shared)."""
+    for fn in fns.values():
+        fn()  # warm-up
+    times: dict = {name: [] for name in fns}
     for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+        for name, fn in fns.items():
+            start = time.perf_counter()
+            fn()
+            times[name].append(time.perf_counter() - start)
+    return {name: statistics.median(t) for name, t in times.items()}
 
 
 def benchmark_views() -> tuple[RGBDDataset, list]:
@@ -66,14 +69,20 @@ def main() -> int:
     rng = np.random.default_rng(0)
     chosen = [per_object[i] for i in rng.choice(len(per_object), size=min(args.objects, len(per_object)),
                                                  replace=False)]
-    object_files = list(rng.choice(np.array(chosen[0], dtype=object), size=30, replace=len(chosen[0]) < 30))
+    # One typical object (a mug, about 100 px like Washington's crops) for the 30-view figures.
+    names = list(dataset.instances)
+    mug = per_object[names.index("coffee_mug_1")] if "coffee_mug_1" in names else per_object[0]
+    object_files = list(rng.choice(np.array(mug, dtype=object), size=30, replace=len(mug) < 30))
     object_views = [f.read() for f in object_files]
     inputs, _ = extractor.prepare(object_views)
 
-    bare = timed(lambda: extractor.embed(inputs), args.repeats)
-    from_arrays = timed(lambda: extractor.features(object_views), args.repeats)
-    preprocess = timed(lambda: extractor.prepare(object_views), args.repeats)
-    from_files = timed(lambda: extractor.features([f.read() for f in object_files]), args.repeats)
+    medians = timed_together({
+        "bare": lambda: extractor.embed(inputs),
+        "arrays": lambda: extractor.features(object_views),
+        "prepare": lambda: extractor.prepare(object_views),
+        "files": lambda: extractor.features([f.read() for f in object_files]),
+    }, args.repeats)
+    bare, from_arrays, preprocess, from_files = (medians[k] for k in ("bare", "arrays", "prepare", "files"))
 
     sustained_files = [f for views in chosen for f in views[:30]]
     start = time.perf_counter()

@@ -290,6 +290,7 @@ def generate_world(out: str | Path, spec: WorldSpec = WorldSpec(), workers: int 
     jobs, identity = _plan(spec)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    tmp.chmod(0o755)  # mkdtemp makes it private; the world is shared data
     try:
         root = tmp / DATASET_FOLDER
         tasks = [(root, spec.seed, c, s, n, spec.frames, spec.elevations) for c, s, n in jobs]
