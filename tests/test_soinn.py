@@ -315,6 +315,9 @@ def test_load_refuses_a_file_that_is_not_a_network(tmp_path):
         LBSOINN.load(tmp_path / "x.npz")
     with pytest.raises(FormatError, match="file not found"):
         LBSOINN.load(tmp_path / "missing.npz")
+    np.save(tmp_path / "array.npy", np.zeros(3))
+    with pytest.raises(FormatError, match="not an .npz archive"):
+        LBSOINN.load(tmp_path / "array.npy")
 
 
 def test_load_refuses_nan_weights(saved):

@@ -848,7 +848,10 @@ class LBSOINN:
         """Read a network written by :meth:`save`; anything malformed raises FormatError."""
         p = Path(path)
         try:
-            with np.load(p, allow_pickle=False) as archive:
+            archive = np.load(p, allow_pickle=False)
+            if not isinstance(archive, np.lib.npyio.NpzFile):
+                raise ValueError("a single array, not an .npz archive")
+            with archive:
                 arrays = {key: archive[key] for key in archive.files}
         except FileNotFoundError:
             raise FormatError(f"{p}: file not found") from None
