@@ -84,7 +84,12 @@ Speed: learning works on mini-batches ("chunks", never crossing a period boundar
 A chunk's dot products with every node come from one matrix product; whenever a node
 is created or moved inside the chunk its column is corrected from the chunk's own Gram
 matrix, which is exact because every move is a convex combination of the node and the
-input. So the result does not depend on ``batch_size`` (up to float rounding).
+input. So the result does not depend on ``batch_size`` (up to float rounding). Per input
+the remaining work is O(N) on the chunk row plus O(degree x d); an isolated winner's
+threshold (its nearest node) costs one product with all nodes. Node arrays grow by
+doubling; edges are per-node dicts, so neighbour lookups are O(degree) and a deletion
+(swap with the last node) is O(degree + d). No node-by-node Gram matrix is kept: its
+column updates alone cost more than the rest of a step (measured).
 
 Saved format (``save``/``load``): a NumPy ``.npz`` archive (zip of ``.npy`` arrays, read
 with ``allow_pickle=False``) holding ``meta`` (a JSON string: format ``"lbsoinn"``,
