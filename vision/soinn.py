@@ -122,6 +122,8 @@ _ARRAYS = ("weights", "labels", "wins", "points", "sum_eu", "sum_co", "periods",
 # A (relative) safety margin for the triangle-inequality filters: float32 distances are
 # rounded, and a pair that is only *nearly* excluded is cheaper to check than to miss.
 _FILTER_SLACK = 1e-5
+# Nodes nearest the input tried first as an isolated node's nearest node (see _beyond_threshold).
+_PROBES = 8
 
 
 _BLAS: ThreadpoolController | None = None
@@ -530,16 +532,18 @@ class LBSOINN:
             d_row[a1] = np.inf
             a2 = int(d_row.argmin())
             d2 = float(d_row[a2])
-            if (c != self._label[a1] or self._beyond_threshold(d1, a1, chunk, i, a, b)
-                    or self._beyond_threshold(d2, a2, chunk, i, a, b)):
+            if (c != self._label[a1] or self._beyond_threshold(d1, a1, a2, d_row, chunk, a, b)
+                    or self._beyond_threshold(d2, a2, a1, d_row, chunk, a, b)):
                 self._insert(chunk, i, c)
             else:
                 self._update(chunk, i, c, a1, a2)
 
-    def _beyond_threshold(self, dist: float, node: int, chunk: _Chunk, i: int, a: float, b: float) -> bool:
-        """Whether input ``i``, at distance ``dist`` from ``node``, is beyond its similarity
+    def _beyond_threshold(self, dist: float, node: int, other: int, d_row: np.ndarray, chunk: _Chunk,
+                          a: float, b: float) -> bool:
+        """Whether an input at distance ``dist`` from ``node`` is beyond its similarity
         threshold (ESOINN eq. 1-2 with D): the largest D to a neighbour or, for an isolated
-        node, the smallest D to any other node. D's constant is left out on both sides."""
+        node, the smallest D to any other node. D's constant is left out on both sides.
+        ``other`` is the other winner, ``d_row`` the input's distances to all nodes."""
         nbrs = self._adj[node]
         if nbrs:
             idx = np.fromiter(nbrs, dtype=np.int64, count=len(nbrs))
@@ -551,6 +555,17 @@ class LBSOINN:
             d_row = a * chunk.EU[row, :n] + b * chunk.CO[row, :n]
             d_row[node] = np.inf
             return dist > float(d_row.min())
+        # An isolated node's threshold is its distance to its nearest node, so at most its
+        # distance to any node: if the input is farther than the other winner, one of its
+        # neighbours or one of the input's nearest nodes, it is beyond, and no pass over
+        # every node is needed.
+        probes = {other, *self._adj[other]}
+        if n > _PROBES:
+            probes.update(np.argpartition(d_row, _PROBES)[:_PROBES].tolist())
+        probes.discard(node)
+        eu, co = self._node_distances(node, np.fromiter(probes, dtype=np.int64, count=len(probes)))
+        if dist > float((a * eu + b * co).min()):
+            return True
         eu, co = self._node_distances(node, None)
         d_row = a * eu + b * co
         d_row[node] = np.inf
@@ -718,7 +733,7 @@ class LBSOINN:
             return
         h = self.densities_()
         mean_h = float(h.mean())
-        deg = np.fromiter((len(a) for a in self._adj), dtype=np.int64, count=n)
+        deg = np.fromiter(map(len, self._adj), dtype=np.int64, count=n)
         doomed = (deg == 0) | ((deg == 1) & (h < self.c2 * mean_h)) | ((deg == 2) & (h < self.c1 * mean_h))
         if not doomed.any():
             return
