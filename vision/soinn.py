@@ -130,12 +130,14 @@ _BLAS: ThreadpoolController | None = None
 
 
 def _one_blas_thread() -> Any:
-    """A context with BLAS limited to one thread, for learning.
+    """A context with BLAS limited to one thread (learning and prediction).
 
     Learning is mostly many small products (a few rows, or one row against all nodes),
-    where BLAS threads only add synchronisation: with two threads, learning ran four
-    times slower on a busy 2-core machine (measured); on an idle one the chunk's big
-    product would gain about 2x, a small share of a step. Prediction keeps every thread.
+    and an object's 30 views against 2000 nodes is a small product too; there BLAS
+    threads mostly add synchronisation. On this busy 2-core machine (measured): learning
+    ran 2-4x faster with one thread, and a 30-view classification took a median of 7.6 ms
+    with one thread against 44 ms with two (their best cases: 3.4 and 2.6 ms). The robot
+    runs its CNN beside the memory, so the busy case is the one that counts.
     """
     global _BLAS
     if _BLAS is None:
@@ -349,7 +351,7 @@ class LBSOINN:
         self._bounds = _Bounds()
         self._adj: list[dict[int, int]] = []
         self._alloc(0, 16)
-        self._onehot_cache: tuple[int, np.ndarray, np.ndarray] | None = None
+        self._groups_cache: tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._version = 0  # bumped by every change of nodes or labels (invalidates caches)
 
     def _alloc(self, d: int, cap: int) -> None:
@@ -766,25 +768,32 @@ class LBSOINN:
         self._n = last
 
     # -------------------------------------------------------------- prediction
-    def _class_matrix(self) -> tuple[np.ndarray, np.ndarray]:
-        """One-hot node-to-class matrix and class sizes (cached until the network changes)."""
-        cache = self._onehot_cache
+    def _class_groups(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Nodes ordered by class, where each class's run starts, which classes have
+        nodes, and how many (cached until the network changes). Summing runs is O(N) per
+        sample, where a one-hot product would be O(N x classes)."""
+        cache = self._groups_cache
         if cache is None or cache[0] != self._version:
-            C = len(self._classes)
-            onehot = np.zeros((self._n, C), dtype=np.float32)
-            onehot[np.arange(self._n), self._label[: self._n]] = 1.0
-            sizes = onehot.sum(axis=0)
-            cache = (self._version, onehot, sizes)
-            self._onehot_cache = cache
-        return cache[1], cache[2]
+            labels = self._label[: self._n]
+            order = np.argsort(labels, kind="stable")
+            sorted_labels = labels[order]
+            starts = np.flatnonzero(np.r_[True, sorted_labels[1:] != sorted_labels[:-1]])
+            present = sorted_labels[starts]
+            sizes = np.diff(np.r_[starts, len(order)]).astype(np.float64)
+            cache = (self._version, order, starts, present, sizes)
+            self._groups_cache = cache
+        return cache[1], cache[2], cache[3], cache[4]
 
     def predict_proba(self, X: Any) -> np.ndarray:
         """Confidence of eq. (1)-(2) per sample and class, columns in :attr:`classes_` order."""
         X = self._check_X(X)
         if self._n == 0:
             return np.zeros((len(X), 0))
-        onehot, sizes = self._class_matrix()
-        present = sizes > 0  # every class keeps nodes (denoising guard), but be safe
+        with _one_blas_thread():
+            return self._confidences(X)
+
+    def _confidences(self, X: np.ndarray) -> np.ndarray:
+        order, starts, present, sizes = self._class_groups()
         a, b, c = self._bounds.mix(self.alpha_)
         W = self._W[: self._n]
         sq_w = self._sq[: self._n]
@@ -808,9 +817,11 @@ class LBSOINN:
             D += b + c
             np.maximum(D, self.distance_floor, out=D)
             np.reciprocal(D, out=D)
-            score = (D @ onehot).astype(np.float64)  # eq. (1): sum of inverse distances per class
-            score[:, present] /= sizes[present]
-            score[:, ~present] = 0.0
+            # eq. (1): mean inverse distance per class; a class without nodes scores 0
+            # (denoising never empties a class, but a loaded file might)
+            means = np.add.reduceat(D[:, order], starts, axis=1).astype(np.float64) / sizes
+            score = np.zeros((len(block), len(self._classes)))
+            score[:, present] = means
             out[start : start + len(block)] = score / score.sum(axis=1, keepdims=True)
         return out
 
