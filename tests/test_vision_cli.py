@@ -32,25 +32,39 @@ def test_generate_reuses_an_up_to_date_world(world):
     assert again.returncode == 0 and json.loads(again.stdout)["reused"] is True
 
 
-def test_features_teach_classify(world, tmp_path):
-    cache = tmp_path / "cache"
-    out = vision("features", world, "--cache", cache)
-    assert out.returncode == 0, out.stderr
-    summary = json.loads(out.stdout)
-    assert summary["computed_views"] == 2 * (3 + 2) and summary["dim"] == 1280  # 6 views: 50% + 25%
-    assert json.loads(vision("features", world, "--cache", cache).stdout)["computed_views"] == 0
-
-    memory = tmp_path / "memory.npz"
+def teach_lime_and_can(world, memory):
     lime = world / "rgbd-dataset/lime/lime_1"
     can = world / "rgbd-dataset/soda_can/soda_can_1"
     for label, folder in (("lime", lime), ("soda can", can)):
         taught = vision("teach", "--memory", memory, label, folder)
         assert taught.returncode == 0, taught.stderr
     assert json.loads(taught.stdout)["classes"] == ["lime", "soda_can"]
+    return lime, can
+
+
+def test_features_are_extracted_and_cached(world, tmp_path):
+    out = vision("features", world, "--cache", tmp_path / "cache")
+    assert out.returncode == 0, out.stderr
+    summary = json.loads(out.stdout)
+    assert summary["computed_views"] == 2 * (3 + 2) and summary["dim"] == 1280  # 6 views: 50% + 25%
+
+
+def test_teach_then_classify_a_folder_of_views(world, tmp_path):
+    memory = tmp_path / "memory.npz"
+    _, can = teach_lime_and_can(world, memory)
     result = vision("classify", "--memory", memory, "--json", can)
     assert result.returncode == 0, result.stderr
     answer = json.loads(result.stdout)
     assert answer["label"] == "soda_can" and answer["views"] == 6 and answer["confidence"] > 0.5
+
+
+@pytest.mark.slow
+def test_cached_features_are_not_recomputed_and_one_image_classifies(world, tmp_path):
+    cache = tmp_path / "cache"
+    assert vision("features", world, "--cache", cache).returncode == 0
+    assert json.loads(vision("features", world, "--cache", cache).stdout)["computed_views"] == 0
+    memory = tmp_path / "memory.npz"
+    lime, _ = teach_lime_and_can(world, memory)
     one = vision("classify", "--memory", memory, lime / "lime_1_1_1_crop.png",
                  "--depth", lime / "lime_1_1_1_depthcrop.png")
     assert one.returncode == 0 and one.stdout.startswith("lime")
