@@ -18,6 +18,7 @@ generates it once under the data folder and reuses it while its manifest
 
 from __future__ import annotations
 
+import fcntl
 import os
 import shutil
 import tempfile
@@ -346,6 +347,11 @@ def ensure_world(data_dir: str | Path, spec: WorldSpec = WorldSpec(), workers: i
     """The world's dataset root (``.../rgbd-dataset``), generating it on first use."""
     out = Path(data_dir) / world_folder_name(spec)
     if not world_matches(out, spec):
-        generate_world(out, spec, workers, show_progress)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        # Several experiments may start at once: one generates, the others wait for it.
+        with open(out.parent / f".{out.name}.lock", "w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            if not world_matches(out, spec):
+                generate_world(out, spec, workers, show_progress)
     return out / DATASET_FOLDER
 
