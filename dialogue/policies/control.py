@@ -19,8 +19,8 @@ Penalties (the *Penal* of R_glob = 10 - Cost - Penal), sizes in
 * incoherent: acknowledging when nothing was taught, saying "I don't know" or
   informing when nobody asked, or asking / guessing / informing again once the
   label was taught;
-* wild guess: offering a label (polar, inform) with cStatus 0, i.e. confidence
-  under 0.5. The paper's learner asks a WH-question then and guesses only
+* wild guess: offering a label (polar, inform, or "yes" to the tutor's "is this
+  an X?") with cStatus 0, i.e. confidence under 0.5. The paper's learner asks a WH-question then and guesses only
   otherwise (section 3.3.2); as in Yu et al. (2016), who price corrections high
   to penalise confident errors, a guess the learner itself does not believe
   spends the tutor's trust. Without it, with correction priced as an inform,
@@ -88,8 +88,12 @@ def realise_action(state: InformationState, action: str) -> tuple[Act, ...]:
     if action == "listen":
         return (Act.of("listen"),)
     if action == "ack":
-        # Echo the taught label ("okay, an apple"); with nothing taught it is a bare "okay".
-        return (Act.of("ack", **{attr: state.taught}),) if state.taught else (Act.of("ack"),)
+        # Echo the taught label ("okay, an apple"). Said to "is this a lime?", "yes" agrees
+        # with the tutor's value, so the learner commits to it; otherwise a bare "okay".
+        if state.taught:
+            return (Act.of("ack", **{attr: state.taught}),)
+        quizzed = _polar_value(state)
+        return (Act.of("ack", **{attr: quizzed}),) if quizzed else (Act.of("ack"),)
     if action in _NEEDS_LABEL:
         if state.label is None:
             raise ValueError(f"{action} needs a predicted label, and the classifier has none")
@@ -115,9 +119,17 @@ def penalty(state: InformationState, action: str, config: DialogueConfig) -> flo
         total += config.penalty_incoherent  # "I don't know" answers a question; unasked it asks nothing
     elif action == "inform" and not asked:
         total += config.penalty_incoherent  # the learner informs only to answer (DESIGN.md)
-    if action in _NEEDS_LABEL and state.c_status == 0:
-        total += config.penalty_wild_guess
+    if state.c_status == 0 and (action in _NEEDS_LABEL or (action == "ack" and _polar_value(state))):
+        total += config.penalty_wild_guess  # also "yes" to "is this a lime?" when it cannot tell
     return total
+
+
+def _polar_value(state: InformationState) -> str | None:
+    """The value the tutor's last turn asked about with a polar question, if any."""
+    for act in state.tutor_acts or ():
+        if act.name == "polar" and act.get(state.attribute):
+            return act.get(state.attribute)
+    return None
 
 
 class LearnedDialoguePolicy:
