@@ -53,7 +53,7 @@ soinn:          # LB-SOINN (section 3.2; shared/research/soinn.md)
   c2: 1.0
   eta: 1.001
   load_ratio: 3.0
-  denoise: true
+  denoise: false        # ESOINN denoising deletes most supervised nodes (vision/soinn.py, Q7)
   load_balance: true
   min_class_nodes: 3
   distance_floor: 1.0e-12

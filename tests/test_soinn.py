@@ -94,9 +94,9 @@ def test_load_balancing_leaves_a_balanced_class_alone():
 def test_denoising_removes_isolated_nodes_but_never_a_class_s_last_ones():
     X = pts([0, 0], [1, 0], *[[0.1, 0], [0.9, 0]] * 3, [20, 20], [-20, 20])
     y = ["a"] * 8 + ["b", "c"]
-    kept = LBSOINN(lambda_=10, load_balance=False, min_class_nodes=1).partial_fit(X, y)
+    kept = LBSOINN(lambda_=10, load_balance=False, denoise=True, min_class_nodes=1).partial_fit(X, y)
     assert sorted(kept.node_labels_.tolist()) == ["a", "a", "b", "c"]  # b and c: one node each, spared
-    gone = LBSOINN(lambda_=10, load_balance=False, min_class_nodes=0).partial_fit(X, y)
+    gone = LBSOINN(lambda_=10, load_balance=False, denoise=True, min_class_nodes=0).partial_fit(X, y)
     assert gone.node_labels_.tolist() == ["a", "a"]
     assert gone.classes_.tolist() == ["a", "b", "c"]  # labels stay known
     off = LBSOINN(lambda_=10, load_balance=False, denoise=False, min_class_nodes=0).partial_fit(X, y)
@@ -105,7 +105,7 @@ def test_denoising_removes_isolated_nodes_but_never_a_class_s_last_ones():
 
 def test_denoising_waits_for_the_period():
     X = pts([0, 0], [1, 0], [20, 20])
-    net = LBSOINN(lambda_=4, load_balance=False, min_class_nodes=0).partial_fit(X, ["a", "a", "b"])
+    net = LBSOINN(lambda_=4, load_balance=False, denoise=True, min_class_nodes=0).partial_fit(X, ["a", "a", "b"])
     assert net.n_nodes_ == 3
     net.partial_fit(pts([0.1, 0]), ["a"])  # the 4th input closes the period
     assert "b" not in net.node_labels_.tolist()  # the isolated node went
@@ -283,7 +283,10 @@ def test_save_load_round_trip_predicts_and_learns_identically(tmp_path):
     net.save(tmp_path / "memory.npz")
     back = LBSOINN.load(tmp_path / "memory.npz")
     assert back.get_params() == net.get_params()
-    np.testing.assert_array_equal(back.predict_proba(X), net.predict_proba(X))
+    # same labels; probabilities equal up to float32 rounding (BLAS may block a loaded,
+    # exactly sized array differently from the grown one)
+    np.testing.assert_array_equal(back.predict(X), net.predict(X))
+    np.testing.assert_allclose(back.predict_proba(X), net.predict_proba(X), rtol=1e-4, atol=1e-6)
     net.partial_fit(X[450:], y[450:])
     back.partial_fit(X[450:], y[450:])
     assert np.array_equal(back.nodes_, net.nodes_) and back.edges_() == net.edges_()

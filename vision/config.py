@@ -24,7 +24,7 @@ class SoinnConfig(StrictModel):
     c2: float = Field(1.0, ge=0, description="denoise factor for nodes with one neighbour")
     eta: float = Field(1.001, gt=1.0, description="eq. (3): Euclidean weight is eta**-d, cosine weight 1 - eta**-d")
     load_ratio: float = Field(3.0, gt=1.0, description="a node winning more than load_ratio x its class mean is split")
-    denoise: bool = Field(True, description="periodic removal of low-density nodes (never a class's last nodes)")
+    denoise: bool = Field(False, description="periodic removal of low-density nodes (never a class's last nodes); off: it deletes most nodes of a supervised network (see vision.soinn)")
     load_balance: bool = Field(True, description="periodic insertion of nodes next to overloaded ones")
     min_class_nodes: int = Field(3, ge=0, description="denoising never takes a class below this many nodes (ours: keeps classes taught in one short dialogue)")
     distance_floor: float = Field(1e-12, gt=0, description="eq. (1): D is floored at this before its inverse (D <= 0 happens; ours)")

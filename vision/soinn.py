@@ -57,7 +57,7 @@ Q6 labels
     from its winner's is inserted as a new node; an edge joins the two winners only when
     both carry the input's label, so edges never cross classes.
 Q7 denoising in interactive use
-    ESOINN's rule (delete nodes with two neighbours and density below ``c1 x`` mean, one
+    Off by default (see the ``denoise`` parameter for the measurements). When on: ESOINN's rule (delete nodes with two neighbours and density below ``c1 x`` mean, one
     neighbour and below ``c2 x`` mean, and isolated nodes), switchable, but a class never
     drops below ``min_class_nodes`` nodes: the spared nodes are the densest candidates.
     A class taught from a handful of views in one dialogue therefore survives.
@@ -259,8 +259,13 @@ class LBSOINN:
     load_ratio : float, 3.0
         A node is overloaded when its win count exceeds ``load_ratio x`` its class mean.
         LB-SOINN port.
-    denoise : bool, True
-        Run the periodic denoising at all (the ESOINN paper always does).
+    denoise : bool, False
+        Run the periodic denoising (ESOINN step 10b, with the class guard below). Off by
+        default, a measured choice (Q7): in the supervised network an edge needs two
+        winners of the input's own label, so most nodes stay isolated and ESOINN's rule
+        deletes nearly all of them. On the embedded world (38 classes, 3 taught instances
+        each) denoising kept 266 of 5447 nodes and unseen-object accuracy fell from 0.79 to
+        0.68; on digits it fell from 94.8% to 90.2%.
     load_balance : bool, True
         Run the periodic load balancing at all (LB-SOINN).
     min_class_nodes : int, 3
@@ -287,7 +292,7 @@ class LBSOINN:
         c2: float = 1.0,
         eta: float = 1.001,
         load_ratio: float = 3.0,
-        denoise: bool = True,
+        denoise: bool = False,
         load_balance: bool = True,
         min_class_nodes: int = 3,
         distance_floor: float = 1e-12,
