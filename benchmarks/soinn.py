@@ -2,7 +2,8 @@
 
 * learning throughput (samples/s) at d = 1280 once the network holds about 2000 nodes,
   on synthetic CNN-like features (non-negative; 700 classes, each a 6-d manifold of views
-  plus noise; with the default settings the denoising guard then holds ~2000 nodes),
+  plus noise; with denoising on, its class guard then holds ~2000 nodes: the defaults, without
+  denoising, keep nearly every sample of this stream and would measure N of about 13,000 instead),
   as wall-clock rate and as rate per CPU-second (the machine is shared: both are printed);
 * latency of classifying one 30-view object against that network;
 * accuracy on scikit-learn's digits (online, one pass, 70/30 stratified held-out split),
@@ -39,7 +40,7 @@ def speed() -> dict[str, float]:
     rng = np.random.default_rng(0)
     centres = rng.gamma(2.0, 0.25, (CLASSES, D)).astype(np.float32)
     axes = (rng.normal(0, 1, (CLASSES, MANIFOLD, D)) * SPREAD).astype(np.float32)
-    net = LBSOINN()
+    net = LBSOINN(denoise=True)  # holds N near 2000 (see the docstring)
     for _ in range(5):  # grow to about 2000 nodes first
         net.partial_fit(*synthetic_stream(rng, centres, axes, 2000))
     X, y = synthetic_stream(rng, centres, axes, 10_000)
