@@ -151,26 +151,31 @@ def run_dialogue(env: DialogueEnv, options: Mapping[str, Any], choose: Callable[
     if (choose is None) == (learner is None):
         raise ValueError("give exactly one of choose (a fixed policy) or learner (SARSA)")
 
-    def pick(obs: str) -> int:
+    def pick(obs: str, info: Mapping[str, Any]) -> int:
         if learner is not None:
             return learner.select(obs, env.action_mask())
         return ACTIONS.index(choose(env.state))
 
-    obs, _ = env.reset(options=options)
-    action = pick(obs)
+    _play_episode(env, *env.reset(options=options), pick, learner)
+    return env.state
+
+
+def _play_episode(env, obs: str, info: Mapping[str, Any], pick: Callable[[str, Mapping[str, Any]], int],
+                  learner) -> None:
+    """The SARSA loop both MDPs share: act with ``pick``; update ``learner`` (if any) on every step."""
+    action = pick(obs, info)
     while True:
-        next_obs, reward, terminated, truncated, _ = env.step(action)
+        next_obs, reward, terminated, truncated, info = env.step(action)
         if terminated or truncated:
             if learner is not None:
                 learner.update(obs, action, reward, None, None)
             break
-        next_action = pick(next_obs)
+        next_action = pick(next_obs, info)
         if learner is not None:
             learner.update(obs, action, reward, next_obs, next_action)
         obs, action = next_obs, next_action
     if learner is not None:
         learner.end_episode()
-    return env.state
 
 
 # ----------------------------------------------------------------------------- object sessions
@@ -369,17 +374,5 @@ def run_threshold_episode(env: ThresholdEnv, policy=None, learner=None, seed: in
             return learner.select(obs)
         return THRESHOLD_ACTIONS.index(policy.choose(obs, info))
 
-    action = pick(obs, info)
-    while True:
-        next_obs, reward, terminated, truncated, info = env.step(action)
-        if terminated or truncated:
-            if learner is not None:
-                learner.update(obs, action, reward, None, None)
-            break
-        next_action = pick(next_obs, info)
-        if learner is not None:
-            learner.update(obs, action, reward, next_obs, next_action)
-        obs, action = next_obs, next_action
-    if learner is not None:
-        learner.end_episode()
+    _play_episode(env, obs, info, pick, learner)
     return list(env.bins)
