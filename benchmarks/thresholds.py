@@ -1,0 +1,79 @@
+"""FT vs RT vs RLT on the paper's test protocol: cumulative tutoring cost and mean Acc_loc.
+
+25 classes / 143 instances of the embedded world (no overlap with the training
+instances), every instance met twice, bins of 9, a fresh LB-SOINN per run; the
+shipped dialogue policy talks to the n-gram tutor. A quick check of the shipped
+policies, not the paper's 10-fold experiment. ``--rlt FILE`` compares another
+threshold Q-table as well. Prints a table, then a JSON line.
+
+Run: .venv/bin/python benchmarks/thresholds.py [--seeds 2] [--rlt FILE]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+import numpy as np  # noqa: E402
+
+from dialogue.config import Config  # noqa: E402
+from dialogue.corpus import load_corpus  # noqa: E402
+from dialogue.envs import DialogueEnv, ThresholdEnv, WorldObject, run_threshold_episode  # noqa: E402
+from dialogue.policies.control import load_dialogue_policy  # noqa: E402
+from dialogue.policies.rules import load_rules  # noqa: E402
+from dialogue.policies.threshold import threshold_policy  # noqa: E402
+from dialogue.simulator import TutorSimulator  # noqa: E402
+from vision.classifier import ObjectClassifier  # noqa: E402
+from vision.datasets import default_world, protocol_instances  # noqa: E402
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=2)
+    parser.add_argument("--rlt", metavar="FILE", help="another threshold Q-table to compare")
+    args = parser.parse_args()
+    config = Config()
+    policies = config.paths.resolve("policies")
+    world = default_world(config.dataset, config.features, data=config.paths.resolve("data"),
+                          cache=config.paths.resolve("cache"))
+    p = config.protocol
+    _, test = protocol_instances(world, p.train_classes, p.train_instances, p.test_classes, p.test_instances,
+                                 seed=config.seed)
+    world.compute_features(test)
+    objects = []
+    for instance in test:
+        features = world.features(instance)
+        objects.append(WorldObject(instance, world.category_of(instance), features.learn, features.test))
+    tutor = TutorSimulator.from_config(config, load_corpus(config.paths.resolve("corpora")), with_text=False)
+    dialogue = load_dialogue_policy(policies / "dialogue.json", load_rules(policies / "rules.yaml"))
+    settings = {name: threshold_policy(name, config.threshold, policies / "threshold.json")
+                for name in ("FT", "RT", "RLT")}
+    if args.rlt:
+        settings["RLT-file"] = threshold_policy("RLT", config.threshold, args.rlt)
+    figures = {}
+    print(f"{len(objects)} test instances of {p.test_classes} classes, x{p.repeats}, bins of {p.test_bin_size}, "
+          f"{args.seeds} seed(s)")
+    for name, policy in settings.items():
+        costs, accuracies, finals = [], [], []
+        for seed in range(1, args.seeds + 1):
+            env = ThresholdEnv(objects, lambda seed=seed: ObjectClassifier(config.soinn, seed=seed),
+                               DialogueEnv(tutor, config, seed=seed), config, bin_size=p.test_bin_size,
+                               choose=dialogue.choose, seed=seed)
+            bins = run_threshold_episode(env, policy=policy, seed=seed)
+            costs.append(bins[-1].cumulative_cost)
+            accuracies.append(float(np.mean([b.accuracy for b in bins])))
+            finals.append(bins[-1].threshold)
+        figures[name] = {"cost": round(float(np.mean(costs)), 2), "mean_acc_loc": round(float(np.mean(accuracies)), 4),
+                         "final_threshold": round(float(np.mean(finals)), 3)}
+        print(f"{name:9s} cumulative cost {figures[name]['cost']:8.1f}   mean Acc_loc "
+              f"{figures[name]['mean_acc_loc']:.3f}   final threshold {figures[name]['final_threshold']:.2f}",
+              flush=True)
+    print(json.dumps(figures))
+
+
+if __name__ == "__main__":
+    main()
