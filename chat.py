@@ -1,7 +1,7 @@
 """Terminal chat: you are the tutor.
 
-Until the dialogue manager lands, the learner only shows what it understood of
-each tutor line (the NLU's dialogue acts). Type a line and press enter; ``/stop``
+For now the learner only shows what it understood of each tutor line (the NLU's
+dialogue acts); the front-end work wires in the learner (dialogue.manager.Learner). Type a line and press enter; ``/stop``
 or end of input ends the session. With standard input not a terminal, lines are
 read from the pipe; with no input at all, a short scripted demo runs.
 """
