@@ -57,7 +57,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("You are the tutor. Show the robot an object and talk to it; /stop ends.")
         return _session(_interactive_lines(), interactive=True)
     lines = [line for line in sys.stdin]
-    return _session(lines if any(l.strip() for l in lines) else DEMO_LINES, interactive=False)
+    return _session(lines if any(line.strip() for line in lines) else DEMO_LINES, interactive=False)
 
 
 if __name__ == "__main__":

@@ -9,8 +9,20 @@
 It knows nothing about dialogue or vision, so both can depend on it.
 """
 
-from robotio.atomic import FormatError, atomic_write_bytes, atomic_write_text, read_versioned_json, write_versioned_json
-from robotio.yamlfile import StrictModel, YamlError, load_yaml, load_yaml_model, validation_error_lines
+from robotio.atomic import (
+    FormatError,
+    atomic_write_bytes,
+    atomic_write_text,
+    read_versioned_json,
+    write_versioned_json,
+)
+from robotio.yamlfile import (
+    StrictModel,
+    YamlError,
+    load_yaml,
+    load_yaml_model,
+    validation_error_lines,
+)
 
 __all__ = [
     "FormatError",

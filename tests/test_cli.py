@@ -32,7 +32,7 @@ def test_parse_prints_one_json_list_per_argument():
 
 
 def test_parse_reads_stdin_line_by_line_in_order():
-    data = "this is an apple\n\nyes\n\xff\nbye\n".encode("utf-8").replace("\xff".encode(), b"\xff")
+    data = "this is an apple\n\nyes\n\xff\nbye\n".encode().replace("\xff".encode(), b"\xff")
     out = run(["-m", "dialogue", "parse", "--json"], stdin=data)
     assert out.returncode == 0, out.stderr
     lines = out.stdout.decode().splitlines()

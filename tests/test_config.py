@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+from pydantic import ValidationError
 
 from dialogue.config import Config, load_config
 from robotio.yamlfile import YamlError
@@ -80,5 +81,5 @@ def test_missing_and_non_utf8_files(tmp_path):
 
 
 def test_config_is_frozen():
-    with pytest.raises(Exception):
+    with pytest.raises(ValidationError):
         Config().costs.inform = 3  # type: ignore[misc]
