@@ -116,6 +116,28 @@ def _parse_token(token: str) -> list[tuple[str, list[tuple[str, str]]]]:
     return acts
 
 
+def _truthful(token: str, learner_token: str | None) -> bool:
+    """Whether a tutor token is true given the learner's last turn (values marked + or -).
+
+    Untrue: informing or acknowledging a wrong value, rejecting the right one, a bare
+    "yes" to a turn that offered only wrong values, a bare "no" to one that offered only
+    right ones. A tutor's own quiz (``polar(obj=-)``) is fine.
+    """
+    offered = {mark for name, slots in (_parse_token(learner_token) if learner_token else [])
+               if name in ("polar", "inform", "ack") for key, mark in slots if key != "attr"}
+    for name, slots in _parse_token(token):
+        marks = {mark for key, mark in slots if key != "attr"}
+        if name in ("inform", "ack") and "-" in marks:
+            return False
+        if name == "reject" and "+" in marks:
+            return False
+        if not marks and name == "ack" and offered == {"-"}:
+            return False
+        if not marks and name == "reject" and offered == {"+"}:
+            return False
+    return True
+
+
 def held_out_split(dialogues: Sequence, share: float) -> tuple[list, list]:
     """Split by a hash of each id: stable whatever the corpus order or size."""
     train, test = [], []
@@ -244,10 +266,20 @@ class NgramTutor:
 
     # -- acting
 
-    def sample_token(self, tokens: Sequence[str], rng: np.random.Generator) -> str:
+    def _choices(self, tokens: Sequence[str]) -> tuple[list[str], np.ndarray]:
+        """The tutor tokens it may say next and their probabilities (unnormalised).
+
+        The tutor knows the truth and never lies: smoothing gives every token some
+        mass, so without this filter a back-off could confirm a wrong guess.
+        """
         dist = self.distribution(tokens)
-        words = [w for w in dist if w != UNSEEN]
-        p = np.array([dist[w] for w in words])
+        learner = next((t for t in reversed(tokens) if t.startswith("L:")), None)
+        words = [w for w in dist if w != UNSEEN and _truthful(w, learner)]
+        words = words or [w for w in dist if w != UNSEEN]
+        return words, np.array([dist[w] for w in words])
+
+    def sample_token(self, tokens: Sequence[str], rng: np.random.Generator) -> str:
+        words, p = self._choices(tokens)
         return words[int(rng.choice(len(words), p=p / p.sum()))]
 
     def realise_token(self, token: str, history: Sequence, truth: Mapping[str, str],
@@ -286,9 +318,8 @@ class NgramTutor:
         return self.realise_token(token, history, truth, rng)
 
     def most_likely(self, history: Sequence, truth: Mapping[str, str]) -> tuple[Act, ...]:
-        dist = self.distribution(delexicalise(history, truth))
-        token = max((w for w in dist if w != UNSEEN), key=lambda w: dist[w])
-        return self.realise_token(token, history, truth)
+        words, p = self._choices(delexicalise(history, truth))
+        return self.realise_token(words[int(p.argmax())], history, truth)
 
 
 # ----------------------------------------------------------------------------- text and ASR noise

@@ -88,6 +88,25 @@ def test_the_simulator_knows_the_true_label():
     assert model.most_likely(history, {"obj": "lemon"}) == parse_acts("ack()")
 
 
+@pytest.mark.parametrize("context", [
+    "polar(obj=lemon)",
+    # an odd dialogue the corpus never shows: the n-gram backs off, and smoothing alone
+    # would sometimes say "yes" to the wrong guess
+    "listen(); greet(); ask(); inform(obj=lime); ask(); ask(); ask(); inform(obj=lime); polar(obj=lemon)",
+])
+def test_the_tutor_never_confirms_a_wrong_guess_nor_rejects_a_right_one(context):
+    model = NgramTutor.fit(OBJ_ONLY, order=3, attributes=["obj"])
+    rng = np.random.default_rng(0)
+    acts = parse_acts(context)
+    speakers = ["L", "T"] * len(acts)
+    history = [Turn(speaker, (act,)) for speaker, act in zip(speakers, acts, strict=False)]
+    for _ in range(300):
+        said = model.respond(history, {"obj": "lime"}, rng)
+        assert not any(a.name == "ack" and a.get("obj") in (None, "lemon") for a in said), said
+        said = model.respond(history[:-1] + [Turn("L", parse_acts("polar(obj=lime)"))], {"obj": "lime"}, rng)
+        assert not any(a.name == "reject" and a.get("obj") in (None, "lime") for a in said), said
+
+
 def test_after_a_question_the_tutor_names_the_object():
     model = NgramTutor.fit(OBJ_ONLY, order=3, attributes=["obj"])
     history = [Turn("L", parse_acts("ask()"))]
