@@ -187,11 +187,15 @@ def load_manager(config: Config = DEFAULT_CONFIG, policy_path: str | Path | None
         policy = rules  # before the first training run: the hand-written policy
     nlu = nlg = None
     if with_language:
+        from dialogue.corpus import load_corpus
         from dialogue.nlg import load_nlg
         from dialogue.nlu import load_nlu
 
+        # one NLU and the configured corpus for both (load_nlg would otherwise load the
+        # default grammars and corpus a second time)
         nlu = load_nlu(config.paths.resolve("grammars"))
-        nlg = load_nlg(config.paths.resolve("templates"), speaker="learner")
+        corpus = load_corpus(config.paths.resolve("corpora"), nlu.attributes)
+        nlg = load_nlg(config.paths.resolve("templates"), corpus, speaker="learner", nlu=nlu)
     return DialogueManager(policy, config, nlu, nlg, seed)
 
 

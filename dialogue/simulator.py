@@ -376,12 +376,13 @@ class TutorSimulator:
         nlg = nlu = None
         if with_text or config.simulator.asr_noise:
             from dialogue.nlg import load_nlg
-
-            nlg = load_nlg(config.paths.resolve("templates"), corpus, speaker="tutor")
-        if config.simulator.asr_noise:
             from dialogue.nlu import load_nlu
 
-            nlu = load_nlu(config.paths.resolve("grammars"))
+            # one NLU, from the configured grammars: the NLG's value forms and the noisy ear
+            grammar_nlu = load_nlu(config.paths.resolve("grammars"))
+            nlg = load_nlg(config.paths.resolve("templates"), corpus, speaker="tutor", nlu=grammar_nlu)
+            if config.simulator.asr_noise:
+                nlu = grammar_nlu
         words = sorted({w for _, t in corpus.turns("T") for w in t.text.lower().split()})
         return cls(model, nlg, nlu, config.simulator.asr_noise, config.simulator.asr_deletion_share, words)
 
