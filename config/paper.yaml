@@ -14,7 +14,7 @@ threshold:      # adaptive confidence threshold (section 3.3.1)
   step: 0.02
   fixed: 1.0
   setting: RLT
-  cost_weight: 0.0        # RLT reward: rescaled Acc_loc only (the paper)
+  cost_weight: 0.5        # RLT reward: rescaled Acc_loc x (1 - 0.5 x cost share); 0 = accuracy only
 dialogue:       # dialogue-control MDP (section 3.3.2)
   unconfident_below: 0.5
   max_turns: 10

@@ -21,8 +21,9 @@ observations, the state keys their Q-tables are indexed by.
     ``0.96|1``. *Actions*: ``lower`` / ``keep`` / ``raise`` by ``step`` within
     [minimum, maximum]. *Step*: one bin of ``bin_size`` objects, each an object
     session (:func:`play_object`). *Reward*: the bin's local accuracy rescaled to
-    [-1, 1] (positive rewards, negative penalises), minus an optional
-    ``cost_weight`` times the bin's mean cost per object in units of one inform.
+    [-1, 1] (positive rewards, negative penalises), scaled by
+    ``1 - cost_weight x cost share`` (the bin's tutoring cost over one inform per
+    object, at most 1): :func:`threshold_reward`.
 
 An object session (:func:`play_object`): classify the object's test views ->
 the threshold decides trust (cStatus 2: the label is inferred, no dialogue) ->
@@ -56,6 +57,7 @@ __all__ = [
     "run_dialogue",
     "run_threshold_episode",
     "threshold_key",
+    "threshold_reward",
 ]
 
 #: The paper's settings; frozen, so one shared instance serves as every default.
@@ -280,6 +282,22 @@ class BinRecord:
                 "trusted": self.trusted, "learned": self.learned}
 
 
+def threshold_reward(accuracy: float, cost: float, objects: int, config: Config) -> float:
+    """R_loc of one bin: Acc_loc rescaled to [-1, 1], times ``1 - cost_weight x cost share``.
+
+    The paper's printed reward is the rescaled accuracy alone, but the objects a
+    threshold trusts are exactly the ones not learned, so with it lowering the
+    threshold can only lose accuracy and SARSA learns never to lower (measured: the
+    learned RLT stayed at 1.0 and was FT). The paper's MDP is multi-objective, its
+    goal the trade-off between accuracy and tutoring cost, so the cost enters here,
+    as a factor: the sign stays the sign of the rescaled accuracy (rewarded when
+    above 0, penalised otherwise), reliable eyes earn more when the tutor was spared,
+    and unreliable ones are penalised less when the learner asked.
+    """
+    share = min(1.0, cost / (objects * max(config.costs.inform, 1e-9)))
+    return (2.0 * accuracy - 1.0) * (1.0 - config.threshold.cost_weight * share)
+
+
 class ThresholdEnv:
     """One pass over the world per episode, one bin of object sessions per step.
 
@@ -349,9 +367,7 @@ class ThresholdEnv:
         record = BinRecord(len(self.bins), self.threshold, accuracy, cost, previous + cost,
                            sum(o.trusted for o in outcomes), sum(o.learned is not None for o in outcomes), outcomes)
         self.bins.append(record)
-        reward = 2.0 * accuracy - 1.0
-        if self.config.threshold.cost_weight:
-            reward -= self.config.threshold.cost_weight * cost / (len(outcomes) * max(self.config.costs.inform, 1e-9))
+        reward = threshold_reward(accuracy, cost, len(outcomes), self.config)
         terminated = self.position >= len(self.order)
         info = {"threshold": self.threshold, "bin": record, "bins": self.bins,
                 "accuracies": [b.accuracy for b in self.bins]}

@@ -13,7 +13,7 @@ from stub_perception import CentroidPerceiver, FixedPerceiver, gaussian_world
 from dialogue.acts import parse_acts
 from dialogue.config import Config, DialogueConfig, ThresholdConfig
 from dialogue.corpus import load_corpus
-from dialogue.envs import DialogueEnv, ThresholdEnv, WorldObject, play_object, run_threshold_episode
+from dialogue.envs import DialogueEnv, ThresholdEnv, WorldObject, play_object, run_threshold_episode, threshold_reward
 from dialogue.perception import Perception
 from dialogue.policies.rules import load_rules
 from dialogue.simulator import NgramTutor, TutorSimulator
@@ -136,7 +136,8 @@ def test_threshold_episode_is_one_pass_in_bins_from_an_empty_classifier():
         obs, reward, terminated, truncated, info = env.step("lower")
         steps += 1
         bin_ = info["bin"]
-        assert reward == pytest.approx(2 * bin_.accuracy - 1)
+        assert reward == pytest.approx(threshold_reward(bin_.accuracy, bin_.cost, 8, env.config))
+        assert np.sign(reward) == np.sign(round(2 * bin_.accuracy - 1, 9))
         assert 0.9 <= bin_.threshold <= 1.0
         assert obs == f"{bin_.threshold:.2f}|{int(np.sign(round(2 * bin_.accuracy - 1, 9)))}"
     assert steps == env.n_bins == math.ceil(96 / 8)
@@ -164,14 +165,24 @@ def test_threshold_runs_are_reproducible():
     assert a == b
 
 
-def test_cost_weight_adds_cost_to_the_threshold_reward():
-    config = Config(threshold=ThresholdConfig(cost_weight=1.0))
+@pytest.mark.parametrize("weight", [0.0, 0.5, 1.0])
+def test_threshold_reward_scales_rescaled_accuracy_by_the_cost_share(weight):
+    config = Config(threshold=ThresholdConfig(cost_weight=weight))
     env = make_threshold_env()
     env.config = config
     env.reset()
     _, reward, _, _, info = env.step("keep")
     bin_ = info["bin"]
-    assert reward == pytest.approx(2 * bin_.accuracy - 1 - bin_.cost / (8 * 5.0))
+    share = min(1.0, bin_.cost / (8 * 5.0))
+    assert reward == pytest.approx((2 * bin_.accuracy - 1) * (1 - weight * share))
+
+
+def test_threshold_reward_keeps_the_sign_of_the_accuracy_and_pays_for_sparing_the_tutor():
+    config = Config()
+    assert threshold_reward(0.75, 0.0, 8, config) > threshold_reward(0.75, 40.0, 8, config) > 0
+    assert threshold_reward(0.25, 0.0, 8, config) < threshold_reward(0.25, 40.0, 8, config) < 0
+    assert threshold_reward(0.5, 10.0, 8, config) == 0
+    assert threshold_reward(1.0, 400.0, 8, config) == pytest.approx(1 - config.threshold.cost_weight)
 
 
 @given(st.lists(st.integers(0, 5), min_size=1, max_size=12), st.floats(0, 0.99), st.booleans())
