@@ -58,6 +58,7 @@ soinn:          # LB-SOINN (section 3.2; shared/research/soinn.md)
   min_class_nodes: 3
   distance_floor: 1.0e-12
   batch_size: 256
+  decision: nearest     # one image: its nearest node's label; the paper's eq. (1) argmax is 'confidence' (vision/soinn.py)
 features:       # CNN features (section 3.1)
   backbone: efficientnet-lite0
   image_size: 224

@@ -153,6 +153,45 @@ def test_mini_batches_give_the_same_network_as_one_input_at_a_time():
     np.testing.assert_allclose(one.nodes_, many.nodes_, rtol=1e-5, atol=1e-5)
 
 
+class _Unhurried(LBSOINN):
+    """The plain definitions: no neighbour-distance cache, an isolated node's nearest
+    node found by one product with every node."""
+
+    def _neighbour_distances(self, node):
+        nbrs = self._adj[node]
+        idx = np.fromiter(nbrs, dtype=np.int64, count=len(nbrs))
+        return (idx, *self._node_distances(node, idx))
+
+    def _any_nearer(self, node, dist, chunk, i, a, b):
+        eu, co = self._node_distances(node, None)
+        d_row = a * eu + b * co
+        d_row[node] = np.inf
+        return dist > float(d_row.min())
+
+
+def manifolds(seed: int, n: int, classes: int, d: int, spread: float) -> tuple[np.ndarray, np.ndarray]:
+    """CNN-like data: non-negative, each class a noisy 3-d manifold in d dimensions."""
+    rng = np.random.default_rng(seed)
+    centres, axes = rng.gamma(2, 0.25, (classes, d)), rng.normal(0, spread, (classes, 3, d))
+    y = rng.integers(0, classes, n)
+    X = centres[y] + np.einsum("nk,nkd->nd", rng.normal(0, 1, (n, 3)), axes[y]) + rng.normal(0, 0.02, (n, d))
+    return np.maximum(X, 0).astype(np.float32), y
+
+
+@pytest.mark.parametrize("d, spread, denoise", [(8, 0.3, False), (64, 0.05, True), (256, 0.02, False),
+                                                (256, 0.1, False)])
+def test_the_shortcuts_learn_exactly_the_plain_network(d, spread, denoise):
+    """The cached neighbour distances and the triangle filter change nothing."""
+    X, y = manifolds(5, 700, 6, d, spread)
+    fast = LBSOINN(lambda_=50, denoise=denoise).partial_fit(X, y)
+    slow = _Unhurried(lambda_=50, denoise=denoise).partial_fit(X, y)
+    assert fast.n_nodes_ == slow.n_nodes_ and 10 < fast.n_nodes_ < 650  # both inserts and moves
+    assert len(fast.edges_()) > 20 and (fast.densities_() > 0).any()
+    assert fast.edges_() == slow.edges_()
+    assert np.array_equal(fast.nodes_, slow.nodes_)
+    assert fast.bounds_ == slow.bounds_
+
+
 def test_same_inputs_same_network():
     X, y = blobs(4, 400)
     a = LBSOINN().partial_fit(X, y)
@@ -231,6 +270,23 @@ def test_object_vote_tie_goes_to_the_more_confident_class():
     net = two_classes()
     vote = net.classify_object(pts([4.9, 0], [9.99, 0]))  # one view each; b's is near-certain
     assert vote.label == "b" and vote.confidence == 0.5
+
+
+def test_nearest_decision_labels_an_image_by_its_nearest_node():
+    # class "b" has one node next to the query and many far away: eq. (1) averages them
+    # all and prefers "a"; the nearest node says "b"
+    X = pts([0, 0], [0.05, 0], [10, 0], [10, 1], [11, 0], [11, 1], [1.0, 0])
+    y = ["a", "a", "b", "b", "b", "b", "b"]
+    q = pts([0.6, 0])
+    paper = LBSOINN(denoise=False, load_balance=False, decision="confidence").partial_fit(X, y)
+    near = LBSOINN(denoise=False, load_balance=False, decision="nearest").partial_fit(X, y)
+    assert np.array_equal(paper.nodes_, near.nodes_)
+    assert paper.predict(q).tolist() == ["a"] and near.predict(q).tolist() == ["b"]
+    np.testing.assert_array_equal(paper.predict_proba(q), near.predict_proba(q))  # eq. (1) either way
+    vote = near.classify_object(np.repeat(q, 3, axis=0))
+    assert vote.label == "b" and vote.confidence == 1.0
+    with pytest.raises(ValueError, match="decision must be one of confidence, nearest"):
+        LBSOINN(decision="closest")
 
 
 def test_empty_memory_answers_with_no_classes():

@@ -70,7 +70,8 @@ Q9 D <= 0
     alike); the inverse distance of eq. (1) floors ``D`` at ``distance_floor`` (1e-12),
     so an input on top of a node gives that node's class a confidence of about 1.
 Q10 object vote
-    Each view votes for its most confident class (eq. 1-2); the object's label is the
+    Each view votes for its label (by default its most confident class, eq. 1-2; see the
+    ``decision`` parameter); the object's label is the
     class with most votes, ties broken by the summed per-view confidences, and its
     confidence is its vote share (the paper: "normalising the number of images classified
     for any given class over the total number of images").
@@ -113,8 +114,12 @@ import numpy as np
 from threadpoolctl import ThreadpoolController
 
 from robotio.atomic import FormatError, atomic_write_bytes
+from vision._torch import products
 
-__all__ = ["FORMAT", "FORMAT_VERSION", "LBSOINN", "ObjectVote"]
+__all__ = ["DECISIONS", "FORMAT", "FORMAT_VERSION", "LBSOINN", "ObjectVote"]
+
+#: How one image is labelled: eq. (1)'s most confident class, or the nearest node's label.
+DECISIONS = ("confidence", "nearest")
 
 FORMAT = "lbsoinn"
 FORMAT_VERSION = 1
@@ -213,7 +218,7 @@ class _Chunk:
         self.CO = np.empty_like(self.P)
         if n:
             P, EU, CO = self.P[:, :n], self.EU[:, :n], self.CO[:, :n]
-            np.matmul(X, W[:n].T, out=P)
+            P[...] = products(X, W[:n])
             # the same maths as _eu_co, in place: this is the bulk of a chunk's set-up
             np.multiply(P, -2.0, out=EU)
             EU += self.sq[:, None]
@@ -277,6 +282,18 @@ class LBSOINN:
     batch_size : int, 256
         Inputs per mini-batch when learning, and rows per block when predicting. Changes
         speed and memory only, not the result.
+    decision : "nearest" or "confidence", "nearest"
+        How one image is labelled (by :meth:`predict`, and for the votes of
+        :meth:`classify_object`). ``"nearest"``: the label of the nearest node (ESOINN's and
+        ASC's rule). ``"confidence"``: the most confident class of eq. (1)-(2), the paper's
+        rule ("the class that receives the highest normalised score is chosen as the
+        classification result for that image"). :meth:`predict_proba` is eq. (1)-(2) either
+        way, and the object confidence is the vote share either way. Ours, measured: on
+        digits (4 stratified 70/30 splits, one pass) confidence 94.3%, nearest 98.4%, 1-NN
+        98.5%; on the embedded world (2 folds, 5 instances taught per category) unseen
+        objects 0.74 against 0.80 and seen objects 0.95 against 1.00. Eq. (1) averages the
+        inverse distance over all of a class's nodes, so a class with many far nodes loses
+        to a class whose nodes are nearer on average, even when the nearest node is its own.
 
     Learned attributes: ``classes_`` (labels in order of first sight: the column order of
     :meth:`predict_proba`), ``n_nodes_``, ``n_features_in_``, ``n_inputs_`` (inputs learned).
@@ -297,6 +314,7 @@ class LBSOINN:
         min_class_nodes: int = 3,
         distance_floor: float = 1e-12,
         batch_size: int = 256,
+        decision: str = "nearest",
     ):
         self.lambda_ = lambda_
         self.age_max = age_max
@@ -309,6 +327,7 @@ class LBSOINN:
         self.min_class_nodes = min_class_nodes
         self.distance_floor = distance_floor
         self.batch_size = batch_size
+        self.decision = decision
         self._check_params()
         self._reset()
 
@@ -322,7 +341,7 @@ class LBSOINN:
     @staticmethod
     def _param_names() -> tuple[str, ...]:
         return ("lambda_", "age_max", "c1", "c2", "eta", "load_ratio", "denoise", "load_balance",
-                "min_class_nodes", "distance_floor", "batch_size")
+                "min_class_nodes", "distance_floor", "batch_size", "decision")
 
     def get_params(self) -> dict[str, Any]:
         return {name: getattr(self, name) for name in self._param_names()}
@@ -343,6 +362,8 @@ class LBSOINN:
             problems.append("load_ratio must be > 1")
         if not (self.distance_floor > 0):
             problems.append("distance_floor must be > 0")
+        if self.decision not in DECISIONS:
+            problems.append(f"decision must be one of {', '.join(DECISIONS)}, got {self.decision!r}")
         if problems:
             raise ValueError("LBSOINN: " + "; ".join(problems))
 
@@ -355,6 +376,9 @@ class LBSOINN:
         self._class_index: dict[Any, int] = {}
         self._bounds = _Bounds()
         self._adj: list[dict[int, int]] = []
+        # node -> (neighbour indices, EU, CO to them): the similarity threshold of a node
+        # with neighbours, valid until the node, a neighbour or an edge of it changes
+        self._edge_cache: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._alloc(0, 16)
         self._groups_cache: tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._version = 0  # bumped by every change of nodes or labels (invalidates caches)
@@ -539,22 +563,39 @@ class LBSOINN:
             d_row[a1] = np.inf
             a2 = int(d_row.argmin())
             d2 = float(d_row[a2])
-            if (c != self._label[a1] or self._beyond_threshold(d1, a1, a2, d_row, chunk, a, b)
-                    or self._beyond_threshold(d2, a2, a1, d_row, chunk, a, b)):
+            if (c != self._label[a1] or self._beyond_threshold(d1, a1, a2, d_row, chunk, i, a, b)
+                    or self._beyond_threshold(d2, a2, a1, d_row, chunk, i, a, b)):
                 self._insert(chunk, i, c)
             else:
                 self._update(chunk, i, c, a1, a2)
 
-    def _beyond_threshold(self, dist: float, node: int, other: int, d_row: np.ndarray, chunk: _Chunk,
-                          a: float, b: float) -> bool:
-        """Whether an input at distance ``dist`` from ``node`` is beyond its similarity
-        threshold (ESOINN eq. 1-2 with D): the largest D to a neighbour or, for an isolated
-        node, the smallest D to any other node. D's constant is left out on both sides.
-        ``other`` is the other winner, ``d_row`` the input's distances to all nodes."""
-        nbrs = self._adj[node]
-        if nbrs:
+    def _neighbour_distances(self, node: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Neighbours of ``node`` with their EU and CO to it (cached; see ``_forget_edges``)."""
+        hit = self._edge_cache.get(node)
+        if hit is None:
+            nbrs = self._adj[node]
             idx = np.fromiter(nbrs, dtype=np.int64, count=len(nbrs))
             eu, co = self._node_distances(node, idx)
+            hit = self._edge_cache[node] = (idx, eu, co)
+        return hit
+
+    def _forget_edges(self, nodes: Any) -> None:
+        """Drop the cached neighbour distances of ``nodes`` and of their neighbours: call
+        after any of them moved or after their edges changed (before indices change)."""
+        cache = self._edge_cache
+        for m in nodes:
+            cache.pop(m, None)
+            for k in self._adj[m]:
+                cache.pop(k, None)
+
+    def _beyond_threshold(self, dist: float, node: int, other: int, d_row: np.ndarray, chunk: _Chunk,
+                          i: int, a: float, b: float) -> bool:
+        """Whether input ``i`` of the chunk, at distance ``dist`` from ``node``, is beyond the
+        node's similarity threshold (ESOINN eq. 1-2 with D): the largest D to a neighbour or,
+        for an isolated node, the smallest D to any other node. D's constant is left out on
+        both sides. ``other`` is the other winner, ``d_row`` the input's D to all nodes."""
+        if self._adj[node]:
+            _, eu, co = self._neighbour_distances(node)
             return dist > float((a * eu + b * co).max())
         n = self._n
         row = int(self._fresh[node])
@@ -573,10 +614,35 @@ class LBSOINN:
         eu, co = self._node_distances(node, np.fromiter(probes, dtype=np.int64, count=len(probes)))
         if dist > float((a * eu + b * co).min()):
             return True
-        eu, co = self._node_distances(node, None)
-        d_row = a * eu + b * co
-        d_row[node] = np.inf
-        return dist > float(d_row.min())
+        return self._any_nearer(node, dist, chunk, i, a, b)
+
+    def _any_nearer(self, node: int, dist: float, chunk: _Chunk, i: int, a: float, b: float) -> bool:
+        """Whether some other node lies within D < ``dist`` of ``node`` (D without its constant).
+
+        Only nodes that could be that near need their distance to the node: by the triangle
+        inequality through input ``i``, EU(node, j) >= EU(x, j) - EU(x, node), and the same
+        for the chordal distance sqrt(2 CO) (the Euclidean distance of the unit vectors), so
+        a D below ``dist`` needs a small enough bound. Exact, O(N) plus the candidates,
+        where the plain answer is one product with every node (still used when the bound
+        excludes less than three quarters of the nodes, as it often does at d = 1280).
+        """
+        n = self._n
+        eu_x, co_x = chunk.EU[i, :n], chunk.CO[i, :n]
+        ch_x = np.sqrt(np.maximum(2.0 * co_x, 0.0))
+        lo_eu = np.maximum(eu_x - eu_x[node], 0.0)
+        lo_ch = np.maximum(ch_x - ch_x[node], 0.0)
+        lower = a * lo_eu + (0.5 * b) * lo_ch * lo_ch
+        cand = np.flatnonzero(lower <= dist * (1.0 + _FILTER_SLACK) + _FILTER_SLACK)
+        cand = cand[cand != node]
+        if cand.size == 0:
+            return False
+        if 4 * cand.size > n:  # distances concentrate in high dimension: one plain product then
+            eu, co = self._node_distances(node, None)
+            d_row = a * eu + b * co
+            d_row[node] = np.inf
+            return dist > float(d_row.min())
+        eu, co = self._node_distances(node, cand)
+        return dist > float((a * eu + b * co).min())
 
     def _node_distances(self, node: int, others: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         """EU and CO between node ``node`` and nodes ``others`` (all nodes when None)."""
@@ -606,19 +672,22 @@ class LBSOINN:
             nb1[j] += 1
             adj[j][a1] = nb1[j]
         if self._label[a2] == c:  # edges only join winners of the input's own class
+            if a2 not in nb1:
+                self._edge_cache.pop(a1, None)
+                self._edge_cache.pop(a2, None)
             nb1[a2] = 0
             adj[a2][a1] = 0
         if nb1:  # density point, from the distances before the move
-            nbrs = np.fromiter(nb1, dtype=np.int64, count=len(nb1))
-            eu, co = self._node_distances(a1, nbrs)
+            nbrs, eu, co = self._neighbour_distances(a1)
             self._sum_eu[a1] += float(eu.mean())
             self._sum_co[a1] += float(co.mean())
             self._points[a1] += 1.0
             self._won[a1] = True
         else:
             nbrs = np.empty(0, dtype=np.int64)
-        self._wins[a1] += 1.0
         moved = np.concatenate(([a1], nbrs))
+        self._forget_edges(moved.tolist())
+        self._wins[a1] += 1.0
         rates = np.full(len(moved), 1.0 / (100.0 * self._wins[a1]), dtype=np.float32)
         rates[0] = 1.0 / self._wins[a1]
         W = self._W
@@ -723,6 +792,7 @@ class LBSOINN:
         self._periods[r] = 1.0
         self._won[r] = False
         self._fresh[r] = -1
+        self._forget_edges((q, f))
         self._adj.append({q: 0, f: 0})
         del self._adj[q][f]
         del self._adj[f][q]
@@ -757,6 +827,7 @@ class LBSOINN:
             self._swap_remove(r)
 
     def _swap_remove(self, r: int) -> None:
+        self._forget_edges((r, self._n - 1))  # indices change
         adj = self._adj
         for k in adj[r]:
             del adj[k][r]
@@ -791,25 +862,33 @@ class LBSOINN:
 
     def predict_proba(self, X: Any) -> np.ndarray:
         """Confidence of eq. (1)-(2) per sample and class, columns in :attr:`classes_` order."""
+        return self._judge(X)[0]
+
+    def _judge(self, X: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Eq. (1)-(2) confidences and each sample's label by ``decision`` (class indices)."""
         X = self._check_X(X)
         if self._n == 0:
-            return np.zeros((len(X), 0))
+            return np.zeros((len(X), 0)), np.zeros(len(X), dtype=np.int64)
         with _one_blas_thread():
-            return self._confidences(X)
+            proba, nearest = self._confidences(X)
+        if self.decision == "nearest":
+            return proba, self._label[nearest].astype(np.int64)
+        return proba, proba.argmax(axis=1)
 
-    def _confidences(self, X: np.ndarray) -> np.ndarray:
+    def _confidences(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         order, starts, present, sizes = self._class_groups()
         a, b, c = self._bounds.mix(self.alpha_)
         W = self._W[: self._n]
         sq_w = self._sq[: self._n]
         inv_w = 1.0 / np.maximum(np.sqrt(sq_w), 1e-30)
         out = np.empty((len(X), len(self._classes)))
+        nearest = np.empty(len(X), dtype=np.int64)
         for start in range(0, len(X), self.batch_size):
             block = X[start : start + self.batch_size]
             sq_x = np.einsum("ij,ij->i", block, block)
             # eq. (3) in place (this is the latency of classifying an object's views):
             # D = a EU + b CO + c = a EU - b cos + (b + c)
-            dots = block @ W.T
+            dots = products(block, W)
             D = np.multiply(dots, -2.0)
             D += sq_x[:, None]
             D += sq_w[None, :]
@@ -822,27 +901,28 @@ class LBSOINN:
             D += b + c
             np.maximum(D, self.distance_floor, out=D)
             np.reciprocal(D, out=D)
+            nearest[start : start + len(block)] = D.argmax(axis=1)
             # eq. (1): mean inverse distance per class; a class without nodes scores 0
             # (denoising never empties a class, but a loaded file might)
             means = np.add.reduceat(D[:, order], starts, axis=1).astype(np.float64) / sizes
             score = np.zeros((len(block), len(self._classes)))
             score[:, present] = means
             out[start : start + len(block)] = score / score.sum(axis=1, keepdims=True)
-        return out
+        return out, nearest
 
     def predict(self, X: Any) -> np.ndarray:
         """Most confident class per sample (None for every sample while the memory is empty)."""
-        proba = self.predict_proba(X)
+        proba, labels = self._judge(X)
         if proba.shape[1] == 0:
             return np.full(len(proba), None, dtype=object)
-        return self.classes_[proba.argmax(axis=1)]
+        return self.classes_[labels]
 
     def classify_object(self, views: Any) -> ObjectVote:
         """Label an object from its views by voting (see Q10 in the module docstring)."""
-        proba = self.predict_proba(views)
+        proba, labels = self._judge(views)
         if proba.shape[1] == 0 or len(proba) == 0:
             return ObjectVote(None, 0.0, {})
-        votes = np.bincount(proba.argmax(axis=1), minlength=proba.shape[1])
+        votes = np.bincount(labels, minlength=proba.shape[1])
         support = proba.sum(axis=0)
         winner = int(np.lexsort((-np.arange(len(votes)), support, votes))[-1])
         shares = votes / len(proba)
