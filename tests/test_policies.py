@@ -231,3 +231,33 @@ def test_train_command_writes_loadable_reproducible_policies(tmp_path, monkeypat
     assert policy.choose(state(0.2)) in ACTIONS
     threshold_policy("RLT", ThresholdConfig(), tmp_path / "a" / "threshold.json")
     assert main(["train", "--episodes", "0", "--out", str(tmp_path / "c")]) == 2
+
+
+def test_train_command_checkpoints_so_a_killed_run_keeps_its_work(tmp_path, monkeypatch):
+    import json
+
+    from stub_perception import gaussian_world
+
+    from dialogue.__main__ import main
+    from dialogue.commands import train
+    from dialogue.policies import training
+
+    monkeypatch.setattr(train, "load_training_objects",
+                        lambda config, dataset=None, show_progress=None: (gaussian_world(classes=3, instances=4), "test-world"))
+    real = training.run_threshold_episode
+    played = []
+
+    def killed_in_episode_five(env, learner=None, **kw):
+        if len(played) == 4:
+            raise KeyboardInterrupt  # the kill
+        played.append(1)
+        return real(env, learner=learner, **kw)
+
+    monkeypatch.setattr(training, "run_threshold_episode", killed_in_episode_five)
+    assert main(["train", "--episodes", "9", "--checkpoint-every", "2", "--out", str(tmp_path),
+                 "--no-progress"]) == 130  # interrupted
+    saved = json.loads((tmp_path / "threshold.json").read_text())
+    assert saved["trained"]["episodes"] == 4 and saved["trained"]["episodes_planned"] == 9
+    assert (tmp_path / "training.csv").read_text().count("\n") == 1 + 4
+    load_dialogue_policy(tmp_path / "dialogue.json", RULES)
+    threshold_policy("RLT", ThresholdConfig(), tmp_path / "threshold.json")

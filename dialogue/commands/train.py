@@ -28,6 +28,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default=None, metavar="DIR", help="output folder (default: policies/)")
     parser.add_argument("--dataset", default=None, metavar="DIR",
                         help="a Washington RGB-D folder (default: the embedded synthetic world)")
+    parser.add_argument("--checkpoint-every", type=int, default=100, metavar="N",
+                        help="write the tables and training.csv every N episodes, so a killed run keeps "
+                             "its work (default: 100; 0: only at the end)")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                         help="progress bar (default: only on a terminal)")
 
@@ -84,24 +87,38 @@ def run(args: argparse.Namespace, config) -> int:
     print(f"train: {len(objects)} instances of {len(classes)} classes from {source}; "
           f"{episodes} episodes, seed {seed}", file=sys.stderr)
     started = time.perf_counter()
-    result = train_policies(objects, fresh_classifier, tutor, config, episodes, seed, show_progress=args.progress)
-    seconds = time.perf_counter() - started
-    last = result.episodes[-min(len(result.episodes), 100):]
-    trained = {
-        "episodes": episodes, "seed": seed, "seconds_per_episode": round(seconds / episodes, 4),
-        "instances": len(objects), "classes": classes, "bin_size": config.protocol.train_bin_size,
-        "repeats": config.protocol.repeats, "world": source, "corpus_dialogues": len(corpus),
-        "simulator_order": config.simulator.order, "asr_noise": config.simulator.asr_noise,
-        "sarsa": config.sarsa.model_dump(), "costs": config.costs.model_dump(),
-        "last_episodes_mean_cost": round(sum(e.cost for e in last) / len(last), 3),
-        "last_episodes_mean_acc_loc": round(sum(e.accuracy for e in last) / len(last), 4),
-    }
-    save_q_table(out / "dialogue.json", result.dialogue, control.MDP_NAME, control.STATE_FEATURES, trained)
-    save_q_table(out / "threshold.json", result.threshold, THRESHOLD_MDP, THRESHOLD_FEATURES, trained)
-    rows = ["episode,cost,mean_acc_loc,final_threshold,trusted"]
-    rows += [f"{e.episode},{e.cost:g},{e.accuracy:.4f},{e.final_threshold:.2f},{e.trusted}" for e in result.episodes]
-    atomic_write_text(out / "training.csv", "\n".join(rows) + "\n")
-    print(f"train: {seconds / episodes:.3f} s per episode; last {len(last)} episodes: mean cost "
-          f"{trained['last_episodes_mean_cost']}, mean Acc_loc {trained['last_episodes_mean_acc_loc']}; "
+
+    def write(result, done: int) -> dict:
+        seconds = time.perf_counter() - started
+        last = result.episodes[-min(len(result.episodes), 100):]
+        trained = {
+            "episodes": done, "episodes_planned": episodes, "seed": seed,
+            "seconds_per_episode": round(seconds / done, 4),
+            "instances": len(objects), "classes": classes, "bin_size": config.protocol.train_bin_size,
+            "repeats": config.protocol.repeats, "world": source, "corpus_dialogues": len(corpus),
+            "simulator_order": config.simulator.order, "asr_noise": config.simulator.asr_noise,
+            "sarsa": config.sarsa.model_dump(), "costs": config.costs.model_dump(),
+            "threshold": config.threshold.model_dump(), "soinn_decision": config.soinn.decision,
+            "last_episodes_mean_cost": round(sum(e.cost for e in last) / len(last), 3),
+            "last_episodes_mean_acc_loc": round(sum(e.accuracy for e in last) / len(last), 4),
+        }
+        save_q_table(out / "dialogue.json", result.dialogue, control.MDP_NAME, control.STATE_FEATURES, trained)
+        save_q_table(out / "threshold.json", result.threshold, THRESHOLD_MDP, THRESHOLD_FEATURES, trained)
+        rows = ["episode,cost,mean_acc_loc,final_threshold,trusted"]
+        rows += [f"{e.episode},{e.cost:g},{e.accuracy:.4f},{e.final_threshold:.2f},{e.trusted}"
+                 for e in result.episodes]
+        atomic_write_text(out / "training.csv", "\n".join(rows) + "\n")
+        return trained
+
+    def checkpoint(summary, result) -> None:
+        done = summary.episode + 1
+        if args.checkpoint_every and done % args.checkpoint_every == 0 and done < episodes:
+            write(result, done)
+
+    result = train_policies(objects, fresh_classifier, tutor, config, episodes, seed,
+                            on_episode=checkpoint, show_progress=args.progress)
+    trained = write(result, episodes)
+    print(f"train: {trained['seconds_per_episode']:.3f} s per episode; last {min(episodes, 100)} episodes: "
+          f"mean cost {trained['last_episodes_mean_cost']}, mean Acc_loc {trained['last_episodes_mean_acc_loc']}; "
           f"wrote {out}/dialogue.json, threshold.json, training.csv", file=sys.stderr)
     return 0

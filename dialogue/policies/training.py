@@ -54,9 +54,13 @@ class TrainingResult:
 
 def train_policies(objects: Sequence[WorldObject], make_perceiver: Callable[[], Perceiver], tutor,
                    config: Config, episodes: int, seed: int = 0,
-                   on_episode: Callable[[EpisodeSummary], None] | None = None,
+                   on_episode: Callable[[EpisodeSummary, TrainingResult], None] | None = None,
                    show_progress: bool | None = False) -> TrainingResult:
-    """Learn the dialogue and threshold Q-tables together; reproducible for a given seed."""
+    """Learn the dialogue and threshold Q-tables together; reproducible for a given seed.
+
+    ``on_episode(summary, result)`` is called after every episode with the tables so far
+    (the ``train`` verb writes checkpoints from it).
+    """
     if episodes < 1:
         raise ValueError(f"need at least one training episode, got {episodes}")
     seeds = np.random.SeedSequence(seed).spawn(4)
@@ -75,7 +79,7 @@ def train_policies(objects: Sequence[WorldObject], make_perceiver: Callable[[], 
                                  bins[-1].threshold, sum(b.trusted for b in bins))
         result.episodes.append(summary)
         if on_episode is not None:
-            on_episode(summary)
+            on_episode(summary, result)
     return result
 
 
