@@ -3,10 +3,11 @@
 25 classes / 143 instances of the embedded world (no overlap with the training
 instances), every instance met twice, bins of 9, a fresh LB-SOINN per run; the
 shipped dialogue policy talks to the n-gram tutor. A quick check of the shipped
-policies, not the paper's 10-fold experiment. ``--rlt FILE`` compares another
-threshold Q-table as well. Prints a table, then a JSON line.
+policies, not the paper's 10-fold experiment. ``--policies DIR`` takes the dialogue
+and threshold tables from another folder (a ``train --out DIR`` run), ``--config``
+another configuration. Prints a table, per-seed figures, then a JSON line.
 
-Run: .venv/bin/python benchmarks/thresholds.py [--seeds 2] [--rlt FILE]
+Run: .venv/bin/python benchmarks/thresholds.py [--seeds 3] [--policies DIR] [--config YAML]
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import numpy as np  # noqa: E402
 
-from dialogue.config import Config  # noqa: E402
+from dialogue.config import load_config  # noqa: E402
 from dialogue.corpus import load_corpus  # noqa: E402
 from dialogue.envs import DialogueEnv, ThresholdEnv, WorldObject, run_threshold_episode  # noqa: E402
 from dialogue.policies.control import load_dialogue_policy  # noqa: E402
@@ -33,11 +34,13 @@ from vision.datasets import default_world, protocol_instances  # noqa: E402
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=2)
-    parser.add_argument("--rlt", metavar="FILE", help="another threshold Q-table to compare")
+    parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--policies", metavar="DIR", help="folder of dialogue.json and threshold.json "
+                        "(default: the shipped policies/)")
+    parser.add_argument("--config", metavar="YAML", help="configuration file (default: the defaults)")
     args = parser.parse_args()
-    config = Config()
-    policies = config.paths.resolve("policies")
+    config = load_config(args.config)
+    policies = Path(args.policies) if args.policies else config.paths.resolve("policies")
     world = default_world(config.dataset, config.features, data=config.paths.resolve("data"),
                           cache=config.paths.resolve("cache"))
     p = config.protocol
@@ -49,11 +52,10 @@ def main() -> None:
         features = world.features(instance)
         objects.append(WorldObject(instance, world.category_of(instance), features.learn, features.test))
     tutor = TutorSimulator.from_config(config, load_corpus(config.paths.resolve("corpora")), with_text=False)
-    dialogue = load_dialogue_policy(policies / "dialogue.json", load_rules(policies / "rules.yaml"))
+    rules = load_rules(config.paths.resolve("policies") / "rules.yaml")
+    dialogue = load_dialogue_policy(policies / "dialogue.json", rules)
     settings = {name: threshold_policy(name, config.threshold, policies / "threshold.json")
                 for name in ("FT", "RT", "RLT")}
-    if args.rlt:
-        settings["RLT-file"] = threshold_policy("RLT", config.threshold, args.rlt)
     figures = {}
     print(f"{len(objects)} test instances of {p.test_classes} classes, x{p.repeats}, bins of {p.test_bin_size}, "
           f"{args.seeds} seed(s)")
@@ -68,7 +70,9 @@ def main() -> None:
             accuracies.append(float(np.mean([b.accuracy for b in bins])))
             finals.append(bins[-1].threshold)
         figures[name] = {"cost": round(float(np.mean(costs)), 2), "mean_acc_loc": round(float(np.mean(accuracies)), 4),
-                         "final_threshold": round(float(np.mean(finals)), 3)}
+                         "final_threshold": round(float(np.mean(finals)), 3),
+                         "per_seed_cost": [round(c, 1) for c in costs],
+                         "per_seed_acc_loc": [round(a, 4) for a in accuracies]}
         print(f"{name:9s} cumulative cost {figures[name]['cost']:8.1f}   mean Acc_loc "
               f"{figures[name]['mean_acc_loc']:.3f}   final threshold {figures[name]['final_threshold']:.2f}",
               flush=True)

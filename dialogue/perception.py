@@ -21,7 +21,7 @@ class PredictionLike(Protocol):
 
     label: str | None  # winning class, None when the memory is empty
     confidence: float  # object confidence: share of views voting for ``label``
-    shares: Mapping[str, float]  # vote share per known class
+    shares: Mapping[str, float]  # vote share per class that got a vote (classes with none are left out)
 
 
 @dataclass(frozen=True)

@@ -111,6 +111,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy.sparse import csr_matrix
 from threadpoolctl import ThreadpoolController
 
 from robotio.atomic import FormatError, atomic_write_bytes
@@ -156,7 +157,7 @@ class ObjectVote:
 
     label: Any  # winning class, None when the memory is empty
     confidence: float  # vote share of ``label``: the object confidence the dialogue thresholds
-    shares: dict[Any, float]  # vote share of every known class (sums to 1 unless empty)
+    shares: dict[Any, float]  # vote share of every class that got a vote (sums to 1 unless empty)
 
 
 class _Bounds:
@@ -380,7 +381,7 @@ class LBSOINN:
         # with neighbours, valid until the node, a neighbour or an edge of it changes
         self._edge_cache: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._alloc(0, 16)
-        self._groups_cache: tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._groups_cache: tuple[int, Any, np.ndarray, np.ndarray] | None = None
         self._version = 0  # bumped by every change of nodes or labels (invalidates caches)
 
     def _alloc(self, d: int, cap: int) -> None:
@@ -844,21 +845,19 @@ class LBSOINN:
         self._n = last
 
     # -------------------------------------------------------------- prediction
-    def _class_groups(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Nodes ordered by class, where each class's run starts, which classes have
-        nodes, and how many (cached until the network changes). Summing runs is O(N) per
-        sample, where a one-hot product would be O(N x classes)."""
+    def _class_groups(self) -> tuple[Any, np.ndarray, np.ndarray]:
+        """The (classes with nodes x nodes) sparse membership matrix, which classes those
+        rows are, and their node counts (cached until the network changes). Summing a
+        class's inverse distances is then one sparse product, O(N) per sample."""
         cache = self._groups_cache
         if cache is None or cache[0] != self._version:
             labels = self._label[: self._n]
-            order = np.argsort(labels, kind="stable")
-            sorted_labels = labels[order]
-            starts = np.flatnonzero(np.r_[True, sorted_labels[1:] != sorted_labels[:-1]])
-            present = sorted_labels[starts]
-            sizes = np.diff(np.r_[starts, len(order)]).astype(np.float64)
-            cache = (self._version, order, starts, present, sizes)
+            present, rows, sizes = np.unique(labels, return_inverse=True, return_counts=True)
+            members = csr_matrix((np.ones(len(labels), np.float32), (rows, np.arange(len(labels)))),
+                                 shape=(len(present), len(labels)))
+            cache = (self._version, members, present, sizes.astype(np.float64))
             self._groups_cache = cache
-        return cache[1], cache[2], cache[3], cache[4]
+        return cache[1], cache[2], cache[3]
 
     def predict_proba(self, X: Any) -> np.ndarray:
         """Confidence of eq. (1)-(2) per sample and class, columns in :attr:`classes_` order."""
@@ -876,7 +875,7 @@ class LBSOINN:
         return proba, proba.argmax(axis=1)
 
     def _confidences(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        order, starts, present, sizes = self._class_groups()
+        members, present, sizes = self._class_groups()
         a, b, c = self._bounds.mix(self.alpha_)
         W = self._W[: self._n]
         sq_w = self._sq[: self._n]
@@ -904,7 +903,7 @@ class LBSOINN:
             nearest[start : start + len(block)] = D.argmax(axis=1)
             # eq. (1): mean inverse distance per class; a class without nodes scores 0
             # (denoising never empties a class, but a loaded file might)
-            means = np.add.reduceat(D[:, order], starts, axis=1).astype(np.float64) / sizes
+            means = (members @ D.T).T.astype(np.float64) / sizes
             score = np.zeros((len(block), len(self._classes)))
             score[:, present] = means
             out[start : start + len(block)] = score / score.sum(axis=1, keepdims=True)
@@ -927,7 +926,7 @@ class LBSOINN:
         winner = int(np.lexsort((-np.arange(len(votes)), support, votes))[-1])
         shares = votes / len(proba)
         return ObjectVote(self._classes[winner], float(shares[winner]),
-                          {label: float(s) for label, s in zip(self._classes, shares, strict=True)})
+                          {self._classes[k]: float(shares[k]) for k in np.flatnonzero(votes).tolist()})
 
     # ------------------------------------------------------------ persistence
     def save(self, path: str | Path) -> None:
