@@ -13,7 +13,14 @@ from stub_perception import CentroidPerceiver, FixedPerceiver, gaussian_world
 from dialogue.acts import parse_acts
 from dialogue.config import Config, DialogueConfig, ThresholdConfig
 from dialogue.corpus import load_corpus
-from dialogue.envs import DialogueEnv, ThresholdEnv, WorldObject, play_object, run_threshold_episode, threshold_reward
+from dialogue.envs import (
+    DialogueEnv,
+    ThresholdEnv,
+    WorldObject,
+    play_object,
+    run_threshold_episode,
+    threshold_reward,
+)
 from dialogue.perception import Perception
 from dialogue.policies.rules import load_rules
 from dialogue.simulator import NgramTutor, TutorSimulator
