@@ -14,7 +14,7 @@ threshold:      # adaptive confidence threshold (section 3.3.1)
   step: 0.02
   fixed: 1.0
   setting: RLT
-  cost_weight: 0.5        # RLT reward: rescaled Acc_loc x (1 - 0.5 x cost share); 0 = accuracy only
+  cost_weight: 1.0        # RLT reward: rescaled Acc_loc x (1 - cost share); 0 = the printed accuracy-only reward
 dialogue:       # dialogue-control MDP (section 3.3.2)
   unconfident_below: 0.5
   max_turns: 10
@@ -58,7 +58,7 @@ soinn:          # LB-SOINN (section 3.2; shared/research/soinn.md)
   min_class_nodes: 3
   distance_floor: 1.0e-12
   batch_size: 256
-  decision: nearest     # one image: its nearest node's label; the paper's eq. (1) argmax is 'confidence' (vision/soinn.py)
+  decision: confidence  # one image: eq. (1)'s most confident class (the paper); 'nearest' classifies better, trusts worse (vision/soinn.py)
 features:       # CNN features (section 3.1)
   backbone: efficientnet-lite0
   image_size: 224

@@ -52,7 +52,7 @@ class ThresholdConfig(StrictModel):
     step: float = Field(0.02, gt=0, description="size of one raise / lower action")
     fixed: float = Field(1.0, description="the FT baseline's threshold: always ask")
     setting: Literal["FT", "RT", "RLT"] = Field("RLT", description="which threshold policy the learner uses")
-    cost_weight: float = Field(0.5, ge=0, le=1, description=(
+    cost_weight: float = Field(1.0, ge=0, le=1, description=(
         "RLT reward = rescaled Acc_loc x (1 - cost_weight x the bin's cost share), the cost share being "
         "the bin's tutoring cost over one inform per object, at most 1; 0 = the printed accuracy-only reward"))
 

@@ -186,8 +186,8 @@ def test_threshold_reward_scales_rescaled_accuracy_by_the_cost_share(weight):
 
 def test_threshold_reward_keeps_the_sign_of_the_accuracy_and_pays_for_sparing_the_tutor():
     config = Config()
-    assert threshold_reward(0.75, 0.0, 8, config) > threshold_reward(0.75, 40.0, 8, config) > 0
-    assert threshold_reward(0.25, 0.0, 8, config) < threshold_reward(0.25, 40.0, 8, config) < 0
+    assert threshold_reward(0.75, 0.0, 8, config) > threshold_reward(0.75, 20.0, 8, config) > 0
+    assert threshold_reward(0.25, 0.0, 8, config) < threshold_reward(0.25, 20.0, 8, config) < 0
     assert threshold_reward(0.5, 10.0, 8, config) == 0
     assert threshold_reward(1.0, 400.0, 8, config) == pytest.approx(1 - config.threshold.cost_weight)
 

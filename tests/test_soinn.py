@@ -278,7 +278,7 @@ def test_nearest_decision_labels_an_image_by_its_nearest_node():
     X = pts([0, 0], [0.05, 0], [10, 0], [10, 1], [11, 0], [11, 1], [1.0, 0])
     y = ["a", "a", "b", "b", "b", "b", "b"]
     q = pts([0.6, 0])
-    paper = LBSOINN(denoise=False, load_balance=False, decision="confidence").partial_fit(X, y)
+    paper = LBSOINN(denoise=False, load_balance=False).partial_fit(X, y)
     near = LBSOINN(denoise=False, load_balance=False, decision="nearest").partial_fit(X, y)
     assert np.array_equal(paper.nodes_, near.nodes_)
     assert paper.predict(q).tolist() == ["a"] and near.predict(q).tolist() == ["b"]

@@ -31,7 +31,7 @@ class SoinnConfig(StrictModel):
     min_class_nodes: int = Field(3, ge=0, description="denoising never takes a class below this many nodes (ours: keeps classes taught in one short dialogue)")
     distance_floor: float = Field(1e-12, gt=0, description="eq. (1): D is floored at this before its inverse (D <= 0 happens; ours)")
     batch_size: int = Field(256, ge=1, description="inputs per learning mini-batch; speed only, the result is the same")
-    decision: Literal["confidence", "nearest"] = Field("nearest", description="how one image is labelled: the nearest node's label, or eq. (1)'s most confident class (the paper's rule; 4 points less accurate on digits, see vision.soinn)")
+    decision: Literal["confidence", "nearest"] = Field("confidence", description="how one image is labelled: eq. (1)'s most confident class (the paper; its vote shares are safer to trust) or the nearest node's label (4 points more accurate on digits; see vision.soinn)")
 
     model_config = {"extra": "forbid", "frozen": True, "populate_by_name": True}
 

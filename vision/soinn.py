@@ -283,19 +283,22 @@ class LBSOINN:
     batch_size : int, 256
         Inputs per mini-batch when learning, and rows per block when predicting. Changes
         speed and memory only, not the result.
-    decision : "nearest" or "confidence", "nearest"
+    decision : "confidence" or "nearest", "confidence"
         How one image is labelled (by :meth:`predict`, and for the votes of
-        :meth:`classify_object`). ``"nearest"``: the label of the nearest node (ESOINN's and
-        ASC's rule). ``"confidence"``: the most confident class of eq. (1)-(2), the paper's
-        rule ("the class that receives the highest normalised score is chosen as the
-        classification result for that image"). :meth:`predict_proba` is eq. (1)-(2) either
-        way, and the object confidence is the vote share either way. Ours, measured: on
-        digits (4 stratified 70/30 splits, one pass) confidence 94.3%, nearest 98.4%, 1-NN
-        98.5%; on the embedded world (2 folds, 5 instances taught per category) unseen
-        objects 0.74 against 0.80 and seen objects 0.95 against 1.00. Eq. (1) averages the
-        inverse distance over all of a class's nodes, so a class with many far nodes loses
-        to a class whose nodes are nearer on average, even when the nearest node is its own.
-
+        :meth:`classify_object`). ``"confidence"``: the most confident class of eq. (1)-(2),
+        the paper's rule ("the class that receives the highest normalised score is chosen
+        as the classification result for that image"). ``"nearest"``: the label of the
+        nearest node (ESOINN's and ASC's rule). :meth:`predict_proba` is eq. (1)-(2) either
+        way, and the object confidence is the vote share either way. Measured (ours):
+        nearest classifies better (digits, 4 stratified 70/30 splits, one pass: 98.4%
+        against 94.3%, 1-NN 98.5%; embedded world, 2 folds, 5 taught instances per
+        category: unseen objects 0.80 against 0.74, seen 1.00 against 0.95), because eq. (1)
+        averages the inverse distance over all of a class's nodes. But its vote shares are
+        worse to trust: an object of a class not yet taught gets unanimous nearest-node
+        votes far more often, so with an adaptive threshold the robot trusts wrong labels
+        and never learns them (48 training instances, a "lower while Acc_loc > 0.5" policy:
+        4.0 wrongly trusted objects per pass against 0.2, Acc_loc 0.844 against 0.867). The
+        robot's default is therefore the paper's rule; use nearest for plain classification.
     Learned attributes: ``classes_`` (labels in order of first sight: the column order of
     :meth:`predict_proba`), ``n_nodes_``, ``n_features_in_``, ``n_inputs_`` (inputs learned).
     There is no randomness: the same inputs in the same order give the same network.
@@ -315,7 +318,7 @@ class LBSOINN:
         min_class_nodes: int = 3,
         distance_floor: float = 1e-12,
         batch_size: int = 256,
-        decision: str = "nearest",
+        decision: str = "confidence",
     ):
         self.lambda_ = lambda_
         self.age_max = age_max
