@@ -7,9 +7,9 @@
   as wall-clock rate and as rate per CPU-second (the machine is shared: both are printed);
 * latency of classifying one 30-view object against that network;
 * accuracy on scikit-learn's digits (online, one pass, 70/30 stratified held-out split),
-  with the defaults (no denoising, an image labelled by its nearest node), with the paper's
-  eq. (1) decision, with denoising, and without load balancing, beside scikit-learn's
-  1-nearest-neighbour on the same split
+  with the defaults (no denoising, an image labelled by eq. (1)), with images labelled by
+  their nearest node (``decision="nearest"``), with denoising, and without load balancing,
+  beside scikit-learn's 1-nearest-neighbour on the same split
   and the published ESOINN figure (94.3% on optdigits, Shen et al. 2007).
 
 Run: .venv/bin/python benchmarks/soinn.py
@@ -76,7 +76,7 @@ def digits() -> dict[str, float]:
     X, y = load_digits(return_X_y=True)
     Xtr, Xte, ytr, yte = train_test_split(X.astype(np.float32), y, test_size=0.3, random_state=0, stratify=y)
     out = {"digits_1nn": KNeighborsClassifier(1).fit(Xtr, ytr).score(Xte, yte), "esoinn_published_optdigits": 0.943}
-    variants = (("digits_lbsoinn_default", {}), ("digits_lbsoinn_eq1_decision", {"decision": "confidence"}),
+    variants = (("digits_lbsoinn_default", {}), ("digits_lbsoinn_nearest_decision", {"decision": "nearest"}),
                 ("digits_lbsoinn_with_denoise", {"denoise": True}),
                 ("digits_lbsoinn_no_balance", {"load_balance": False}))
     for name, kw in variants:
