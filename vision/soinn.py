@@ -86,11 +86,16 @@ A chunk's dot products with every node come from one matrix product; whenever a 
 is created or moved inside the chunk its column is corrected from the chunk's own Gram
 matrix, which is exact because every move is a convex combination of the node and the
 input. So the result does not depend on ``batch_size`` (up to float rounding). Per input
-the remaining work is O(N) on the chunk row plus O(degree x d); an isolated winner's
-threshold (its nearest node) costs one product with all nodes. Node arrays grow by
-doubling; edges are per-node dicts, so neighbour lookups are O(degree) and a deletion
-(swap with the last node) is O(degree + d). No node-by-node Gram matrix is kept: its
-column updates alone cost more than the rest of a step (measured).
+the remaining work is O(N) on the chunk row plus O(degree x d): a node's distances to its
+neighbours (its similarity threshold) are cached until it, a neighbour or an edge of it
+changes; an isolated winner's threshold (its nearest node) comes from the chunk row while
+the node still sits on its input, else from a few probes, then a triangle-inequality
+filter through the input, and only when those fail from one product with all nodes. The
+large products (a chunk's, or a query's, against every node) go through torch's GEMM
+(``vision._torch.products``). Node arrays grow by doubling; edges are per-node dicts, so
+neighbour lookups are O(degree) and a deletion (swap with the last node) is O(degree + d).
+No node-by-node Gram matrix is kept: its column updates alone cost more than the rest of a
+step (measured). Prediction sums each class's inverse distances with one sparse product.
 
 Saved format (``save``/``load``): a NumPy ``.npz`` archive (zip of ``.npy`` arrays, read
 with ``allow_pickle=False``) holding ``meta`` (a JSON string: format ``"lbsoinn"``,
