@@ -56,6 +56,10 @@ class ThresholdConfig(StrictModel):
         "RLT reward = rescaled Acc_loc x (1 - cost_weight x the bin's cost share), the cost share being "
         "the bin's tutoring cost over one inform per object, at most 1; 0 = the printed accuracy-only reward"))
 
+    learning_rate_decay: float = Field(0.005, ge=0, description=(
+        "SARSA learning-rate decay of the threshold MDP (alpha_t = sarsa.learning_rate / (1 + decay x episode)); "
+        "its returns are noisy, and with a constant alpha the greedy action at 1.00|1 flipped between checkpoints"))
+
     @model_validator(mode="after")
     def _ordered(self) -> ThresholdConfig:
         if not (0.0 <= self.minimum <= self.initial <= self.maximum <= 1.0):

@@ -67,7 +67,10 @@ def train_policies(objects: Sequence[WorldObject], make_perceiver: Callable[[], 
     dialogue_table = QTable(ACTIONS, config.sarsa.initial_q)
     threshold_table = QTable(THRESHOLD_ACTIONS, config.sarsa.initial_q)
     dialogue_learner = Sarsa(dialogue_table, config.sarsa, np.random.default_rng(seeds[0]))
-    threshold_learner = Sarsa(threshold_table, config.sarsa, np.random.default_rng(seeds[1]))
+    # the threshold MDP has its own decay: a few noisy steps per episode, where the dialogue
+    # MDP sees about a hundred dialogues per episode
+    threshold_sarsa = config.sarsa.model_copy(update={"learning_rate_decay": config.threshold.learning_rate_decay})
+    threshold_learner = Sarsa(threshold_table, threshold_sarsa, np.random.default_rng(seeds[1]))
     dialogue_env = DialogueEnv(tutor, config, seed=int(seeds[2].generate_state(1)[0]))
     world = ThresholdEnv(objects, make_perceiver, dialogue_env, config, learner=dialogue_learner,
                          seed=int(seeds[3].generate_state(1)[0]))
