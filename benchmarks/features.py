@@ -1,6 +1,7 @@
 """RGB-D views to features, end to end: the paper's real-time claim (section 3.1).
 
-Measures, with the configured backbone and threads:
+Measures, with the configured backbone, threads, batch size and precision (the default
+"auto" runs bfloat16 where the CPU has it natively, see ``FeatureConfig.precision``):
 * the bare CNN forward pass on 60 images (one object's 30 views x 2 channels);
 * one object's 30 views from decoded arrays (camera frames) to features: both
   channels preprocessed (depth -> normals -> colours) plus the CNN;
@@ -61,9 +62,12 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--objects", type=int, default=4, help="objects for the sustained views/s figure")
+    parser.add_argument("--precision", choices=("auto", "float32", "bfloat16"), default=FeatureConfig().precision)
+    parser.add_argument("--batch-size", type=int, default=FeatureConfig().batch_size)
+    parser.add_argument("--threads", type=int, default=FeatureConfig().threads)
     args = parser.parse_args()
 
-    config = FeatureConfig()
+    config = FeatureConfig(precision=args.precision, batch_size=args.batch_size, threads=args.threads)
     extractor = FeatureExtractor(config)
     dataset, per_object = benchmark_views()
     rng = np.random.default_rng(0)
@@ -90,8 +94,9 @@ def main() -> int:
     sustained = len(sustained_files) / (time.perf_counter() - start)
 
     crop = np.mean([v.rgb.shape[0] * v.rgb.shape[1] for v in object_views]) ** 0.5
-    print(f"backbone {extractor.key}, {config.threads} threads, batch {config.batch_size}, "
-          f"views ~{crop:.0f}px square, from {dataset.root}")
+    print(f"backbone {extractor.key}, {extractor.precision} (precision {config.precision!r}), "
+          f"{config.threads} threads, batch {config.batch_size}, views ~{crop:.0f}px square, from {dataset.root}")
+    print(f"medians of {args.repeats} interleaved runs (cores shared: rerun, compare like with like)")
     print(f"bare CNN, 60 images:            {bare:.3f} s  ({60 / bare:.1f} images/s)")
     print(f"preprocessing, 30 views x 2:    {preprocess:.3f} s")
     print(f"30 views from arrays, e2e:      {from_arrays:.3f} s  ({from_arrays / bare:.2f}x the bare CNN)")
@@ -106,6 +111,8 @@ def main() -> int:
         "ratio_to_bare_cnn": round(from_arrays / bare, 3),
         "target_s": 1.0,
         "target_ratio": 1.2,
+        "meets_target": bool(from_arrays < 1.0 and from_arrays / bare <= 1.2),
+        "precision": extractor.precision,
         "threads": config.threads,
         "batch_size": config.batch_size,
     }))

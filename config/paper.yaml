@@ -63,9 +63,10 @@ soinn:          # LB-SOINN (section 3.2; shared/research/soinn.md)
 features:       # CNN features (section 3.1)
   backbone: efficientnet-lite0
   image_size: 224
-  batch_size: 16
+  batch_size: 4
   threads: 2
   channels_last: true
+  precision: auto         # bfloat16 where the CPU runs it natively, else float32
   input_mean: [127.0, 127.0, 127.0]
   input_std: [128.0, 128.0, 128.0]
   normals_blur: 7

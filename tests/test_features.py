@@ -1,4 +1,4 @@
-"""CNN features: the shipped ImageNet backbone, determinism, channel averaging, pluggable networks."""
+"""CNN features: the shipped ImageNet backbone, determinism, precision, channel averaging, pluggable networks."""
 
 from __future__ import annotations
 
@@ -7,8 +7,17 @@ import pytest
 import torch
 
 from vision.config import FeatureConfig
-from vision.features import FeatureExtractor, backbone_identity
+from vision.datasets import RGBDDataset, WorldSpec, generate_world
+from vision.features import (
+    FeatureExtractor,
+    backbone_identity,
+    bfloat16_native,
+    pipeline_key,
+    resolve_precision,
+)
 from vision.preprocess import RGBDView, prepare_view
+
+needs_bf16 = pytest.mark.skipif(not bfloat16_native(), reason="this CPU has no native bfloat16 (oneDNN)")
 
 
 @pytest.fixture(scope="module")
@@ -33,13 +42,74 @@ def test_pooled_1280_features_per_view(extractor):
     assert np.isfinite(features).all() and (features >= 0).all()  # pooled after ReLU6
 
 
+def cosines(a, b):
+    return np.sum(a * b, axis=1) / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))
+
+
 def test_features_are_deterministic(extractor):
     views = object_views(3)
     first, second = extractor.features(views), extractor.features(views)
     assert np.array_equal(first, second)
-    other = FeatureExtractor(FeatureConfig(batch_size=2, threads=1, channels_last=False))
-    assert np.allclose(first, other.features(views), atol=1e-4)  # layout/threads change rounding only
-    assert other.key == extractor.key
+    fp32 = FeatureExtractor(FeatureConfig(batch_size=4, threads=2, precision="float32"))
+    other = FeatureExtractor(FeatureConfig(batch_size=2, threads=1, channels_last=False, precision="float32"))
+    assert np.allclose(fp32.features(views), other.features(views), atol=1e-4)  # layout/threads change rounding only
+    assert other.key == fp32.key
+
+
+@needs_bf16
+def test_bfloat16_features_are_deterministic():
+    views = object_views(3)
+    bf16 = FeatureExtractor(FeatureConfig(batch_size=4, threads=2, precision="bfloat16"))
+    first = bf16.features(views)
+    assert np.array_equal(first, bf16.features(views))
+    other = FeatureExtractor(FeatureConfig(batch_size=2, threads=1, channels_last=False, precision="bfloat16"))
+    assert cosines(first, other.features(views)).min() > 0.9999  # layout/threads change rounding only
+    assert other.key == bf16.key
+
+
+def test_precision_is_resolved_once_and_named_in_the_cache_key(extractor):
+    assert resolve_precision("auto") == ("bfloat16" if bfloat16_native() else "float32")
+    assert extractor.precision == resolve_precision("auto")
+    assert resolve_precision("float32") == "float32" and resolve_precision("bfloat16") == "bfloat16"
+    fp32, bf16 = (pipeline_key(FeatureConfig(precision=p), "net-0") for p in ("float32", "bfloat16"))
+    assert fp32 != bf16 and "bf16" in bf16
+    assert fp32 == "net-0-224px-676593983dd8"  # the key from before precision existed: fp32 caches stay valid
+    assert pipeline_key(FeatureConfig(), "net-0") == (bf16 if bfloat16_native() else fp32)
+    assert extractor.key == pipeline_key(FeatureConfig(precision=extractor.precision), extractor.backbone_id)
+    assert FeatureExtractor(FeatureConfig(precision="float32")).key != FeatureExtractor(
+        FeatureConfig(precision="bfloat16")).key
+
+
+def test_the_streamlined_network_computes_the_packages_features():
+    from vision.features import load_backbone
+
+    net = load_backbone("efficientnet-lite0")[0].eval()
+    x = (torch.from_numpy(np.stack(object_views(2)[0].rgb[None].repeat(2, 0))).float() - 127) / 128
+    x = torch.nn.functional.interpolate(x.permute(0, 3, 1, 2), size=224)
+    with torch.inference_mode():
+        expected = torch.nn.functional.adaptive_avg_pool2d(net.net.extract_features(x), 1).flatten(1)
+        assert torch.equal(net(x), expected)  # the same arithmetic as the package
+        streamlined = net.streamlined("float32")(x)
+    assert torch.allclose(streamlined, expected, atol=1e-4)  # folded batch norms: rounding only
+    assert not any(isinstance(m, torch.nn.BatchNorm2d) for m in net.streamlined("float32").modules())
+
+
+@pytest.fixture(scope="module")
+def rendered_views(tmp_path_factory):
+    spec = WorldSpec(seed=1, categories=("apple", "coffee_mug", "cereal_box"), instances=1, frames=2)
+    dataset = RGBDDataset(generate_world(tmp_path_factory.mktemp("world") / "bf16", spec, workers=1))
+    return [files.read() for name in dataset.instances for files in dataset.views(name)]
+
+
+@needs_bf16
+def test_bfloat16_features_of_rendered_views_match_float32(rendered_views):
+    fp32 = FeatureExtractor(FeatureConfig(precision="float32"))
+    bf16 = FeatureExtractor(FeatureConfig(precision="bfloat16"))
+    images, _ = fp32.prepare(rendered_views)  # RGB and colourised normals of 18 views
+    a, b = fp32.embed(images), bf16.embed(images)
+    assert b.dtype == np.float32 and b.shape == a.shape
+    assert cosines(a, b).min() >= 0.999
+    assert cosines(fp32.features(rendered_views), bf16.features(rendered_views)).min() >= 0.999
 
 
 def test_rgb_and_depth_features_are_averaged(extractor):

@@ -41,9 +41,15 @@ class FeatureConfig(StrictModel):
 
     backbone: str = Field("efficientnet-lite0", description="'efficientnet-lite0' or a path to a TorchScript file")
     image_size: int = Field(224, ge=32, description="square CNN input side, pixels")
-    batch_size: int = Field(16, ge=1, description="images per CNN forward pass (16 was fastest on a 2-core CPU)")
+    batch_size: int = Field(4, ge=1, description="images per CNN forward pass (4 was fastest on a shared 2-core Zen 4, "
+                            "in bfloat16 and float32; 8: 1.1-1.2x, 16: 1.4x slower)")
     threads: int = Field(2, ge=1, description="torch intra-op threads")
     channels_last: bool = Field(True, description="NHWC memory layout: about 1.5x faster CNN inference on CPU")
+    precision: Literal["auto", "float32", "bfloat16"] = Field(
+        "auto", description="CNN arithmetic: 'auto' = bfloat16 where the CPU runs it natively (oneDNN bf16 "
+        "support, e.g. AVX512-BF16/AMX), else float32; bfloat16 runs under CPU autocast (the first layers stay "
+        "float32, see vision.features), about 1.2x faster here, features within cosine 0.999 of float32; "
+        "features are float32 either way, cached apart")
     input_mean: tuple[float, float, float] = Field((127.0, 127.0, 127.0), description="per-channel value subtracted from 0-255 pixels (Lite0: inception-style)")
     input_std: tuple[float, float, float] = Field((128.0, 128.0, 128.0), description="per-channel divisor after the mean is subtracted")
     normals_blur: int = Field(7, ge=0, description="Gaussian kernel (odd, 0 = none) smoothing depth before normals")

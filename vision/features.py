@@ -8,9 +8,16 @@ to :class:`FeatureExtractor`, or a TorchScript file named by
 features, or to (B, D, h, w) maps that are average-pooled.
 
 Inference is batched, channels_last (about 1.5x faster on CPU for this network),
-under ``torch.inference_mode`` and with the configured thread count. The
-extractor's :attr:`~FeatureExtractor.key` names the backbone's weights and every
-preprocessing setting, so cached features are never reused across changes.
+under ``torch.inference_mode`` and with the configured thread count. Where the CPU
+runs bfloat16 natively (``FeatureConfig.precision`` "auto"; AVX512-BF16 or AMX) the
+network runs under CPU autocast in bfloat16, the default backbone's first layers
+excepted (see :data:`BF16_FLOAT32_BLOCKS`): about 1.2x faster than float32 on a
+2-core Zen 4, features within cosine 0.999 of the float32 ones; elsewhere float32.
+The default backbone is also streamlined for inference
+(:meth:`_PooledEfficientNet.streamlined`: batch norms folded, cheaper padding).
+Features come out float32 either way. The extractor's
+:attr:`~FeatureExtractor.key` names the backbone's weights, the resolved precision
+and every preprocessing setting, so cached features are never reused across changes.
 """
 
 from __future__ import annotations
@@ -20,6 +27,7 @@ import json
 import os
 import warnings
 from collections.abc import Sequence
+from copy import deepcopy
 from pathlib import Path
 
 # OpenMP threads that spin while waiting collapse when the cores are shared (measured on a
@@ -33,22 +41,106 @@ import torch  # noqa: E402
 from vision.config import FeatureConfig  # noqa: E402
 from vision.preprocess import RGBDView, prepare_view  # noqa: E402
 
-__all__ = ["DEFAULT_BACKBONE", "FeatureExtractor", "backbone_identity", "load_backbone", "pipeline_key"]
+__all__ = ["DEFAULT_BACKBONE", "FeatureExtractor", "backbone_identity", "bfloat16_native", "load_backbone",
+           "pipeline_key", "resolve_precision"]
 
 DEFAULT_BACKBONE = "efficientnet-lite0"
 #: Bumped whenever preprocessing changes what a view's features are (invalidates caches).
 PIPELINE_VERSION = 1
 
 
-class _PooledEfficientNet(torch.nn.Module):
-    """EfficientNet's last convolution, global-average-pooled: (B, 1280)."""
+#: Under bfloat16, EfficientNet-Lite0's stem and first blocks still run in float32. Rounding
+#: there is amplified (block 1's depthwise convolution feeds a batch norm that cancels most of
+#: its output): measured on 120 rendered views (RGB and normals), cosine to the float32
+#: features, min/median: all bfloat16 0.968/0.9975; float32 up to block 1 0.9986/0.9997,
+#: up to block 2 (this setting) 0.9996/0.9999. The 1x1 convolutions behind them carry most
+#: of the work and run in bfloat16.
+BF16_FLOAT32_BLOCKS = 3
 
-    def __init__(self, net: torch.nn.Module):
+
+class _ZeroPad(torch.nn.Module):
+    """``ZeroPad2d`` that writes each output element once (the stock one fills, then copies)."""
+
+    def __init__(self, padding: tuple[int, int, int, int]):
         super().__init__()
-        self.net = net
+        self.padding = padding
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return torch.nn.functional.adaptive_avg_pool2d(self.net.extract_features(x), 1).flatten(1)
+        left, right, top, bottom = self.padding
+        n, c, h, w = x.shape
+        layout = torch.channels_last if x.is_contiguous(memory_format=torch.channels_last) else torch.contiguous_format
+        out = torch.empty((n, c, top + h + bottom, left + w + right), dtype=x.dtype, memory_format=layout)
+        out[:, :, top:top + h, left:left + w] = x
+        out[:, :, :top].zero_()
+        out[:, :, top + h:].zero_()
+        out[:, :, top:top + h, :left].zero_()
+        out[:, :, top:top + h, left + w:].zero_()
+        return out
+
+
+class _PooledEfficientNet(torch.nn.Module):
+    """EfficientNet's last convolution, global-average-pooled: (B, 1280).
+
+    The same arithmetic as the package's ``extract_features``, except that the stem and the
+    first ``float32_blocks`` blocks leave any autocast region (float32 always).
+    """
+
+    def __init__(self, net: torch.nn.Module, float32_blocks: int = BF16_FLOAT32_BLOCKS):
+        super().__init__()
+        self.net = net
+        self.float32_blocks = float32_blocks
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        net = self.net
+        rate = net._global_params.drop_connect_rate  # inactive in eval mode, kept for fidelity
+        with torch.autocast("cpu", enabled=False):
+            x = net._swish(net._bn0(net._conv_stem(x.to(torch.float32))))
+            for idx, block in enumerate(net._blocks[:self.float32_blocks]):
+                x = block(x, drop_connect_rate=rate * idx / len(net._blocks) if rate else rate)
+        for idx, block in enumerate(net._blocks[self.float32_blocks:], start=self.float32_blocks):
+            x = block(x, drop_connect_rate=rate * idx / len(net._blocks) if rate else rate)
+        x = net._swish(net._bn1(net._conv_head(x)))
+        return torch.nn.functional.adaptive_avg_pool2d(x, 1).flatten(1)
+
+    def streamlined(self, precision: str) -> _PooledEfficientNet:
+        """An inference-only copy, about 1.5x faster on CPU (measured on one thread):
+
+        * symmetric "same" padding becomes the convolution's own (no padded copy), asymmetric
+          padding a :class:`_ZeroPad`; ReLU6 runs in place (both: bit-identical features);
+        * batch norms are folded into the convolutions that run in float32 (everything in
+          float32, the float32 stem and blocks in bfloat16): rounding-level changes only
+          (at most 3e-5 on features of about 1); folding under bfloat16 would round the folded
+          weights, which costs accuracy (min cosine 0.998).
+        """
+        from torch.nn.utils.fusion import fuse_conv_bn_eval
+
+        copy = _PooledEfficientNet(deepcopy(self.net), self.float32_blocks).eval()
+        net = copy.net
+        for module in net.modules():
+            pad = getattr(module, "static_padding", None)
+            if isinstance(pad, torch.nn.ZeroPad2d):
+                left, right, top, bottom = pad.padding
+                if (left, top) == (right, bottom):
+                    module.static_padding, module.padding = torch.nn.Identity(), (top, left)
+                else:
+                    module.static_padding = _ZeroPad((left, right, top, bottom))
+            if isinstance(module, torch.nn.ReLU6):
+                module.inplace = True
+
+        def fold(owner: torch.nn.Module, conv: str, bn: str) -> None:
+            setattr(owner, conv, fuse_conv_bn_eval(getattr(owner, conv), getattr(owner, bn)))
+            setattr(owner, bn, torch.nn.Identity())
+
+        in_float32 = len(net._blocks) if precision == "float32" else self.float32_blocks
+        fold(net, "_conv_stem", "_bn0")
+        for block in net._blocks[:in_float32]:
+            if hasattr(block, "_expand_conv"):
+                fold(block, "_expand_conv", "_bn0")
+            fold(block, "_depthwise_conv", "_bn1")
+            fold(block, "_project_conv", "_bn2")
+        if precision == "float32":
+            fold(net, "_conv_head", "_bn1")
+        return copy
 
 
 def _file_sha256(path: Path) -> str:
@@ -86,12 +178,37 @@ def backbone_identity(spec: str | Path | torch.nn.Module) -> str:
     return f"torchscript-{_file_sha256(path)[:16]}"
 
 
+def bfloat16_native() -> bool:
+    """Whether this CPU runs bfloat16 convolutions natively (oneDNN: AVX512-BF16 or AMX)."""
+    return bool(torch.backends.mkldnn.is_available() and torch.ops.mkldnn._is_mkldnn_bf16_supported())
+
+
+def resolve_precision(precision: str) -> str:
+    """``FeatureConfig.precision`` made concrete: "float32" or "bfloat16" ("auto" asks the CPU)."""
+    if precision == "auto":
+        return "bfloat16" if bfloat16_native() else "float32"
+    if precision not in ("float32", "bfloat16"):
+        raise ValueError(f"precision must be 'auto', 'float32' or 'bfloat16', not {precision!r}")
+    return precision
+
+
 def pipeline_key(config: FeatureConfig, backbone_id: str) -> str:
-    """Identity of everything that shapes a view's features: the cache namespace."""
+    """Identity of everything that shapes a view's features: the cache namespace.
+
+    The precision is the resolved one ("auto" names what this CPU runs), so float32 and
+    bfloat16 features never share a cache; float32 keys are those from before the setting
+    existed, so float32 caches stay valid.
+    """
+    precision = resolve_precision(config.precision)
     settings = {"pipeline": PIPELINE_VERSION, "backbone": backbone_id, "size": config.image_size,
                 "mean": list(config.input_mean), "std": list(config.input_std), "blur": config.normals_blur}
+    tag = ""
+    if precision != "float32":
+        settings["precision"] = precision
+        settings["float32_blocks"] = BF16_FLOAT32_BLOCKS
+        tag = {"bfloat16": "bf16-"}[precision]
     digest = hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:12]
-    return f"{backbone_id}-{config.image_size}px-{digest}"
+    return f"{backbone_id}-{config.image_size}px-{tag}{digest}"
 
 
 def load_backbone(spec: str | Path | torch.nn.Module) -> tuple[torch.nn.Module, str]:
@@ -121,12 +238,16 @@ def load_backbone(spec: str | Path | torch.nn.Module) -> tuple[torch.nn.Module, 
 
 
 class FeatureExtractor:
-    """Views (or ready CNN inputs) to float32 feature vectors."""
+    """Views (or ready CNN inputs) to float32 feature vectors (computed in :attr:`precision`)."""
 
     def __init__(self, config: FeatureConfig | None = None, backbone: torch.nn.Module | None = None):
         self.config = config = config or FeatureConfig()
         torch.set_num_threads(config.threads)
+        #: "float32" or "bfloat16": ``config.precision`` resolved once, for this extractor's life.
+        self.precision = resolve_precision(config.precision)
         module, identity = load_backbone(backbone if backbone is not None else config.backbone)
+        if isinstance(module, _PooledEfficientNet):
+            module = module.streamlined(self.precision)
         if not isinstance(module, torch.fx.GraphModule):  # exported programs are inference-only already
             module = module.eval()
             if config.channels_last and not isinstance(module, torch.jit.ScriptModule):
@@ -140,7 +261,7 @@ class FeatureExtractor:
     @property
     def key(self) -> str:
         """Identity of everything that shapes a view's features: the cache key's namespace."""
-        return pipeline_key(self.config, self.backbone_id)
+        return pipeline_key(self.config.model_copy(update={"precision": self.precision}), self.backbone_id)
 
     @property
     def dim(self) -> int:
@@ -155,7 +276,8 @@ class FeatureExtractor:
         if images.ndim != 4 or images.shape[3] != 3 or images.dtype != np.uint8:
             raise ValueError(f"expected (N, S, S, 3) uint8 images, got {images.dtype} {images.shape}")
         out = []
-        with torch.inference_mode():
+        autocast = torch.autocast("cpu", dtype=torch.bfloat16, enabled=self.precision == "bfloat16")
+        with torch.inference_mode(), autocast:
             for start in range(0, len(images), self.config.batch_size):
                 # An NHWC array seen as NCHW is already a channels_last tensor: no copy.
                 batch = torch.from_numpy(images[start:start + self.config.batch_size]).permute(0, 3, 1, 2)

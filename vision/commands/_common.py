@@ -18,6 +18,8 @@ def add_feature_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--image-size", type=int, default=defaults.image_size, help="CNN input side (pixels)")
     group.add_argument("--batch-size", type=int, default=defaults.batch_size, help="images per forward pass")
     group.add_argument("--threads", type=int, default=defaults.threads, help="torch threads")
+    group.add_argument("--precision", choices=("auto", "float32", "bfloat16"), default=defaults.precision,
+                       help="CNN arithmetic (default auto: bfloat16 where the CPU runs it natively)")
 
 
 def feature_config(args: argparse.Namespace) -> FeatureConfig:
@@ -25,4 +27,4 @@ def feature_config(args: argparse.Namespace) -> FeatureConfig:
     if backbone != FeatureConfig().backbone:
         backbone = str(Path(backbone).resolve())
     return FeatureConfig(backbone=backbone, image_size=args.image_size, batch_size=args.batch_size,
-                         threads=args.threads)
+                         threads=args.threads, precision=args.precision)
