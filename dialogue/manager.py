@@ -182,7 +182,8 @@ def load_manager(config: Config = DEFAULT_CONFIG, policy_path: str | Path | None
     if rules_only:
         policy = rules
     elif policy_path is not None or path.exists():
-        policy = load_dialogue_policy(path, fallback=rules, min_visits=config.dialogue.min_visits)
+        policy = load_dialogue_policy(path, fallback=rules, min_visits=config.dialogue.min_visits,
+                                      min_advantage=config.dialogue.min_advantage)
     else:
         policy = rules  # before the first training run: the hand-written policy
     nlu = nlg = None

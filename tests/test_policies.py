@@ -130,8 +130,22 @@ def trained():
     return LearnedDialoguePolicy(train_dialogue_policy(dialogue_env(), 4000, CONFIG, seed=0), RULES)
 
 
+@pytest.mark.parametrize(("listen_value", "expected"), [(3.3, "wh"), (3.6, "listen")])
+def test_learned_action_overrides_the_rules_only_when_clearly_better(listen_value, expected):
+    s = state(0.3)  # the rules ask "what is this?" here
+    key = state_key(s)
+    table = QTable(ACTIONS)
+    for action, value in (("wh", 3.0), ("listen", listen_value)):
+        for _ in range(20):
+            table.add(key, ACTIONS.index(action), 0.0)
+        table.add(key, ACTIONS.index(action), value)
+    assert RULES.choose(s) == "wh"
+    assert LearnedDialoguePolicy(table, RULES, min_advantage=0.5).choose(s) == expected
+    assert LearnedDialoguePolicy(table, None).choose(s) == "listen"  # no rules: plain greedy
+
+
 def shipped():
-    return load_dialogue_policy(POLICIES / "dialogue.json", RULES, CONFIG.dialogue.min_visits)
+    return load_dialogue_policy(POLICIES / "dialogue.json", RULES, CONFIG.dialogue.min_visits, CONFIG.dialogue.min_advantage)
 
 
 def never_leaves_a_question_unanswered(policy):

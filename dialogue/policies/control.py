@@ -137,30 +137,43 @@ class LearnedDialoguePolicy:
 
     A state visited fewer than ``min_visits`` times in training (or never) is
     decided by ``fallback``, the hand-written policy: a handful of samples is
-    not evidence, and an untried action's initial value is not a judgement.
+    not evidence, and an untried action's initial value is not a judgement. Where
+    both decide, the learned action wins only if its value beats the value of the
+    fallback's action by at least ``min_advantage``: between near-equal actions the
+    Q-table's choice is noise (measured: a retrained table preferred listening to
+    asking "what is this?" at confidence below 0.5 by 3.36 to 2.92, both leading
+    the tutor to name the object at the same cost).
     """
 
     name = "learned"
 
-    def __init__(self, table, fallback=None, min_visits: int = 10):
+    def __init__(self, table, fallback=None, min_visits: int = 10, min_advantage: float = 0.5):
         if tuple(table.actions) != ACTIONS:
             raise ValueError(f"a dialogue Q-table must have the actions {list(ACTIONS)}, got {list(table.actions)}")
         self.table = table
         self.fallback = fallback
         self.min_visits = min_visits
+        self.min_advantage = min_advantage
 
     def choose(self, state: InformationState) -> str:
         key = state_key(state)
         mask = action_mask(state)
         tried = mask & (self.table.visit_counts(key) > 0)
-        if self.fallback is not None and (self.table.visits(key) < self.min_visits or not tried.any()):
+        if self.fallback is None:
+            return ACTIONS[self.table.greedy(key, tried if tried.any() else mask)]
+        if self.table.visits(key) < self.min_visits or not tried.any():
             return self.fallback.choose(state)
-        return ACTIONS[self.table.greedy(key, tried if tried.any() else mask)]
+        best = self.table.greedy(key, tried)
+        ruled = ACTIONS.index(self.fallback.choose(state))
+        if tried[ruled] and self.table.value(key, best) - self.table.value(key, ruled) < self.min_advantage:
+            return ACTIONS[ruled]
+        return ACTIONS[best]
 
 
-def load_dialogue_policy(path, fallback=None, min_visits: int = 10) -> LearnedDialoguePolicy:
+def load_dialogue_policy(path, fallback=None, min_visits: int = 10,
+                         min_advantage: float = 0.5) -> LearnedDialoguePolicy:
     """Load a trained dialogue Q-table file (see ``policies/README.md``)."""
     from dialogue.policies.sarsa import load_q_table
 
     table, _ = load_q_table(path, MDP_NAME)
-    return LearnedDialoguePolicy(table, fallback, min_visits)
+    return LearnedDialoguePolicy(table, fallback, min_visits, min_advantage)
