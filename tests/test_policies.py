@@ -80,6 +80,35 @@ def test_shipped_threshold_policy_loads():
     assert all(rlt.choose(s, {}) in THRESHOLD_ACTIONS for s in rlt.table.states)
 
 
+def test_shipped_rlt_starts_trusting_its_eyes_once_they_are_reliable():
+    rlt = threshold_policy("RLT", ThresholdConfig(), POLICIES / "threshold.json")
+    assert rlt.choose("1.00|1", {}) == "lower"  # a bin more than half right: start trusting
+    assert rlt.choose("0.96|1", {}) != "lower"  # ...but not all the way down
+
+
+def test_shipped_rlt_spares_the_tutor_with_the_real_classifier():
+    """One pass of the gaussian world with the real LB-SOINN: RLT costs less than FT."""
+    from stub_perception import gaussian_world
+
+    from dialogue.envs import ThresholdEnv, run_threshold_episode
+    from vision.classifier import ObjectClassifier
+
+    tutor = TutorSimulator(NgramTutor.fit(CORPUS.dialogues, 3, ["obj"]))
+    results = {}
+    for setting in ("FT", "RLT"):
+        policy = threshold_policy(setting, CONFIG.threshold, POLICIES / "threshold.json")
+        costs, accuracies = [], []
+        for seed in (1, 2):
+            env = ThresholdEnv(gaussian_world(classes=6, instances=24, seed=seed), lambda: ObjectClassifier(),
+                               DialogueEnv(tutor, CONFIG, seed=seed), CONFIG, choose=shipped().choose, seed=seed)
+            bins = run_threshold_episode(env, policy=policy, seed=seed)
+            costs.append(bins[-1].cumulative_cost)
+            accuracies.append(np.mean([b.accuracy for b in bins]))
+        results[setting] = (np.mean(costs), np.mean(accuracies))
+    assert results["RLT"][0] < 0.9 * results["FT"][0], results
+    assert results["RLT"][1] > results["FT"][1] - 0.1, results
+
+
 # ----------------------------------------------------------------------------- the hand-written rules
 
 
