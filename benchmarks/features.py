@@ -33,9 +33,9 @@ from vision.datasets.synthetic import world_matches  # noqa: E402
 from vision.features import FeatureExtractor  # noqa: E402
 
 
-def timed_together(fns: dict, repeats: int) -> dict:
-    """Median wall time of each function; the runs are interleaved so that every one of them
-    sees the same background load (this machine's cores are shared)."""
+def timed_together(fns: dict, repeats: int) -> tuple[dict, dict]:
+    """Median and minimum wall time of each function; the runs are interleaved so that every
+    one of them sees the same background load (this machine's cores are shared)."""
     for fn in fns.values():
         fn()  # warm-up
     times: dict = {name: [] for name in fns}
@@ -44,7 +44,8 @@ def timed_together(fns: dict, repeats: int) -> dict:
             start = time.perf_counter()
             fn()
             times[name].append(time.perf_counter() - start)
-    return {name: statistics.median(t) for name, t in times.items()}
+    return ({name: statistics.median(t) for name, t in times.items()},
+            {name: min(t) for name, t in times.items()})
 
 
 def benchmark_views() -> tuple[RGBDDataset, list]:
@@ -80,7 +81,7 @@ def main() -> int:
     object_views = [f.read() for f in object_files]
     inputs, _ = extractor.prepare(object_views)
 
-    medians = timed_together({
+    medians, minima = timed_together({
         "bare": lambda: extractor.embed(inputs),
         "arrays": lambda: extractor.features(object_views),
         "prepare": lambda: extractor.prepare(object_views),
@@ -102,6 +103,8 @@ def main() -> int:
     print(f"30 views from arrays, e2e:      {from_arrays:.3f} s  ({from_arrays / bare:.2f}x the bare CNN)")
     print(f"30 views from PNG files, e2e:   {from_files:.3f} s  ({from_files / bare:.2f}x the bare CNN)")
     print(f"sustained, {len(sustained_files)} views from files:  {sustained:.1f} views/s")
+    print(f"fastest runs: bare CNN {minima['bare']:.3f} s, 30 views from arrays {minima['arrays']:.3f} s "
+          f"({minima['arrays'] / minima['bare']:.2f}x)")
     print(json.dumps({
         "views_per_s": round(sustained, 2),
         "object_30_views_s": round(from_arrays, 3),
@@ -109,6 +112,8 @@ def main() -> int:
         "bare_cnn_60_images_s": round(bare, 3),
         "preprocess_30_views_s": round(preprocess, 3),
         "ratio_to_bare_cnn": round(from_arrays / bare, 3),
+        "bare_cnn_60_images_min_s": round(minima["bare"], 3),
+        "object_30_views_min_s": round(minima["arrays"], 3),
         "target_s": 1.0,
         "target_ratio": 1.2,
         "meets_target": bool(from_arrays < 1.0 and from_arrays / bare <= 1.2),
