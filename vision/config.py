@@ -42,7 +42,7 @@ class FeatureConfig(StrictModel):
     backbone: str = Field("efficientnet-lite0", description="'efficientnet-lite0' or a path to a TorchScript file")
     image_size: int = Field(224, ge=32, description="square CNN input side, pixels")
     batch_size: int = Field(4, ge=1, description="images per CNN forward pass (4 was fastest on a shared 2-core Zen 4, "
-                            "in bfloat16 and float32; 8: 1.1-1.2x, 16: 1.4x slower)")
+                            "in bfloat16 and float32; 8: as fast to 1.2x slower, 16: about 1.4x slower)")
     threads: int = Field(2, ge=1, description="torch intra-op threads")
     channels_last: bool = Field(True, description="NHWC memory layout: about 1.5x faster CNN inference on CPU")
     precision: Literal["auto", "float32", "bfloat16"] = Field(
