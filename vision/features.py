@@ -24,22 +24,16 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import warnings
 from collections.abc import Sequence
 from copy import deepcopy
 from pathlib import Path
 
-# OpenMP threads that spin while waiting collapse when the cores are shared (measured on a
-# busy 2-core machine: 3.1 images/s spinning, 11.6 passive). Must be set before torch loads;
-# an explicit setting in the environment wins.
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+import numpy as np
 
-import numpy as np  # noqa: E402
-import torch  # noqa: E402
-
-from vision.config import FeatureConfig  # noqa: E402
-from vision.preprocess import RGBDView, prepare_view  # noqa: E402
+from vision._torch import torch  # torch with passive OpenMP waiting (see vision._torch)
+from vision.config import FeatureConfig
+from vision.preprocess import RGBDView, prepare_view
 
 __all__ = ["DEFAULT_BACKBONE", "FeatureExtractor", "backbone_identity", "bfloat16_native", "load_backbone",
            "pipeline_key", "resolve_precision"]
