@@ -333,9 +333,10 @@ def test_built_from_the_config_section():
 
 # ------------------------------------------------------------- save / load
 
-def test_save_load_round_trip_predicts_and_learns_identically(tmp_path):
+@pytest.mark.parametrize("decision", ["confidence", "nearest"])
+def test_save_load_round_trip_predicts_and_learns_identically(tmp_path, decision):
     X, y = blobs(6, 500, classes=4, d=5)
-    net = LBSOINN(lambda_=64).partial_fit(X[:450], y[:450])
+    net = LBSOINN(lambda_=64, decision=decision).partial_fit(X[:450], y[:450])
     net.save(tmp_path / "memory.npz")
     back = LBSOINN.load(tmp_path / "memory.npz")
     assert back.get_params() == net.get_params()
