@@ -139,9 +139,12 @@ def generate(spec: _FlowsFile) -> str:
                       f"    initiative: {flow.initiative}",
                       f"    learner_confidence: {flow.confidence or 'null'}",
                       "    turns:"]
+            heard: dict[str, tuple] = {"L": (), "T": ()}  # each speaker's last turn, as the other heard it
             for speaker, acts_text in turns:
                 acts = parse_acts(acts_text)
-                text = "" if format_acts(acts) == "listen()" else speakers[speaker].realise(acts, rng)
+                other = heard["T" if speaker == "L" else "L"]
+                text = "" if format_acts(acts) == "listen()" else speakers[speaker].realise(acts, rng, other)
+                heard[speaker] = acts
                 lines += [f"      - {speaker}: {json.dumps(text, ensure_ascii=False)}",
                           f"        acts: {format_acts(acts)}"]
     return "\n".join(lines) + "\n"

@@ -187,7 +187,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "then what is it?"
+      - L: "so what is it?"
         acts: ask()
       - T: "this is a banana"
         acts: inform(obj=banana)
@@ -629,7 +629,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "what do you call this?"
+      - L: "can you tell me what this is?"
         acts: ask()
       - T: "that's a calculator"
         acts: inform(obj=calculator)
@@ -994,7 +994,7 @@ dialogues:
         acts: greet()
       - L: "hello!"
         acts: greet()
-      - L: "so what is it?"
+      - L: "what is this object called?"
         acts: ask()
       - T: "it's a coffee mug"
         acts: inform(obj=coffee_mug)
@@ -1046,7 +1046,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "what is this object called?"
+      - L: "what is this?"
         acts: ask()
       - T: "a coffee mug."
         acts: inform(obj=coffee_mug)
@@ -1059,7 +1059,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "what is this object called?"
+      - L: "what is this?"
         acts: ask()
       - T: "this one is a coffee mug"
         acts: inform(obj=coffee_mug)
@@ -1141,7 +1141,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "what is this object called?"
+      - L: "what is this?"
         acts: ask()
       - T: "a comb."
         acts: inform(obj=comb)
@@ -1429,7 +1429,7 @@ dialogues:
         acts: greet()
       - L: "hello!"
         acts: greet()
-      - L: "so what is it?"
+      - L: "what is this object called?"
         acts: ask()
       - T: "that's a food bag"
         acts: inform(obj=food_bag)
@@ -1566,7 +1566,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "so what is it?"
+      - L: "what is this object called?"
         acts: ask()
       - T: "a food can."
         acts: inform(obj=food_can)
@@ -1592,7 +1592,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "then what is it?"
+      - L: "what is this called?"
         acts: ask()
       - T: "a food can."
         acts: inform(obj=food_can)
@@ -1879,7 +1879,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "then what is it?"
+      - L: "so what is it?"
         acts: ask()
       - T: "it's some garlic"
         acts: inform(obj=garlic)
@@ -1959,7 +1959,7 @@ dialogues:
         acts: greet()
       - L: "hello!"
         acts: greet()
-      - L: "then what is it?"
+      - L: "so what is it?"
         acts: ask()
       - T: "it's a glue stick"
         acts: inform(obj=glue_stick)
@@ -2011,7 +2011,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "so what is it?"
+      - L: "what is this object called?"
         acts: ask()
       - T: "this is some greens"
         acts: inform(obj=greens)
@@ -2303,7 +2303,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "what is this object called?"
+      - L: "what is this?"
         acts: ask()
       - T: "a keyboard."
         acts: inform(obj=keyboard)
@@ -2415,7 +2415,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "then what is it?"
+      - L: "so what is it?"
         acts: ask()
       - T: "a box of kleenex."
         acts: inform(obj=kleenex)
@@ -2988,7 +2988,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "what is this object called?"
+      - L: "what is this?"
         acts: ask()
       - T: "an onion."
         acts: inform(obj=onion)
@@ -3001,7 +3001,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "then what is it?"
+      - L: "so what is it?"
         acts: ask()
       - T: "an onion."
         acts: inform(obj=onion)
@@ -3417,7 +3417,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "what is this object called?"
+      - L: "what is this?"
         acts: ask()
       - T: "it is a plate"
         acts: inform(obj=plate)
@@ -3804,7 +3804,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "so what is it?"
+      - L: "what is this object called?"
         acts: ask()
       - T: "that's a pair of scissors"
         acts: inform(obj=scissors)
@@ -3902,7 +3902,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "then what is it?"
+      - L: "so what is it?"
         acts: ask()
       - T: "a shampoo"
         acts: inform(obj=shampoo)
@@ -4761,7 +4761,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "then what is it?"
+      - L: "so what is it?"
         acts: ask()
       - T: "a teapot."
         acts: inform(obj=teapot)

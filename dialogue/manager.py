@@ -119,10 +119,11 @@ class DialogueManager:
             raise ValueError("this dialogue manager has no NLU: pass dialogue acts, not text")
         return self.nlu
 
-    def say(self, acts: Sequence[Act]) -> str:
+    def say(self, acts: Sequence[Act], after: Sequence[Act] = ()) -> str:
+        """Words for the learner's ``acts``, right ``after`` the tutor's last acts."""
         if not acts or all(a.name == "listen" for a in acts):
             return ""
-        return self.nlg.realise(acts, self.rng) if self.nlg is not None else format_acts(acts)
+        return self.nlg.realise(acts, self.rng, after) if self.nlg is not None else format_acts(acts)
 
     # -- the two entry points
 
@@ -163,7 +164,7 @@ class DialogueManager:
         if after.finished and not state.finished:
             out.append(Event("learned", after.taught))
             out.append(Event("finished", after.taught))
-        return TurnResult(acts, self.say(acts), after, tuple(out), understood, confidence)
+        return TurnResult(acts, self.say(acts, state.tutor_acts or ()), after, tuple(out), understood, confidence)
 
 
 def load_manager(config: Config = DEFAULT_CONFIG, policy_path: str | Path | None = None,

@@ -66,11 +66,18 @@ class NlgError(ValueError):
     """Acts the NLG cannot say (no template), or a template file that is broken."""
 
 
+class _InContext(StrictModel):
+    """A template said only right after the other speaker used one of the ``after`` acts."""
+
+    say: str
+    after: list[str] = Field(min_length=1, description="act names of the other speaker's previous turn")
+
+
 class _TemplatesFile(StrictModel):
     version: int
     speaker: Literal["learner", "tutor"]
     smoothing: float = Field(0.0, ge=0, description="added to every template's corpus count")
-    templates: dict[str, list[str]]
+    templates: dict[str, list[str | _InContext]]
 
 
 @dataclass
@@ -80,6 +87,11 @@ class Template:
     text: str
     line: int
     count: int = 0
+    after: tuple[str, ...] = ()  # said only after the other speaker used one of these acts
+
+    def fits(self, previous: frozenset[str]) -> bool:
+        """Whether the template may follow a turn of the other speaker with these act names."""
+        return not self.after or not previous.isdisjoint(self.after)
 
     @property
     def slots(self) -> list[tuple[str, str | None]]:
@@ -143,23 +155,32 @@ class NLG:
             for t in ts:
                 t.count = 0
         self.unmatched = []
-        for _, turn in corpus.turns(SPEAKER_CODES[self.speaker]):
-            sig = act_signature(turn.acts)
-            templates = self.templates.get(sig)
-            if not templates:
-                self.unmatched.append((sig, turn.text))
-                continue
-            text = _normalise(turn.text)
-            best = None
-            for index, regex in enumerate(self._regexes[sig]):
-                if regex.fullmatch(text):
-                    literal = len(_PLACEHOLDER.sub("", templates[index].text))
-                    if best is None or literal > best[0]:
-                        best = (literal, index)
-            if best is None:
-                self.unmatched.append((sig, turn.text))
-            else:
-                templates[best[1]].count += 1
+        code = SPEAKER_CODES[self.speaker]
+        for dialogue in corpus.dialogues:
+            previous: frozenset[str] = frozenset()
+            for turn in dialogue.turns:
+                if turn.speaker == code:
+                    self._credit(turn, previous)
+                else:
+                    previous = frozenset(a.name for a in turn.acts)
+
+    def _credit(self, turn, previous: frozenset[str]) -> None:
+        sig = act_signature(turn.acts)
+        templates = self.templates.get(sig)
+        if not templates:
+            self.unmatched.append((sig, turn.text))
+            return
+        text = _normalise(turn.text)
+        best = None
+        for index, regex in enumerate(self._regexes[sig]):
+            if templates[index].fits(previous) and regex.fullmatch(text):
+                literal = len(_PLACEHOLDER.sub("", templates[index].text))
+                if best is None or literal > best[0]:
+                    best = (literal, index)
+        if best is None:
+            self.unmatched.append((sig, turn.text))
+        else:
+            templates[best[1]].count += 1
 
     def probabilities(self, signature: str) -> np.ndarray:
         """The selection probability of each template of ``signature``."""
@@ -178,16 +199,27 @@ class NLG:
             return False
         return True
 
-    def realise(self, acts: Sequence[Act], rng: np.random.Generator | None = None) -> str:
-        """Words for ``acts``; with ``rng`` a template is drawn by corpus frequency, else the most frequent."""
+    def realise(self, acts: Sequence[Act], rng: np.random.Generator | None = None,
+                after: Sequence[Act] = ()) -> str:
+        """Words for ``acts``; with ``rng`` a template is drawn by corpus frequency, else the most frequent.
+
+        ``after`` is the other speaker's previous turn: templates bound to a context
+        ("then what is it?" after a reject) are said only there.
+        """
+        previous = frozenset(a.name for a in after)
         pieces = []
         for signature, part in self._plan(tuple(acts)):
             templates = self.templates[signature]
+            fits = np.array([t.fits(previous) for t in templates])
+            if not fits.any():  # every template is bound to other contexts: say one anyway
+                fits[:] = True
             if rng is None:
-                counts = [t.count for t in templates]
+                counts = [t.count if ok else -1 for t, ok in zip(templates, fits, strict=True)]
                 index = counts.index(max(counts))
             else:
-                index = int(rng.choice(len(templates), p=self.probabilities(signature)))
+                p = self.probabilities(signature) * fits
+                p = p / p.sum() if p.sum() > 0 else fits / fits.sum()
+                index = int(rng.choice(len(templates), p=p))
             pieces.append(self.fill(templates[index].text, part))
         return " ".join(p for p in pieces if p)
 
@@ -328,9 +360,16 @@ def check_templates(path: str | Path, nlu: NLU) -> tuple[NLG | None, list[Proble
             problems.append((where, sline, f"templates.{signature}: no templates"))
             continue
         entries = []
-        for index, text in enumerate(texts):
+        for index, entry in enumerate(texts):
             tline = line_of(node, ["templates", signature, index])
-            template = Template(text, tline or 0)
+            text = entry if isinstance(entry, str) else entry.say
+            after = () if isinstance(entry, str) else tuple(entry.after)
+            for name in after:
+                if name not in ACT_TYPES:
+                    problems.append((where, tline, f"templates.{signature}: after: unknown dialogue act {name!r}; "
+                                     f"known acts: {', '.join(sorted(ACT_TYPES))}"))
+                    ok = False
+            template = Template(text, tline or 0, after=after)
             for name, form in template.slots:
                 if name not in slot_names:
                     problems.append((where, tline, f"templates.{signature}: template {text!r} uses slot "

@@ -392,9 +392,9 @@ class TutorSimulator:
         meant = self.model.respond(history, truth, rng)
         if self.nlg is None:
             return meant, "", meant
-        text = self.nlg.realise(meant, rng) if meant else ""
+        context = history[-1].acts if history else ()  # the learner's last turn
+        text = self.nlg.realise(meant, rng, context) if meant else ""
         if not self.asr_noise or not text:
             return meant, text, meant
         heard = asr_corrupt(text, self.asr_noise, rng, self.vocabulary, self.deletion_share)
-        context = history[-1].acts if history else ()
         return meant, heard, tuple(self.nlu.parse(heard, context))

@@ -10,8 +10,8 @@ templates:
     - what is this?
     - what is this object called?
     - so what is it?
-    - what is it then?
-    - then what is it?
+    - {say: what is it then?, after: [reject, dont_know]}   # only once the tutor said no
+    - {say: then what is it?, after: [reject, dont_know]}
     - what is this called?
     - what do you call this?
     - can you tell me what this is?

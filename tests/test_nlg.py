@@ -141,6 +141,64 @@ def test_learner_templates_cover_every_act_the_policy_may_choose(nlu, learner):
         assert learner.can_realise(sample_acts(signature, {a: nlu.values(a)[0] for a in nlu.attributes})), signature
 
 
+def test_a_template_bound_to_a_context_is_said_and_counted_only_there(tmp_path, nlu):
+    (tmp_path / "learner.yml").write_text(textwrap.dedent("""\
+        version: 1
+        speaker: learner
+        smoothing: 0.5
+        templates:
+          ask():
+            - what is this?
+            - {say: then what is it?, after: [reject]}
+    """))
+    (tmp_path / "c.yml").write_text(textwrap.dedent("""\
+        version: 1
+        dialogues:
+          - id: a
+            truth: {obj: apple}
+            initiative: learner
+            turns:
+              - L: then what is it?
+                acts: ask()
+              - T: an apple
+                acts: inform(obj=apple)
+              - L: is this a lime?
+                acts: polar(obj=lime)
+              - T: no
+                acts: reject()
+              - L: then what is it?
+                acts: ask()
+    """))
+    nlg = load_nlg(tmp_path, load_corpus(tmp_path / "c.yml"), "learner", nlu)
+    assert [t.count for t in nlg.templates["ask()"]] == [0, 1]  # the opening one is not credited
+    assert nlg.unmatched == [("ask()", "then what is it?"), ("polar(obj)", "is this a lime?")]
+    ask, rng = parse_acts("ask()"), np.random.default_rng(0)
+    assert {nlg.realise(ask, rng) for _ in range(50)} == {"what is this?"}
+    after_no = {nlg.realise(ask, rng, parse_acts("reject()")) for _ in range(50)}
+    assert after_no == {"what is this?", "then what is it?"}
+    assert nlg.realise(ask, after=parse_acts("reject()")) == "then what is it?"  # the most frequent there
+
+
+def test_the_robot_never_opens_with_then_what_is_it(learner):
+    rng = np.random.default_rng(1)
+    openers = Counter(learner.realise(parse_acts("ask()"), rng) for _ in range(400))
+    assert "then what is it?" not in openers and "what is it then?" not in openers
+    assert len(openers) >= 4
+
+
+def test_a_context_that_names_an_unknown_act_is_reported(tmp_path, nlu):
+    (tmp_path / "learner.yml").write_text(textwrap.dedent("""\
+        version: 1
+        speaker: learner
+        templates:
+          ask():
+            - what is this?
+            - {say: then what is it?, after: [refuse]}
+    """))
+    with pytest.raises(YamlError, match=r"learner.yml:6: .*after: unknown dialogue act 'refuse'"):
+        load_nlg(tmp_path, load_corpus(), "learner", nlu)
+
+
 def test_template_with_unknown_slot_is_reported_with_its_line(tmp_path, nlu):
     (tmp_path / "learner.yml").write_text(textwrap.dedent("""\
         version: 1
