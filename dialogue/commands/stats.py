@@ -42,7 +42,8 @@ def collect(corpus, nlgs: dict) -> dict:
             "acts": dict(corpus.act_counts(code).most_common()),
             "signatures": dict(corpus.signature_counts(code).most_common()),
             "templates": [
-                {"signature": sig, "template": t.text, "count": t.count, "probability": round(p, 4)}
+                {"signature": sig, "template": t.text, "count": t.count, "probability": round(p, 4),
+                 "after": list(t.after)}
                 for sig, t, p in template_frequencies(nlg)
             ],
             "unmatched": [{"signature": sig, "text": text} for sig, text in nlg.unmatched],
@@ -81,7 +82,8 @@ def run(args: argparse.Namespace, config) -> int:
             if row["signature"] != current:
                 current = row["signature"]
                 out.write(f"  {current}\n")
-            out.write(f"    {row['count']:5d}  {row['probability']:.3f}  {row['template']}\n")
+            context = f"   (after {', '.join(row['after'])})" if row["after"] else ""
+            out.write(f"    {row['count']:5d}  {row['probability']:.3f}  {row['template']}{context}\n")
         if info["unmatched"]:
             out.write(f"corpus utterances matching no template ({len(info['unmatched'])}):\n")
             for row in info["unmatched"][:20]:
