@@ -681,9 +681,8 @@ class LBSOINN:
             nb1[j] += 1
             adj[j][a1] = nb1[j]
         if self._label[a2] == c:  # edges only join winners of the input's own class
-            if a2 not in nb1:
-                self._edge_cache.pop(a1, None)
-                self._edge_cache.pop(a2, None)
+            if a2 not in nb1:  # a1's neighbours change before its density point is read;
+                self._edge_cache.pop(a1, None)  # a2's cache goes with the moved nodes' below
             nb1[a2] = 0
             adj[a2][a1] = 0
         if nb1:  # density point, from the distances before the move
