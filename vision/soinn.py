@@ -211,43 +211,52 @@ class _Chunk:
 
     ``P[i, j] = x_i . w_j`` for the chunk's inputs and the *current* nodes, ``EU`` and
     ``CO`` the matching distances. Columns are corrected whenever a node is created or
-    moved, so any row is always exact.
+    moved, so any row is always exact. A node created from input ``s`` has column
+    ``s`` of the chunk's own Gram matrix, whose distances are computed once up front.
     """
 
     def __init__(self, X: np.ndarray, W: np.ndarray, sq_nodes: np.ndarray, n: int):
         self.X = X
         self.sq = np.einsum("ij,ij->i", X, X)
+        self.inv = 1.0 / np.maximum(np.sqrt(self.sq), 1e-30)
         self.Q = X @ X.T
+        self.EUQ, self.COQ = np.empty_like(self.Q), np.empty_like(self.Q)
+        self._distances(self.Q, self.sq, self.inv, self.EUQ, self.COQ)
         cols = n + len(X)  # room for every input of the chunk becoming a node
         self.P = np.empty((len(X), cols), dtype=np.float32)
         self.EU = np.empty_like(self.P)
         self.CO = np.empty_like(self.P)
         if n:
-            P, EU, CO = self.P[:, :n], self.EU[:, :n], self.CO[:, :n]
-            P[...] = products(X, W[:n])
-            # the same maths as _eu_co, in place: this is the bulk of a chunk's set-up
-            np.multiply(P, -2.0, out=EU)
-            EU += self.sq[:, None]
-            EU += sq_nodes[None, :n]
-            np.maximum(EU, 0.0, out=EU)
-            np.sqrt(EU, out=EU)
-            np.multiply(P, 1.0 / np.maximum(np.sqrt(self.sq), 1e-30)[:, None], out=CO)
-            CO *= (1.0 / np.maximum(np.sqrt(sq_nodes[:n]), 1e-30))[None, :]
-            np.subtract(1.0, CO, out=CO)
+            self.P[:, :n] = products(X, W[:n])
+            inv_nodes = 1.0 / np.maximum(np.sqrt(sq_nodes[:n]), 1e-30)
+            self._distances(self.P[:, :n], sq_nodes[:n], inv_nodes, self.EU[:, :n], self.CO[:, :n])
 
-    def refresh(self, cols: np.ndarray, sq_nodes: np.ndarray) -> None:
-        eu, co = _eu_co(self.P[:, cols], self.sq[:, None], sq_nodes[None, :])
-        self.EU[:, cols] = eu
-        self.CO[:, cols] = co
+    def _distances(self, P: np.ndarray, sq_cols: np.ndarray, inv_cols: np.ndarray,
+                   EU: np.ndarray, CO: np.ndarray) -> None:
+        """EU and CO of the chunk's inputs with columns of dot products ``P``, in place
+        (the maths of ``_eu_co``, in one formula for every column of the chunk)."""
+        np.multiply(P, -2.0, out=EU)
+        EU += self.sq[:, None]
+        EU += sq_cols[None, :]
+        np.maximum(EU, 0.0, out=EU)
+        np.sqrt(EU, out=EU)
+        np.multiply(P, self.inv[:, None], out=CO)
+        CO *= inv_cols[None, :]
+        np.subtract(1.0, CO, out=CO)
 
     def add_node(self, col: int, sample: int) -> None:
         self.P[:, col] = self.Q[:, sample]
-        self.refresh(np.array([col]), self.sq[sample : sample + 1])
+        self.EU[:, col] = self.EUQ[:, sample]
+        self.CO[:, col] = self.COQ[:, sample]
 
     def move_nodes(self, cols: np.ndarray, rates: np.ndarray, sample: int, sq_nodes: np.ndarray) -> None:
         """Nodes ``cols`` moved to ``(1 - rate) w + rate x_sample``: dot products follow linearly."""
-        self.P[:, cols] = self.P[:, cols] * (1.0 - rates) + self.Q[:, sample : sample + 1] * rates
-        self.refresh(cols, sq_nodes)
+        P = self.P[:, cols] * (1.0 - rates) + self.Q[:, sample : sample + 1] * rates
+        self.P[:, cols] = P
+        EU, CO = np.empty_like(P), np.empty_like(P)
+        self._distances(P, sq_nodes, 1.0 / np.maximum(np.sqrt(sq_nodes), 1e-30), EU, CO)
+        self.EU[:, cols] = EU
+        self.CO[:, cols] = CO
 
 
 class LBSOINN:
