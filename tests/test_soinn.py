@@ -154,19 +154,10 @@ def test_mini_batches_give_the_same_network_as_one_input_at_a_time():
 
 
 class _Unhurried(LBSOINN):
-    """The plain definitions: no neighbour-distance cache, an isolated node's nearest
-    node found by one product with every node."""
+    """The plain definition: an isolated node's nearest node found by one pass over
+    every node (no probes, no triangle filter)."""
 
-    def _neighbour_distances(self, node):
-        nbrs = self._adj[node]
-        idx = np.fromiter(nbrs, dtype=np.int64, count=len(nbrs))
-        return (idx, *self._node_distances(node, idx))
-
-    def _any_nearer(self, node, dist, chunk, i, a, b):
-        eu, co = self._node_distances(node, None)
-        d_row = a * eu + b * co
-        d_row[node] = np.inf
-        return dist > float(d_row.min())
+    _plain = True
 
 
 def manifolds(seed: int, n: int, classes: int, d: int, spread: float) -> tuple[np.ndarray, np.ndarray]:
@@ -181,7 +172,7 @@ def manifolds(seed: int, n: int, classes: int, d: int, spread: float) -> tuple[n
 @pytest.mark.parametrize("d, spread, denoise", [(8, 0.3, False), (64, 0.05, True), (256, 0.02, False),
                                                 (256, 0.1, False)])
 def test_the_shortcuts_learn_exactly_the_plain_network(d, spread, denoise):
-    """The cached neighbour distances and the triangle filter change nothing."""
+    """The probes and the triangle filter change nothing."""
     X, y = manifolds(5, 700, 6, d, spread)
     fast = LBSOINN(lambda_=50, denoise=denoise).partial_fit(X, y)
     slow = _Unhurried(lambda_=50, denoise=denoise).partial_fit(X, y)

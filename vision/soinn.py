@@ -82,20 +82,20 @@ Q12 LB-SOINN's own denoising
     Not described anywhere we could read; we keep ESOINN's rule with the class guard.
 
 Speed: learning works on mini-batches ("chunks", never crossing a period boundary).
-A chunk's dot products with every node come from one matrix product; whenever a node
-is created or moved inside the chunk its column is corrected from the chunk's own Gram
-matrix, which is exact because every move is a convex combination of the node and the
-input. So the result does not depend on ``batch_size`` (up to float rounding). Per input
-the remaining work is O(N) on the chunk row plus O(degree x d): a node's distances to its
-neighbours (its similarity threshold) are cached until it, a neighbour or an edge of it
-changes; an isolated winner's threshold (its nearest node) comes from the chunk row while
-the node still sits on its input, else from a few probes, then a triangle-inequality
-filter through the input, and only when those fail from one product with all nodes. The
-large products (a chunk's, or a query's, against every node) go through torch's GEMM
-(``vision._torch.products``). Node arrays grow by doubling; edges are per-node dicts, so
-neighbour lookups are O(degree) and a deletion (swap with the last node) is O(degree + d).
-No node-by-node Gram matrix is kept: its column updates alone cost more than the rest of a
-step (measured). Prediction sums each class's inverse distances with one sparse product.
+A chunk's dot products with every node come from one matrix product (torch's GEMM,
+``vision._torch.products``); whenever a node is created or moved inside the chunk its
+column is corrected from the chunk's own Gram matrix, which is exact because every move
+is a convex combination of the node and the input. So the result does not depend on
+``batch_size`` (up to float rounding). The per-input rules run compiled
+(``vision._soinn_kernel``, numba): O(N) on the input's row plus O(degree x d) for the
+winners' thresholds and the moves; an isolated winner's threshold (its nearest node)
+comes from the chunk row while the node still sits on its input, else from probes (the
+other winner and its neighbours) and then only the nodes a triangle-inequality bound
+through the input cannot rule out. Node arrays grow by doubling; edges are fixed-width
+rows of neighbour slots per node (widened when a node needs more), so neighbour lookups
+are O(degree) and a deletion (swap with the last node) is O(degree + d). No node-by-node
+Gram matrix is kept: its column updates alone cost more than the rest of a step
+(measured). Prediction sums each class's inverse distances with one sparse product.
 
 Saved format (``save``/``load``): a NumPy ``.npz`` archive (zip of ``.npy`` arrays, read
 with ``allow_pickle=False``) holding ``meta`` (a JSON string: format ``"lbsoinn"``,
@@ -120,6 +120,7 @@ from scipy.sparse import csr_matrix
 from threadpoolctl import ThreadpoolController
 
 from robotio.atomic import FormatError, atomic_write_bytes
+from vision import _soinn_kernel as kernel
 from vision._torch import products
 
 __all__ = ["DECISIONS", "FORMAT", "FORMAT_VERSION", "LBSOINN", "ObjectVote"]
@@ -130,11 +131,8 @@ DECISIONS = ("confidence", "nearest")
 FORMAT = "lbsoinn"
 FORMAT_VERSION = 1
 _ARRAYS = ("weights", "labels", "wins", "points", "sum_eu", "sum_co", "periods", "won", "edges")
-# A (relative) safety margin for the triangle-inequality filters: float32 distances are
-# rounded, and a pair that is only *nearly* excluded is cheaper to check than to miss.
-_FILTER_SLACK = 1e-5
-# Nodes nearest the input tried first as an isolated node's nearest node (see _beyond_threshold).
-_PROBES = 8
+# Neighbour slots per node to begin with (they double when a node needs more).
+_DEGREE = 8
 
 
 _BLAS: ThreadpoolController | None = None
@@ -143,9 +141,9 @@ _BLAS: ThreadpoolController | None = None
 def _one_blas_thread() -> Any:
     """A context with BLAS limited to one thread (learning and prediction).
 
-    Learning is mostly many small products (a few rows, or one row against all nodes),
-    and an object's 30 views against 2000 nodes is a small product too; there BLAS
-    threads mostly add synchronisation. On this busy 2-core machine (measured): learning
+    The NumPy products left (a split node against all nodes in learning) are small, and
+    an object's 30 views against 2000 nodes is a small product too; there BLAS threads
+    mostly add synchronisation. On this busy 2-core machine (measured): learning
     ran 2-4x faster with one thread, and a 30-view classification took a median of 7.6 ms
     with one thread against 44 ms with two (their best cases: 3.4 and 2.6 ms). The robot
     runs its CNN beside the memory, so the busy case is the one that counts.
@@ -166,34 +164,30 @@ class ObjectVote:
 
 
 class _Bounds:
-    """Widen-only extremes of the Euclidean and cosine distances between node pairs."""
+    """Widen-only extremes of the Euclidean and cosine distances between node pairs,
+    ``values = [EU_min, EU_max, CO_min, CO_max]`` (the learning kernel folds into it)."""
 
     def __init__(self) -> None:
-        self.eu_lo = math.inf
-        self.eu_hi = -math.inf
-        self.co_lo = math.inf
-        self.co_hi = -math.inf
+        self.values = np.array([math.inf, -math.inf, math.inf, -math.inf])
 
     @property
     def known(self) -> bool:
-        return self.eu_lo <= self.eu_hi
+        return bool(self.values[0] <= self.values[1])
 
     def fold(self, eu: np.ndarray, co: np.ndarray) -> None:
         if eu.size:
-            self.eu_lo = min(self.eu_lo, float(eu.min()))
-            self.eu_hi = max(self.eu_hi, float(eu.max()))
-            self.co_lo = min(self.co_lo, float(co.min()))
-            self.co_hi = max(self.co_hi, float(co.max()))
+            v = self.values
+            v[0] = min(v[0], float(eu.min()))
+            v[1] = max(v[1], float(eu.max()))
+            v[2] = min(v[2], float(co.min()))
+            v[3] = max(v[3], float(co.max()))
 
     def mix(self, alpha: float) -> tuple[float, float, float]:
         """Eq. (3) as ``D = a EU + b CO + c``; before any pair exists the bounds are 0."""
-        eu_lo, eu_hi, co_lo, co_hi = (self.eu_lo, self.eu_hi, self.co_lo, self.co_hi) if self.known else (0.0,) * 4
-        a = alpha / (1.0 + eu_hi - eu_lo)
-        b = (1.0 - alpha) / (1.0 + co_hi - co_lo)
-        return a, b, -a * eu_lo - b * co_lo
+        return kernel.mix(self.values, alpha)
 
     def as_list(self) -> list[float] | None:
-        return [self.eu_lo, self.eu_hi, self.co_lo, self.co_hi] if self.known else None
+        return [float(v) for v in self.values] if self.known else None
 
 
 def _eu_co(dots: np.ndarray, sq_a: np.ndarray, sq_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -207,56 +201,18 @@ def _eu_co(dots: np.ndarray, sq_a: np.ndarray, sq_b: np.ndarray) -> tuple[np.nda
 
 
 class _Chunk:
-    """One mini-batch's exact dot products and distances with every node.
+    """One mini-batch: its inputs, their squared and inverse norms, their Gram matrix
+    ``Q`` and their dot products ``P`` with every node (one GEMM), with a column of room
+    for every input becoming a node. The kernel keeps ``P`` exact as nodes change."""
 
-    ``P[i, j] = x_i . w_j`` for the chunk's inputs and the *current* nodes, ``EU`` and
-    ``CO`` the matching distances. Columns are corrected whenever a node is created or
-    moved, so any row is always exact. A node created from input ``s`` has column
-    ``s`` of the chunk's own Gram matrix, whose distances are computed once up front.
-    """
-
-    def __init__(self, X: np.ndarray, W: np.ndarray, sq_nodes: np.ndarray, n: int):
-        self.X = X
-        self.sq = np.einsum("ij,ij->i", X, X)
+    def __init__(self, X: np.ndarray, W: np.ndarray, n: int):
+        self.X = X = np.ascontiguousarray(X)
+        self.sq = kernel.squared_norms(X)
         self.inv = 1.0 / np.maximum(np.sqrt(self.sq), 1e-30)
-        self.Q = X @ X.T
-        self.EUQ, self.COQ = np.empty_like(self.Q), np.empty_like(self.Q)
-        self._distances(self.Q, self.sq, self.inv, self.EUQ, self.COQ)
-        cols = n + len(X)  # room for every input of the chunk becoming a node
-        self.P = np.empty((len(X), cols), dtype=np.float32)
-        self.EU = np.empty_like(self.P)
-        self.CO = np.empty_like(self.P)
+        self.Q = products(X, X)
+        self.P = np.empty((len(X), n + len(X)), dtype=np.float32)
         if n:
             self.P[:, :n] = products(X, W[:n])
-            inv_nodes = 1.0 / np.maximum(np.sqrt(sq_nodes[:n]), 1e-30)
-            self._distances(self.P[:, :n], sq_nodes[:n], inv_nodes, self.EU[:, :n], self.CO[:, :n])
-
-    def _distances(self, P: np.ndarray, sq_cols: np.ndarray, inv_cols: np.ndarray,
-                   EU: np.ndarray, CO: np.ndarray) -> None:
-        """EU and CO of the chunk's inputs with columns of dot products ``P``, in place
-        (the maths of ``_eu_co``, in one formula for every column of the chunk)."""
-        np.multiply(P, -2.0, out=EU)
-        EU += self.sq[:, None]
-        EU += sq_cols[None, :]
-        np.maximum(EU, 0.0, out=EU)
-        np.sqrt(EU, out=EU)
-        np.multiply(P, self.inv[:, None], out=CO)
-        CO *= inv_cols[None, :]
-        np.subtract(1.0, CO, out=CO)
-
-    def add_node(self, col: int, sample: int) -> None:
-        self.P[:, col] = self.Q[:, sample]
-        self.EU[:, col] = self.EUQ[:, sample]
-        self.CO[:, col] = self.COQ[:, sample]
-
-    def move_nodes(self, cols: np.ndarray, rates: np.ndarray, sample: int, sq_nodes: np.ndarray) -> None:
-        """Nodes ``cols`` moved to ``(1 - rate) w + rate x_sample``: dot products follow linearly."""
-        P = self.P[:, cols] * (1.0 - rates) + self.Q[:, sample : sample + 1] * rates
-        self.P[:, cols] = P
-        EU, CO = np.empty_like(P), np.empty_like(P)
-        self._distances(P, sq_nodes, 1.0 / np.maximum(np.sqrt(sq_nodes), 1e-30), EU, CO)
-        self.EU[:, cols] = EU
-        self.CO[:, cols] = CO
 
 
 class LBSOINN:
@@ -317,6 +273,10 @@ class LBSOINN:
     :meth:`predict_proba`), ``n_nodes_``, ``n_features_in_``, ``n_inputs_`` (inputs learned).
     There is no randomness: the same inputs in the same order give the same network.
     """
+
+    # True: an isolated node's threshold always from one pass over every node, no probes
+    # or filter (the plain definition, which the tests compare the shortcuts with)
+    _plain = False
 
     def __init__(
         self,
@@ -393,10 +353,6 @@ class LBSOINN:
         self._classes: list[Any] = []
         self._class_index: dict[Any, int] = {}
         self._bounds = _Bounds()
-        self._adj: list[dict[int, int]] = []
-        # node -> (neighbour indices, EU, CO to them): the similarity threshold of a node
-        # with neighbours, valid until the node, a neighbour or an edge of it changes
-        self._edge_cache: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._alloc(0, 16)
         self._groups_cache: tuple[int, Any, np.ndarray, np.ndarray] | None = None
         self._version = 0  # bumped by every change of nodes or labels (invalidates caches)
@@ -412,8 +368,24 @@ class LBSOINN:
         self._periods = np.zeros(cap)
         self._won = np.zeros(cap, dtype=bool)
         self._fresh = np.full(cap, -1, dtype=np.int64)  # chunk row a node still sits on, or -1
+        # edges: row i's first _deg[i] slots hold i's neighbours and the edges' ages
+        self._nbr = np.zeros((cap, _DEGREE), dtype=np.int32)
+        self._age = np.zeros((cap, _DEGREE), dtype=np.int32)
+        self._deg = np.zeros(cap, dtype=np.int32)
 
-    _NODE_ARRAYS = ("_W", "_sq", "_label", "_wins", "_points", "_sum_eu", "_sum_co", "_periods", "_won", "_fresh")
+    _NODE_ARRAYS = ("_W", "_sq", "_label", "_wins", "_points", "_sum_eu", "_sum_co", "_periods", "_won", "_fresh",
+                    "_nbr", "_age", "_deg")
+
+    def _grow_degree(self, need: int | None = None) -> None:
+        """Room for ``need`` neighbours per node (default: twice the present room)."""
+        room = self._nbr.shape[1]
+        need = 2 * room if need is None else need
+        if need > room:
+            for name in ("_nbr", "_age"):
+                old = getattr(self, name)
+                grown = np.zeros((len(old), need), dtype=old.dtype)
+                grown[:, :room] = old
+                setattr(self, name, grown)
 
     def _ensure_capacity(self, need: int) -> None:
         cap = len(self._W)
@@ -476,7 +448,13 @@ class LBSOINN:
 
     def edges_(self) -> dict[tuple[int, int], int]:
         """Edges as ``{(i, j): age}`` with ``i < j`` (node indices as in :attr:`nodes_`)."""
-        return {(i, j): age for i, nbrs in enumerate(self._adj) for j, age in nbrs.items() if i < j}
+        out = {}
+        for i in range(self._n):
+            d = self._deg[i]
+            for j, age in zip(self._nbr[i, :d].tolist(), self._age[i, :d].tolist(), strict=True):
+                if i < j:
+                    out[(i, j)] = age
+        return out
 
     def densities_(self) -> np.ndarray:
         """Node densities ``h_i`` under the current distance bounds (soinn.md section 4)."""
@@ -561,214 +539,29 @@ class LBSOINN:
 
     def _learn_chunk(self, X: np.ndarray, labels: list[int]) -> None:
         self._ensure_capacity(self._n + len(X))
-        chunk = _Chunk(X, self._W, self._sq, self._n)
-        self._learn_inputs(chunk, labels)
+        chunk = _Chunk(X, self._W, self._n)
+        codes = np.asarray(labels, dtype=np.int64)
+        i = 0
+        while True:
+            i, self._n, status = kernel.learn_chunk(
+                self._W, self._sq, self._label, self._wins, self._points, self._sum_eu, self._sum_co, self._won,
+                self._fresh, self._nbr, self._age, self._deg, self._bounds.values,
+                chunk.X, chunk.sq, chunk.inv, chunk.Q, chunk.P,
+                codes, i, self._n, self.alpha_, self.age_max, self._plain)
+            if status == kernel.DONE:
+                break
+            self._grow_degree()  # an edge needed a slot: room for twice the neighbours, then resume
+        self._t += len(X)
         self._fresh[: self._n] = -1
         self._version += 1
 
-    def _learn_inputs(self, chunk: _Chunk, labels: list[int]) -> None:
-        alpha = self.alpha_
-        for i, c in enumerate(labels):
-            self._t += 1
-            n = self._n
-            if n < 2:
-                self._insert(chunk, i, c)
-                continue
-            a, b, _ = self._bounds.mix(alpha)
-            d_row = a * chunk.EU[i, :n] + b * chunk.CO[i, :n]
-            a1 = int(d_row.argmin())
-            d1 = float(d_row[a1])
-            d_row[a1] = np.inf
-            a2 = int(d_row.argmin())
-            d2 = float(d_row[a2])
-            if (c != self._label[a1] or self._beyond_threshold(d1, a1, a2, d_row, chunk, i, a, b)
-                    or self._beyond_threshold(d2, a2, a1, d_row, chunk, i, a, b)):
-                self._insert(chunk, i, c)
-            else:
-                self._update(chunk, i, c, a1, a2)
+    def _neighbours(self, node: int) -> np.ndarray:
+        return self._nbr[node, : self._deg[node]]
 
-    def _neighbour_distances(self, node: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Neighbours of ``node`` with their EU and CO to it (cached; see ``_forget_edges``)."""
-        hit = self._edge_cache.get(node)
-        if hit is None:
-            nbrs = self._adj[node]
-            idx = np.fromiter(nbrs, dtype=np.int64, count=len(nbrs))
-            eu, co = self._node_distances(node, idx)
-            hit = self._edge_cache[node] = (idx, eu, co)
-        return hit
-
-    def _forget_edges(self, nodes: Any) -> None:
-        """Drop the cached neighbour distances of ``nodes`` and of their neighbours: call
-        after any of them moved or after their edges changed (before indices change)."""
-        cache = self._edge_cache
-        for m in nodes:
-            cache.pop(m, None)
-            for k in self._adj[m]:
-                cache.pop(k, None)
-
-    def _beyond_threshold(self, dist: float, node: int, other: int, d_row: np.ndarray, chunk: _Chunk,
-                          i: int, a: float, b: float) -> bool:
-        """Whether input ``i`` of the chunk, at distance ``dist`` from ``node``, is beyond the
-        node's similarity threshold (ESOINN eq. 1-2 with D): the largest D to a neighbour or,
-        for an isolated node, the smallest D to any other node. D's constant is left out on
-        both sides. ``other`` is the other winner, ``d_row`` the input's D to all nodes."""
-        if self._adj[node]:
-            _, eu, co = self._neighbour_distances(node)
-            return dist > float((a * eu + b * co).max())
-        n = self._n
-        row = int(self._fresh[node])
-        if row >= 0:  # the node still sits on a chunk input: its distances are known
-            d_row = a * chunk.EU[row, :n] + b * chunk.CO[row, :n]
-            d_row[node] = np.inf
-            return dist > float(d_row.min())
-        # An isolated node's threshold is its distance to its nearest node, so at most its
-        # distance to any node: if the input is farther than the other winner, one of its
-        # neighbours or one of the input's nearest nodes, it is beyond, and no pass over
-        # every node is needed.
-        probes = {other, *self._adj[other]}
-        if n > _PROBES:
-            probes.update(np.argpartition(d_row, _PROBES)[:_PROBES].tolist())
-        probes.discard(node)
-        eu, co = self._node_distances(node, np.fromiter(probes, dtype=np.int64, count=len(probes)))
-        if dist > float((a * eu + b * co).min()):
-            return True
-        return self._any_nearer(node, dist, chunk, i, a, b)
-
-    def _any_nearer(self, node: int, dist: float, chunk: _Chunk, i: int, a: float, b: float) -> bool:
-        """Whether some other node lies within D < ``dist`` of ``node`` (D without its constant).
-
-        Only nodes that could be that near need their distance to the node: by the triangle
-        inequality through input ``i``, EU(node, j) >= EU(x, j) - EU(x, node), and the same
-        for the chordal distance sqrt(2 CO) (the Euclidean distance of the unit vectors), so
-        a D below ``dist`` needs a small enough bound. Exact, O(N) plus the candidates,
-        where the plain answer is one product with every node (still used when the bound
-        excludes less than three quarters of the nodes, as it often does at d = 1280).
-        """
-        n = self._n
-        eu_x, co_x = chunk.EU[i, :n], chunk.CO[i, :n]
-        ch_x = np.sqrt(np.maximum(2.0 * co_x, 0.0))
-        lo_eu = np.maximum(eu_x - eu_x[node], 0.0)
-        lo_ch = np.maximum(ch_x - ch_x[node], 0.0)
-        lower = a * lo_eu + (0.5 * b) * lo_ch * lo_ch
-        cand = np.flatnonzero(lower <= dist * (1.0 + _FILTER_SLACK) + _FILTER_SLACK)
-        cand = cand[cand != node]
-        if cand.size == 0:
-            return False
-        if 4 * cand.size > n:  # distances concentrate in high dimension: one plain product then
-            eu, co = self._node_distances(node, None)
-            d_row = a * eu + b * co
-            d_row[node] = np.inf
-            return dist > float(d_row.min())
-        eu, co = self._node_distances(node, cand)
-        return dist > float((a * eu + b * co).min())
-
-    def _node_distances(self, node: int, others: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
-        """EU and CO between node ``node`` and nodes ``others`` (all nodes when None)."""
-        W = self._W[: self._n] if others is None else self._W[others]
-        sq = self._sq[: self._n] if others is None else self._sq[others]
-        return _eu_co(W @ self._W[node], self._sq[node], sq)
-
-    def _insert(self, chunk: _Chunk, i: int, c: int) -> None:
-        n = self._n
-        if n:
-            self._bounds.fold(chunk.EU[i, :n], chunk.CO[i, :n])
-        self._W[n] = chunk.X[i]
-        self._sq[n] = chunk.sq[i]
-        self._label[n] = c
-        self._wins[n] = 1.0
-        self._points[n] = self._sum_eu[n] = self._sum_co[n] = self._periods[n] = 0.0
-        self._won[n] = False
-        self._fresh[n] = i
-        self._adj.append({})
-        chunk.add_node(n, i)
-        self._n = n + 1
-
-    def _update(self, chunk: _Chunk, i: int, c: int, a1: int, a2: int) -> None:
-        adj = self._adj
-        nb1 = adj[a1]
-        for j in nb1:  # age the winner's edges
-            nb1[j] += 1
-            adj[j][a1] = nb1[j]
-        if self._label[a2] == c:  # edges only join winners of the input's own class
-            if a2 not in nb1:  # a1's neighbours change before its density point is read;
-                self._edge_cache.pop(a1, None)  # a2's cache goes with the moved nodes' below
-            nb1[a2] = 0
-            adj[a2][a1] = 0
-        if nb1:  # density point, from the distances before the move
-            nbrs, eu, co = self._neighbour_distances(a1)
-            self._sum_eu[a1] += float(eu.mean())
-            self._sum_co[a1] += float(co.mean())
-            self._points[a1] += 1.0
-            self._won[a1] = True
-        else:
-            nbrs = np.empty(0, dtype=np.int64)
-        moved = np.concatenate(([a1], nbrs))
-        self._forget_edges(moved.tolist())
-        self._wins[a1] += 1.0
-        rates = np.full(len(moved), 1.0 / (100.0 * self._wins[a1]), dtype=np.float32)
-        rates[0] = 1.0 / self._wins[a1]
-        W = self._W
-        W[moved] += rates[:, None] * (chunk.X[i] - W[moved])
-        sq = np.einsum("ij,ij->i", W[moved], W[moved])
-        self._sq[moved] = sq
-        self._fresh[moved] = -1
-        chunk.move_nodes(moved, rates, i, sq)
-        self._widen_after_move(chunk, i, moved)
-        for j in [j for j, age in nb1.items() if age > self.age_max]:
-            del nb1[j]
-            del adj[j][a1]
-
-    def _widen_after_move(self, chunk: _Chunk, i: int, moved: np.ndarray) -> None:
-        """Fold the distances of the moved nodes (winner first, then its neighbours) into the bounds.
-
-        Pairs inside ``moved`` are computed directly. For the others, with x the input
-        (the chunk row holds EU(x, j) and CO(x, j) for every node j) and w' = (1-e) w + e x:
-
-        * maximum, for every moved node: ``EU(w', j) <= (1-e) EU(w, j) + e EU(x, j)``
-          (convexity) with ``EU(w, j) <= EU_max`` before the move, so only nodes with
-          ``EU(x, j) > EU_max`` can set a new maximum. The cosine bound follows the same way
-          while ``CO_max <= 1`` (always so for non-negative features); beyond that every node
-          is checked.
-        * minimum, for the winner: ``EU(w', j) >= EU(x, j) - EU(x, w')`` (triangle
-          inequality; the same for the chordal distance sqrt(2 CO)), and the winner is the
-          node nearest x, so only the few nodes within ``EU(x, w')`` of the minimum are
-          candidates. A neighbour's nudge (rate 1/(100 M)) is checked against the winner
-          and the other neighbours only: in high dimension distances concentrate, the
-          triangle filter keeps nearly every node for a neighbour, and checking them all
-          would double the cost of a step for a change of at most 1% of one distance.
-
-        Only candidate pairs are computed, so a step costs O(N) plus O(candidates x d).
-        """
-        bounds = self._bounds
-        n = self._n
-        if len(moved) > 1:
-            eu, co = self._node_distances_block(moved, moved)
-            off = ~np.eye(len(moved), dtype=bool)
-            bounds.fold(eu[off], co[off])
-        eu_x = chunk.EU[i, :n]
-        co_x = chunk.CO[i, :n]
-        winner = moved[:1]
-        slack = 1.0 + _FILTER_SLACK
-        r_eu = float(eu_x[winner[0]]) * slack + _FILTER_SLACK
-        r_ch = math.sqrt(2.0 * max(float(co_x[winner[0]]), 0.0)) * slack + _FILTER_SLACK
-        co_near = (math.sqrt(2.0 * max(bounds.co_lo, 0.0)) + r_ch) ** 2 / 2.0
-        near = (eu_x < bounds.eu_lo + r_eu) | (co_x < co_near)
-        near[moved] = False
-        co_far = bounds.co_hi / slack - _FILTER_SLACK if bounds.co_hi <= 1.0 else -math.inf
-        far = (eu_x > bounds.eu_hi / slack - _FILTER_SLACK) | (co_x > co_far)
-        far[moved] = False
-        for rows, mask in ((winner, near), (moved, far)):
-            cand = np.flatnonzero(mask)
-            if cand.size:
-                eu, co = self._node_distances_block(rows, cand)
-                bounds.fold(eu, co)
-
-    def _node_distances_block(self, rows: np.ndarray, cols: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
-        """EU and CO between nodes ``rows`` and nodes ``cols`` (all nodes when None)."""
-        W_cols = self._W[: self._n] if cols is None else self._W[cols]
-        sq_cols = self._sq[: self._n] if cols is None else self._sq[cols]
-        dots = (W_cols @ self._W[rows].T).T
-        return _eu_co(dots, self._sq[rows][:, None], sq_cols[None, :])
+    def _node_distances(self, node: int) -> tuple[np.ndarray, np.ndarray]:
+        """EU and CO between node ``node`` and every node."""
+        W = self._W[: self._n]
+        return _eu_co(W @ self._W[node], self._sq[node], self._sq[: self._n])
 
     # ---------------------------------------------------------- periodic pass
     def _periodic(self) -> None:
@@ -789,15 +582,15 @@ class LBSOINN:
         wins = self._wins[:n]
         labels = self._label[:n]
         q = int(wins.argmax())
-        if wins[q] > self.load_ratio * float(wins[labels == labels[q]].mean()) and self._adj[q]:
-            f = max(self._adj[q], key=lambda j: (self._wins[j], -j))  # busiest neighbour
+        if wins[q] > self.load_ratio * float(wins[labels == labels[q]].mean()) and self._deg[q]:
+            f = max(self._neighbours(q).tolist(), key=lambda j: (self._wins[j], -j))  # busiest neighbour
             self._split(q, f, 1.0 - 1.0 / (2.0 * self._d))
 
     def _split(self, q: int, f: int, decay: float) -> None:
         self._ensure_capacity(self._n + 1)
         r = self._n
         self._W[r] = (self._W[q] + self._W[f]) * 0.5
-        self._sq[r] = float(self._W[r] @ self._W[r])
+        self._sq[r] = kernel.squared_norms(self._W[r : r + 1])[0]
         self._label[r] = self._label[q]
         self._wins[q] *= decay
         self._wins[f] *= decay
@@ -809,14 +602,16 @@ class LBSOINN:
         self._periods[r] = 1.0
         self._won[r] = False
         self._fresh[r] = -1
-        self._forget_edges((q, f))
-        self._adj.append({q: 0, f: 0})
-        del self._adj[q][f]
-        del self._adj[f][q]
-        self._adj[q][r] = 0
-        self._adj[f][r] = 0
+        # the edge q-f becomes q-r-f (new edges, age 0): r takes f's slot at q and q's at f
+        for end, gone in ((q, f), (f, q)):
+            slot = int(np.flatnonzero(self._neighbours(end) == gone)[0])
+            self._nbr[end, slot] = r
+            self._age[end, slot] = 0
+        self._nbr[r, :2] = (q, f)
+        self._age[r, :2] = 0
+        self._deg[r] = 2
         self._n = r + 1
-        eu, co = self._node_distances(r, None)
+        eu, co = self._node_distances(r)
         keep = np.arange(self._n) != r
         self._bounds.fold(eu[keep], co[keep])
 
@@ -827,7 +622,7 @@ class LBSOINN:
             return
         h = self.densities_()
         mean_h = float(h.mean())
-        deg = np.fromiter(map(len, self._adj), dtype=np.int64, count=n)
+        deg = self._deg[:n]
         doomed = (deg == 0) | ((deg == 1) & (h < self.c2 * mean_h)) | ((deg == 2) & (h < self.c1 * mean_h))
         if not doomed.any():
             return
@@ -844,21 +639,27 @@ class LBSOINN:
             self._swap_remove(r)
 
     def _swap_remove(self, r: int) -> None:
-        self._forget_edges((r, self._n - 1))  # indices change
-        adj = self._adj
-        for k in adj[r]:
-            del adj[k][r]
+        """Delete node ``r``: its edges go, and the last node takes its index."""
+        for k in self._neighbours(r).tolist():
+            self._unlink(k, r)
         last = self._n - 1
         if r != last:
             for name in self._NODE_ARRAYS:
                 arr = getattr(self, name)
                 arr[r] = arr[last]
-            moved = adj[last]
-            for k in moved:
-                adj[k][r] = adj[k].pop(last)
-            adj[r] = moved
-        adj.pop()
+            for k in self._neighbours(r).tolist():  # the moved node's neighbours now see r
+                row = self._nbr[k, : self._deg[k]]
+                row[row == last] = r
+        self._deg[last] = 0
         self._n = last
+
+    def _unlink(self, node: int, gone: int) -> None:
+        """Remove ``gone`` from ``node``'s neighbours (the last slot takes its place)."""
+        d = int(self._deg[node]) - 1
+        slot = int(np.flatnonzero(self._neighbours(node) == gone)[0])
+        self._nbr[node, slot] = self._nbr[node, d]
+        self._age[node, slot] = self._age[node, d]
+        self._deg[node] = d
 
     # -------------------------------------------------------------- prediction
     def _class_groups(self) -> tuple[Any, np.ndarray, np.ndarray]:
@@ -1052,17 +853,22 @@ class LBSOINN:
         if net._d is not None:
             net._alloc(net._d, max(16, n))
             net._W[:n] = W
-            net._sq[:n] = np.einsum("ij,ij->i", W, W)
+            net._sq[:n] = kernel.squared_norms(W)
             for key in ("labels", "wins", "points", "sum_eu", "sum_co", "periods", "won"):
                 getattr(net, "_label" if key == "labels" else f"_{key}")[:n] = arrays[key]
         net._n = n
         net._t = t
         net._classes = list(classes)
         net._class_index = {c: i for i, c in enumerate(classes)}
-        net._adj = [{} for _ in range(n)]
-        for i, j, age in edges.tolist():
-            net._adj[i][j] = age
-            net._adj[j][i] = age
+        if net._d is not None:
+            degrees = np.bincount(edges[:, :2].ravel(), minlength=n)
+            net._grow_degree(max(_DEGREE, int(degrees.max(initial=0))))
+            for i, j, age in edges.tolist():
+                for end, other in ((i, j), (j, i)):
+                    slot = net._deg[end]
+                    net._nbr[end, slot] = other
+                    net._age[end, slot] = age
+                    net._deg[end] = slot + 1
         if bounds is not None:
-            net._bounds.eu_lo, net._bounds.eu_hi, net._bounds.co_lo, net._bounds.co_hi = map(float, bounds)
+            net._bounds.values[:] = bounds
         return net

@@ -1,0 +1,331 @@
+"""The LB-SOINN's per-input learning loop, compiled (numba).
+
+One call learns a chunk of inputs against the network's arrays, in place; the rules are
+those of :mod:`vision.soinn` (its docstring explains them and their sources), this module
+only makes them fast: per input the work is a few passes over the chunk row, and
+O(degree x d) for thresholds and moves, with no interpreter overhead in between. Python
+keeps the periodic passes (load balancing, denoising), persistence and prediction.
+
+Arithmetic: a dot product of two nodes is always :func:`_dot`, so the shortcuts (probes,
+the triangle filter) reach exactly the decision the plain definition would, which
+``plain=True`` computes and the tests compare against.
+
+The network's arrays (node capacity already >= n + chunk length):
+``W`` (cap, d) f4, ``sq`` (cap,) f4 squared norms, ``label`` (cap,) i4, ``wins``,
+``points``, ``sum_eu``, ``sum_co`` (cap,) f8, ``won`` (cap,) bool, ``fresh`` (cap,) i8
+(chunk row a node still sits on, -1 if none), ``nbr``/``age`` (cap, K) i4 and ``deg``
+(cap,) i4 (the first ``deg[i]`` slots of row i are node i's neighbours and the edges'
+ages, each edge stored at both ends), ``bounds`` f8 [EU_min, EU_max, CO_min, CO_max]
+(+inf/-inf before any pair). The chunk's arrays: see :func:`learn_chunk` and
+``vision.soinn._Chunk``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# learn_chunk's status: the chunk is done, or the input at the returned index needs an
+# edge at a node whose neighbour rows are full (grow K and call again from there)
+DONE = 0
+NEED_DEGREE = 1
+
+_SLACK = 1e-5  # relative safety margin of the triangle filters (float32 chunk distances)
+
+
+@njit(cache=True, nogil=True, fastmath=True)
+def _dot(a, b):
+    """Dot product of two float32 vectors, float32 accumulation (vectorised: the
+    reordering that fastmath allows is the same at every call, as BLAS's is)."""
+    s = np.float32(0.0)
+    for k in range(a.shape[0]):
+        s += a[k] * b[k]
+    return float(s)
+
+
+@njit(cache=True, nogil=True)
+def _eu_co(dot, sq_a, sq_b):
+    """EU and CO from a dot product and squared norms (a zero vector: CO 1)."""
+    eu = math.sqrt(max(sq_a + sq_b - 2.0 * dot, 0.0))
+    return eu, 1.0 - dot / max(math.sqrt(sq_a * sq_b), 1e-30)
+
+
+@njit(cache=True, nogil=True)
+def _pair(W, sq, p, q):
+    return _eu_co(_dot(W[p], W[q]), float(sq[p]), float(sq[q]))
+
+
+@njit(cache=True, nogil=True)
+def mix(bounds, alpha):
+    """Eq. (3) as ``D = a EU + b CO + c`` (the bounds are 0 before any pair exists)."""
+    if bounds[0] <= bounds[1]:
+        eu_lo, eu_hi, co_lo, co_hi = bounds[0], bounds[1], bounds[2], bounds[3]
+    else:
+        eu_lo = eu_hi = co_lo = co_hi = 0.0
+    a = alpha / (1.0 + eu_hi - eu_lo)
+    b = (1.0 - alpha) / (1.0 + co_hi - co_lo)
+    return a, b, -a * eu_lo - b * co_lo
+
+
+@njit(cache=True, nogil=True)
+def _fold(bounds, eu, co):
+    if eu < bounds[0]:
+        bounds[0] = eu
+    if eu > bounds[1]:
+        bounds[1] = eu
+    if co < bounds[2]:
+        bounds[2] = co
+    if co > bounds[3]:
+        bounds[3] = co
+
+
+@njit(cache=True, nogil=True)
+def _slot(nbr, deg, i, j):
+    """Slot of j among i's neighbours, -1 if they are not joined."""
+    for s in range(deg[i]):
+        if nbr[i, s] == j:
+            return s
+    return -1
+
+
+@njit(cache=True, nogil=True)
+def _unlink(nbr, age, deg, i, j):
+    """Remove j from i's neighbours (the last slot takes its place)."""
+    s = _slot(nbr, deg, i, j)
+    last = deg[i] - 1
+    nbr[i, s] = nbr[i, last]
+    age[i, s] = age[i, last]
+    deg[i] = last
+
+
+@njit(cache=True, nogil=True)
+def _beyond(dist, node, other, W, sq, nbr, deg, fresh, n, P, sqx, invx, invn, eu_x, co_x, a, b, plain):
+    """Whether input ``i``, at D ``dist`` from ``node``, is beyond the node's similarity
+    threshold: its largest D to a neighbour or, isolated, its smallest D to any node
+    (D's constant left out on both sides). ``other`` is the other winner."""
+    if deg[node] > 0:
+        worst = -np.inf
+        for s in range(deg[node]):
+            eu, co = _pair(W, sq, node, nbr[node, s])
+            worst = max(worst, a * eu + b * co)
+        return dist > worst
+    row = fresh[node]
+    if row >= 0:  # the node still sits on a chunk input: its distances are known
+        nearest = np.inf
+        for j in range(n):
+            if j != node:
+                eu, co = _chunk_distances(P, sqx, invx, sq, invn, row, j)
+                nearest = min(nearest, a * eu + b * co)
+        return dist > nearest
+    if plain:
+        nearest = np.inf
+        for j in range(n):
+            if j != node:
+                eu, co = _pair(W, sq, node, j)
+                nearest = min(nearest, a * eu + b * co)
+        return dist > nearest
+    # Probes first: the other winner and its neighbours are likely near.
+    if other != node:
+        eu, co = _pair(W, sq, node, other)
+        if a * eu + b * co < dist:
+            return True
+        for s in range(deg[other]):
+            k = nbr[other, s]
+            if k != node:
+                eu, co = _pair(W, sq, node, k)
+                if a * eu + b * co < dist:
+                    return True
+    # Then every node the triangle inequality through the input cannot rule out:
+    # EU(node, j) >= EU(x, j) - EU(x, node), the same for the chordal distance
+    # sqrt(2 CO) of the unit vectors, so D(node, j) >= a lo_eu + b lo_ch^2 / 2.
+    eu_n = eu_x[node]
+    ch_n = math.sqrt(max(2.0 * co_x[node], 0.0))
+    limit = dist * (1.0 + _SLACK) + _SLACK
+    for j in range(n):
+        if j == node:
+            continue
+        lo_eu = max(eu_x[j] - eu_n, 0.0)
+        lo_ch = max(math.sqrt(max(2.0 * co_x[j], 0.0)) - ch_n, 0.0)
+        if a * lo_eu + 0.5 * b * lo_ch * lo_ch <= limit:
+            eu, co = _pair(W, sq, node, j)
+            if a * eu + b * co < dist:
+                return True
+    return False
+
+
+@njit(cache=True, nogil=True)
+def _chunk_distances(P, sqx, invx, sq, invn, r, j):
+    """EU and CO of chunk input r and node j, from their dot product in ``P``."""
+    p = float(P[r, j])
+    eu = math.sqrt(max(float(sqx[r]) + float(sq[j]) - 2.0 * p, 0.0))
+    return eu, 1.0 - p * float(invx[r]) * invn[j]
+
+
+@njit(cache=True, nogil=True)
+def _widen_after_move(bounds, W, sq, moved, m, n, eu_x, co_x):
+    """Fold the distances of the moved nodes (winner first) into the bounds.
+
+    Pairs inside ``moved`` are computed directly. For the others, with x the input and
+    w' = (1-e) w + e x: a new maximum needs ``EU(x, j) > EU_max`` (convexity:
+    EU(w', j) <= (1-e) EU(w, j) + e EU(x, j)), the same for CO while CO_max <= 1; a new
+    minimum for the winner needs j within EU(x, w') of the minimum (triangle inequality
+    through x; the same for the chordal distance). A neighbour's 1/(100 M) nudge is
+    checked against the winner and the other neighbours only (soinn.py, Q2).
+    """
+    for p in range(m):
+        for q in range(p + 1, m):
+            eu, co = _pair(W, sq, moved[p], moved[q])
+            _fold(bounds, eu, co)
+    winner = moved[0]
+    slack = 1.0 + _SLACK
+    r_eu = eu_x[winner] * slack + _SLACK
+    r_ch = math.sqrt(max(2.0 * co_x[winner], 0.0)) * slack + _SLACK
+    near_eu = bounds[0] + r_eu
+    near_co = (math.sqrt(max(2.0 * bounds[2], 0.0)) + r_ch) ** 2 / 2.0
+    far_eu = bounds[1] / slack - _SLACK
+    far_co = bounds[3] / slack - _SLACK if bounds[3] <= 1.0 else -np.inf
+    for j in range(n):
+        near = eu_x[j] < near_eu or co_x[j] < near_co
+        far = eu_x[j] > far_eu or co_x[j] > far_co
+        if not (near or far):
+            continue
+        is_moved = False
+        for p in range(m):
+            if moved[p] == j:
+                is_moved = True
+        if is_moved:
+            continue
+        if near:
+            eu, co = _pair(W, sq, winner, j)
+            _fold(bounds, eu, co)
+        if far:
+            for p in range(m):
+                eu, co = _pair(W, sq, moved[p], j)
+                _fold(bounds, eu, co)
+
+
+@njit(cache=True, nogil=True)
+def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age, deg, bounds,
+                X, sqx, invx, Q, P, labels, start, n, alpha, age_max, plain):
+    """Learn inputs ``start:`` of the chunk; returns (next input, node count, status).
+
+    ``P[r, j] = x_r . w_j`` for the chunk's inputs and the *current* nodes: a new node's
+    column is a column of the chunk's Gram matrix ``Q``, a moved node's follows linearly
+    (every move is a convex combination of the node and the input), so every row stays
+    exact. An input's distances to all nodes are computed from its row when it comes.
+    """
+    B = X.shape[0]
+    K = nbr.shape[1]
+    moved = np.empty(K + 1, dtype=np.int64)
+    rates = np.empty(K + 1)
+    cap = n + B - start
+    invn = np.empty(cap)  # 1 / |w_j|, kept with sq
+    for j in range(n):
+        invn[j] = 1.0 / max(math.sqrt(float(sq[j])), 1e-30)
+    eu_x = np.empty(cap)  # the current input's EU and CO to every node
+    co_x = np.empty(cap)
+    for i in range(start, B):
+        c = labels[i]
+        for j in range(n):
+            eu_x[j], co_x[j] = _chunk_distances(P, sqx, invx, sq, invn, i, j)
+        insert = n < 2
+        a = b = 0.0
+        a1 = a2 = -1
+        if not insert:
+            a, b, _ = mix(bounds, alpha)
+            d1 = d2 = np.inf
+            for j in range(n):
+                dj = a * eu_x[j] + b * co_x[j]
+                if dj < d1:
+                    d2, a2 = d1, a1
+                    d1, a1 = dj, j
+                elif dj < d2:
+                    d2, a2 = dj, j
+            insert = (c != label[a1]
+                      or _beyond(d1, a1, a2, W, sq, nbr, deg, fresh, n, P, sqx, invx, invn, eu_x, co_x, a, b, plain)
+                      or _beyond(d2, a2, a1, W, sq, nbr, deg, fresh, n, P, sqx, invx, invn, eu_x, co_x, a, b, plain))
+        if insert:
+            for j in range(n):
+                _fold(bounds, eu_x[j], co_x[j])
+            W[n] = X[i]
+            sq[n] = sqx[i]
+            invn[n] = float(invx[i])
+            label[n] = c
+            wins[n] = 1.0
+            points[n] = sum_eu[n] = sum_co[n] = 0.0
+            won[n] = False
+            fresh[n] = i
+            deg[n] = 0
+            for r in range(B):
+                P[r, n] = Q[r, i]
+            n += 1
+            continue
+        join = label[a2] == c
+        s12 = _slot(nbr, deg, a1, a2)
+        if join and s12 < 0 and (deg[a1] == K or deg[a2] == K):
+            return i, n, NEED_DEGREE
+        for s in range(deg[a1]):  # age the winner's edges (both ends)
+            j = nbr[a1, s]
+            age[a1, s] += 1
+            age[j, _slot(nbr, deg, j, a1)] = age[a1, s]
+        if join:  # edges only join winners of the input's own class
+            if s12 < 0:
+                s12 = deg[a1]
+                nbr[a1, s12] = a2
+                deg[a1] += 1
+                nbr[a2, deg[a2]] = a1
+                age[a2, deg[a2]] = 0
+                deg[a2] += 1
+            else:
+                age[a2, _slot(nbr, deg, a2, a1)] = 0
+            age[a1, s12] = 0
+        m = 1 + deg[a1]
+        moved[0] = a1
+        if m > 1:  # density point, from the distances before the move
+            total_eu = total_co = 0.0
+            for s in range(deg[a1]):
+                moved[1 + s] = nbr[a1, s]
+                eu, co = _pair(W, sq, a1, nbr[a1, s])
+                total_eu += eu
+                total_co += co
+            sum_eu[a1] += total_eu / (m - 1)
+            sum_co[a1] += total_co / (m - 1)
+            points[a1] += 1.0
+            won[a1] = True
+        wins[a1] += 1.0
+        rates[0] = 1.0 / wins[a1]
+        for p in range(1, m):
+            rates[p] = 1.0 / (100.0 * wins[a1])
+        for p in range(m):
+            k = moved[p]
+            e = rates[p]
+            for t in range(W.shape[1]):
+                W[k, t] += np.float32(e * (float(X[i, t]) - float(W[k, t])))
+            sq[k] = _dot(W[k], W[k])
+            invn[k] = 1.0 / max(math.sqrt(float(sq[k])), 1e-30)
+            fresh[k] = -1
+            for r in range(B):
+                P[r, k] = np.float32(float(P[r, k]) * (1.0 - e) + float(Q[r, i]) * e)
+            eu_x[k], co_x[k] = _chunk_distances(P, sqx, invx, sq, invn, i, k)
+        _widen_after_move(bounds, W, sq, moved, m, n, eu_x, co_x)
+        s = 0
+        while s < deg[a1]:  # drop the winner's edges past age_max
+            if age[a1, s] > age_max:
+                j = nbr[a1, s]
+                _unlink(nbr, age, deg, j, a1)
+                _unlink(nbr, age, deg, a1, j)
+            else:
+                s += 1
+    return B, n, DONE
+
+
+@njit(cache=True, nogil=True)
+def squared_norms(X):
+    """Every row's squared norm, by :func:`_dot` (so a node's norm never depends on
+    whether it was learned, moved, split or loaded)."""
+    out = np.empty(X.shape[0], dtype=np.float32)
+    for r in range(X.shape[0]):
+        out[r] = _dot(X[r], X[r])
+    return out
