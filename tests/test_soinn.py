@@ -183,6 +183,23 @@ def test_the_shortcuts_learn_exactly_the_plain_network(d, spread, denoise):
     assert fast.bounds_ == slow.bounds_
 
 
+def test_neighbour_rows_widen_when_a_node_needs_more(monkeypatch, tmp_path):
+    """A node past its neighbour slots gets wider rows (learning or loading); nothing
+    learned changes."""
+    X, y = manifolds(3, 500, 4, 16, 0.2)
+    wide = LBSOINN(lambda_=50).partial_fit(X, y)
+    wide.save(tmp_path / "net.npz")
+    monkeypatch.setattr("vision.soinn._DEGREE", 1)
+    narrow = LBSOINN(lambda_=50).partial_fit(X, y)
+    assert narrow._nbr.shape[1] > 1 and max(np.bincount(np.ravel(list(narrow.edges_())))) > 1
+    assert narrow.edges_() == wide.edges_()
+    assert np.array_equal(narrow.nodes_, wide.nodes_)
+    loaded = LBSOINN.load(tmp_path / "net.npz")
+    assert loaded.edges_() == wide.edges_()
+    more_X, more_y = manifolds(4, 200, 4, 16, 0.2)
+    assert loaded.partial_fit(more_X, more_y).edges_() == wide.partial_fit(more_X, more_y).edges_()
+
+
 def test_same_inputs_same_network():
     X, y = blobs(4, 400)
     a = LBSOINN().partial_fit(X, y)
