@@ -200,6 +200,19 @@ def test_neighbour_rows_widen_when_a_node_needs_more(monkeypatch, tmp_path):
     assert loaded.partial_fit(more_X, more_y).edges_() == wide.partial_fit(more_X, more_y).edges_()
 
 
+def test_an_unchanged_network_answers_the_same_when_its_nodes_are_packed():
+    """The second query of an unchanged network goes through oneDNN's packed product."""
+    X, y = manifolds(2, 300, 5, 64, 0.1)
+    net = LBSOINN().partial_fit(X, y)
+    queries = manifolds(9, 40, 5, 64, 0.1)[0]
+    first = net.predict_proba(queries)  # plain GEMM
+    again = net.predict_proba(queries)  # packed
+    np.testing.assert_allclose(again, first, rtol=1e-4, atol=1e-7)
+    assert (net.predict(queries) == net.classes_[first.argmax(axis=1)]).all()
+    net.partial_fit(X[:10], y[:10])  # a change: plain again, then packed anew
+    np.testing.assert_allclose(net.predict_proba(queries), net.predict_proba(queries), rtol=1e-4, atol=1e-7)
+
+
 def test_same_inputs_same_network():
     X, y = blobs(4, 400)
     a = LBSOINN().partial_fit(X, y)

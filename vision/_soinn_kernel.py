@@ -329,3 +329,45 @@ def squared_norms(X):
     for r in range(X.shape[0]):
         out[r] = _dot(X[r], X[r])
     return out
+
+
+@njit(cache=True, nogil=True, fastmath=True)
+def _inverse_distances(dots, sq_r, sq_w, inv_w, a, b, c, floor, out):
+    """1 / max(D, floor) of one sample against every node, float32 (branch-free: vectorised)."""
+    zero = np.float32(0.0)
+    two = np.float32(2.0)
+    one = np.float32(1.0)
+    scale = b / np.sqrt(max(sq_r, np.float32(1e-30)))
+    shift = b + c
+    for j in range(dots.shape[0]):
+        p = dots[j]
+        e2 = sq_r + sq_w[j] - two * p
+        e2 = e2 if e2 > zero else zero
+        d = a * np.sqrt(e2) - p * scale * inv_w[j] + shift
+        out[j] = one / (d if d > floor else floor)
+
+
+@njit(cache=True, nogil=True)
+def class_scores(dots, sq_x, sq_w, inv_w, labels, n_classes, a, b, c, floor):
+    """Eq. (1)'s per-class sums of inverse distances and each sample's nearest node.
+
+    ``dots`` (samples, nodes) are the samples' dot products with the nodes; D is eq. (3),
+    ``a EU + b CO + c``, floored at ``floor``; ``inv_w`` the nodes' inverse norms. One
+    pass over the products, where NumPy needed a dozen (this is the latency of
+    classifying an object's views)."""
+    R, N = dots.shape
+    sums = np.zeros((R, n_classes))
+    nearest = np.empty(R, dtype=np.int64)
+    inv = np.empty(N, dtype=np.float32)
+    a32, b32, c32, floor32 = np.float32(a), np.float32(b), np.float32(c), np.float32(floor)
+    for r in range(R):
+        _inverse_distances(dots[r], sq_x[r], sq_w, inv_w, a32, b32, c32, floor32, inv)
+        best = np.float32(-1.0)
+        arg = 0
+        for j in range(N):
+            sums[r, labels[j]] += inv[j]
+            if inv[j] > best:
+                best = inv[j]
+                arg = j
+        nearest[r] = arg
+    return sums, nearest

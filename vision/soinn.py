@@ -95,7 +95,8 @@ through the input cannot rule out. Node arrays grow by doubling; edges are fixed
 rows of neighbour slots per node (widened when a node needs more), so neighbour lookups
 are O(degree) and a deletion (swap with the last node) is O(degree + d). No node-by-node
 Gram matrix is kept: its column updates alone cost more than the rest of a step
-(measured). Prediction sums each class's inverse distances with one sparse product.
+(measured). Prediction: one GEMM of the samples against the nodes, then one compiled pass sums each
+class's inverse distances.
 
 Saved format (``save``/``load``): a NumPy ``.npz`` archive (zip of ``.npy`` arrays, read
 with ``allow_pickle=False``) holding ``meta`` (a JSON string: format ``"lbsoinn"``,
@@ -116,12 +117,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.sparse import csr_matrix
 from threadpoolctl import ThreadpoolController
 
 from robotio.atomic import FormatError, atomic_write_bytes
 from vision import _soinn_kernel as kernel
-from vision._torch import products
+from vision._torch import PackedRows, products
 
 __all__ = ["DECISIONS", "FORMAT", "FORMAT_VERSION", "LBSOINN", "ObjectVote"]
 
@@ -354,7 +354,7 @@ class LBSOINN:
         self._class_index: dict[Any, int] = {}
         self._bounds = _Bounds()
         self._alloc(0, 16)
-        self._groups_cache: tuple[int, Any, np.ndarray, np.ndarray] | None = None
+        self._groups_cache: list[Any] | None = None  # see _prediction_cache
         self._version = 0  # bumped by every change of nodes or labels (invalidates caches)
 
     def _alloc(self, d: int, cap: int) -> None:
@@ -662,18 +662,20 @@ class LBSOINN:
         self._deg[node] = d
 
     # -------------------------------------------------------------- prediction
-    def _class_groups(self) -> tuple[Any, np.ndarray, np.ndarray]:
-        """The (classes with nodes x nodes) sparse membership matrix, which classes those
-        rows are, and their node counts (cached until the network changes). Summing a
-        class's inverse distances is then one sparse product, O(N) per sample."""
+    def _prediction_cache(self) -> tuple[np.ndarray, np.ndarray, Any]:
+        """Node count per class, every node's inverse norm and the product with the nodes
+        (kept until the network changes). The nodes are packed for oneDNN on the second
+        use of an unchanged network: packing costs about one product."""
         cache = self._groups_cache
-        if cache is None or cache[0] != self._version:
-            labels = self._label[: self._n]
-            present, rows, sizes = np.unique(labels, return_inverse=True, return_counts=True)
-            members = csr_matrix((np.ones(len(labels), np.float32), (rows, np.arange(len(labels)))),
-                                 shape=(len(present), len(labels)))
-            cache = (self._version, members, present, sizes.astype(np.float64))
-            self._groups_cache = cache
+        key = (self._version, len(self._classes))
+        if cache is None or cache[0] != key:
+            n = self._n
+            sizes = np.bincount(self._label[:n], minlength=len(self._classes)).astype(np.float64)
+            inv_w = (1.0 / np.maximum(np.sqrt(self._sq[:n]), 1e-30)).astype(np.float32)
+            W = self._W[:n]
+            cache = self._groups_cache = [key, sizes, inv_w, lambda A: products(A, W), False]
+        elif not cache[4]:
+            cache[3], cache[4] = PackedRows(self._W[: self._n]), True
         return cache[1], cache[2], cache[3]
 
     def predict_proba(self, X: Any) -> np.ndarray:
@@ -692,37 +694,18 @@ class LBSOINN:
         return proba, proba.argmax(axis=1)
 
     def _confidences(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        members, present, sizes = self._class_groups()
+        sizes, inv_w, with_nodes = self._prediction_cache()
         a, b, c = self._bounds.mix(self.alpha_)
-        W = self._W[: self._n]
-        sq_w = self._sq[: self._n]
-        inv_w = 1.0 / np.maximum(np.sqrt(sq_w), 1e-30)
         out = np.empty((len(X), len(self._classes)))
         nearest = np.empty(len(X), dtype=np.int64)
         for start in range(0, len(X), self.batch_size):
             block = X[start : start + self.batch_size]
-            sq_x = np.einsum("ij,ij->i", block, block)
-            # eq. (3) in place (this is the latency of classifying an object's views):
-            # D = a EU + b CO + c = a EU - b cos + (b + c)
-            dots = products(block, W)
-            D = np.multiply(dots, -2.0)
-            D += sq_x[:, None]
-            D += sq_w[None, :]
-            np.maximum(D, 0.0, out=D)
-            np.sqrt(D, out=D)
-            D *= a
-            dots *= (b / np.maximum(np.sqrt(sq_x), 1e-30))[:, None]
-            dots *= inv_w[None, :]
-            D -= dots
-            D += b + c
-            np.maximum(D, self.distance_floor, out=D)
-            np.reciprocal(D, out=D)
-            nearest[start : start + len(block)] = D.argmax(axis=1)
+            sums, nearest[start : start + len(block)] = kernel.class_scores(
+                with_nodes(block), kernel.squared_norms(block), self._sq[: self._n], inv_w,
+                self._label[: self._n], len(self._classes), a, b, c, self.distance_floor)
             # eq. (1): mean inverse distance per class; a class without nodes scores 0
             # (denoising never empties a class, but a loaded file might)
-            means = (members @ D.T).T.astype(np.float64) / sizes
-            score = np.zeros((len(block), len(self._classes)))
-            score[:, present] = means
+            score = np.divide(sums, sizes, out=np.zeros_like(sums), where=sizes > 0)
             out[start : start + len(block)] = score / score.sum(axis=1, keepdims=True)
         return out, nearest
 
