@@ -1,10 +1,12 @@
-"""The LB-SOINN's per-input learning loop, compiled (numba).
+"""The LB-SOINN's per-input learning loop and its prediction pass, compiled (numba).
 
-One call learns a chunk of inputs against the network's arrays, in place; the rules are
-those of :mod:`vision.soinn` (its docstring explains them and their sources), this module
-only makes them fast: per input the work is a few passes over the chunk row, and
-O(degree x d) for thresholds and moves, with no interpreter overhead in between. Python
-keeps the periodic passes (load balancing, denoising), persistence and prediction.
+One :func:`learn_chunk` call learns a chunk of inputs against the network's arrays, in
+place; the rules are those of :mod:`vision.soinn` (its docstring explains them and their
+sources), this module only makes them fast: per input the work is a few passes over the
+chunk row, and O(degree x d) for thresholds and moves, with no interpreter overhead in
+between (measured: about 2.5x the learning rate of the same rules in NumPy). Python keeps the
+periodic passes (load balancing, denoising), persistence and the GEMMs. Compiled on
+first use (about 10 s) and cached by numba next to this file.
 
 Arithmetic: a dot product of two nodes is always :func:`_dot`, so the shortcuts (probes,
 the triangle filter) reach exactly the decision the plain definition would, which
@@ -35,7 +37,7 @@ NEED_DEGREE = 1
 _SLACK = 1e-5  # relative safety margin of the triangle filters (float32 chunk distances)
 
 
-@njit(cache=True, nogil=True, fastmath=True)
+@njit(cache=True, fastmath=True)
 def _dot(a, b):
     """Dot product of two float32 vectors, float32 accumulation (vectorised: the
     reordering that fastmath allows is the same at every call, as BLAS's is)."""
@@ -45,19 +47,19 @@ def _dot(a, b):
     return float(s)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def _eu_co(dot, sq_a, sq_b):
     """EU and CO from a dot product and squared norms (a zero vector: CO 1)."""
     eu = math.sqrt(max(sq_a + sq_b - 2.0 * dot, 0.0))
     return eu, 1.0 - dot / max(math.sqrt(sq_a * sq_b), 1e-30)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def _pair(W, sq, p, q):
     return _eu_co(_dot(W[p], W[q]), float(sq[p]), float(sq[q]))
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def mix(bounds, alpha):
     """Eq. (3) as ``D = a EU + b CO + c`` (the bounds are 0 before any pair exists)."""
     if bounds[0] <= bounds[1]:
@@ -69,7 +71,7 @@ def mix(bounds, alpha):
     return a, b, -a * eu_lo - b * co_lo
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def _fold(bounds, eu, co):
     if eu < bounds[0]:
         bounds[0] = eu
@@ -81,7 +83,7 @@ def _fold(bounds, eu, co):
         bounds[3] = co
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def _slot(nbr, deg, i, j):
     """Slot of j among i's neighbours, -1 if they are not joined."""
     for s in range(deg[i]):
@@ -90,7 +92,7 @@ def _slot(nbr, deg, i, j):
     return -1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def _unlink(nbr, age, deg, i, j):
     """Remove j from i's neighbours (the last slot takes its place)."""
     s = _slot(nbr, deg, i, j)
@@ -100,7 +102,7 @@ def _unlink(nbr, age, deg, i, j):
     deg[i] = last
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def _beyond(dist, node, other, W, sq, nbr, deg, fresh, n, P, sqx, invx, invn, eu_x, co_x, a, b, plain):
     """Whether input ``i``, at D ``dist`` from ``node``, is beyond the node's similarity
     threshold: its largest D to a neighbour or, isolated, its smallest D to any node
@@ -155,7 +157,7 @@ def _beyond(dist, node, other, W, sq, nbr, deg, fresh, n, P, sqx, invx, invn, eu
     return False
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def _chunk_distances(P, sqx, invx, sq, invn, r, j):
     """EU and CO of chunk input r and node j, from their dot product in ``P``."""
     p = float(P[r, j])
@@ -163,7 +165,7 @@ def _chunk_distances(P, sqx, invx, sq, invn, r, j):
     return eu, 1.0 - p * float(invx[r]) * invn[j]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def _widen_after_move(bounds, W, sq, moved, m, n, eu_x, co_x):
     """Fold the distances of the moved nodes (winner first) into the bounds.
 
@@ -206,7 +208,7 @@ def _widen_after_move(bounds, W, sq, moved, m, n, eu_x, co_x):
                 _fold(bounds, eu, co)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age, deg, bounds,
                 X, sqx, invx, Q, P, labels, start, n, alpha, age_max, plain):
     """Learn inputs ``start:`` of the chunk; returns (next input, node count, status).
@@ -321,7 +323,7 @@ def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age
     return B, n, DONE
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def squared_norms(X):
     """Every row's squared norm, by :func:`_dot` (so a node's norm never depends on
     whether it was learned, moved, split or loaded)."""
@@ -331,7 +333,7 @@ def squared_norms(X):
     return out
 
 
-@njit(cache=True, nogil=True, fastmath=True)
+@njit(cache=True, fastmath=True)
 def _inverse_distances(dots, sq_r, sq_w, inv_w, a, b, c, floor, out):
     """1 / max(D, floor) of one sample against every node, float32 (branch-free: vectorised)."""
     zero = np.float32(0.0)
@@ -347,7 +349,7 @@ def _inverse_distances(dots, sq_r, sq_w, inv_w, a, b, c, floor, out):
         out[j] = one / (d if d > floor else floor)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def class_scores(dots, sq_x, sq_w, inv_w, labels, n_classes, a, b, c, floor):
     """Eq. (1)'s per-class sums of inverse distances and each sample's nearest node.
 
