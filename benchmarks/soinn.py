@@ -5,7 +5,9 @@
   plus noise; with denoising on, its class guard then holds ~2000 nodes: the defaults, without
   denoising, keep nearly every sample of this stream and would measure N of about 13,000 instead),
   as wall-clock rate and as rate per CPU-second (the machine is shared: both are printed);
-* latency of classifying one 30-view object against that network;
+* latency of classifying one 30-view object against that network (unchanged, as when
+  the robot looks at objects in turn), and the robot's cycle: teaching an object's 30
+  views, then classifying the next object with the changed network;
 * accuracy on scikit-learn's digits (online, one pass, 70/30 stratified held-out split),
   with the defaults (no denoising, an image labelled by eq. (1)), with images labelled by
   their nearest node (``decision="nearest"``), with denoising, and without load balancing,
@@ -50,6 +52,7 @@ def speed() -> dict[str, float]:
     start, cpu = time.perf_counter(), time.process_time()
     net.partial_fit(X, y)
     learn_s, learn_cpu = time.perf_counter() - start, time.process_time() - cpu
+    nodes_after = net.n_nodes_
     obj, _ = synthetic_stream(rng, centres, axes, 30)
     net.classify_object(obj)  # warm caches
     times = []
@@ -57,14 +60,27 @@ def speed() -> dict[str, float]:
         t = time.perf_counter()
         net.classify_object(obj)
         times.append(time.perf_counter() - t)
+    # the robot's cycle: teach an object's 30 views, then classify the next object (the
+    # first query of a changed network: no packed nodes yet, and nodes cold in the cache)
+    teach, after = [], []
+    for _ in range(50):
+        views, labels = synthetic_stream(rng, centres, axes, 30)
+        t = time.perf_counter()
+        net.partial_fit(views, np.full(30, labels[0]))
+        teach.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        net.classify_object(obj)
+        after.append(time.perf_counter() - t)
     return {
         "learn_samples_per_s": len(X) / learn_s,
         "learn_samples_per_cpu_s": len(X) / learn_cpu,
-        "nodes_during_learning": (nodes_before + net.n_nodes_) / 2,
-        "nodes_after": net.n_nodes_,
+        "nodes_during_learning": (nodes_before + nodes_after) / 2,
+        "nodes_after": nodes_after,
         "classify_30_views_ms_median": 1e3 * float(np.median(times)),
         "classify_30_views_ms_p90": 1e3 * float(np.percentile(times, 90)),
         "classify_30_views_ms_min": 1e3 * float(np.min(times)),
+        "teach_30_views_ms_median": 1e3 * float(np.median(teach)),
+        "classify_after_teaching_ms_median": 1e3 * float(np.median(after)),
     }
 
 
