@@ -38,7 +38,7 @@ Q2 distance bounds
     few nodes that could set a new minimum and convexity the few that could set a new
     maximum, and only those pairs are computed. The one approximation: a neighbour's
     1/(100 M) nudge is not checked against every node for a new minimum (see
-    ``_widen_after_move`` for why).
+    ``vision._soinn_kernel._widen_after_move`` for why).
 Q3 load balancing
     Load is the win count ``M``. Every ``lambda_`` inputs the node with the largest ``M``
     is split if ``M > load_ratio x`` the mean of its class and it has a neighbour: a node
