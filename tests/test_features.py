@@ -56,6 +56,18 @@ def test_features_are_deterministic(extractor):
     assert other.key == fp32.key
 
 
+def test_batches_side_by_side_give_the_features_of_batches_in_turn(extractor):
+    """Worker threads (one torch thread each) change nothing but the speed."""
+    import torch
+
+    images = np.random.default_rng(0).integers(0, 256, (10, 224, 224, 3), dtype=np.uint8)
+    threads = torch.get_num_threads()
+    side_by_side = extractor.embed(images)  # 3 batches of 4, 4, 2 on 2 workers
+    in_turn = np.concatenate([extractor.embed(images[s:s + 4]) for s in range(0, 10, 4)])  # one batch per call
+    assert np.array_equal(side_by_side, in_turn)
+    assert torch.get_num_threads() == threads  # the caller's own setting is untouched
+
+
 @needs_bf16
 def test_bfloat16_features_are_deterministic():
     views = object_views(3)

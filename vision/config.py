@@ -43,7 +43,7 @@ class FeatureConfig(StrictModel):
     image_size: int = Field(224, ge=32, description="square CNN input side, pixels")
     batch_size: int = Field(4, ge=1, description="images per CNN forward pass (4 was fastest on a shared 2-core Zen 4, "
                             "in bfloat16 and float32; 8: as fast to 1.2x slower, 16: about 1.4x slower)")
-    threads: int = Field(2, ge=1, description="torch intra-op threads")
+    threads: int = Field(2, ge=1, description="CPU threads for the CNN: batches run side by side, one torch thread each")
     channels_last: bool = Field(True, description="NHWC memory layout: about 1.5x faster CNN inference on CPU")
     precision: Literal["auto", "float32", "bfloat16"] = Field(
         "auto", description="CNN arithmetic: 'auto' = bfloat16 where the CPU runs it natively (oneDNN bf16 "

@@ -8,7 +8,8 @@ to :class:`FeatureExtractor`, or a TorchScript file named by
 features, or to (B, D, h, w) maps that are average-pooled.
 
 Inference is batched, channels_last (about 1.5x faster on CPU for this network),
-under ``torch.inference_mode`` and with the configured thread count. Where the CPU
+under ``torch.inference_mode``, with batches side by side on the configured number of
+threads (see :meth:`FeatureExtractor.embed`). Where the CPU
 runs bfloat16 natively (``FeatureConfig.precision`` "auto"; AVX512-BF16 or AMX) the
 network runs under CPU autocast in bfloat16, the default backbone's first layers
 excepted (see :data:`BF16_FLOAT32_BLOCKS`): about 1.2x faster than float32 on a
@@ -26,6 +27,7 @@ import hashlib
 import json
 import warnings
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 from copy import deepcopy
 from pathlib import Path
 
@@ -251,6 +253,7 @@ class FeatureExtractor:
         self._mean = torch.tensor(config.input_mean, dtype=torch.float32).view(1, 3, 1, 1)
         self._std = torch.tensor(config.input_std, dtype=torch.float32).view(1, 3, 1, 1)
         self._dim: int | None = None
+        self._pool: ThreadPoolExecutor | None = None
 
     @property
     def key(self) -> str:
@@ -266,30 +269,51 @@ class FeatureExtractor:
         return self._dim
 
     def embed(self, images: np.ndarray) -> np.ndarray:
-        """The bare CNN: (N, S, S, 3) uint8 RGB images to (N, D) float32 features."""
+        """The bare CNN: (N, S, S, 3) uint8 RGB images to (N, D) float32 features.
+
+        Several batches run side by side on ``config.threads`` worker threads of one torch
+        thread each: on 2 cores, 60 images took 0.55-0.69 s against 1.0-1.6 s for batches
+        in turn on two intra-op threads (measured interleaved; small batches of this
+        network leave intra-op threads waiting on each other). A single batch runs here,
+        on ``config.threads`` intra-op threads. The features are the same either way.
+        """
         if images.ndim != 4 or images.shape[3] != 3 or images.dtype != np.uint8:
             raise ValueError(f"expected (N, S, S, 3) uint8 images, got {images.dtype} {images.shape}")
-        out = []
-        autocast = torch.autocast("cpu", dtype=torch.bfloat16, enabled=self.precision == "bfloat16")
-        with torch.inference_mode(), autocast:
-            for start in range(0, len(images), self.config.batch_size):
-                # An NHWC array seen as NCHW is already a channels_last tensor: no copy.
-                batch = torch.from_numpy(images[start:start + self.config.batch_size]).permute(0, 3, 1, 2)
-                if not self.config.channels_last:
-                    batch = batch.contiguous()
-                x = (batch.to(torch.float32) - self._mean) / self._std
-                y = self.module(x)
-                if y.ndim == 4:
-                    y = torch.nn.functional.adaptive_avg_pool2d(y, 1).flatten(1)
-                if y.ndim != 2:
-                    raise ValueError(f"backbone {self.backbone_id} returned shape {tuple(y.shape)}; "
-                                     "expected (B, D) or (B, D, h, w)")
-                out.append(y.to(torch.float32).numpy())
+        size = self.config.batch_size
+        batches = [images[start:start + size] for start in range(0, len(images), size)]
+        if len(batches) > 1 and self.config.threads > 1:
+            out = list(self._workers().map(self._embed_batch, batches))
+        else:
+            out = [self._embed_batch(batch) for batch in batches]
         if not out:
             return np.zeros((0, self._dim or 0), np.float32)
         features = np.concatenate(out)
         self._dim = features.shape[1]
         return features
+
+    def _embed_batch(self, images: np.ndarray) -> np.ndarray:
+        autocast = torch.autocast("cpu", dtype=torch.bfloat16, enabled=self.precision == "bfloat16")
+        with torch.inference_mode(), autocast:  # both are per thread
+            # An NHWC array seen as NCHW is already a channels_last tensor: no copy.
+            batch = torch.from_numpy(images).permute(0, 3, 1, 2)
+            if not self.config.channels_last:
+                batch = batch.contiguous()
+            x = (batch.to(torch.float32) - self._mean) / self._std
+            y = self.module(x)
+            if y.ndim == 4:
+                y = torch.nn.functional.adaptive_avg_pool2d(y, 1).flatten(1)
+            if y.ndim != 2:
+                raise ValueError(f"backbone {self.backbone_id} returned shape {tuple(y.shape)}; "
+                                 "expected (B, D) or (B, D, h, w)")
+            return y.to(torch.float32).numpy()
+
+    def _workers(self) -> ThreadPoolExecutor:
+        """The CNN's worker threads (started on first use), one torch thread each (a
+        setting that is per thread: the caller's own torch threads are untouched)."""
+        if self._pool is None:
+            self._pool = ThreadPoolExecutor(self.config.threads, thread_name_prefix="cnn",
+                                            initializer=torch.set_num_threads, initargs=(1,))
+        return self._pool
 
     def prepare(self, views: Sequence[RGBDView]) -> tuple[np.ndarray, np.ndarray]:
         """CNN inputs of both channels, stacked: (images (M, S, S, 3), owner (M,) view index)."""

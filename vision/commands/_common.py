@@ -17,7 +17,7 @@ def add_feature_options(parser: argparse.ArgumentParser) -> None:
                        help="'efficientnet-lite0' (default) or a TorchScript file mapping (B,3,S,S) to (B,D)")
     group.add_argument("--image-size", type=int, default=defaults.image_size, help="CNN input side (pixels)")
     group.add_argument("--batch-size", type=int, default=defaults.batch_size, help="images per forward pass")
-    group.add_argument("--threads", type=int, default=defaults.threads, help="torch threads")
+    group.add_argument("--threads", type=int, default=defaults.threads, help="CPU threads for the CNN (batches side by side)")
     group.add_argument("--precision", choices=("auto", "float32", "bfloat16"), default=defaults.precision,
                        help="CNN arithmetic (default auto: bfloat16 where the CPU runs it natively)")
 
