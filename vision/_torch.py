@@ -6,6 +6,7 @@ before torch loads; an explicit setting in the environment wins.
 """
 
 import os
+from typing import Any
 
 import numpy as np
 
@@ -13,47 +14,69 @@ os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 import torch  # noqa: E402
 
-__all__ = ["products", "torch"]
+__all__ = ["PackedRows", "products", "torch"]
+
+
+def _onednn_linear() -> tuple[Any, Any] | None:
+    """oneDNN's prepacked inner product (torch's own CPU compiler uses it), or None."""
+    ops = getattr(torch.ops, "mkldnn", None)
+    try:
+        reorder, linear = ops._reorder_linear_weight, ops._linear_pointwise
+    except (AttributeError, RuntimeError):
+        return None
+    return (reorder, linear) if torch.backends.mkldnn.is_available() else None
+
+
+_ONEDNN = _onednn_linear()
 
 
 def products(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """``A @ B.T`` for float32 C-contiguous NumPy arrays, through torch's GEMM, as NumPy.
+    """``A @ B.T`` for float32 NumPy arrays, through oneDNN's inner product, as NumPy.
 
     Used for the large products of the visual memory (a chunk's or an object's views
-    against every node): torch's GEMM (MKL, its own two threads) ran them 1.5-2x faster
-    than NumPy's OpenBLAS on this 2-core machine (30 x 2100 x 1280: 1.2-1.9 ms against
-    3.0-3.3 ms on one BLAS thread, and 1.7-36 ms on two, which contend).
+    against every node). Measured on this 2-core machine, medians of interleaved runs:
+    oneDNN 8.0 ms against 12.2 ms for torch.mm (MKL) on 256 x 2300 x 1280, 1.43 against
+    2.29 ms on 30 x 2100 x 1280; torch.mm in turn ran 1.5-2x faster than NumPy's
+    OpenBLAS. torch.mm where oneDNN is missing.
     """
     A = A if A.flags.writeable and A.flags.c_contiguous else np.array(A, order="C")
     B = B if B.flags.writeable and B.flags.c_contiguous else np.array(B, order="C")
-    return torch.mm(torch.from_numpy(A), torch.from_numpy(B).t()).numpy()
-
-
-# oneDNN's inner product (what torch.utils.mkldnn.MkldnnLinear calls): with the node
-# matrix converted once, a 30 x 2100 x 1280 product took 1.19 ms against 1.55 ms for
-# torch.mm (medians, interleaved, this 2-core machine). None where torch lacks it.
-_MKLDNN_LINEAR = getattr(torch._C._nn, "mkldnn_linear", None) if torch.backends.mkldnn.is_available() else None
+    a, b = torch.from_numpy(A), torch.from_numpy(B)
+    if _ONEDNN is not None:
+        try:
+            with torch.inference_mode():
+                return _ONEDNN[1](a, b, None, "none", [], "").numpy()
+        except RuntimeError:
+            pass
+    return torch.mm(a, b.t()).numpy()
 
 
 class PackedRows:
-    """A fixed float32 matrix ``B`` (rows x d), converted once for repeated ``A @ B.T``.
+    """A fixed float32 matrix ``B`` (rows x d) packed once for repeated ``A @ B.T``.
 
-    The conversion is a copy of ``B`` (0.7-2.7 ms for 2100 x 1280), so it pays only when
-    ``B`` is used more than once; falls back to :func:`products` where oneDNN is missing.
+    oneDNN's inner product on weights reordered for it: a 30 x 2100 x 1280 product took
+    1.09 ms against 1.22 ms unpacked and 1.81 ms for torch.mm (medians, interleaved,
+    this 2-core machine; float32 throughout, the same values to rounding). Packing is a copy of ``B``
+    (about one product's time), so it pays when ``B`` is used more than once. Falls back
+    to :func:`products` where torch lacks the operators or they fail.
     """
 
-    def __init__(self, B: np.ndarray):
+    def __init__(self, B: np.ndarray, rows_hint: int):
         self._B = B
         self._packed = None
-        if _MKLDNN_LINEAR is not None:
+        if _ONEDNN is not None:
             try:
-                self._packed = torch.from_numpy(np.ascontiguousarray(B, dtype=np.float32)).to_mkldnn()
+                weight = torch.from_numpy(np.ascontiguousarray(B, dtype=np.float32))
+                self._packed = _ONEDNN[0](weight, max(1, rows_hint))
             except RuntimeError:
                 self._packed = None
 
     def __call__(self, A: np.ndarray) -> np.ndarray:
-        if self._packed is None:
-            return products(A, self._B)
-        a = torch.from_numpy(np.ascontiguousarray(A, dtype=np.float32))
-        with torch.inference_mode():
-            return _MKLDNN_LINEAR(a.to_mkldnn(), self._packed, None).to_dense().numpy()
+        if self._packed is not None:
+            a = torch.from_numpy(np.ascontiguousarray(A, dtype=np.float32))
+            try:
+                with torch.inference_mode():
+                    return _ONEDNN[1](a, self._packed, None, "none", [], "").numpy()
+            except RuntimeError:
+                self._packed = None
+        return products(A, self._B)

@@ -662,7 +662,7 @@ class LBSOINN:
         self._deg[node] = d
 
     # -------------------------------------------------------------- prediction
-    def _prediction_cache(self) -> tuple[np.ndarray, np.ndarray, Any]:
+    def _prediction_cache(self, rows: int) -> tuple[np.ndarray, np.ndarray, Any]:
         """Node count per class, every node's inverse norm and the product with the nodes
         (kept until the network changes). The nodes are packed for oneDNN on the second
         use of an unchanged network: packing costs about one product."""
@@ -675,7 +675,7 @@ class LBSOINN:
             W = self._W[:n]
             cache = self._groups_cache = [key, sizes, inv_w, lambda A: products(A, W), False]
         elif not cache[4]:
-            cache[3], cache[4] = PackedRows(self._W[: self._n]), True
+            cache[3], cache[4] = PackedRows(self._W[: self._n], rows), True
         return cache[1], cache[2], cache[3]
 
     def predict_proba(self, X: Any) -> np.ndarray:
@@ -694,7 +694,7 @@ class LBSOINN:
         return proba, proba.argmax(axis=1)
 
     def _confidences(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        sizes, inv_w, with_nodes = self._prediction_cache()
+        sizes, inv_w, with_nodes = self._prediction_cache(min(len(X), self.batch_size))
         a, b, c = self._bounds.mix(self.alpha_)
         out = np.empty((len(X), len(self._classes)))
         nearest = np.empty(len(X), dtype=np.int64)
