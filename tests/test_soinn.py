@@ -460,3 +460,18 @@ def test_learning_curve_on_digits():
         curve.append((net.predict(X[test]) == y[test]).mean())
     assert curve[0] < curve[1] <= curve[2] + 0.01
     assert curve[2] > 0.92
+
+
+@pytest.mark.parametrize("onednn", [True, False])
+def test_the_memory_products_are_float32_products(onednn, monkeypatch):
+    """oneDNN's products (plain and packed) agree with float64 ones; so does the fallback."""
+    from vision import _torch
+
+    if not onednn:
+        monkeypatch.setattr(_torch, "_ONEDNN", None)
+    rng = np.random.default_rng(0)
+    A, B = rng.random((30, 1280), dtype=np.float32), rng.random((700, 1280), dtype=np.float32)
+    exact = A.astype(np.float64) @ B.T.astype(np.float64)
+    for got in (_torch.products(A, B), _torch.PackedRows(B, 30)(A), _torch.PackedRows(B, 30)(A[:1])):
+        assert got.dtype == np.float32
+        np.testing.assert_allclose(got, exact[: len(got)], rtol=1e-5)
