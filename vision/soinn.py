@@ -117,7 +117,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from threadpoolctl import ThreadpoolController
 
 from robotio.atomic import FormatError, atomic_write_bytes
 from vision import _soinn_kernel as kernel
@@ -133,25 +132,6 @@ FORMAT_VERSION = 1
 _ARRAYS = ("weights", "labels", "wins", "points", "sum_eu", "sum_co", "periods", "won", "edges")
 # Neighbour slots per node to begin with (they double when a node needs more).
 _DEGREE = 8
-
-
-_BLAS: ThreadpoolController | None = None
-
-
-def _one_blas_thread() -> Any:
-    """A context with BLAS limited to one thread (learning and prediction).
-
-    The NumPy products left (a split node against all nodes in learning) are small, and
-    an object's 30 views against 2000 nodes is a small product too; there BLAS threads
-    mostly add synchronisation. On this busy 2-core machine (measured): learning
-    ran 2-4x faster with one thread, and a 30-view classification took a median of 7.6 ms
-    with one thread against 44 ms with two (their best cases: 3.4 and 2.6 ms). The robot
-    runs its CNN beside the memory, so the busy case is the one that counts.
-    """
-    global _BLAS
-    if _BLAS is None:
-        _BLAS = ThreadpoolController()
-    return _BLAS.limit(limits=1, user_api="blas")
 
 
 @dataclass(frozen=True)
@@ -518,8 +498,7 @@ class LBSOINN:
             self._d = X.shape[1]
             self._alloc(self._d, 16)
         labels = self._label_indices(y, len(X))  # validate before changing anything
-        with _one_blas_thread():
-            self._learn(X, labels)
+        self._learn(X, labels)
         return self
 
     def _learn(self, X: np.ndarray, labels: list[int]) -> None:
@@ -687,8 +666,7 @@ class LBSOINN:
         X = self._check_X(X)
         if self._n == 0:
             return np.zeros((len(X), 0)), np.zeros(len(X), dtype=np.int64)
-        with _one_blas_thread():
-            proba, nearest = self._confidences(X)
+        proba, nearest = self._confidences(X)
         if self.decision == "nearest":
             return proba, self._label[nearest].astype(np.int64)
         return proba, proba.argmax(axis=1)
