@@ -475,3 +475,35 @@ def test_the_memory_products_are_float32_products(onednn, monkeypatch):
     for got in (_torch.products(A, B), _torch.PackedRows(B, 30)(A), _torch.PackedRows(B, 30)(A[:1])):
         assert got.dtype == np.float32
         np.testing.assert_allclose(got, exact[: len(got)], rtol=1e-5)
+
+
+def _check_graph(net):
+    """Edge rows: symmetric, no self-loops or repeats, same-label ends, ages in range."""
+    n, labels = net.n_nodes_, net._label[: net.n_nodes_]
+    for i in range(n):
+        row = net._neighbours(i).tolist()
+        assert len(row) == len(set(row)) and i not in row and all(0 <= j < n for j in row)
+        for slot, j in enumerate(row):
+            back = net._neighbours(j).tolist()
+            assert i in back and net._age[j, back.index(i)] == net._age[i, slot]
+            assert labels[i] == labels[j] and 0 <= net._age[i, slot] <= net.age_max
+    assert (net._deg[n:] == 0).all()
+
+
+@given(st.integers(0, 10_000), st.integers(2, 300), st.booleans(), st.booleans())
+def test_the_graph_stays_consistent_and_the_shortcuts_exact_on_any_stream(seed, n, denoise, degenerate):
+    """Random streams, with zero vectors and repeated inputs when ``degenerate``."""
+    rng = np.random.default_rng(seed)
+    X = rng.normal(0, 1, (n, 6)).astype(np.float32) * rng.choice([0.1, 1.0, 10.0])
+    y = rng.integers(0, int(rng.integers(1, 5)), n)
+    if degenerate:
+        X[rng.random(n) < 0.1] = 0.0
+        repeat = rng.random(n) < 0.2
+        X[repeat] = X[0]
+    fast = LBSOINN(lambda_=int(rng.integers(5, 60)), age_max=int(rng.integers(1, 30)), denoise=denoise)
+    slow = _Unhurried(**fast.get_params())
+    fast.partial_fit(X, y)
+    slow.partial_fit(X, y)
+    _check_graph(fast)
+    assert fast.edges_() == slow.edges_() and np.array_equal(fast.nodes_, slow.nodes_)
+    assert np.isfinite(fast.predict_proba(X)).all()
