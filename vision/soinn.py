@@ -132,6 +132,8 @@ FORMAT_VERSION = 1
 _ARRAYS = ("weights", "labels", "wins", "points", "sum_eu", "sum_co", "periods", "won", "edges")
 # Neighbour slots per node to begin with (they double when a node needs more).
 _DEGREE = 8
+# Node counts are rounded up to a multiple of this in products with every node (see _rows_in_steps).
+_SHAPE_STEP = 128
 
 
 @dataclass(frozen=True)
@@ -192,7 +194,15 @@ class _Chunk:
         self.Q = products(X, X)
         self.P = np.empty((len(X), n + len(X)), dtype=np.float32)
         if n:
-            self.P[:, :n] = products(X, W[:n])
+            self.P[:, :n] = products(X, _rows_in_steps(W, n))[:, :n]
+
+
+def _rows_in_steps(W: np.ndarray, n: int) -> np.ndarray:
+    """The first ``n`` rows of ``W`` and up to ``_SHAPE_STEP - 1`` spare ones (finite: old
+    nodes or zeros), for products whose extra columns are dropped. oneDNN builds a kernel
+    for every new matrix shape (0.6 ms measured on 30 x 2100 x 1280); shapes that step
+    in blocks repeat while the network grows a little, as it does with every lesson."""
+    return W[: min(-(-n // _SHAPE_STEP) * _SHAPE_STEP, len(W))]
 
 
 class LBSOINN:
@@ -651,8 +661,9 @@ class LBSOINN:
             n = self._n
             sizes = np.bincount(self._label[:n], minlength=len(self._classes)).astype(np.float64)
             inv_w = (1.0 / np.maximum(np.sqrt(self._sq[:n]), 1e-30)).astype(np.float32)
-            W = self._W[:n]
-            cache = self._groups_cache = [key, sizes, inv_w, lambda A: products(A, W), False]
+            W = _rows_in_steps(self._W, n)
+            cache = self._groups_cache = [key, sizes, inv_w, lambda A: np.ascontiguousarray(products(A, W)[:, :n]),
+                                          False]
         elif not cache[4]:
             cache[3], cache[4] = PackedRows(self._W[: self._n], rows), True
         return cache[1], cache[2], cache[3]
