@@ -507,3 +507,17 @@ def test_the_graph_stays_consistent_and_the_shortcuts_exact_on_any_stream(seed, 
     _check_graph(fast)
     assert fast.edges_() == slow.edges_() and np.array_equal(fast.nodes_, slow.nodes_)
     assert np.isfinite(fast.predict_proba(X)).all()
+
+
+def test_spare_node_rows_never_reach_an_answer():
+    """Products run over node counts rounded up to blocks; the spare rows' columns are dropped."""
+    X, y = manifolds(6, 300, 4, 32, 0.1)
+    net = LBSOINN().partial_fit(X, y)
+    queries = manifolds(8, 20, 4, 32, 0.1)[0]
+    before = net.predict_proba(queries)
+    net._W[net.n_nodes_:] = 1e3  # finite rubbish past the last node
+    net._version += 1
+    np.testing.assert_array_equal(net.predict_proba(queries), before)
+    more = manifolds(9, 100, 4, 32, 0.1)
+    clean = LBSOINN().partial_fit(X, y).partial_fit(*more)
+    assert net.partial_fit(*more).edges_() == clean.edges_()
