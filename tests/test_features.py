@@ -58,6 +58,8 @@ def test_features_are_deterministic(extractor):
 
 def test_batches_side_by_side_give_the_features_of_batches_in_turn(extractor):
     """Worker threads (one torch thread each) change nothing but the speed."""
+    import threading
+
     import torch
 
     images = np.random.default_rng(0).integers(0, 256, (10, 224, 224, 3), dtype=np.uint8)
@@ -66,6 +68,11 @@ def test_batches_side_by_side_give_the_features_of_batches_in_turn(extractor):
     in_turn = np.concatenate([extractor.embed(images[s:s + 4]) for s in range(0, 10, 4)])  # one batch per call
     assert np.array_equal(side_by_side, in_turn)
     assert torch.get_num_threads() == threads  # the caller's own setting is untouched
+    seen = []
+    later = threading.Thread(target=lambda: seen.append(torch.get_num_threads()))
+    later.start()
+    later.join()
+    assert seen == [threads]  # and so is the default of threads started later
 
 
 @needs_bf16

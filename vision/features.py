@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import threading
 import warnings
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -308,11 +309,29 @@ class FeatureExtractor:
             return y.to(torch.float32).numpy()
 
     def _workers(self) -> ThreadPoolExecutor:
-        """The CNN's worker threads (started on first use), one torch thread each (a
-        setting that is per thread: the caller's own torch threads are untouched)."""
+        """The CNN's worker threads (started on first use), one torch thread each.
+
+        torch's thread count is per thread, but ``torch.set_num_threads`` also sets the
+        default that threads take on their first parallel operation. So every worker fixes
+        its own count at once, and then the caller's setting is put back as that default:
+        the caller and any thread started later keep their threads.
+        """
         if self._pool is None:
-            self._pool = ThreadPoolExecutor(self.config.threads, thread_name_prefix="cnn",
-                                            initializer=torch.set_num_threads, initargs=(1,))
+            count = self.config.threads
+            ready = threading.Barrier(count + 1)
+
+            def one_torch_thread() -> None:
+                torch.set_num_threads(1)
+                torch.get_num_threads()  # takes the setting for this thread now
+                ready.wait(timeout=60)
+
+            caller = torch.get_num_threads()
+            pool = ThreadPoolExecutor(count, thread_name_prefix="cnn", initializer=one_torch_thread)
+            for _ in range(count):
+                pool.submit(int)  # starts each worker
+            ready.wait(timeout=60)
+            torch.set_num_threads(caller)
+            self._pool = pool
         return self._pool
 
     def prepare(self, views: Sequence[RGBDView]) -> tuple[np.ndarray, np.ndarray]:
