@@ -84,7 +84,7 @@ def _fold(bounds, eu, co):
 
 
 @njit(cache=True)
-def _slot(nbr, deg, i, j):
+def slot(nbr, deg, i, j):
     """Slot of j among i's neighbours, -1 if they are not joined."""
     for s in range(deg[i]):
         if nbr[i, s] == j:
@@ -93,9 +93,9 @@ def _slot(nbr, deg, i, j):
 
 
 @njit(cache=True)
-def _unlink(nbr, age, deg, i, j):
+def unlink(nbr, age, deg, i, j):
     """Remove j from i's neighbours (the last slot takes its place)."""
-    s = _slot(nbr, deg, i, j)
+    s = slot(nbr, deg, i, j)
     last = deg[i] - 1
     nbr[i, s] = nbr[i, last]
     age[i, s] = age[i, last]
@@ -265,13 +265,13 @@ def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age
             n += 1
             continue
         join = label[a2] == c
-        s12 = _slot(nbr, deg, a1, a2)
+        s12 = slot(nbr, deg, a1, a2)
         if join and s12 < 0 and (deg[a1] == K or deg[a2] == K):
             return i, n, NEED_DEGREE
         for s in range(deg[a1]):  # age the winner's edges (both ends)
             j = nbr[a1, s]
             age[a1, s] += 1
-            age[j, _slot(nbr, deg, j, a1)] = age[a1, s]
+            age[j, slot(nbr, deg, j, a1)] = age[a1, s]
         if join:  # edges only join winners of the input's own class
             if s12 < 0:
                 s12 = deg[a1]
@@ -281,7 +281,7 @@ def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age
                 age[a2, deg[a2]] = 0
                 deg[a2] += 1
             else:
-                age[a2, _slot(nbr, deg, a2, a1)] = 0
+                age[a2, slot(nbr, deg, a2, a1)] = 0
             age[a1, s12] = 0
         m = 1 + deg[a1]
         moved[0] = a1
@@ -316,8 +316,8 @@ def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age
         while s < deg[a1]:  # drop the winner's edges past age_max
             if age[a1, s] > age_max:
                 j = nbr[a1, s]
-                _unlink(nbr, age, deg, j, a1)
-                _unlink(nbr, age, deg, a1, j)
+                unlink(nbr, age, deg, j, a1)
+                unlink(nbr, age, deg, a1, j)
             else:
                 s += 1
     return B, n, DONE

@@ -82,8 +82,8 @@ Q12 LB-SOINN's own denoising
     Not described anywhere we could read; we keep ESOINN's rule with the class guard.
 
 Speed: learning works on mini-batches ("chunks", never crossing a period boundary).
-A chunk's dot products with every node come from one matrix product (torch's GEMM,
-``vision._torch.products``); whenever a node is created or moved inside the chunk its
+A chunk's dot products with every node come from one matrix product (oneDNN's inner
+product, ``vision._torch.products``); whenever a node is created or moved inside the chunk its
 column is corrected from the chunk's own Gram matrix, which is exact because every move
 is a convex combination of the node and the input. So the result does not depend on
 ``batch_size`` (up to float rounding). The per-input rules run compiled
@@ -143,6 +143,17 @@ class ObjectVote:
     label: Any  # winning class, None when the memory is empty
     confidence: float  # vote share of ``label``: the object confidence the dialogue thresholds
     shares: dict[Any, float]  # vote share of every class that got a vote (sums to 1 unless empty)
+
+
+@dataclass
+class _Prediction:
+    """What prediction needs of an unchanged network (see ``LBSOINN._prediction_cache``)."""
+
+    key: tuple[int, int]  # (network version, class count) it was made for
+    sizes: np.ndarray  # nodes per class
+    inv_w: np.ndarray  # 1 / |w| per node
+    with_nodes: Any  # A -> A @ W.T over the nodes
+    packed: bool = False  # with_nodes uses packed nodes
 
 
 class _Bounds:
@@ -344,7 +355,7 @@ class LBSOINN:
         self._class_index: dict[Any, int] = {}
         self._bounds = _Bounds()
         self._alloc(0, 16)
-        self._groups_cache: list[Any] | None = None  # see _prediction_cache
+        self._groups_cache: _Prediction | None = None
         self._version = 0  # bumped by every change of nodes or labels (invalidates caches)
 
     def _alloc(self, d: int, cap: int) -> None:
@@ -593,7 +604,7 @@ class LBSOINN:
         self._fresh[r] = -1
         # the edge q-f becomes q-r-f (new edges, age 0): r takes f's slot at q and q's at f
         for end, gone in ((q, f), (f, q)):
-            slot = int(np.flatnonzero(self._neighbours(end) == gone)[0])
+            slot = kernel.slot(self._nbr, self._deg, end, gone)
             self._nbr[end, slot] = r
             self._age[end, slot] = 0
         self._nbr[r, :2] = (q, f)
@@ -630,7 +641,7 @@ class LBSOINN:
     def _swap_remove(self, r: int) -> None:
         """Delete node ``r``: its edges go, and the last node takes its index."""
         for k in self._neighbours(r).tolist():
-            self._unlink(k, r)
+            kernel.unlink(self._nbr, self._age, self._deg, k, r)
         last = self._n - 1
         if r != last:
             for name in self._NODE_ARRAYS:
@@ -642,31 +653,23 @@ class LBSOINN:
         self._deg[last] = 0
         self._n = last
 
-    def _unlink(self, node: int, gone: int) -> None:
-        """Remove ``gone`` from ``node``'s neighbours (the last slot takes its place)."""
-        d = int(self._deg[node]) - 1
-        slot = int(np.flatnonzero(self._neighbours(node) == gone)[0])
-        self._nbr[node, slot] = self._nbr[node, d]
-        self._age[node, slot] = self._age[node, d]
-        self._deg[node] = d
-
     # -------------------------------------------------------------- prediction
-    def _prediction_cache(self, rows: int) -> tuple[np.ndarray, np.ndarray, Any]:
-        """Node count per class, every node's inverse norm and the product with the nodes
-        (kept until the network changes). The nodes are packed for oneDNN on the second
-        use of an unchanged network: packing costs about one product."""
+    def _prediction_cache(self, rows: int) -> _Prediction:
+        """What prediction needs of the nodes, kept until the network changes. The nodes
+        are packed for oneDNN on the second use of an unchanged network: packing costs
+        about one product."""
         cache = self._groups_cache
         key = (self._version, len(self._classes))
-        if cache is None or cache[0] != key:
+        if cache is None or cache.key != key:
             n = self._n
-            sizes = np.bincount(self._label[:n], minlength=len(self._classes)).astype(np.float64)
-            inv_w = (1.0 / np.maximum(np.sqrt(self._sq[:n]), 1e-30)).astype(np.float32)
             W = _rows_in_steps(self._W, n)
-            cache = self._groups_cache = [key, sizes, inv_w, lambda A: np.ascontiguousarray(products(A, W)[:, :n]),
-                                          False]
-        elif not cache[4]:
-            cache[3], cache[4] = PackedRows(self._W[: self._n], rows), True
-        return cache[1], cache[2], cache[3]
+            cache = self._groups_cache = _Prediction(
+                key, np.bincount(self._label[:n], minlength=len(self._classes)).astype(np.float64),
+                (1.0 / np.maximum(np.sqrt(self._sq[:n]), 1e-30)).astype(np.float32),
+                lambda A: np.ascontiguousarray(products(A, W)[:, :n]))
+        elif not cache.packed:
+            cache.with_nodes, cache.packed = PackedRows(self._W[: self._n], rows), True
+        return cache
 
     def predict_proba(self, X: Any) -> np.ndarray:
         """Confidence of eq. (1)-(2) per sample and class, columns in :attr:`classes_` order."""
@@ -683,18 +686,18 @@ class LBSOINN:
         return proba, proba.argmax(axis=1)
 
     def _confidences(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        sizes, inv_w, with_nodes = self._prediction_cache(min(len(X), self.batch_size))
+        cache = self._prediction_cache(min(len(X), self.batch_size))
         a, b, c = self._bounds.mix(self.alpha_)
         out = np.empty((len(X), len(self._classes)))
         nearest = np.empty(len(X), dtype=np.int64)
         for start in range(0, len(X), self.batch_size):
             block = X[start : start + self.batch_size]
             sums, nearest[start : start + len(block)] = kernel.class_scores(
-                with_nodes(block), kernel.squared_norms(block), self._sq[: self._n], inv_w,
+                cache.with_nodes(block), kernel.squared_norms(block), self._sq[: self._n], cache.inv_w,
                 self._label[: self._n], len(self._classes), a, b, c, self.distance_floor)
             # eq. (1): mean inverse distance per class; a class without nodes scores 0
             # (denoising never empties a class, but a loaded file might)
-            score = np.divide(sums, sizes, out=np.zeros_like(sums), where=sizes > 0)
+            score = np.divide(sums, cache.sizes, out=np.zeros_like(sums), where=cache.sizes > 0)
             out[start : start + len(block)] = score / score.sum(axis=1, keepdims=True)
         return out, nearest
 
