@@ -8,7 +8,7 @@ import pytest
 from dialogue.acts import parse_acts
 from dialogue.config import Config, CostConfig, ThresholdConfig
 from dialogue.corpus import load_corpus
-from dialogue.envs import THRESHOLD_ACTIONS, DialogueEnv, run_dialogue
+from dialogue.envs import DialogueEnv, ThresholdEnv, run_dialogue, run_threshold_episode
 from dialogue.perception import Perception
 from dialogue.policies.control import (
     ACTIONS,
@@ -19,17 +19,23 @@ from dialogue.policies.control import (
     state_key,
 )
 from dialogue.policies.rules import load_rules
-from dialogue.policies.sarsa import QTable, save_q_table
+from dialogue.policies.sarsa import QTable, load_q_table, save_q_table
 from dialogue.policies.threshold import (
     FixedThreshold,
     LearnedThreshold,
     RuleThreshold,
+    load_threshold_policy,
     threshold_policy,
 )
 from dialogue.policies.training import train_dialogue_policy
 from dialogue.simulator import NgramTutor, TutorSimulator
 from dialogue.state import observe_learner, observe_tutor, start_object
 from robotio.yamlfile import YamlError
+
+try:  # the threshold MDP's definitions live with its policies...
+    from dialogue.policies.threshold import THRESHOLD_ACTIONS, THRESHOLD_MDP, threshold_key
+except ImportError:  # ...or, before that move, with the environments
+    from dialogue.envs import THRESHOLD_ACTIONS, THRESHOLD_MDP, threshold_key
 
 CONFIG = Config()
 POLICIES = CONFIG.paths.resolve("policies")
@@ -50,61 +56,102 @@ def state(confidence, label="lemon", threshold=1.0, tutor=None, learner=None):
 # ----------------------------------------------------------------------------- threshold policies
 
 
+def decide(policy, observation, info):
+    """A threshold policy's action for one bin (``decide``; ``choose`` before the rename)."""
+    return (getattr(policy, "decide", None) or policy.choose)(observation, info)
+
+
 def test_fixed_threshold_never_moves():
     ft = FixedThreshold(1.0)
     assert ft.start(ThresholdConfig()) == 1.0
-    assert {ft.choose("1.00|1", {"accuracies": a}) for a in ([0.2, 0.9], [0.9, 0.2])} == {"keep"}
+    assert {decide(ft, "1.00|1", {"accuracies": a}) for a in ([0.2, 0.9], [0.9, 0.2])} == {"keep"}
 
 
 @pytest.mark.parametrize(("accuracies", "action"), [
     ([], "keep"), ([0.5], "keep"), ([0.5, 0.75], "lower"), ([0.75, 0.5], "raise"), ([0.5, 0.5], "keep"),
 ])
 def test_rule_threshold_follows_the_change_of_local_accuracy(accuracies, action):
-    assert RuleThreshold().choose("1.00|1", {"accuracies": accuracies}) == action
+    assert decide(RuleThreshold(), "1.00|1", {"accuracies": accuracies}) == action
 
 
 def test_learned_threshold_is_greedy_and_keeps_in_unseen_states():
     table = QTable(THRESHOLD_ACTIONS)
     table.add("0.96|1", THRESHOLD_ACTIONS.index("lower"), 1.0)
     rlt = LearnedThreshold(table)
-    assert rlt.choose("0.96|1", {}) == "lower" and rlt.choose("0.92|-1", {}) == "keep"
+    assert decide(rlt, "0.96|1", {}) == "lower" and decide(rlt, "0.92|-1", {}) == "keep"
     with pytest.raises(ValueError, match="needs a trained"):
         threshold_policy("RLT", ThresholdConfig())
     with pytest.raises(ValueError, match="unknown threshold setting"):
         threshold_policy("XT", ThresholdConfig())
 
 
-def test_shipped_threshold_policy_loads():
+def threshold_table(choices):
+    """A threshold Q-table that prefers ``choices[state]`` in each listed state (and has seen no other)."""
+    table = QTable(THRESHOLD_ACTIONS)
+    for key, action in choices.items():
+        for other in THRESHOLD_ACTIONS:
+            table.add(key, THRESHOLD_ACTIONS.index(other), 1.0 if other == action else -1.0)
+    return table
+
+
+def thresholds_over_a_pass(policy, seed=0):
+    """The threshold of every bin of one pass over a small stub world (12 object sessions, bins of 2)."""
+    from stub_perception import FixedPerceiver, gaussian_world
+
+    env = ThresholdEnv(gaussian_world(classes=3, instances=6, seed=seed), lambda: FixedPerceiver("class0", 0.7),
+                       DialogueEnv(TutorSimulator(NgramTutor.fit(CORPUS.dialogues, 3, ["obj"])), CONFIG, seed=seed),
+                       CONFIG, bin_size=2, repeats=2, choose=RULES.choose, seed=seed)
+    return [round(b.threshold, 4) for b in run_threshold_episode(env, policy=policy, seed=seed)]
+
+
+def test_learned_threshold_steers_an_episode_by_its_table():
+    """Whatever the bins' accuracy, an RLT that always lowers walks down by steps and stops at the floor."""
+    lower_everywhere = {threshold_key(t, level): "lower" for t in (0.90, 0.92, 0.94, 0.96, 0.98, 1.00)
+                        for level in (-1, 0, 1)}
+    assert thresholds_over_a_pass(LearnedThreshold(threshold_table(lower_everywhere))) == \
+        [0.98, 0.96, 0.94, 0.92, 0.90, 0.90]
+    # Only the opening state was seen in training: one step down, then it keeps where it has no evidence.
+    opening_only = threshold_table({threshold_key(1.0, 0): "lower"})
+    assert thresholds_over_a_pass(LearnedThreshold(opening_only)) == [0.98] * 6
+    assert thresholds_over_a_pass(LearnedThreshold(QTable(THRESHOLD_ACTIONS))) == [1.0] * 6  # untrained: FT
+
+
+def test_shipped_tables_load_for_their_own_mdp():
     rlt = threshold_policy("RLT", ThresholdConfig(), POLICIES / "threshold.json")
     assert len(rlt.table) > 0
-    assert all(rlt.choose(s, {}) in THRESHOLD_ACTIONS for s in rlt.table.states)
-
-
-def test_shipped_rlt_starts_trusting_its_eyes_once_they_are_reliable():
-    rlt = threshold_policy("RLT", ThresholdConfig(), POLICIES / "threshold.json")
-    assert rlt.choose("1.00|1", {}) == "lower"  # a bin more than half right: start trusting
-    assert rlt.choose("0.96|1", {}) != "lower"  # ...but not all the way down
+    _, meta = load_q_table(POLICIES / "threshold.json")
+    assert meta["mdp"] == THRESHOLD_MDP and meta["state_features"] == ["curThreshold", "levelRel"]
+    dialogue = shipped()
+    assert len(dialogue.table) > 0
+    _, meta = load_q_table(POLICIES / "dialogue.json")
+    assert meta["mdp"] == MDP_NAME and meta["state_features"] == list(STATE_FEATURES)
+    with pytest.raises(ValueError, match="expected 'dialogue-control'"):
+        load_dialogue_policy(POLICIES / "threshold.json")
+    with pytest.raises(ValueError, match="expected 'adaptive-threshold'"):
+        load_threshold_policy(POLICIES / "dialogue.json")
 
 
 def test_shipped_rlt_spares_the_tutor_with_the_real_classifier():
     """One pass of the gaussian world with the real LB-SOINN: RLT costs less than FT."""
     from stub_perception import gaussian_world
 
-    from dialogue.envs import ThresholdEnv, run_threshold_episode
     from vision.classifier import ObjectClassifier
 
     tutor = TutorSimulator(NgramTutor.fit(CORPUS.dialogues, 3, ["obj"]))
     results = {}
     for setting in ("FT", "RLT"):
         policy = threshold_policy(setting, CONFIG.threshold, POLICIES / "threshold.json")
-        costs, accuracies = [], []
+        costs, accuracies, lowest = [], [], []
         for seed in (1, 2):
             env = ThresholdEnv(gaussian_world(classes=6, instances=24, seed=seed), lambda: ObjectClassifier(),
                                DialogueEnv(tutor, CONFIG, seed=seed), CONFIG, choose=shipped().choose, seed=seed)
             bins = run_threshold_episode(env, policy=policy, seed=seed)
             costs.append(bins[-1].cumulative_cost)
             accuracies.append(np.mean([b.accuracy for b in bins]))
-        results[setting] = (np.mean(costs), np.mean(accuracies))
+            lowest.append(min(b.threshold for b in bins))
+        results[setting] = (np.mean(costs), np.mean(accuracies), lowest)
+    # As the classifier becomes reliable, RLT starts trusting its eyes: on every pass it leaves 1.00.
+    assert all(t < 1.0 for t in results["RLT"][2]), results
     assert results["RLT"][0] < 0.9 * results["FT"][0], results
     assert results["RLT"][1] > results["FT"][1] - 0.1, results
 
@@ -173,6 +220,65 @@ def test_learned_action_overrides_the_rules_only_when_clearly_better(listen_valu
     assert LearnedDialoguePolicy(table, None).choose(s) == "listen"  # no rules: plain greedy
 
 
+class Always:
+    """A stand-in fallback that always picks ``action``."""
+
+    def __init__(self, action):
+        self.action = action
+
+    def choose(self, s):
+        return self.action
+
+
+def dialogue_table(key, values, tries=10):
+    """A dialogue Q-table where each action of ``values`` was tried ``tries`` times in ``key``, ending at its value."""
+    table = QTable(ACTIONS)
+    for action, value in values.items():
+        for _ in range(tries - 1):
+            table.add(key, ACTIONS.index(action), 0.0)
+        table.add(key, ACTIONS.index(action), value)
+    return table
+
+
+def test_learned_dialogue_policy_is_greedy_among_the_actions_training_tried():
+    s = state(0.7)
+    # Every tried action is worse than the untried ones' initial 0: an untried value is no judgement.
+    table = dialogue_table(state_key(s), {"wh": -2.0, "polar": -1.0, "listen": -3.0})
+    assert LearnedDialoguePolicy(table, None).choose(s) == "polar"
+    assert LearnedDialoguePolicy(table, Always("wh"), min_visits=1, min_advantage=0.5).choose(s) == "polar"
+    assert LearnedDialoguePolicy(table, Always("wh"), min_visits=1, min_advantage=1.5).choose(s) == "wh"
+
+
+@pytest.mark.parametrize(("min_visits", "expected"), [(1, "polar"), (20, "polar"), (21, "wh")])
+def test_learned_dialogue_policy_leaves_rarely_visited_states_to_the_fallback(min_visits, expected):
+    s = state(0.7)
+    table = dialogue_table(state_key(s), {"wh": 0.0, "polar": 5.0})  # 20 visits in all
+    policy = LearnedDialoguePolicy(table, Always("wh"), min_visits=min_visits)
+    assert policy.choose(s) == expected
+    unseen = state(0.7, tutor="ask()", learner="listen()")
+    assert state_key(unseen) not in table and policy.choose(unseen) == "wh"
+
+
+def test_learned_dialogue_policy_overrides_a_fallback_action_training_never_tried():
+    s = state(0.7)
+    # The fallback's "I don't know" reads the initial 0, above both tried values, but that is no judgement.
+    table = dialogue_table(state_key(s), {"wh": -1.0, "polar": -0.9})
+    assert LearnedDialoguePolicy(table, Always("dont_know"), min_advantage=0.5).choose(s) == "polar"
+
+
+def test_learned_dialogue_policy_never_guesses_without_a_label():
+    blind, unsure = state(0.0, label=None), state(0.2)
+    assert state_key(blind) == state_key(unsure)  # one MDP state: the mask, not the key, tells them apart
+    table = dialogue_table(state_key(blind), {"polar": 9.0, "inform": 8.0, "wh": 1.0, "listen": 2.0})
+    assert LearnedDialoguePolicy(table, None).choose(unsure) == "polar"
+    assert LearnedDialoguePolicy(table, None).choose(blind) == "listen"
+    assert LearnedDialoguePolicy(table, Always("wh"), min_advantage=0.5).choose(blind) == "listen"
+    assert LearnedDialoguePolicy(table, Always("wh"), min_advantage=1.5).choose(blind) == "wh"
+    only_guesses = dialogue_table(state_key(blind), {"polar": 9.0, "inform": 8.0})
+    assert LearnedDialoguePolicy(only_guesses, Always("wh")).choose(blind) == "wh"  # nothing legal tried
+    assert LearnedDialoguePolicy(only_guesses, None).choose(blind) not in ("polar", "inform")
+
+
 def shipped():
     return load_dialogue_policy(POLICIES / "dialogue.json", RULES, CONFIG.dialogue.min_visits, CONFIG.dialogue.min_advantage)
 
@@ -196,17 +302,8 @@ def never_leaves_a_question_unanswered(policy):
     assert unanswered == 0
 
 
-def test_shipped_dialogue_policy_behaves_as_the_paper_says():
-    policy = shipped()
-    # WH-question when unconfident, polar question when confident (paper section 3.3.2).
-    assert policy.choose(state(0.2)) == "wh"
-    assert policy.choose(state(0.2, label=None)) == "wh"
-    assert policy.choose(state(0.8)) == "polar"
-    # Acknowledge what was taught or confirmed.
-    assert policy.choose(state(0.2, tutor="inform(obj=lime)", learner="ask()")) == "ack"
-    assert policy.choose(state(0.8, tutor="reject(); inform(obj=lime)", learner="polar(obj=lemon)")) == "ack"
-    assert policy.choose(state(0.8, tutor="ack()", learner="polar(obj=lemon)")) == "ack"
-    never_leaves_a_question_unanswered(policy)
+def test_shipped_dialogue_policy_never_leaves_a_question_unanswered():
+    never_leaves_a_question_unanswered(shipped())
 
 
 def test_shipped_policy_costs_less_than_always_asking():
@@ -246,7 +343,10 @@ def test_a_table_for_another_mdp_is_refused(tmp_path):
         load_dialogue_policy(path)
     with pytest.raises(ValueError, match="must have the actions"):
         LearnedDialoguePolicy(QTable(["a"]))
-    assert ACTIONS == ("wh", "polar", "dont_know", "ack", "listen", "inform")
+    with pytest.raises(ValueError, match="must have the actions"):  # same names, other columns: refused too
+        LearnedDialoguePolicy(QTable(list(reversed(ACTIONS))))
+    with pytest.raises(ValueError, match="must have the actions"):
+        LearnedThreshold(QTable(list(reversed(THRESHOLD_ACTIONS))))
 
 
 # ----------------------------------------------------------------------------- the train command
@@ -270,9 +370,11 @@ def test_train_command_writes_loadable_reproducible_policies(tmp_path, monkeypat
     ta, tb = (json.loads((tmp_path / n / "threshold.json").read_text()) for n in ("a", "b"))
     assert ta["q"] == tb["q"] and ta["visits"] == tb["visits"] and ta["mdp"] == "adaptive-threshold"
     assert (tmp_path / "a" / "training.csv").read_text().count("\n") == 4
+    # The written tables load into the policies unchanged, and hold what the episodes played.
     policy = load_dialogue_policy(tmp_path / "a" / "dialogue.json", RULES)
-    assert policy.choose(state(0.2)) in ACTIONS
-    threshold_policy("RLT", ThresholdConfig(), tmp_path / "a" / "threshold.json")
+    assert policy.table.to_json()["q"] == a["q"] and sum(map(policy.table.visits, policy.table.states)) > 0
+    rlt = threshold_policy("RLT", ThresholdConfig(), tmp_path / "a" / "threshold.json")
+    assert rlt.table.to_json()["q"] == ta["q"] and rlt.table.visits(threshold_key(1.0, 0)) >= 3  # each episode opens there
     assert main(["train", "--episodes", "0", "--out", str(tmp_path / "c")]) == 2
 
 

@@ -82,18 +82,33 @@ def test_bad_threshold_is_refused():
         start_object("o", Perception("a", 0.5), 1.5)
 
 
-tutor_turns = st.lists(st.sampled_from([
-    "inform(obj=apple)", "inform(obj=lime)", "ack()", "reject()", "reject(obj=lemon)",
-    "reject(); inform(obj=pear)", "ask()", "polar(obj=lemon)", "greet()", "",
-]).map(parse_acts), min_size=0, max_size=8)
+# What each tutor turn the strategies say costs, written out from the price list (DESIGN.md "Cost"),
+# not computed by turn_cost: a correction is one price, questions, greetings and silence are free.
+TURN_PRICES = {
+    "inform(obj=apple)": lambda c: c.inform,
+    "inform(obj=lime)": lambda c: c.inform,
+    "ack()": lambda c: c.ack,
+    "reject()": lambda c: c.reject,
+    "reject(obj=lemon)": lambda c: c.reject,
+    "reject(); inform(obj=pear)": lambda c: c.correction,
+    "reject(); inform(obj=lime)": lambda c: c.correction,
+    "ack(); inform(obj=lime)": lambda c: c.ack + c.inform,
+    "ask()": lambda c: 0.0,
+    "polar(obj=lemon)": lambda c: 0.0,
+    "polar(obj=pear)": lambda c: 0.0,
+    "greet()": lambda c: 0.0,
+    "": lambda c: 0.0,
+}
+# the default prices, and prices that tell every term apart (ack and reject, inform and correction)
+PRICE_LISTS = [COSTS, CostConfig(inform=8.0, ack=1.0, reject=2.0, correction=4.0)]
 
 
-@given(tutor_turns)
-def test_cost_is_the_sum_of_tutor_turn_costs(turns):
+@given(st.lists(st.sampled_from(sorted(TURN_PRICES)), max_size=8), st.sampled_from(PRICE_LISTS))
+def test_cost_is_the_sum_of_tutor_turn_costs(turns, costs):
     s = start_object("o", Perception("lemon", 0.6), 0.95)
-    for acts in turns:
-        s = observe_tutor(s, acts, COSTS)
-    assert s.cost == pytest.approx(sum(turn_cost(a, COSTS) for a in turns))
+    for text in turns:
+        s = observe_tutor(s, parse_acts(text), costs)
+    assert s.cost == pytest.approx(sum(TURN_PRICES[t](costs) for t in turns))
     assert len(s.history) == len(turns)
 
 
@@ -112,7 +127,7 @@ class DialogueMachine(RuleBasedStateMachine):
     def tutor(self, acts):
         before = self.state
         self.state = observe_tutor(before, parse_acts(acts), COSTS)
-        self.cost += turn_cost(parse_acts(acts), COSTS)
+        self.cost += TURN_PRICES[acts](COSTS)
         self.turns += 1
         assert before.history == self.state.history[:-1]  # pure: the old state is untouched
         assert self.state.tutor_acts == parse_acts(acts)
