@@ -25,8 +25,20 @@ def test_is_a_perceiver_and_answers_prediction_likes():
 
 
 def test_empty_memory_knows_nothing():
-    p = ObjectClassifier().classify(views(0, 5, 0))
+    memory = ObjectClassifier()
+    p = memory.classify(views(0, 5, 0))
     assert (p.label, p.confidence, p.shares) == (None, 0.0, {})
+    assert memory.classes_ == []
+
+
+def test_forgetting_the_only_class_empties_the_memory_again():
+    memory = ObjectClassifier(seed=4)
+    memory.learn(views(0, 10, 0), "apple")
+    memory.learn(views(5, 10, 1), "pear")
+    assert memory.forget("apple") > 0 and memory.classes_ == ["pear"]
+    assert memory.classify(views(0, 3, 2)).label == "pear"
+    memory.forget("pear")
+    assert memory.classify(views(0, 3, 2)).label is None and memory.classes_ == []
 
 
 def test_learns_objects_and_recognises_new_views_of_them():
@@ -39,13 +51,28 @@ def test_learns_objects_and_recognises_new_views_of_them():
     assert sum(p.shares.values()) == pytest.approx(1.0)
 
 
-def test_a_class_taught_from_a_few_views_survives_denoising():
-    memory = ObjectClassifier(SoinnConfig(lambda_=10), seed=2)
+def _two_lime_views_among_many_apples(config: SoinnConfig) -> ObjectClassifier:
+    memory = ObjectClassifier(config, seed=2)
     memory.learn(views(0, 40, 0), "apple")
-    memory.learn(views(9, 2, 1), "lime")  # two views, then plenty of periods pass
+    memory.learn(views(9, 2, 1), "lime")  # two views, then 14 periods of 10 inputs pass
     for k in range(5):
         memory.learn(views(0, 20, 10 + k), "apple")
-    assert memory.classify(views(9, 5, 3)).label == "lime"
+    return memory
+
+
+def test_a_class_taught_from_a_few_views_survives_denoising():
+    config = SoinnConfig(lambda_=10, denoise=True)
+    kept = _two_lime_views_among_many_apples(config).network.node_labels_.tolist()
+    undenoised = _two_lime_views_among_many_apples(config.model_copy(update={"denoise": False}))
+    # denoising ran: it removed most apple nodes (128 without it, 8 with it, measured) ...
+    assert kept.count("apple") < undenoised.network.node_labels_.tolist().count("apple") / 4
+    # ... but the class guard (min_class_nodes=3) spared both isolated lime nodes
+    assert kept.count("lime") == 2
+    assert _two_lime_views_among_many_apples(config).classify(views(9, 5, 3)).label == "lime"
+    # without the guard, ESOINN's rule deletes them, and lime is lost
+    unguarded = _two_lime_views_among_many_apples(config.model_copy(update={"min_class_nodes": 0}))
+    assert "lime" not in unguarded.network.node_labels_.tolist()
+    assert unguarded.classify(views(9, 5, 3)).label == "apple"
 
 
 def test_seed_makes_learning_reproducible():

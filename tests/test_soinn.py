@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from robotio.atomic import FormatError
 from vision.config import SoinnConfig
-from vision.soinn import LBSOINN
+from vision.soinn import LBSOINN, DataConversionWarning, NotFittedError
 
 
 def pts(*rows: list[float]) -> np.ndarray:
@@ -310,13 +310,85 @@ def test_nearest_decision_labels_an_image_by_its_nearest_node():
         LBSOINN(decision="closest")
 
 
-def test_empty_memory_answers_with_no_classes():
+def test_an_unfitted_network_raises_not_fitted_and_has_no_learned_attributes():
     net = LBSOINN()
-    assert net.predict_proba(pts([1, 2])).shape == (1, 0)
-    assert net.predict(pts([1, 2])).tolist() == [None]
-    vote = net.classify_object(pts([1, 2]))
-    assert (vote.label, vote.confidence, vote.shares) == (None, 0.0, {})
-    assert net.classes_.tolist() == [] and net.n_nodes_ == 0
+    for method in (net.predict, net.predict_proba, net.classify_object):
+        with pytest.raises(NotFittedError, match="not fitted yet"):
+            method(pts([1, 2]))
+    for name in ("classes_", "n_features_in_", "n_nodes_", "n_inputs_", "bounds_", "nodes_", "alpha_"):
+        assert not hasattr(net, name), name
+    assert not net.__sklearn_is_fitted__()
+    net.partial_fit(pts([0, 0]), ["a"])
+    assert net.__sklearn_is_fitted__() and net.n_features_in_ == 2 and net.classes_.tolist() == ["a"]
+
+
+def test_not_fitted_is_also_scikit_learn_s_once_it_is_imported():
+    exceptions = pytest.importorskip("sklearn.exceptions")
+    with pytest.raises(exceptions.NotFittedError) as caught:
+        LBSOINN().predict(pts([1, 2]))
+    assert isinstance(caught.value, (NotFittedError, ValueError, AttributeError))
+
+
+def test_get_and_set_params_follow_scikit_learn():
+    net = LBSOINN(lambda_=50)
+    assert net.get_params(deep=True)["lambda_"] == 50 and net.get_params(deep=False) == net.get_params()
+    assert net.set_params(age_max=7, decision="nearest") is net and net.age_max == 7
+    with pytest.raises(ValueError, match="Invalid parameter 'speed'"):
+        net.set_params(speed=3)
+    with pytest.raises(ValueError, match="eta must be"):
+        net.set_params(age_max=9, eta=0.5)
+    assert (net.age_max, net.eta) == (7, 1.001)  # a refused call changes nothing
+    assert repr(net) == "LBSOINN(lambda_=50, age_max=7, decision='nearest')"
+    assert repr(LBSOINN.from_config(SoinnConfig())) == "LBSOINN()"
+
+
+def test_fit_starts_afresh_sorts_classes_and_is_idempotent():
+    X, y = blobs(3, 120, classes=3)
+    labels = np.array(["pear", "apple", "fig"])[y]
+    net = LBSOINN(lambda_=40)
+    net.partial_fit(*blobs(4, 50, classes=2))  # integer classes, forgotten by fit
+    net.fit(X, labels)
+    assert net.classes_.tolist() == ["apple", "fig", "pear"] and net.n_inputs_ == 120
+    first = (net.nodes_, net.edges_(), net.predict_proba(X))
+    net.fit(X, labels)
+    assert np.array_equal(first[0], net.nodes_) and first[1] == net.edges_()
+    np.testing.assert_array_equal(first[2], net.predict_proba(X))
+    with pytest.raises(ValueError, match="NaN"):
+        net.fit(np.full((2, 2), np.nan), ["a", "b"])
+    assert net.n_inputs_ == 120  # a refused fit forgot nothing
+
+
+def test_a_column_vector_y_is_ravelled_with_a_warning_other_2d_y_is_refused():
+    X = pts([0, 0], [1, 1])
+    with pytest.warns(DataConversionWarning, match="column-vector y"):
+        net = LBSOINN().fit(X, np.array([["a"], ["b"]]))
+    assert net.classes_.tolist() == ["a", "b"]
+    with pytest.raises(ValueError, match="1-D"):
+        LBSOINN().fit(X, np.array([["a", "b"], ["b", "a"]]))
+
+
+def test_forget_class_removes_its_nodes_and_keeps_the_rest():
+    X, y = blobs(5, 300, classes=3, d=4)
+    net = LBSOINN(lambda_=50).partial_fit(X, y)
+    before_labels = net.node_labels_.tolist()
+    kept = [i for i, c in enumerate(before_labels) if c != 1]
+    nodes, wins = net.nodes_[kept], net.wins_[kept]
+    removed = net.forget_class(1)
+    assert removed == before_labels.count(1) and net.classes_.tolist() == [c for c in net.classes_ if c != 1]
+    assert 1 not in net.classes_.tolist() and net.n_nodes_ == len(kept)
+    order = np.lexsort(nodes.T)  # swap removal reorders nodes: compare as sets of rows
+    got = np.lexsort(net.nodes_.T)
+    np.testing.assert_array_equal(net.nodes_[got], nodes[order])
+    np.testing.assert_array_equal(net.wins_[got], wins[order])
+    _check_graph(net)
+    assert net.predict_proba(X).shape == (len(X), 2) and 1 not in net.predict(X).tolist()
+    with pytest.raises(KeyError, match="no class 1"):
+        net.forget_class(1)
+    net.partial_fit(X[:30], y[:30])  # it learns on, and a forgotten class may come back
+    assert net.classes_.tolist()[-1] == 1
+    for c in net.classes_.tolist():
+        net.forget_class(c)
+    assert not net.__sklearn_is_fitted__()
 
 
 # ------------------------------------------------------------- bad input
@@ -326,10 +398,13 @@ def test_empty_memory_answers_with_no_classes():
     [
         (pts([0, np.nan]), ["a"], "NaN or infinity \\(row 0\\)"),
         (pts([0, 1], [np.inf, 0]), ["a", "a"], "row 1"),
-        (pts([0, 1, 2]), ["a"], "3 features per row but this LB-SOINN holds 2-d"),
-        (np.zeros(2, dtype=np.float32), ["a"], "must be 2-D"),
+        (pts([0, 1, 2]), ["a"], "X has 3 features, but LBSOINN is expecting 2 features as input"),
+        (np.zeros(2, dtype=np.float32), ["a"], "must be 2-D.*Reshape your data"),
+        (np.zeros((0, 2), dtype=np.float32), [], "0 sample"),
+        (np.zeros((1, 2), dtype=complex), ["a"], "complex"),
         (pts([0, 1]), ["a", "b"], "1 samples but 2 labels"),
-        (pts([0, 1]), [1.5], "strings or integers"),
+        (pts([0, 1]), [1.5], "Unknown label type: 1.5"),
+        (pts([0, 1]), None, "requires y"),
         (pts([0, 1]), [3], "all strings or all integers"),
     ],
 )
@@ -372,8 +447,9 @@ def test_save_load_round_trip_predicts_and_learns_identically(tmp_path, decision
 
 
 def test_empty_network_round_trips(tmp_path):
-    LBSOINN().save(tmp_path / "empty.npz")
-    assert LBSOINN.load(tmp_path / "empty.npz").n_nodes_ == 0
+    LBSOINN(age_max=9).save(tmp_path / "empty.npz")
+    back = LBSOINN.load(tmp_path / "empty.npz")
+    assert not back.__sklearn_is_fitted__() and back.age_max == 9
 
 
 def _resave(path, **changes):
@@ -455,7 +531,7 @@ def test_learning_curve_on_digits():
     net = LBSOINN(denoise=False)
     curve = []
     for stop in (100, 400, 1300):
-        seen = net.n_inputs_
+        seen = getattr(net, "n_inputs_", 0)  # no learned attributes before the first lesson
         net.partial_fit(X[train][seen:stop], y[train][seen:stop])
         curve.append((net.predict(X[test]) == y[test]).mean())
     assert curve[0] < curve[1] <= curve[2] + 0.01

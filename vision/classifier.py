@@ -50,11 +50,18 @@ class ObjectClassifier:
 
     @property
     def classes_(self) -> list[Any]:
-        """Known labels, in order of first teaching."""
-        return self.network.classes_.tolist()
+        """Known labels, in order of first teaching (empty before the first lesson)."""
+        return self.network.classes_.tolist() if self.network.__sklearn_is_fitted__() else []
 
     def classify(self, views: Any) -> ObjectPrediction:
-        """Vote over ``views`` (n, d); an empty memory answers label None, confidence 0."""
+        """Vote over ``views`` (n, d); an empty memory answers label None, confidence 0.
+
+        The robot meets its first object with an empty memory, so that is an answer here,
+        not the network's NotFittedError; the views are still checked (NaN, shape).
+        """
+        if not self.network.__sklearn_is_fitted__():
+            self.network.validate(views)
+            return ObjectPrediction(None, 0.0, {})
         return self.network.classify_object(views)
 
     def learn(self, views: Any, label: str) -> None:
@@ -65,6 +72,11 @@ class ObjectClassifier:
         if views.ndim == 2 and len(views) > 1:
             views = views[self._rng.permutation(len(views))]
         self.network.partial_fit(views, [label] * (len(views) if views.ndim == 2 else 1))
+
+    def forget(self, label: str) -> int:
+        """Forget the class ``label`` (all its nodes; KeyError if unknown); returns the
+        number of nodes removed. See :meth:`vision.soinn.LBSOINN.forget_class`."""
+        return self.network.forget_class(label)
 
     def save(self, path: str | Path) -> None:
         """Save the memory (the LB-SOINN's versioned ``.npz`` format), atomically."""

@@ -111,6 +111,8 @@ from __future__ import annotations
 import io
 import json
 import math
+import sys
+import warnings
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -122,7 +124,8 @@ from robotio.atomic import FormatError, atomic_write_bytes
 from vision import _soinn_kernel as kernel
 from vision._torch import PackedRows, products
 
-__all__ = ["DECISIONS", "FORMAT", "FORMAT_VERSION", "LBSOINN", "ObjectVote"]
+__all__ = ["DECISIONS", "FORMAT", "FORMAT_VERSION", "LBSOINN", "DataConversionWarning", "NotFittedError",
+           "ObjectVote"]
 
 #: How one image is labelled: eq. (1)'s most confident class, or the nearest node's label.
 DECISIONS = ("confidence", "nearest")
@@ -134,6 +137,46 @@ _ARRAYS = ("weights", "labels", "wins", "points", "sum_eu", "sum_co", "periods",
 _DEGREE = 8
 # Node counts are rounded up to a multiple of this in products with every node (see _rows_in_steps).
 _SHAPE_STEP = 128
+
+
+class NotFittedError(ValueError, AttributeError):
+    """The network was used before it learned anything (``fit`` or ``partial_fit``).
+
+    The same bases as scikit-learn's ``sklearn.exceptions.NotFittedError``, so ``except
+    ValueError`` and ``except AttributeError`` catch it, and ``hasattr`` is False on a
+    learned attribute of an unfitted network. vision never imports scikit-learn (it is a
+    development dependency only); but when the process has imported it, what is raised is a
+    subclass of both this class and scikit-learn's (see :func:`_sklearn_twin`), so
+    ``except sklearn.exceptions.NotFittedError`` works too: whoever writes that clause has
+    imported scikit-learn. ``except vision.soinn.NotFittedError`` always works.
+    """
+
+
+class DataConversionWarning(UserWarning):
+    """Input converted to the expected form (a column-vector ``y`` ravelled); the twin of
+    ``sklearn.exceptions.DataConversionWarning`` in the same way as :class:`NotFittedError`."""
+
+
+_TWINS: dict[type, type] = {}
+
+
+def _sklearn_twin(local: type) -> type:
+    """``local``, or, once scikit-learn is imported, a subclass of it and of scikit-learn's
+    class of the same name (created once). sklearn is looked up, never imported."""
+    theirs = getattr(sys.modules.get("sklearn.exceptions"), local.__name__, None)
+    if theirs is None:
+        return local
+    twin = _TWINS.get(local)
+    if twin is None:
+        twin = _TWINS[local] = type(local.__name__, (local, theirs), {"__module__": local.__module__,
+                                                                       "__doc__": local.__doc__})
+    return twin
+
+
+def _not_fitted(what: str = "This LBSOINN instance") -> NotFittedError:
+    return _sklearn_twin(NotFittedError)(
+        f"{what} is not fitted yet. Call 'fit' or 'partial_fit' with appropriate arguments "
+        "before using this estimator.")
 
 
 @dataclass(frozen=True)
@@ -322,8 +365,50 @@ class LBSOINN:
         return ("lambda_", "age_max", "c1", "c2", "eta", "load_ratio", "denoise", "load_balance",
                 "min_class_nodes", "distance_floor", "batch_size", "decision")
 
-    def get_params(self) -> dict[str, Any]:
+    def get_params(self, deep: bool = True) -> dict[str, Any]:
+        """The constructor's parameters (scikit-learn's convention; ``deep`` changes
+        nothing: no parameter is itself an estimator)."""
         return {name: getattr(self, name) for name in self._param_names()}
+
+    def set_params(self, **params: Any) -> LBSOINN:
+        """Change parameters (validated as by the constructor; nothing changes if one is
+        bad); returns self. On a fitted network the new values apply from the next
+        step; ``fit`` starts afresh with them."""
+        unknown = sorted(set(params) - set(self._param_names()))
+        if unknown:
+            raise ValueError(f"Invalid parameter {unknown[0]!r} for estimator {type(self).__name__}. "
+                             f"Valid parameters are: {sorted(self._param_names())!r}.")
+        before = self.get_params()
+        for name, value in params.items():
+            setattr(self, name, value)
+        try:
+            self._check_params()
+        except ValueError:
+            for name, value in before.items():
+                setattr(self, name, value)
+            raise
+        self._version += 1  # decision or distance parameters may change answers
+        return self
+
+    def __repr__(self) -> str:
+        defaults = type(self)().get_params() if type(self) is LBSOINN else {}
+        changed = [f"{k}={v!r}" for k, v in self.get_params().items() if k not in defaults or defaults[k] != v]
+        return f"{type(self).__name__}({', '.join(changed)})"
+
+    def __sklearn_is_fitted__(self) -> bool:
+        """Fitted once it has learned a sample (scikit-learn's ``check_is_fitted`` asks this)."""
+        return self._d is not None
+
+    def __sklearn_tags__(self) -> Any:
+        """scikit-learn's estimator tags (only scikit-learn calls this, so it may import it)."""
+        from sklearn.utils import ClassifierTags, InputTags, Tags, TargetTags
+
+        return Tags(estimator_type="classifier", target_tags=TargetTags(required=True),
+                    classifier_tags=ClassifierTags(), input_tags=InputTags())
+
+    def _require_fitted(self) -> None:
+        if self._d is None:
+            raise _not_fitted()
 
     def _check_params(self) -> None:
         problems = []
@@ -401,15 +486,18 @@ class LBSOINN:
             grown[:cap] = old
             setattr(self, name, grown)
 
+    # Learned attributes: before the network has learned anything, reading one raises
+    # NotFittedError (an AttributeError), so hasattr() is False, as scikit-learn expects.
     @property
     def alpha_(self) -> float:
         """Weight of the Euclidean term of eq. (3), ``eta**-d``."""
-        if self._d is None:
-            raise AttributeError("alpha_ is known once the network has seen data")
+        self._require_fitted()
         return float(self.eta ** (-self._d))
 
     @property
     def classes_(self) -> np.ndarray:
+        """Known labels: the columns of :meth:`predict_proba` (see :meth:`fit` for the order)."""
+        self._require_fitted()
         if self._classes and all(isinstance(c, str) for c in self._classes):
             return np.array(self._classes, dtype=str)
         if self._classes:
@@ -418,37 +506,47 @@ class LBSOINN:
 
     @property
     def n_nodes_(self) -> int:
+        self._require_fitted()
         return self._n
 
     @property
-    def n_features_in_(self) -> int | None:
+    def n_features_in_(self) -> int:
+        self._require_fitted()
         return self._d
 
     @property
     def n_inputs_(self) -> int:
+        self._require_fitted()
         return self._t
 
     @property
     def bounds_(self) -> tuple[float, float, float, float] | None:
         """``(EU_min, EU_max, CO_min, CO_max)`` over node pairs, or None before two nodes."""
+        self._require_fitted()
         b = self._bounds.as_list()
         return tuple(b) if b else None
 
     @property
     def nodes_(self) -> np.ndarray:
         """Node weights, (n_nodes_, d) float32 (a copy)."""
+        self._require_fitted()
         return self._W[: self._n].copy()
 
     @property
     def node_labels_(self) -> np.ndarray:
+        self._require_fitted()
         return self.classes_[self._label[: self._n]] if self._n else np.array([], dtype=object)
 
     @property
     def wins_(self) -> np.ndarray:
+        self._require_fitted()
         return self._wins[: self._n].copy()
 
     def edges_(self) -> dict[tuple[int, int], int]:
         """Edges as ``{(i, j): age}`` with ``i < j`` (node indices as in :attr:`nodes_`)."""
+        return self._edges()
+
+    def _edges(self) -> dict[tuple[int, int], int]:
         out = {}
         for i in range(self._n):
             d = self._deg[i]
@@ -459,6 +557,10 @@ class LBSOINN:
 
     def densities_(self) -> np.ndarray:
         """Node densities ``h_i`` under the current distance bounds (soinn.md section 4)."""
+        self._require_fitted()
+        return self._densities()
+
+    def _densities(self) -> np.ndarray:
         n = self._n
         a, b, c = self._bounds.mix(self.alpha_) if self._d else (0.0, 0.0, 0.0)
         points = self._points[:n]
@@ -467,37 +569,77 @@ class LBSOINN:
         return s / np.maximum(self._periods[:n], 1.0)
 
     # ------------------------------------------------------------- validation
-    def _check_X(self, X: Any, what: str = "X") -> np.ndarray:
+    def validate(self, X: Any, what: str = "X") -> np.ndarray:
+        """``X`` as a C-contiguous float32 (n, d) array, or a clear error: not numeric
+        (TypeError or ValueError as NumPy raises it), sparse (TypeError), complex, not 2-D,
+        no features, NaN or infinity, or a feature count other than the one learned
+        (ValueError). Zero rows pass (prediction answers nothing; learning refuses them)."""
+        if hasattr(X, "tocsr") or type(X).__module__.startswith("scipy.sparse"):
+            raise TypeError(f"{what}: sparse input is not supported by LBSOINN; pass a dense array "
+                            "(X.toarray())")
+        if np.iscomplexobj(X):
+            raise ValueError(f"{what}: complex data not supported")
         try:
             arr = np.asarray(X, dtype=np.float32)
         except (TypeError, ValueError) as exc:
-            raise ValueError(f"{what} must be a numeric array: {exc}") from None
+            raise type(exc)(f"{what} must be a numeric array: {exc}") from None
         if arr.ndim != 2:
-            raise ValueError(f"{what} must be 2-D (samples x features), got shape {arr.shape}")
-        if self._d is not None and arr.shape[1] != self._d:
-            raise ValueError(f"{what} has {arr.shape[1]} features per row but this LB-SOINN holds {self._d}-d features")
+            hint = (" Reshape your data either using array.reshape(-1, 1) if your data has a single "
+                    "feature or array.reshape(1, -1) if it contains a single sample.") if arr.ndim == 1 else ""
+            raise ValueError(f"{what} must be 2-D (samples x features), got shape {arr.shape}.{hint}")
         if arr.shape[1] == 0:
-            raise ValueError(f"{what} has no features")
+            raise ValueError(f"{what}: found array with 0 feature(s) (shape={arr.shape}) while a minimum "
+                             "of 1 is required.")
+        if self._d is not None and arr.shape[1] != self._d:
+            raise ValueError(f"{what} has {arr.shape[1]} features, but LBSOINN is expecting {self._d} "
+                             "features as input.")
         bad = ~np.isfinite(arr).all(axis=1)
         if bad.any():
             raise ValueError(f"{what} contains NaN or infinity (row {int(np.flatnonzero(bad)[0])})")
         return np.ascontiguousarray(arr)
 
-    def _label_indices(self, y: Any, n: int) -> list[int]:
-        """Class index of every label; new labels join ``classes_`` (only if all are valid)."""
-        raw = [y] if isinstance(y, str) else list(np.asarray(y, dtype=object).ravel()) if np.ndim(y) else None
-        if raw is None:
-            raise ValueError(f"y must be a sequence of labels, got {y!r}")
+    _check_X = validate
+
+    def _check_samples(self, X: Any) -> np.ndarray:
+        X = self.validate(X)
+        if len(X) == 0:
+            raise ValueError(f"X: found array with 0 sample(s) (shape={X.shape}) while a minimum of 1 is "
+                             "required: nothing to learn.")
+        return X
+
+    def _labels(self, y: Any, n: int, known: bool = True) -> list[Any]:
+        """The labels of ``y`` as Python strings or ints, validated (against the known
+        classes' kind too when ``known``)."""
+        if y is None:
+            raise ValueError("LBSOINN requires y to be passed, but the target y is None")
+        if isinstance(y, str):
+            raw = [y]
+        else:
+            arr = np.asarray(y, dtype=object)
+            if arr.ndim == 2 and arr.shape[1] == 1:
+                warnings.warn(_sklearn_twin(DataConversionWarning)(
+                    "A column-vector y was passed when a 1d array was expected. Please change the "
+                    "shape of y to (n_samples,), for example using ravel()."), stacklevel=3)
+                arr = arr.ravel()
+            if arr.ndim != 1:
+                raise ValueError(f"y must be a sequence of labels (1-D), got shape {arr.shape}")
+            raw = arr.tolist()
         if len(raw) != n:
             raise ValueError(f"got {n} samples but {len(raw)} labels")
         labels = [v.item() if isinstance(v, np.generic) else v for v in raw]
         for label in labels:
             if isinstance(label, bool) or not isinstance(label, (str, int)):
-                raise ValueError(f"labels must be strings or integers, got {label!r}")
-        kinds = {isinstance(label, str) for label in labels} | {isinstance(c, str) for c in self._classes[:1]}
+                raise ValueError(f"Unknown label type: {label!r} (labels must be strings or integers)")
+        kinds = {isinstance(label, str) for label in labels}
+        if known:
+            kinds |= {isinstance(c, str) for c in self._classes[:1]}
         if len(kinds) > 1:
             raise ValueError("labels must be all strings or all integers (this LB-SOINN knows "
                              f"{self._classes[:3]!r}..., got {labels[:3]!r}...)")
+        return labels
+
+    def _label_indices(self, labels: list[Any]) -> list[int]:
+        """Class index of every (validated) label; new labels join ``classes_``."""
         out = []
         for label in labels:
             idx = self._class_index.get(label)
@@ -512,14 +654,15 @@ class LBSOINN:
     def partial_fit(self, X: Any, y: Any) -> LBSOINN:
         """Learn the samples ``X`` (n, d) with labels ``y`` (n,), in order; returns self.
 
-        Labels never seen before are welcome at any time.
+        Labels never seen before are welcome at any time: they join :attr:`classes_` (and the
+        columns of :meth:`predict_proba`) in order of first sight. Bad input changes nothing.
         """
-        X = self._check_X(X)
-        if self._d is None and len(X):
+        X = self._check_samples(X)
+        labels = self._labels(y, len(X))  # validate everything before changing anything
+        if self._d is None:
             self._d = X.shape[1]
             self._alloc(self._d, 16)
-        labels = self._label_indices(y, len(X))  # validate before changing anything
-        self._learn(X, labels)
+        self._learn(X, self._label_indices(labels))
         return self
 
     def _learn(self, X: np.ndarray, labels: list[int]) -> None:
@@ -533,9 +676,17 @@ class LBSOINN:
                 self._periodic()
 
     def fit(self, X: Any, y: Any) -> LBSOINN:
-        """Forget everything, then learn ``X`` in one pass."""
+        """Forget everything, then learn ``X`` in one pass; returns self.
+
+        Unlike :meth:`partial_fit`, :attr:`classes_` comes out sorted (scikit-learn's
+        convention for ``fit``). The same call twice gives the same network (there is no
+        randomness). Bad input raises before anything is forgotten.
+        """
+        X = self._check_samples(X)
+        labels = self._labels(y, len(X), known=False)
         self._reset()
-        return self.partial_fit(X, y)
+        self._label_indices(sorted(set(labels)))
+        return self.partial_fit(X, labels)
 
     def _learn_chunk(self, X: np.ndarray, labels: list[int]) -> None:
         self._ensure_capacity(self._n + len(X))
@@ -620,7 +771,7 @@ class LBSOINN:
         n = self._n
         if n == 0:
             return
-        h = self.densities_()
+        h = self._densities()
         mean_h = float(h.mean())
         deg = self._deg[:n]
         doomed = (deg == 0) | ((deg == 1) & (h < self.c2 * mean_h)) | ((deg == 2) & (h < self.c1 * mean_h))
@@ -653,6 +804,36 @@ class LBSOINN:
         self._deg[last] = 0
         self._n = last
 
+    # ---------------------------------------------------------------- forgetting
+    def forget_class(self, label: Any) -> int:
+        """Remove the class ``label``: all its nodes and their edges (edges never cross
+        classes, so no other node loses an edge) and its column in :attr:`classes_`; the
+        other classes keep their order. Returns the number of nodes removed; an unknown
+        label raises KeyError. O(nodes of the class x (degree + d)).
+
+        What stays: the other nodes exactly as they are, the input count, and the distance
+        bounds (they only ever widen, see Q2), so the network is not the one that would have
+        grown had the class never been taught (the inputs of that class also moved other
+        classes' nodes' edges' ages and the periods). To undo one lesson exactly, replay the
+        others into a fresh network (``vision.eyes.Eyes.forget`` does). Forgetting the last
+        class leaves an unfitted network with the same parameters.
+        """
+        label = label.item() if isinstance(label, np.generic) else label
+        index = self._class_index.get(label) if isinstance(label, (str, int)) and not isinstance(label, bool) else None
+        if index is None:
+            raise KeyError(f"LBSOINN knows no class {label!r}")
+        doomed = np.flatnonzero(self._label[: self._n] == index)
+        for r in doomed[::-1].tolist():  # descending: a moved last node is never one still to go
+            self._swap_remove(r)
+        n = self._n
+        self._label[:n][self._label[:n] > index] -= 1
+        del self._classes[index]
+        self._class_index = {c: i for i, c in enumerate(self._classes)}
+        self._version += 1
+        if not self._classes:
+            self._reset()
+        return len(doomed)
+
     # -------------------------------------------------------------- prediction
     def _prediction_cache(self, rows: int) -> _Prediction:
         """What prediction needs of the nodes, kept until the network changes. The nodes
@@ -672,14 +853,17 @@ class LBSOINN:
         return cache
 
     def predict_proba(self, X: Any) -> np.ndarray:
-        """Confidence of eq. (1)-(2) per sample and class, columns in :attr:`classes_` order."""
+        """Confidence of eq. (1)-(2) per sample and class, columns in :attr:`classes_` order
+        (all zero in the corner case of a network whose every node was denoised away)."""
         return self._judge(X)[0]
 
-    def _judge(self, X: Any) -> tuple[np.ndarray, np.ndarray]:
-        """Eq. (1)-(2) confidences and each sample's label by ``decision`` (class indices)."""
+    def _judge(self, X: Any) -> tuple[np.ndarray, np.ndarray | None]:
+        """Eq. (1)-(2) confidences and each sample's label by ``decision`` (class indices;
+        None when no node is left: only denoising with ``min_class_nodes=0`` does that)."""
+        self._require_fitted()
         X = self._check_X(X)
         if self._n == 0:
-            return np.zeros((len(X), 0)), np.zeros(len(X), dtype=np.int64)
+            return np.zeros((len(X), len(self._classes))), None
         proba, nearest = self._confidences(X)
         if self.decision == "nearest":
             return proba, self._label[nearest].astype(np.int64)
@@ -702,16 +886,24 @@ class LBSOINN:
         return out, nearest
 
     def predict(self, X: Any) -> np.ndarray:
-        """Most confident class per sample (None for every sample while the memory is empty)."""
+        """Each sample's class by ``decision`` (None where no node is left, see :meth:`predict_proba`)."""
         proba, labels = self._judge(X)
-        if proba.shape[1] == 0:
+        if labels is None:
             return np.full(len(proba), None, dtype=object)
         return self.classes_[labels]
 
+    def score(self, X: Any, y: Any) -> float:
+        """Accuracy of :meth:`predict` on ``X`` against the labels ``y``."""
+        predicted = self.predict(X)
+        truth = np.asarray(self._labels(y, len(predicted), known=False), dtype=object)
+        return float(np.mean(predicted.astype(object) == truth)) if len(truth) else 0.0
+
     def classify_object(self, views: Any) -> ObjectVote:
-        """Label an object from its views by voting (see Q10 in the module docstring)."""
+        """Label an object from its views by voting (see Q10 in the module docstring).
+
+        No views, or no node left, answer label None with confidence 0."""
         proba, labels = self._judge(views)
-        if proba.shape[1] == 0 or len(proba) == 0:
+        if labels is None or len(proba) == 0:
             return ObjectVote(None, 0.0, {})
         votes = np.bincount(labels, minlength=proba.shape[1])
         support = proba.sum(axis=0)
@@ -724,7 +916,7 @@ class LBSOINN:
     def save(self, path: str | Path) -> None:
         """Write the network to ``path`` (format in the module docstring), atomically."""
         n = self._n
-        edges = sorted(self.edges_().items())
+        edges = sorted(self._edges().items())
         meta = {
             "format": FORMAT,
             "version": FORMAT_VERSION,
