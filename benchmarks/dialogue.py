@@ -26,9 +26,9 @@ from dialogue.corpus import load_corpus  # noqa: E402
 from dialogue.envs import DialogueEnv, WorldObject  # noqa: E402
 from dialogue.manager import load_manager  # noqa: E402
 from dialogue.perception import Perception  # noqa: E402
-from dialogue.policies.training import train_dialogue_policy, train_policies  # noqa: E402
 from dialogue.simulator import NgramTutor, TutorSimulator, held_out_split  # noqa: E402
 from dialogue.state import start_object  # noqa: E402
+from dialogue.training import train_dialogue_policy, train_policies  # noqa: E402
 from vision.classifier import ObjectClassifier  # noqa: E402
 
 
@@ -78,7 +78,7 @@ def main() -> dict:
                                  (centre + 0.4 * rng.normal(size=(30, 1280))).astype(np.float32)))
     episodes = 3
     started = time.perf_counter()
-    result = train_policies(world, lambda: ObjectClassifier(config.soinn), tutor, config, episodes, seed=0)
+    result = train_policies(world, lambda seed: ObjectClassifier(config.soinn, seed=seed), tutor, config, episodes, seed=0)
     figures["seconds_per_training_episode"] = round((time.perf_counter() - started) / episodes, 3)
     figures["training_episode_cost"] = result.episodes[-1].cost
     print(f"joint training, real LB-SOINN on synthetic features: "

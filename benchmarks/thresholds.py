@@ -23,7 +23,8 @@ import numpy as np  # noqa: E402
 
 from dialogue.config import load_config  # noqa: E402
 from dialogue.corpus import load_corpus  # noqa: E402
-from dialogue.envs import DialogueEnv, ThresholdEnv, WorldObject, run_threshold_episode  # noqa: E402
+from dialogue.envs import ThresholdEnv, WorldObject, run_threshold_episode  # noqa: E402
+from dialogue.manager import DialogueManager  # noqa: E402
 from dialogue.policies.control import load_dialogue_policy  # noqa: E402
 from dialogue.policies.rules import load_rules  # noqa: E402
 from dialogue.policies.threshold import threshold_policy  # noqa: E402
@@ -62,9 +63,8 @@ def main() -> None:
     for name, policy in settings.items():
         costs, accuracies, finals = [], [], []
         for seed in range(1, args.seeds + 1):
-            env = ThresholdEnv(objects, lambda seed=seed: ObjectClassifier(config.soinn, seed=seed),
-                               DialogueEnv(tutor, config, seed=seed), config, bin_size=p.test_bin_size,
-                               choose=dialogue.choose, seed=seed)
+            env = ThresholdEnv(objects, lambda s: ObjectClassifier(config.soinn, seed=s), tutor,
+                               DialogueManager(dialogue, config), config, bin_size=p.test_bin_size, seed=seed)
             bins = run_threshold_episode(env, policy=policy, seed=seed)
             costs.append(bins[-1].cumulative_cost)
             accuracies.append(float(np.mean([b.accuracy for b in bins])))

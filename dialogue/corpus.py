@@ -66,7 +66,7 @@ __all__ = [
     "CORPUS_VERSION",
     "Corpus",
     "Dialogue",
-    "Turn",
+    "CorpusTurn",
     "act_signature",
     "corpus_files",
     "load_corpus",
@@ -83,7 +83,7 @@ Speaker = Literal["T", "L"]
 
 
 @dataclass(frozen=True)
-class Turn:
+class CorpusTurn:
     """One turn: who spoke (``"T"`` tutor, ``"L"`` learner), the words and their acts."""
 
     speaker: Speaker
@@ -104,7 +104,7 @@ class Dialogue:
     truth: dict[str, str]  # the object's true attribute values, e.g. {"obj": "apple"}
     initiative: Literal["tutor", "learner"]
     learner_confidence: Literal["low", "high"] | None
-    turns: list[Turn]
+    turns: list[CorpusTurn]
     source: str = ""  # file the dialogue came from
     line: int = 0  # line of the dialogue's ``- id:`` entry
 
@@ -147,7 +147,7 @@ class Corpus:
     def __iter__(self) -> Iterator[Dialogue]:
         return iter(self.dialogues)
 
-    def turns(self, speaker: Speaker | None = None) -> Iterator[tuple[Dialogue, Turn]]:
+    def turns(self, speaker: Speaker | None = None) -> Iterator[tuple[Dialogue, CorpusTurn]]:
         """Every ``(dialogue, turn)``, optionally of one speaker only."""
         for dialogue in self.dialogues:
             for turn in dialogue.turns:
@@ -231,7 +231,7 @@ def corpus_files(path: str | Path) -> list[Path]:
     return [p]
 
 
-def _turn_from_entry(entry: _TurnEntry, line: int, attributes: frozenset[str] | None) -> Turn:
+def _turn_from_entry(entry: _TurnEntry, line: int, attributes: frozenset[str] | None) -> CorpusTurn:
     speaker: Speaker = "T" if entry.T is not None else "L"
     text = entry.T if entry.T is not None else entry.L
     acts = parse_acts(entry.acts, attributes)
@@ -244,7 +244,7 @@ def _turn_from_entry(entry: _TurnEntry, line: int, attributes: frozenset[str] | 
         raise ActError('a listen() turn says nothing: write L: ""')
     if not text.strip() and acts != (listen,):
         raise ActError("an empty turn must be a learner's listen()")
-    return Turn(speaker, text, acts, line)
+    return CorpusTurn(speaker, text, acts, line)
 
 
 def _check_truth(dialogue: Dialogue, node, index: int) -> list[tuple[int | None, str]]:
@@ -294,7 +294,7 @@ def read_corpus_file(
                     problems.append((line_of(node, [*here, "truth", attribute]),
                                      f"dialogues.{index}.truth: unknown attribute {attribute!r}; "
                                      f"known attributes: {', '.join(sorted(known))}"))
-        turns: list[Turn] = []
+        turns: list[CorpusTurn] = []
         for t, turn_entry in enumerate(entry.turns):
             line = line_of(node, [*here, "turns", t]) or 0
             try:

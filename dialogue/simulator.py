@@ -26,8 +26,8 @@ as the truth, ``-`` as the learner's wrong guess.
 >>> from dialogue.corpus import load_corpus
 >>> tutor = NgramTutor.fit(load_corpus(), order=3)
 >>> from dialogue.acts import parse_acts
->>> from dialogue.state import Turn
->>> history = [Turn("L", parse_acts("polar(obj=lemon)"))]
+>>> from dialogue.state import HistoryTurn
+>>> history = [HistoryTurn("L", parse_acts("polar(obj=lemon)"))]
 >>> tutor.most_likely(history, {"obj": "lemon"})
 (Act('ack()'),)
 """
@@ -82,8 +82,8 @@ def delexicalise(history: Sequence, truth: Mapping[str, str]) -> list[str]:
     starts with the learner listening.
 
     >>> from dialogue.acts import parse_acts
-    >>> from dialogue.state import Turn
-    >>> delexicalise([Turn("T", parse_acts("ask()")), Turn("L", parse_acts("inform(obj=pear)"))],
+    >>> from dialogue.state import HistoryTurn
+    >>> delexicalise([HistoryTurn("T", parse_acts("ask()")), HistoryTurn("L", parse_acts("inform(obj=pear)"))],
     ...              {"obj": "apple"})
     ['L:listen()', 'T:ask()', 'L:inform(obj=-)']
     """

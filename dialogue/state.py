@@ -28,19 +28,21 @@ from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from typing import Literal
 
-from dialogue.acts import Act
+from dialogue.acts import Act, format_acts, parse_acts
 from dialogue.config import CostConfig
 from dialogue.cost import turn_cost
 from dialogue.perception import Perception
 
 __all__ = [
     "InformationState",
-    "Turn",
+    "HistoryTurn",
     "c_status",
     "mentioned_value",
     "observe_learner",
     "observe_tutor",
     "start_object",
+    "state_from_json",
+    "state_to_json",
     "trust",
 ]
 
@@ -49,8 +51,11 @@ QUESTION_ACTS = frozenset({"ask", "polar"})
 
 
 @dataclass(frozen=True, slots=True)
-class Turn:
-    """One turn of the history: who spoke and the acts understood."""
+class HistoryTurn:
+    """One turn of an information state's history: who spoke and the acts understood.
+
+    (A corpus turn, with its words and file line, is :class:`dialogue.corpus.CorpusTurn`.)
+    """
 
     speaker: Literal["T", "L"]
     acts: tuple[Act, ...]
@@ -90,9 +95,10 @@ class InformationState:
     taught: str | None = None
     trusted: bool = False
     finished: bool = False
-    history: tuple[Turn, ...] = ()
+    history: tuple[HistoryTurn, ...] = ()
     cost: float = 0.0
     penalty: float = 0.0
+    seed: int = 0  # the learner's words are drawn from (seed, turn number): same state, same words
 
     @property
     def label(self) -> str | None:
@@ -124,12 +130,12 @@ class InformationState:
 
 
 def start_object(object_id: str | None, perception: Perception, threshold: float,
-                 unconfident_below: float = 0.5, attribute: str = "obj") -> InformationState:
+                 unconfident_below: float = 0.5, attribute: str = "obj", seed: int = 0) -> InformationState:
     """A fresh state for a newly arrived object, classified as ``perception``."""
     if not 0.0 <= threshold <= 1.0:
         raise ValueError(f"threshold must lie in [0, 1], got {threshold}")
     return InformationState(object_id=object_id, perception=perception, threshold=float(threshold),
-                            unconfident_below=unconfident_below, attribute=attribute)
+                            unconfident_below=unconfident_below, attribute=attribute, seed=int(seed))
 
 
 def trust(state: InformationState) -> InformationState:
@@ -190,7 +196,7 @@ def observe_tutor(state: InformationState, acts: Iterable[Act], costs: CostConfi
         tutor_acts=acts,
         taught=taught,
         context=context,
-        history=(*state.history, Turn("T", acts)),
+        history=(*state.history, HistoryTurn("T", acts)),
         cost=state.cost + turn_cost(acts if spoken is None else spoken, costs),
     )
 
@@ -209,6 +215,51 @@ def observe_learner(state: InformationState, acts: Iterable[Act], penalty: float
         learner_acts=acts,
         context=context,
         finished=finished,
-        history=(*state.history, Turn("L", acts)),
+        history=(*state.history, HistoryTurn("L", acts)),
         penalty=state.penalty + penalty,
     )
+
+
+# ----------------------------------------------------------------------------- saved form
+
+
+def state_to_json(state: InformationState) -> dict:
+    """A JSON-able form of ``state`` (acts in their text form); :func:`state_from_json` reads it back."""
+    def acts(a: tuple[Act, ...] | None) -> str | None:
+        return None if a is None else format_acts(a)
+
+    p = state.perception
+    return {
+        "object_id": state.object_id,
+        "perception": {"label": p.label, "confidence": p.confidence, "shares": dict(p.shares)},
+        "threshold": state.threshold, "unconfident_below": state.unconfident_below,
+        "attribute": state.attribute, "tutor_acts": acts(state.tutor_acts),
+        "learner_acts": acts(state.learner_acts), "context": state.context, "taught": state.taught,
+        "trusted": state.trusted, "finished": state.finished,
+        "history": [[t.speaker, format_acts(t.acts)] for t in state.history],
+        "cost": state.cost, "penalty": state.penalty, "seed": state.seed,
+    }
+
+
+def state_from_json(data: dict) -> InformationState:
+    """The state :func:`state_to_json` wrote (raises ValueError naming what is malformed)."""
+    try:
+        p = data["perception"]
+        tutor = data["tutor_acts"]
+        history = []
+        for speaker, text in data["history"]:
+            if speaker not in ("T", "L"):
+                raise ValueError(f"history speaker must be T or L, got {speaker!r}")
+            history.append(HistoryTurn(speaker, parse_acts(text)))
+        return InformationState(
+            object_id=data["object_id"],
+            perception=Perception(p["label"], float(p["confidence"]),
+                                  {str(k): float(v) for k, v in p["shares"].items()}),
+            threshold=float(data["threshold"]), unconfident_below=float(data["unconfident_below"]),
+            attribute=str(data["attribute"]), tutor_acts=None if tutor is None else parse_acts(tutor),
+            learner_acts=parse_acts(data["learner_acts"]), context=data["context"], taught=data["taught"],
+            trusted=bool(data["trusted"]), finished=bool(data["finished"]), history=tuple(history),
+            cost=float(data["cost"]), penalty=float(data["penalty"]), seed=int(data["seed"]),
+        )
+    except (KeyError, TypeError, AttributeError) as exc:
+        raise ValueError(f"malformed information state ({type(exc).__name__}: {exc})") from None

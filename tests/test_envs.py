@@ -13,16 +13,11 @@ from stub_perception import CentroidPerceiver, FixedPerceiver, gaussian_world
 from dialogue.acts import parse_acts
 from dialogue.config import Config, DialogueConfig, ThresholdConfig
 from dialogue.corpus import load_corpus
-from dialogue.envs import (
-    DialogueEnv,
-    ThresholdEnv,
-    WorldObject,
-    play_object,
-    run_threshold_episode,
-    threshold_reward,
-)
+from dialogue.envs import DialogueEnv, ThresholdEnv, run_threshold_episode
+from dialogue.manager import DialogueManager
 from dialogue.perception import Perception
 from dialogue.policies.rules import load_rules
+from dialogue.policies.threshold import threshold_reward
 from dialogue.simulator import NgramTutor, TutorSimulator
 from dialogue.state import start_object
 
@@ -56,9 +51,10 @@ def options(label="lemon", confidence=0.7, truth="lime", threshold=0.95):
 def test_return_is_r_glob_for_a_correction():
     env = DialogueEnv(ScriptedTutor())
     obs, info = env.reset(options=options())
-    assert obs == "1|none|U" and info["action_mask"].all()
+    assert info["key"] == "1|none|U" and env.state_keys[obs] == info["key"] and info["action_mask"].all()
     obs, r1, term, trunc, info = env.step("polar")
-    assert obs == "1|reject(); inform(obj)|C" and not term and info["cost"] == 5.0
+    assert info["key"] == "1|reject(); inform(obj)|C" and not term and info["cost"] == 5.0
+    assert env.state_keys[obs] == info["key"]
     obs, r2, term, trunc, info = env.step("ack")
     assert term and not trunc
     assert r1 + r2 == 10 - 5.0 - 0.0  # R_glob = 10 - Cost - Penal
@@ -76,8 +72,8 @@ def test_a_right_guess_is_cheap():
 def test_leaving_a_tutor_question_unanswered_is_penalised():
     env = DialogueEnv(ScriptedTutor(opening="ask()"))
     env.reset(options=options())
-    obs, _, _, _, _ = env.step("listen")
-    assert obs == "1|ask()|U"
+    _, _, _, _, info = env.step("listen")
+    assert info["key"] == "1|ask()|U"
     _, reward, _, _, info = env.step("listen")
     assert info["penalty"] == Config().dialogue.penalty_unanswered
     env.reset(options=options())
@@ -111,29 +107,31 @@ def test_trusted_objects_have_no_dialogue():
 
 
 def test_object_session_learns_only_what_the_tutor_labelled():
-    env = DialogueEnv(ScriptedTutor())
+    from dialogue.robot import Robot, converse
+
     rules = load_rules(Config().paths.resolve("policies") / "rules.yaml")
-    obj = WorldObject("lime_1", "lime", "learn-views", "test-views")
     perceiver = FixedPerceiver("lemon", 0.97)
-    trusted = play_object(obj, perceiver, 0.95, env, choose=rules.choose)
+    robot = Robot(DialogueManager(rules), perceiver)
+    robot.threshold = 0.95
+    trusted = converse(robot, ScriptedTutor(), {"obj": "lime"}, np.random.default_rng(0), views="views").outcome
     assert trusted.trusted and trusted.learned is None and trusted.cost == 0 and perceiver.learned == []
-    asked = play_object(obj, perceiver, 1.0, env, choose=rules.choose)
+    robot.threshold = 1.0
+    asked = converse(robot, ScriptedTutor(), {"obj": "lime"}, np.random.default_rng(0), views="views").outcome
     assert not asked.trusted and asked.learned == "lime" and perceiver.learned == ["lime"]
     assert not asked.correct and asked.cost == 5.0
 
 
-def make_threshold_env(perceiver=CentroidPerceiver, seed=0, **kw):
-    config = Config()
-    tutor = TutorSimulator(NgramTutor.fit(load_corpus().dialogues, 3, ["obj"]))
+def make_threshold_env(perceiver=CentroidPerceiver, seed=0, config=None, **kw):
+    config = config or Config()
     rules = load_rules(config.paths.resolve("policies") / "rules.yaml")
-    return ThresholdEnv(gaussian_world(), perceiver, DialogueEnv(tutor, config, seed=seed), config,
-                        choose=rules.choose, seed=seed, **kw)
+    return ThresholdEnv(gaussian_world(), lambda seed: perceiver(), CORPUS_TUTOR, DialogueManager(rules, config),
+                        config, seed=seed, **kw)
 
 
 def test_threshold_episode_is_one_pass_in_bins_from_an_empty_classifier():
     env = make_threshold_env()
     obs, info = env.reset()
-    assert obs == "1.00|0" and env.perceiver.sums == {}
+    assert info["key"] == "1.00|0" and env.state_keys[obs] == "1.00|0" and env.perceiver.sums == {}
     seen = [o.object_id for o in env.order]
     assert len(seen) == 96 and all(seen.count(i) == 2 for i in set(seen))  # 48 instances, met twice
     assert seen[:48] != seen[48:]  # each pass reshuffled
@@ -146,7 +144,8 @@ def test_threshold_episode_is_one_pass_in_bins_from_an_empty_classifier():
         assert reward == pytest.approx(threshold_reward(bin_.accuracy, bin_.cost, 8, env.config))
         assert np.sign(reward) == np.sign(round(2 * bin_.accuracy - 1, 9))
         assert 0.9 <= bin_.threshold <= 1.0
-        assert obs == f"{bin_.threshold:.2f}|{int(np.sign(round(2 * bin_.accuracy - 1, 9)))}"
+        assert info["key"] == f"{bin_.threshold:.2f}|{int(np.sign(round(2 * bin_.accuracy - 1, 9)))}"
+        assert env.state_keys[obs] == info["key"]
     assert steps == env.n_bins == math.ceil(96 / 8)
     assert info["threshold"] == pytest.approx(0.9)
     assert env.bins[-1].cumulative_cost == pytest.approx(sum(b.cost for b in env.bins))
@@ -175,8 +174,7 @@ def test_threshold_runs_are_reproducible():
 @pytest.mark.parametrize("weight", [0.0, 0.5, 1.0])
 def test_threshold_reward_scales_rescaled_accuracy_by_the_cost_share(weight):
     config = Config(threshold=ThresholdConfig(cost_weight=weight))
-    env = make_threshold_env()
-    env.config = config
+    env = make_threshold_env(config=config)
     env.reset()
     _, reward, _, _, info = env.step("keep")
     bin_ = info["bin"]
@@ -212,3 +210,78 @@ def test_any_dialogue_returns_r_glob(actions, confidence, right):
     assert s.finished == term
     if done and term:
         assert s.taught == "lime"  # the simulated tutor only ever teaches the truth
+
+
+# ----------------------------------------------------------------------------- Gymnasium
+
+
+def draw_labelled(rng):
+    """A classified, untrusted object with a label (every action is possible)."""
+    conf = float(rng.uniform(0.0, 0.99))
+    label, truth = ("lime", "lime") if rng.random() < 0.5 else ("lemon", "lime")
+    return start_object("o", Perception(label, conf), 1.0), {"obj": truth}
+
+
+def test_both_environments_pass_gymnasium_s_checker():
+    import gymnasium
+    from gymnasium.utils.env_checker import check_env
+
+    dialogue = DialogueEnv(CORPUS_TUTOR, Config(), objects=draw_labelled)
+    world = make_threshold_env()
+    for env in (dialogue, world):
+        assert isinstance(env, gymnasium.Env)
+        assert isinstance(env.action_space, gymnasium.spaces.Discrete)
+        assert isinstance(env.observation_space, gymnasium.spaces.Discrete)
+        check_env(env, skip_render_check=True)
+    assert dialogue.action_space.n == 6 and world.action_space.n == 3
+    assert world.observation_space.n == 6 * 3  # thresholds 0.90 .. 1.00 by 0.02, levelRel -1/0/1
+
+
+def test_a_tutor_turn_outside_the_known_signatures_has_an_observation():
+    env = DialogueEnv(ScriptedTutor(opening="bye(); greet()"), Config())
+    env.reset(options=options())
+    obs, *_, info = env.step("listen")
+    assert info["key"] == "1|bye(); greet()|U" and env.state_keys[obs] == "1|other|U"
+
+
+def play(env, actions, seed):
+    obs, info = env.reset(seed=seed)
+    trace = [(int(obs), info["key"])]
+    for a in actions:
+        mask = info.get("action_mask")
+        legal = [i for i in range(env.action_space.n) if mask is None or mask[i]]
+        obs, reward, term, trunc, info = env.step(legal[a % len(legal)])
+        trace.append((int(obs), info["key"], reward, term, trunc))
+        if term or trunc:
+            break
+    return trace
+
+
+def test_a_seeded_reset_of_one_instance_repeats_its_episode():
+    dialogue = DialogueEnv(CORPUS_TUTOR, Config(), objects=draw_labelled)
+    actions = [0, 3, 1, 4, 2, 3, 0, 1, 3, 3]
+    first = [play(dialogue, actions, seed) for seed in range(20)]
+    assert [play(dialogue, actions, seed) for seed in range(20)] == first
+    assert len({str(t) for t in first}) > 5  # the seeds differ, so do the episodes
+
+    world = make_threshold_env(seed=None)
+    episode = play(world, [0, 1, 2] * 5, seed=11)
+    bins = [b.as_dict() for b in world.bins]
+    assert play(world, [0, 1, 2] * 5, seed=11) == episode
+    assert [b.as_dict() for b in world.bins] == bins
+    assert play(world, [0, 1, 2] * 5, seed=12) != episode
+
+
+def test_sarsa_is_a_loop_outside_the_environments():
+    """The agent lives outside: a SARSA learner over reset/step, and the env holds none."""
+    from dialogue.policies.control import ACTIONS
+    from dialogue.policies.sarsa import QTable, Sarsa
+    from dialogue.training import sarsa_episode
+
+    env = DialogueEnv(CORPUS_TUTOR, Config(), objects=draw_labelled, seed=0)
+    table = QTable(ACTIONS)
+    learner = Sarsa(table, Config().sarsa, seed=0)
+    returns = [sarsa_episode(env, learner) for _ in range(300)]
+    assert len(table) > 5 and learner.episodes == 300
+    assert np.mean(returns[-100:]) > np.mean(returns[:100])  # it learns to spare the tutor
+    assert not any(isinstance(v, Sarsa) for v in vars(env).values())

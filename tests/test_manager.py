@@ -1,18 +1,18 @@
-"""The turn function every front end calls, the live object session, and simulated conversations."""
+"""The pure turn function under every object session."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from stub_perception import CentroidPerceiver, FixedPerceiver
 
 from dialogue.acts import parse_acts
 from dialogue.config import Config
 from dialogue.corpus import load_corpus
-from dialogue.manager import DialogueManager, Learner, converse, load_manager
+from dialogue.manager import DialogueManager, load_manager
 from dialogue.perception import Perception
 from dialogue.policies.rules import load_rules
 from dialogue.policies.threshold import FixedThreshold, RuleThreshold
+from dialogue.robot import Robot, converse
 from dialogue.simulator import NgramTutor, TutorSimulator
 from dialogue.state import start_object
 
@@ -73,61 +73,63 @@ def test_without_nlu_text_is_refused():
         dm.turn(start_object("o", Perception(None, 0.0), 1.0), "hello")
 
 
-def test_learner_session_learns_only_when_taught_and_moves_the_threshold():
-    perceiver = FixedPerceiver("apple", 0.97)
-    learner = Learner(DialogueManager(RULES, CONFIG), perceiver, RuleThreshold(), CONFIG, bin_size=2)
-    learner.threshold = 0.94
-    first = learner.meet("views-1")
-    assert first.state.trusted and perceiver.learned == []
-    second = learner.meet("views-2")
-    assert second.state.trusted
-    learner.hear(parse_acts("reject(); inform(obj=pear)"))
-    assert perceiver.learned == ["pear"]
-    learner.meet("views-3")  # closes the second object: bin of two, accuracy 1/2
-    assert learner.accuracies == [0.5]
-    assert learner.cost == 5.0
+def test_same_state_and_input_give_the_same_words(manager):
+    """Pure turns: the words come from the state's seed, not from a generator the manager keeps."""
+    seen = set()
+    for seed in range(12):
+        s = start_object("o", Perception("lemon", 0.7), 0.95, seed=seed)
+        first = manager.turn(manager.open(s).state, "no, it's a lime")
+        for _ in range(3):
+            again = manager.turn(manager.open(s).state, "no, it's a lime")
+            assert again.text == first.text and again.state == first.state
+        seen.add(first.text)
+    assert len(seen) > 1  # different seeds do pick different templates
 
 
-def test_fixed_threshold_learner_always_asks():
-    perceiver = CentroidPerceiver()
-    learner = Learner(DialogueManager(RULES, CONFIG), perceiver, FixedThreshold(1.0), CONFIG)
-    views = np.ones((4, 3))
-    result = learner.meet(views)
-    assert result.acts == parse_acts("ask()")
-    result = learner.hear(parse_acts("inform(obj=mug)"))
-    assert perceiver.learned == ["mug"] and result.event("learned").label == "mug"
-    result = learner.meet(views)
-    assert result.state.label == "mug" and result.acts == parse_acts("polar(obj=mug)")
+def test_closing_feedback_keeps_a_dialogue_closed_but_a_correction_reopens_it(manager):
+    done = manager.turn(manager.open(start_object("o", Perception("lemon", 0.7), 0.95)).state, "it's a lime").state
+    assert done.finished
+    praise = manager.turn(done, "good job")
+    assert praise.acts == () and praise.state.finished and praise.state.cost == done.cost + 0.5
+    correction = manager.turn(done, "no, it's a lemon")
+    assert correction.state.taught == "lemon" and correction.event("learned").label == "lemon"
+
+
+def test_a_manager_without_a_policy_takes_the_learner_s_action():
+    dm = DialogueManager(None, CONFIG)
+    s = start_object("o", Perception("lemon", 0.7), 0.95)
+    assert dm.respond(s, "wh").acts == parse_acts("ask()")
+    with pytest.raises(ValueError, match="no policy"):
+        dm.open(s)
 
 
 def test_simulated_conversation_goes_through_text(manager):
     corpus = load_corpus()
     tutor = TutorSimulator.from_config(CONFIG, corpus)
     rng = np.random.default_rng(4)
-    talks = [converse(manager, tutor, start_object(f"o{i}", Perception("lemon", c), 1.0), {"obj": t}, rng)
-             for i, (c, t) in enumerate([(0.2, "lime"), (0.8, "lemon"), (0.8, "lime")] * 5)]
+    robot = Robot(manager)
+    talks = [converse(robot, tutor, {"obj": t}, rng, perception=Perception("lemon", c))
+             for c, t in [(0.2, "lime"), (0.8, "lemon"), (0.8, "lime")] * 5]
     for talk in talks:
         assert talk.exchanges[0].speaker == "L" and talk.exchanges[0].text
         tutor_turns = [e for e in talk.exchanges if e.speaker == "T"]
-        assert tutor_turns and all(e.text for e in tutor_turns)
+        assert tutor_turns and all(e.text for e in tutor_turns if e.acts)
     settled = [t for t in talks if t.state.finished]
     assert len(settled) >= 12
     assert all(t.state.final_label == ("lime" if i % 3 != 1 else "lemon")
                for i, t in enumerate(talks) if t.state.finished)
+    # the conversation's outcome is the robot's: one definition of a correct object
+    assert [t.outcome.correct for t in talks] == [i % 3 == 1 for i in range(15)]
 
 
 def test_act_level_simulator_without_templates():
     tutor = TutorSimulator(NgramTutor.fit(load_corpus().dialogues, 3, ["obj"]))
-    talk = converse(DialogueManager(RULES, CONFIG), tutor, start_object("o", Perception(None, 0.0), 1.0),
-                    {"obj": "kettle"}, np.random.default_rng(0))
+    talk = converse(Robot(DialogueManager(RULES, CONFIG)), tutor, {"obj": "kettle"}, np.random.default_rng(0),
+                    perception=Perception(None, 0.0))
     assert talk.exchanges[0].acts == parse_acts("ask()")
     assert talk.state.final_label == "kettle" and talk.reward == 10 - talk.state.cost
 
 
-def test_shipped_learner_loads_for_every_setting():
-    from dialogue.manager import load_learner
-
-    for setting in ("FT", "RT", "RLT"):
-        learner = load_learner(CentroidPerceiver(), CONFIG, setting)
-        assert learner.threshold == (1.0 if setting == "FT" else CONFIG.threshold.initial)
-        assert learner.meet(np.ones((2, 3))).acts == parse_acts("ask()")
+def test_threshold_policies_start_where_their_setting_says():
+    assert Robot(DialogueManager(RULES), threshold_policy=FixedThreshold(1.0)).threshold == 1.0
+    assert Robot(DialogueManager(RULES), threshold_policy=RuleThreshold()).threshold == CONFIG.threshold.initial

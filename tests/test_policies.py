@@ -9,6 +9,7 @@ from dialogue.acts import parse_acts
 from dialogue.config import Config, CostConfig, ThresholdConfig
 from dialogue.corpus import load_corpus
 from dialogue.envs import DialogueEnv, ThresholdEnv, run_dialogue, run_threshold_episode
+from dialogue.manager import DialogueManager
 from dialogue.perception import Perception
 from dialogue.policies.control import (
     ACTIONS,
@@ -21,21 +22,19 @@ from dialogue.policies.control import (
 from dialogue.policies.rules import load_rules
 from dialogue.policies.sarsa import QTable, load_q_table, save_q_table
 from dialogue.policies.threshold import (
+    THRESHOLD_ACTIONS,
+    THRESHOLD_MDP,
     FixedThreshold,
     LearnedThreshold,
     RuleThreshold,
     load_threshold_policy,
+    threshold_key,
     threshold_policy,
 )
-from dialogue.policies.training import train_dialogue_policy
 from dialogue.simulator import NgramTutor, TutorSimulator
 from dialogue.state import observe_learner, observe_tutor, start_object
+from dialogue.training import train_dialogue_policy
 from robotio.yamlfile import YamlError
-
-try:  # the threshold MDP's definitions live with its policies...
-    from dialogue.policies.threshold import THRESHOLD_ACTIONS, THRESHOLD_MDP, threshold_key
-except ImportError:  # ...or, before that move, with the environments
-    from dialogue.envs import THRESHOLD_ACTIONS, THRESHOLD_MDP, threshold_key
 
 CONFIG = Config()
 POLICIES = CONFIG.paths.resolve("policies")
@@ -57,8 +56,8 @@ def state(confidence, label="lemon", threshold=1.0, tutor=None, learner=None):
 
 
 def decide(policy, observation, info):
-    """A threshold policy's action for one bin (``decide``; ``choose`` before the rename)."""
-    return (getattr(policy, "decide", None) or policy.choose)(observation, info)
+    """A threshold policy's action for one bin."""
+    return policy.decide(observation, info)
 
 
 def test_fixed_threshold_never_moves():
@@ -98,9 +97,9 @@ def thresholds_over_a_pass(policy, seed=0):
     """The threshold of every bin of one pass over a small stub world (12 object sessions, bins of 2)."""
     from stub_perception import FixedPerceiver, gaussian_world
 
-    env = ThresholdEnv(gaussian_world(classes=3, instances=6, seed=seed), lambda: FixedPerceiver("class0", 0.7),
-                       DialogueEnv(TutorSimulator(NgramTutor.fit(CORPUS.dialogues, 3, ["obj"])), CONFIG, seed=seed),
-                       CONFIG, bin_size=2, repeats=2, choose=RULES.choose, seed=seed)
+    env = ThresholdEnv(gaussian_world(classes=3, instances=6, seed=seed), lambda seed: FixedPerceiver("class0", 0.7),
+                       TutorSimulator(NgramTutor.fit(CORPUS.dialogues, 3, ["obj"])), DialogueManager(RULES, CONFIG),
+                       CONFIG, bin_size=2, repeats=2, seed=seed)
     return [round(b.threshold, 4) for b in run_threshold_episode(env, policy=policy, seed=seed)]
 
 
@@ -143,8 +142,8 @@ def test_shipped_rlt_spares_the_tutor_with_the_real_classifier():
         policy = threshold_policy(setting, CONFIG.threshold, POLICIES / "threshold.json")
         costs, accuracies, lowest = [], [], []
         for seed in (1, 2):
-            env = ThresholdEnv(gaussian_world(classes=6, instances=24, seed=seed), lambda: ObjectClassifier(),
-                               DialogueEnv(tutor, CONFIG, seed=seed), CONFIG, choose=shipped().choose, seed=seed)
+            env = ThresholdEnv(gaussian_world(classes=6, instances=24, seed=seed), lambda s: ObjectClassifier(seed=s),
+                               tutor, DialogueManager(shipped(), CONFIG), CONFIG, seed=seed)
             bins = run_threshold_episode(env, policy=policy, seed=seed)
             costs.append(bins[-1].cumulative_cost)
             accuracies.append(np.mean([b.accuracy for b in bins]))
@@ -383,22 +382,24 @@ def test_train_command_checkpoints_so_a_killed_run_keeps_its_work(tmp_path, monk
 
     from stub_perception import gaussian_world
 
+    from dialogue import training
     from dialogue.__main__ import main
     from dialogue.commands import train
-    from dialogue.policies import training
+    from dialogue.envs import ThresholdEnv
 
     monkeypatch.setattr(train, "load_training_objects",
                         lambda config, dataset=None, show_progress=None: (gaussian_world(classes=3, instances=4), "test-world"))
-    real = training.run_threshold_episode
+    real = training.sarsa_episode
     played = []
 
-    def killed_in_episode_five(env, learner=None, **kw):
-        if len(played) == 4:
-            raise KeyboardInterrupt  # the kill
-        played.append(1)
-        return real(env, learner=learner, **kw)
+    def killed_in_episode_five(env, learner, options=None, masked=True):
+        if isinstance(env, ThresholdEnv):
+            if len(played) == 4:
+                raise KeyboardInterrupt  # the kill
+            played.append(1)
+        return real(env, learner, options, masked)
 
-    monkeypatch.setattr(training, "run_threshold_episode", killed_in_episode_five)
+    monkeypatch.setattr(training, "sarsa_episode", killed_in_episode_five)
     assert main(["train", "--episodes", "9", "--checkpoint-every", "2", "--out", str(tmp_path),
                  "--no-progress"]) == 130  # interrupted
     saved = json.loads((tmp_path / "threshold.json").read_text())

@@ -17,7 +17,7 @@ from dialogue.simulator import (
     delexicalise,
     held_out_split,
 )
-from dialogue.state import Turn
+from dialogue.state import HistoryTurn
 
 CORPUS = load_corpus()
 OBJ_ONLY = [d for d in CORPUS.dialogues if all(set(a.attributes) <= {"obj"} for t in d.turns for a in t.acts)]
@@ -76,7 +76,7 @@ def test_fit_on_held_out_dialogues_beats_a_unigram():
 def test_the_simulator_knows_the_true_label():
     model = NgramTutor.fit(OBJ_ONLY, order=3, attributes=["obj"])
     rng = np.random.default_rng(1)
-    history = [Turn("L", parse_acts("polar(obj=lemon)"))]
+    history = [HistoryTurn("L", parse_acts("polar(obj=lemon)"))]
     for _ in range(200):
         acts = model.respond(history, {"obj": "lime"}, rng)
         for act in acts:
@@ -99,23 +99,23 @@ def test_the_tutor_never_confirms_a_wrong_guess_nor_rejects_a_right_one(context)
     rng = np.random.default_rng(0)
     acts = parse_acts(context)
     speakers = ["L", "T"] * len(acts)
-    history = [Turn(speaker, (act,)) for speaker, act in zip(speakers, acts, strict=False)]
+    history = [HistoryTurn(speaker, (act,)) for speaker, act in zip(speakers, acts, strict=False)]
     for _ in range(300):
         said = model.respond(history, {"obj": "lime"}, rng)
         assert not any(a.name == "ack" and a.get("obj") in (None, "lemon") for a in said), said
-        said = model.respond(history[:-1] + [Turn("L", parse_acts("polar(obj=lime)"))], {"obj": "lime"}, rng)
+        said = model.respond(history[:-1] + [HistoryTurn("L", parse_acts("polar(obj=lime)"))], {"obj": "lime"}, rng)
         assert not any(a.name == "reject" and a.get("obj") in (None, "lime") for a in said), said
 
 
 def test_after_a_question_the_tutor_names_the_object():
     model = NgramTutor.fit(OBJ_ONLY, order=3, attributes=["obj"])
-    history = [Turn("L", parse_acts("ask()"))]
+    history = [HistoryTurn("L", parse_acts("ask()"))]
     assert model.most_likely(history, {"obj": "kettle"}) == parse_acts("inform(obj=kettle)")
 
 
 def test_sampling_is_seeded():
     model = NgramTutor.fit(OBJ_ONLY, order=3)
-    history = [Turn("L", parse_acts("listen()"))]
+    history = [HistoryTurn("L", parse_acts("listen()"))]
     draw = lambda seed: [model.respond(history, {"obj": "pear"}, rng) for rng in [np.random.default_rng(seed)] for _ in range(20)]  # noqa: E731
     assert draw(7) == draw(7)
 
@@ -143,7 +143,7 @@ def test_noisy_tutor_is_heard_through_the_nlu_and_charged_for_what_it_said():
     config = Config(simulator=SimulatorConfig(asr_noise=0.4))
     noisy = TutorSimulator.from_config(config, CORPUS)
     rng = np.random.default_rng(2)
-    history = [Turn("L", parse_acts("ask()"))]
+    history = [HistoryTurn("L", parse_acts("ask()"))]
     differ = 0
     for _ in range(60):
         meant, text, heard = noisy.respond(history, {"obj": "coffee_mug"}, rng)

@@ -52,8 +52,8 @@ def run(args: argparse.Namespace, config) -> int:
     from dialogue.corpus import load_corpus
     from dialogue.manager import load_manager
     from dialogue.perception import Perception
+    from dialogue.robot import Robot, converse
     from dialogue.simulator import NgramTutor, TutorSimulator, held_out_split
-    from dialogue.state import start_object
     from robotio.atomic import atomic_write_text
 
     _check(args)
@@ -74,21 +74,21 @@ def run(args: argparse.Namespace, config) -> int:
     with_text = not args.acts_only
     tutor = TutorSimulator.from_config(config, corpus, with_text=with_text)
     policy_path = None if args.policy in (None, "rules") else args.policy
-    manager = load_manager(config, policy_path, with_language=with_text, seed=seed, rules_only=args.policy == "rules")
-    from dialogue.manager import converse
-
+    manager = load_manager(config, policy_path, with_language=with_text, rules_only=args.policy == "rules")
     attribute = config.dialogue.attributes[0]
     values = sorted(corpus.values(attribute))
     threshold = config.threshold.initial if args.threshold is None else args.threshold
+    # A robot without eyes: each object arrives already classified, at a threshold that stays put.
+    robot = Robot(manager, None, None, config, seed=seed)
+    robot.threshold = threshold
     records = []
     for number in range(1, args.dialogues + 1):
         truth = values[int(rng.integers(len(values)))]
         others = [v for v in values if v != truth]
         predicted = truth if rng.random() < args.right or not others else others[int(rng.integers(len(others)))]
         confidence = float(rng.random()) if args.confidence is None else args.confidence
-        state = start_object(f"sim-{number}", Perception(predicted, confidence), threshold,
-                             config.dialogue.unconfident_below, attribute)
-        talk = converse(manager, tutor, state, {attribute: truth}, rng)
+        talk = converse(robot, tutor, {attribute: truth}, rng, perception=Perception(predicted, confidence),
+                        object_id=f"sim-{number}")
         print(f"== dialogue {number}: {truth}, seen as {predicted} ({confidence:.2f}), threshold {threshold:.2f}")
         if talk.state.trusted:
             print(f"   classified {predicted} ({confidence:.2f} > {threshold:.2f}): trusted, no question")

@@ -60,11 +60,11 @@ def run(args: argparse.Namespace, config) -> int:
     from pathlib import Path
 
     from dialogue.corpus import load_corpus
-    from dialogue.envs import THRESHOLD_FEATURES, THRESHOLD_MDP
     from dialogue.policies import control
     from dialogue.policies.sarsa import save_q_table
-    from dialogue.policies.training import train_policies
+    from dialogue.policies.threshold import THRESHOLD_FEATURES, THRESHOLD_MDP
     from dialogue.simulator import TutorSimulator
+    from dialogue.training import train_policies
     from robotio.atomic import atomic_write_text
     from vision.classifier import ObjectClassifier
 
@@ -77,11 +77,9 @@ def run(args: argparse.Namespace, config) -> int:
     objects, source = load_training_objects(config, args.dataset, args.progress)
     corpus = load_corpus(config.paths.resolve("corpora"))
     tutor = TutorSimulator.from_config(config, corpus, with_text=False)
-    made = iter(range(10**9))
-
-    def fresh_classifier() -> ObjectClassifier:
-        # A new, empty memory per episode; its view-order seed differs per episode but not per run.
-        return ObjectClassifier(config.soinn, seed=seed * 100003 + next(made))
+    def fresh_classifier(episode_seed: int) -> ObjectClassifier:
+        # A new, empty memory per episode; its view-order seed comes from the episode's seed.
+        return ObjectClassifier(config.soinn, seed=episode_seed)
 
     classes = sorted({o.label for o in objects})
     print(f"train: {len(objects)} instances of {len(classes)} classes from {source}; "

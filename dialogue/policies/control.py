@@ -47,7 +47,8 @@ from dialogue.corpus import act_signature
 from dialogue.state import InformationState
 
 __all__ = [
-    "ACTIONS", "MDP_NAME", "STATE_FEATURES", "LearnedDialoguePolicy", "action_mask", "load_dialogue_policy",
+    "ACTIONS", "MDP_NAME", "STATE_FEATURES", "LearnedDialoguePolicy", "action_mask", "dialogue_state_keys",
+    "load_dialogue_policy",
     "penalty", "realise_action", "state_key",
 ]
 
@@ -65,6 +66,16 @@ def tutor_signature(acts: tuple[Act, ...] | None) -> str:
         return "silent"
     # "what is it?" may come as ask() or ask(attr=obj): the object is the default topic.
     return act_signature(Act(a.name) if a.slots == (("attr", "obj"),) else a for a in acts)
+
+
+def dialogue_state_keys(signatures) -> list[str]:
+    """Every state key over ``signatures`` (tutor turns without values), plus ``none``, ``silent``, ``other``.
+
+    ``other`` stands for tutor turns outside ``signatures`` (a Gymnasium observation
+    space is finite; the key itself, with the real signature, is what a Q-table sees).
+    """
+    names = ["none", "silent", *sorted(set(signatures) - {"none", "silent", "other"}), "other"]
+    return [f"{status}|{name}|{context}" for status in (0, 1, 2) for name in names for context in ("U", "C")]
 
 
 def state_key(state: InformationState) -> str:

@@ -1,6 +1,13 @@
-"""Policies of the adaptive-threshold MDP: FT, RT and RLT (paper section 5).
+"""The adaptive-threshold MDP (paper section 3.3.1) and its policies FT, RT and RLT (section 5).
 
-All three answer ``choose(observation, info) -> "lower" | "keep" | "raise"``
+The MDP's definitions live here, beside the policies that use them, and the
+environments import them (:mod:`dialogue.envs`), never the reverse:
+the state key ``curThreshold|levelRel`` (:func:`threshold_key`, :func:`level_rel`),
+the actions (:data:`THRESHOLD_ACTIONS`, :func:`move_threshold`) and the local
+reward (:func:`threshold_reward`).
+
+All three policies answer ``decide(observation, info) -> "lower" | "keep" | "raise"``
+(a dialogue policy answers ``choose(state)``: the two never stand in for each other)
 once per bin, where ``info["accuracies"]`` lists the local accuracy of every
 bin played so far, and ``start(config) -> threshold`` at the start of an episode.
 
@@ -18,11 +25,80 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from dialogue.config import ThresholdConfig
-from dialogue.envs import THRESHOLD_ACTIONS, THRESHOLD_MDP
+import numpy as np
+
+from dialogue.config import Config, ThresholdConfig
 from dialogue.policies.sarsa import QTable, load_q_table
 
-__all__ = ["FixedThreshold", "LearnedThreshold", "RuleThreshold", "load_threshold_policy", "threshold_policy"]
+__all__ = [
+    "THRESHOLD_ACTIONS", "THRESHOLD_FEATURES", "THRESHOLD_MDP", "FixedThreshold", "LearnedThreshold",
+    "RuleThreshold", "level_rel", "load_threshold_policy", "move_threshold", "threshold_key",
+    "threshold_levels", "threshold_policy", "threshold_reward",
+]
+
+THRESHOLD_ACTIONS: tuple[str, ...] = ("lower", "keep", "raise")
+THRESHOLD_FEATURES = ("curThreshold", "levelRel")
+THRESHOLD_MDP = "adaptive-threshold"
+LEVELS = (-1, 0, 1)
+
+
+def level_rel(accuracy: float | None) -> int:
+    """Eq. (4): the sign of the local accuracy rescaled to [-1, 1] (0 before any bin).
+
+    >>> level_rel(0.75), level_rel(0.5), level_rel(0.25), level_rel(None)
+    (1, 0, -1, 0)
+    """
+    if accuracy is None:
+        return 0
+    rescaled = 2.0 * accuracy - 1.0
+    return 1 if rescaled > 1e-12 else (-1 if rescaled < -1e-12 else 0)
+
+
+def threshold_key(threshold: float, level: int) -> str:
+    """The threshold MDP's state: ``curThreshold|levelRel``.
+
+    >>> threshold_key(0.96, 1)
+    '0.96|1'
+    """
+    return f"{threshold:.2f}|{level}"
+
+
+def threshold_levels(config: ThresholdConfig) -> tuple[float, ...]:
+    """Every threshold the MDP can reach from its bounds and step (and the initial and fixed values)."""
+    steps = int(round((config.maximum - config.minimum) / config.step))
+    values = {round(config.minimum + i * config.step, 6) for i in range(steps + 1)}
+    values |= {round(config.initial, 6), round(config.fixed, 6), round(config.maximum, 6)}
+    return tuple(sorted(values))
+
+
+def move_threshold(threshold: float, action: str, config: ThresholdConfig) -> float:
+    """Apply ``lower`` / ``keep`` / ``raise``, staying within [minimum, maximum].
+
+    >>> move_threshold(0.9, "lower", ThresholdConfig()), move_threshold(0.9, "raise", ThresholdConfig())
+    (0.9, 0.92)
+    """
+    if action not in THRESHOLD_ACTIONS:
+        raise ValueError(f"unknown threshold action {action!r}; actions: {', '.join(THRESHOLD_ACTIONS)}")
+    delta = {"lower": -config.step, "keep": 0.0, "raise": config.step}[action]
+    if action == "keep":
+        return float(threshold)  # the FT baseline's fixed value may lie outside [minimum, maximum]
+    return float(np.clip(round(threshold + delta, 6), config.minimum, config.maximum))
+
+
+def threshold_reward(accuracy: float, cost: float, objects: int, config: Config) -> float:
+    """R_loc of one bin: Acc_loc rescaled to [-1, 1], times ``1 - cost_weight x cost share``.
+
+    The paper's printed reward is the rescaled accuracy alone, but the objects a
+    threshold trusts are exactly the ones not learned, so with it lowering the
+    threshold can only lose accuracy and SARSA learns never to lower (measured: the
+    learned RLT stayed at 1.0 and was FT). The paper's MDP is multi-objective, its
+    goal the trade-off between accuracy and tutoring cost, so the cost enters here,
+    as a factor: the sign stays the sign of the rescaled accuracy (rewarded when
+    above 0, penalised otherwise), reliable eyes earn more when the tutor was spared,
+    and unreliable ones are penalised less when the learner asked.
+    """
+    share = min(1.0, cost / (objects * max(config.costs.inform, 1e-9)))
+    return (2.0 * accuracy - 1.0) * (1.0 - config.threshold.cost_weight * share)
 
 
 class FixedThreshold:
@@ -36,7 +112,7 @@ class FixedThreshold:
     def start(self, config: ThresholdConfig) -> float:
         return self.value
 
-    def choose(self, observation: str, info: Mapping[str, Any]) -> str:
+    def decide(self, observation: str, info: Mapping[str, Any]) -> str:
         return "keep"
 
 
@@ -48,7 +124,7 @@ class RuleThreshold:
     def start(self, config: ThresholdConfig) -> float:
         return config.initial
 
-    def choose(self, observation: str, info: Mapping[str, Any]) -> str:
+    def decide(self, observation: str, info: Mapping[str, Any]) -> str:
         accuracies = info.get("accuracies") or []
         if len(accuracies) < 2:
             return "keep"
@@ -70,7 +146,7 @@ class LearnedThreshold:
     def start(self, config: ThresholdConfig) -> float:
         return config.initial
 
-    def choose(self, observation: str, info: Mapping[str, Any]) -> str:
+    def decide(self, observation: str, info: Mapping[str, Any]) -> str:
         if self.table.visits(observation) == 0:
             return "keep"
         return THRESHOLD_ACTIONS[self.table.greedy(observation)]

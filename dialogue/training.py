@@ -11,25 +11,48 @@ gives the label, so each episode re-runs perception from scratch.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from dialogue.config import Config
-from dialogue.envs import (
-    THRESHOLD_ACTIONS,
-    DialogueEnv,
-    ThresholdEnv,
-    WorldObject,
-    run_threshold_episode,
-)
+from dialogue.envs import DialogueEnv, ThresholdEnv, WorldObject
+from dialogue.manager import DialogueManager
 from dialogue.perception import Perceiver
 from dialogue.policies.control import ACTIONS
 from dialogue.policies.sarsa import QTable, Sarsa
+from dialogue.policies.threshold import THRESHOLD_ACTIONS
 from robotio.progress import progress
 
-__all__ = ["EpisodeSummary", "TrainingResult", "train_dialogue_policy", "train_policies"]
+__all__ = ["EpisodeSummary", "TrainingResult", "sarsa_episode", "train_dialogue_policy", "train_policies"]
+
+
+def sarsa_episode(env, learner: Sarsa, options: Mapping[str, Any] | None = None, masked: bool = True) -> float:
+    """One SARSA episode: a loop over ``env.reset`` / ``env.step``, updating ``learner`` on every step.
+
+    The state is ``info["key"]`` (the Q-table's string key); with ``masked`` the
+    learner picks among ``info["action_mask"]``. Returns the episode's return.
+    """
+    _, info = env.reset(options=options)
+
+    def pick(info: Mapping[str, Any]) -> int:
+        return learner.select(info["key"], info.get("action_mask") if masked else None)
+
+    key, action = info["key"], pick(info)
+    total = 0.0
+    while True:
+        _, reward, terminated, truncated, info = env.step(action)
+        total += reward
+        if terminated or truncated:
+            learner.update(key, action, reward, None, None)
+            break
+        next_action = pick(info)
+        learner.update(key, action, reward, info["key"], next_action)
+        key, action = info["key"], next_action
+    learner.end_episode()
+    return total
 
 
 @dataclass(frozen=True)
@@ -52,18 +75,21 @@ class TrainingResult:
     episodes: list[EpisodeSummary] = field(default_factory=list)
 
 
-def train_policies(objects: Sequence[WorldObject], make_perceiver: Callable[[], Perceiver], tutor,
+def train_policies(objects: Sequence[WorldObject], make_perceiver: Callable[[int], Perceiver], tutor,
                    config: Config, episodes: int, seed: int = 0,
                    on_episode: Callable[[EpisodeSummary, TrainingResult], None] | None = None,
                    show_progress: bool | None = False) -> TrainingResult:
     """Learn the dialogue and threshold Q-tables together; reproducible for a given seed.
 
-    ``on_episode(summary, result)`` is called after every episode with the tables so far
-    (the ``train`` verb writes checkpoints from it).
+    The threshold learner is a SARSA loop over the :class:`ThresholdEnv`; inside each
+    of its steps, every object's dialogue is a SARSA episode of the dialogue learner
+    over the :class:`DialogueEnv` on the same robot. ``on_episode(summary, result)``
+    is called after every episode with the tables so far (the ``train`` verb writes
+    checkpoints from it).
     """
     if episodes < 1:
         raise ValueError(f"need at least one training episode, got {episodes}")
-    seeds = np.random.SeedSequence(seed).spawn(4)
+    seeds = np.random.SeedSequence(seed).spawn(3)
     dialogue_table = QTable(ACTIONS, config.sarsa.initial_q)
     threshold_table = QTable(THRESHOLD_ACTIONS, config.sarsa.initial_q)
     dialogue_learner = Sarsa(dialogue_table, config.sarsa, np.random.default_rng(seeds[0]))
@@ -71,13 +97,14 @@ def train_policies(objects: Sequence[WorldObject], make_perceiver: Callable[[], 
     # MDP sees about a hundred dialogues per episode
     threshold_sarsa = config.sarsa.model_copy(update={"learning_rate_decay": config.threshold.learning_rate_decay})
     threshold_learner = Sarsa(threshold_table, threshold_sarsa, np.random.default_rng(seeds[1]))
-    dialogue_env = DialogueEnv(tutor, config, seed=int(seeds[2].generate_state(1)[0]))
-    world = ThresholdEnv(objects, make_perceiver, dialogue_env, config, learner=dialogue_learner,
-                         seed=int(seeds[3].generate_state(1)[0]))
+    world = ThresholdEnv(objects, make_perceiver, tutor, DialogueManager(None, config), config,
+                         play_dialogue=lambda env: sarsa_episode(env, dialogue_learner, {"current": True}),
+                         seed=int(seeds[2].generate_state(1)[0]))
     result = TrainingResult(dialogue_table, threshold_table)
     for episode in progress(range(episodes), total=episodes, desc="training", unit="episode",
                             enabled=show_progress):
-        bins = run_threshold_episode(world, learner=threshold_learner)
+        sarsa_episode(world, threshold_learner, {"threshold": config.threshold.initial}, masked=False)
+        bins = world.bins
         summary = EpisodeSummary(episode, bins[-1].cumulative_cost, float(np.mean([b.accuracy for b in bins])),
                                  bins[-1].threshold, sum(b.trusted for b in bins))
         result.episodes.append(summary)
@@ -88,13 +115,10 @@ def train_policies(objects: Sequence[WorldObject], make_perceiver: Callable[[], 
 
 def train_dialogue_policy(env: DialogueEnv, dialogues: int, config: Config, seed: int = 0) -> QTable:
     """Learn the dialogue Q-table alone, on objects drawn by ``env``'s own source (for tests and studies)."""
-    from dialogue.envs import run_dialogue
-
+    if env.objects is None:
+        raise ValueError("train_dialogue_policy needs a DialogueEnv with an objects source")
     table = QTable(ACTIONS, config.sarsa.initial_q)
     learner = Sarsa(table, config.sarsa, seed)
     for _ in range(dialogues):
-        if env.objects is None:
-            raise ValueError("train_dialogue_policy needs a DialogueEnv with an objects source")
-        state, truth = env.objects(env.np_random)
-        run_dialogue(env, {"state": state, "truth": truth}, learner=learner)
+        sarsa_episode(env, learner)
     return table
