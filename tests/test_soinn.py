@@ -401,7 +401,7 @@ def test_forget_class_removes_its_nodes_and_keeps_the_rest():
         (pts([0, 1, 2]), ["a"], "X has 3 features, but LBSOINN is expecting 2 features as input"),
         (np.zeros(2, dtype=np.float32), ["a"], "must be 2-D.*Reshape your data"),
         (np.zeros((0, 2), dtype=np.float32), [], "0 sample"),
-        (np.zeros((1, 2), dtype=complex), ["a"], "complex"),
+        (np.zeros((1, 2), dtype=complex), ["a"], "Complex data not supported"),
         (pts([0, 1]), ["a", "b"], "1 samples but 2 labels"),
         (pts([0, 1]), [1.5], "Unknown label type: 1.5"),
         (pts([0, 1]), None, "requires y"),

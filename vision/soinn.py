@@ -199,6 +199,16 @@ class _Prediction:
     packed: bool = False  # with_nodes uses packed nodes
 
 
+class _Memo:
+    """A slot for what prediction caches (so that predicting leaves the network's
+    attributes, ``vars(net)``, as they were: scikit-learn's checks ask that)."""
+
+    __slots__ = ("prediction",)
+
+    def __init__(self) -> None:
+        self.prediction: _Prediction | None = None
+
+
 class _Bounds:
     """Widen-only extremes of the Euclidean and cosine distances between node pairs,
     ``values = [EU_min, EU_max, CO_min, CO_max]`` (the learning kernel folds into it)."""
@@ -224,6 +234,15 @@ class _Bounds:
 
     def as_list(self) -> list[float] | None:
         return [float(v) for v in self.values] if self.known else None
+
+
+def _label_value(v: Any) -> Any:
+    """A label as a plain Python value; a float with an integral value (NumPy's class
+    labels often are) is that integer."""
+    v = v.item() if isinstance(v, np.generic) else v
+    if isinstance(v, float) and v.is_integer():
+        return int(v)
+    return v
 
 
 def _eu_co(dots: np.ndarray, sq_a: np.ndarray, sq_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -411,22 +430,33 @@ class LBSOINN:
             raise _not_fitted()
 
     def _check_params(self) -> None:
+        """Every parameter's type and range; one ValueError naming every problem."""
+
+        def integer(v: Any) -> bool:
+            return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
+
+        def real(v: Any) -> bool:
+            return (integer(v) or isinstance(v, (float, np.floating))) and math.isfinite(v)
+
         problems = []
         for name in ("lambda_", "age_max", "batch_size"):
-            if not isinstance(getattr(self, name), int) or getattr(self, name) < 1:
+            if not integer(getattr(self, name)) or getattr(self, name) < 1:
                 problems.append(f"{name} must be a positive integer")
-        if not isinstance(self.min_class_nodes, int) or self.min_class_nodes < 0:
+        if not integer(self.min_class_nodes) or self.min_class_nodes < 0:
             problems.append("min_class_nodes must be an integer >= 0")
         for name in ("c1", "c2"):
-            if not (getattr(self, name) >= 0):
-                problems.append(f"{name} must be >= 0")
-        if not (self.eta > 1.0 and math.isfinite(self.eta)):
+            if not real(getattr(self, name)) or getattr(self, name) < 0:
+                problems.append(f"{name} must be a number >= 0")
+        if not real(self.eta) or self.eta <= 1.0:
             problems.append("eta must be a finite number > 1")
-        if not (self.load_ratio > 1.0):
-            problems.append("load_ratio must be > 1")
-        if not (self.distance_floor > 0):
-            problems.append("distance_floor must be > 0")
-        if self.decision not in DECISIONS:
+        if not real(self.load_ratio) or self.load_ratio <= 1.0:
+            problems.append("load_ratio must be a number > 1")
+        if not real(self.distance_floor) or self.distance_floor <= 0:
+            problems.append("distance_floor must be a number > 0")
+        for name in ("denoise", "load_balance"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                problems.append(f"{name} must be True or False")
+        if not isinstance(self.decision, str) or self.decision not in DECISIONS:
             problems.append(f"decision must be one of {', '.join(DECISIONS)}, got {self.decision!r}")
         if problems:
             raise ValueError("LBSOINN: " + "; ".join(problems))
@@ -440,7 +470,7 @@ class LBSOINN:
         self._class_index: dict[Any, int] = {}
         self._bounds = _Bounds()
         self._alloc(0, 16)
-        self._groups_cache: _Prediction | None = None
+        self._memo = _Memo()  # prediction's cache: its contents change, this attribute never
         self._version = 0  # bumped by every change of nodes or labels (invalidates caches)
 
     def _alloc(self, d: int, cap: int) -> None:
@@ -577,11 +607,14 @@ class LBSOINN:
         if hasattr(X, "tocsr") or type(X).__module__.startswith("scipy.sparse"):
             raise TypeError(f"{what}: sparse input is not supported by LBSOINN; pass a dense array "
                             "(X.toarray())")
-        if np.iscomplexobj(X):
-            raise ValueError(f"{what}: complex data not supported")
         try:
-            arr = np.asarray(X, dtype=np.float32)
+            arr = np.asarray(X)
+            if arr.dtype.kind == "c":
+                raise ValueError(f"{what}: Complex data not supported")
+            arr = arr.astype(np.float32, copy=False)
         except (TypeError, ValueError) as exc:
+            if "Complex" in str(exc):
+                raise
             raise type(exc)(f"{what} must be a numeric array: {exc}") from None
         if arr.ndim != 2:
             hint = (" Reshape your data either using array.reshape(-1, 1) if your data has a single "
@@ -626,7 +659,7 @@ class LBSOINN:
             raw = arr.tolist()
         if len(raw) != n:
             raise ValueError(f"got {n} samples but {len(raw)} labels")
-        labels = [v.item() if isinstance(v, np.generic) else v for v in raw]
+        labels = [_label_value(v) for v in raw]
         for label in labels:
             if isinstance(label, bool) or not isinstance(label, (str, int)):
                 raise ValueError(f"Unknown label type: {label!r} (labels must be strings or integers)")
@@ -651,17 +684,25 @@ class LBSOINN:
         return out
 
     # ---------------------------------------------------------------- learning
-    def partial_fit(self, X: Any, y: Any) -> LBSOINN:
+    def partial_fit(self, X: Any, y: Any, classes: Any = None) -> LBSOINN:
         """Learn the samples ``X`` (n, d) with labels ``y`` (n,), in order; returns self.
 
         Labels never seen before are welcome at any time: they join :attr:`classes_` (and the
-        columns of :meth:`predict_proba`) in order of first sight. Bad input changes nothing.
+        columns of :meth:`predict_proba`) in order of first sight. ``classes`` (optional,
+        scikit-learn's ``partial_fit`` convention, never required here) names labels to
+        know first, in that order, before those of ``y``; a class named there but never
+        taught has no node and scores 0. Bad input changes nothing.
         """
         X = self._check_samples(X)
         labels = self._labels(y, len(X))  # validate everything before changing anything
+        named = [] if classes is None else self._labels(np.asarray(classes, dtype=object).ravel(),
+                                                        np.size(classes))
+        if {isinstance(c, str) for c in named + labels[:1]} - {isinstance(labels[0], str)}:
+            raise ValueError("classes and y must be both strings or both integers")
         if self._d is None:
             self._d = X.shape[1]
             self._alloc(self._d, 16)
+        self._label_indices(named)
         self._learn(X, self._label_indices(labels))
         return self
 
@@ -839,12 +880,12 @@ class LBSOINN:
         """What prediction needs of the nodes, kept until the network changes. The nodes
         are packed for oneDNN on the second use of an unchanged network: packing costs
         about one product."""
-        cache = self._groups_cache
+        cache = self._memo.prediction
         key = (self._version, len(self._classes))
         if cache is None or cache.key != key:
             n = self._n
             W = _rows_in_steps(self._W, n)
-            cache = self._groups_cache = _Prediction(
+            cache = self._memo.prediction = _Prediction(
                 key, np.bincount(self._label[:n], minlength=len(self._classes)).astype(np.float64),
                 (1.0 / np.maximum(np.sqrt(self._sq[:n]), 1e-30)).astype(np.float32),
                 lambda A: np.ascontiguousarray(products(A, W)[:, :n]))
