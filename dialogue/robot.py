@@ -344,7 +344,7 @@ class Conversation:
 
 def converse(robot: Robot, tutor, truth: Mapping[str, str], rng: np.random.Generator, *,
              views: Any = None, perception: Perception | None = None, object_id: str | None = None,
-             max_turns: int | None = None) -> Conversation:
+             learn_views: Any = None, max_turns: int | None = None) -> Conversation:
     """One object session between ``robot`` and a simulated ``tutor``, from arrival to close.
 
     The object is given as ``views`` (the robot classifies them) or as its
@@ -363,9 +363,9 @@ def converse(robot: Robot, tutor, truth: Mapping[str, str], rng: np.random.Gener
             exchanges.append(Exchange("L", result.text, result.acts))
 
     if perception is not None:
-        record(robot.begin(perception, object_id, truth=truth.get(attribute), views=views))
+        record(robot.begin(perception, object_id, truth=truth.get(attribute), views=views, learn_views=learn_views))
     else:
-        record(robot.meet(views, object_id, truth=truth.get(attribute)))
+        record(robot.meet(views, object_id, truth=truth.get(attribute), learn_views=learn_views))
     while not robot.state.trusted:
         if not robot.state.finished and robot.current.turns >= max_turns:
             break  # cut off: the label was never settled
