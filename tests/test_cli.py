@@ -64,3 +64,42 @@ def test_vision_never_imports_dialogue(root):
     out = run(["-c", code], text=True, cwd=root)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "False"
+
+
+#: The dialogue side's layers, bottom to top: a module imports only from its own layer or below.
+DIALOGUE_LAYERS = [
+    {"dialogue.acts", "dialogue.config", "dialogue.perception", "dialogue.cost", "dialogue.nlu", "dialogue.corpus"},
+    {"dialogue.state", "dialogue.nlg", "dialogue.simulator"},
+    {"dialogue.policies"},
+    {"dialogue.manager"},
+    {"dialogue.robot"},
+    {"dialogue.envs", "dialogue.session"},
+    {"dialogue.training"},
+    {"dialogue.commands", "dialogue.__main__", "dialogue"},
+]
+
+
+def _layer(module: str) -> int | None:
+    for level, names in enumerate(DIALOGUE_LAYERS):
+        if any(module == n or module.startswith(n + ".") for n in names - {"dialogue"}):
+            return level
+    return len(DIALOGUE_LAYERS) - 1 if module == "dialogue" else None
+
+
+def test_no_dialogue_import_runs_back_up(root):
+    """Environments import policies, never the reverse; nothing imports a layer above its own."""
+    import ast
+
+    problems = []
+    for path in sorted((root / "dialogue").rglob("*.py")):
+        module = ".".join(path.relative_to(root).with_suffix("").parts).removesuffix(".__init__")
+        level = _layer(module)
+        assert level is not None, f"{module} has no layer in DIALOGUE_LAYERS"
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                [node.module] if isinstance(node, ast.ImportFrom) and node.module and not node.level else []
+            for name in names:
+                target = _layer(name) if name.startswith("dialogue") else None
+                if target is not None and target > level:
+                    problems.append(f"{module} imports {name}")
+    assert problems == []
