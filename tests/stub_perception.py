@@ -48,6 +48,29 @@ class CentroidPerceiver:
         self.counts[label] = self.counts.get(label, 0) + len(views)
         self.learned.append(label)
 
+    def save(self, path):
+        """A saved memory: the class sums and counts (written atomically, as the real memory is)."""
+        import io
+
+        from robotio.atomic import atomic_write_bytes
+
+        buffer = io.BytesIO()
+        labels = list(self.sums)
+        np.savez(buffer, labels=np.array(labels, dtype=str), learned=np.array(self.learned, dtype=str),
+                 sums=np.stack([self.sums[c] for c in labels]) if labels else np.zeros((0, 0)),
+                 counts=np.array([self.counts[c] for c in labels], dtype=np.int64))
+        atomic_write_bytes(path, buffer.getvalue())
+
+    @classmethod
+    def load(cls, path):
+        memory = cls()
+        with np.load(path, allow_pickle=False) as data:
+            for i, label in enumerate(data["labels"].tolist()):
+                memory.sums[label] = data["sums"][i]
+                memory.counts[label] = int(data["counts"][i])
+            memory.learned = data["learned"].tolist()
+        return memory
+
 
 def gaussian_world(classes: int = 10, instances: int = 48, dim: int = 16, seed: int = 0,
                    spread: float = 0.9) -> list[WorldObject]:

@@ -1,0 +1,385 @@
+"""A robot session that saves itself: the chat, the server and the experiment all hold one.
+
+:class:`RobotSession` wraps a :class:`~dialogue.robot.Robot` and a folder. After
+every step (an object met, a tutor turn, an object closed) it writes, in this
+order:
+
+1. the step's lines to ``log.jsonl`` (one JSON object per line: time, object,
+   speaker, text, acts, confidence, cost, events), flushed and synced at once;
+2. the perceiver's memory, only when it changed, to a new ``memory-<n>.npz``;
+3. ``session.json``, atomically: the commit point. It names the memory file and
+   the log's committed length, and holds the threshold, the bin accounting, the
+   current object (its information state and its views' identity), the random
+   generator's state and the policies' identities.
+
+A process killed at any moment leaves a folder that loads: ``session.json`` is
+either the old or the new one; on load the log is cut back to the length it
+names (a half-written line, or the lines of a step that never committed, go) and
+memory files it does not name are removed. So at most the step in progress is
+lost. A folder is held by one process at a time (an advisory lock the kernel
+drops when the process dies); a second one is refused with a clear message. A
+folder written by another format version is refused too.
+
+>>> import tempfile
+>>> from dialogue.acts import parse_acts
+>>> from dialogue.manager import DialogueManager
+>>> from dialogue.perception import Perception
+>>> from dialogue.policies.rules import load_rules
+>>> from dialogue.config import PROJECT_ROOT
+>>> folder = tempfile.mkdtemp()
+>>> make = lambda: Robot(DialogueManager(load_rules(PROJECT_ROOT / "policies" / "rules.yaml")))
+>>> with RobotSession(folder, make()) as session:
+...     session.begin(Perception("lemon", 0.7)).acts
+(Act('polar(obj=lemon)'),)
+>>> with RobotSession(folder, make()) as again:   # another process would see the same
+...     again.hear(parse_acts("reject(); inform(obj=lime)")).acts
+(Act('ack(obj=lime)'),)
+"""
+
+from __future__ import annotations
+
+import fcntl
+import hashlib
+import json
+import os
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from dialogue.acts import Act, acts_to_json
+from dialogue.manager import TurnResult, TutorInput
+from dialogue.perception import Perception
+from dialogue.robot import BinRecord, CurrentObject, ObjectOutcome, Robot
+from dialogue.state import state_from_json, state_to_json
+from robotio.atomic import FormatError, _fsync_dir, read_versioned_json, write_versioned_json
+
+__all__ = ["FORMAT", "VERSION", "RobotSession", "SessionError", "SessionLocked", "policy_identity"]
+
+FORMAT = "robot-tutor/session"
+VERSION = 1
+STATE_FILE = "session.json"
+LOG_FILE = "log.jsonl"
+LOCK_FILE = "lock"
+
+
+class SessionError(RuntimeError):
+    """A session folder that cannot be used as asked (locked, of another version, inconsistent)."""
+
+
+class SessionLocked(SessionError):
+    """Another process holds the session folder."""
+
+
+def policy_identity(policy: Any) -> str | None:
+    """A short, stable name for a policy's content: its kind and a digest of what it decides by."""
+    if policy is None:
+        return None
+    parts: list[Any] = [type(policy).__name__]
+    table = getattr(policy, "table", None)
+    if table is not None:
+        parts.append(table.to_json())
+    rules = getattr(policy, "rules", None)
+    if rules is not None and hasattr(rules, "model_dump"):
+        parts.append(rules.model_dump(mode="json"))
+    fallback = getattr(policy, "fallback", None)
+    if fallback is not None:
+        parts.append(policy_identity(fallback))
+    for name in ("value", "min_visits", "min_advantage"):
+        if hasattr(policy, name):
+            parts.append([name, getattr(policy, name)])
+    digest = hashlib.sha256(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()[:16]
+    return f"{parts[0]}:{digest}"
+
+
+def _event_json(events) -> list[dict]:
+    return [{k: v for k, v in (("kind", e.kind), ("label", e.label), ("value", e.value)) if v is not None}
+            for e in events]
+
+
+def _jsonable(value: Any) -> Any:
+    """``value`` if JSON can hold it exactly (a lesson id), else None."""
+    try:
+        return value if json.loads(json.dumps(value)) == value else None
+    except (TypeError, ValueError):
+        return None
+
+
+class RobotSession:
+    """``robot`` bound to ``folder``: every step is logged and saved before it returns.
+
+    ``views_of(views_id)`` gives back the views of an object a restarted process
+    resumes (its views are not saved, only their identity); without it a resumed
+    object cannot be learned and a restart says so in the log.
+    ``load_perceiver(path)`` reads a saved memory (default: the perceiver's class's
+    ``load``). The perceiver must have ``save(path)`` for its memory to be kept.
+    """
+
+    def __init__(self, folder: str | Path, robot: Robot, *, views_of: Callable[[str], Any] | None = None,
+                 load_perceiver: Callable[[Path], Any] | None = None):
+        self.folder = Path(folder)
+        self.robot = robot
+        self.views_of = views_of
+        self.load_perceiver = load_perceiver
+        self.folder.mkdir(parents=True, exist_ok=True)
+        self._lock = self._acquire_lock()
+        self._log = None
+        self.memory_file: str | None = None
+        self._saved_memory_version = robot.memory_version
+        self.policies = {"dialogue": policy_identity(robot.manager.policy),
+                         "threshold": policy_identity(robot.threshold_policy)}
+        self.policies_changed: dict[str, tuple[str | None, str | None]] = {}
+        try:
+            if (self.folder / STATE_FILE).exists():
+                self._restore()
+            else:
+                self._log_bytes = 0
+                self._open_log(truncate=True)
+                self._save([{"time": round(time.time(), 3), "speaker": "robot", "event": "start",
+                             "policies": self.policies}])
+        except BaseException:
+            self.release()
+            raise
+
+    # -- the robot's verbs, saved
+
+    def meet(self, views: Any, object_id: str | None = None, *, views_id: str | None = None,
+             truth: str | None = None, learn_views: Any = None) -> TurnResult:
+        """A new object (the one before is closed and logged first)."""
+        lines = self._close_lines() if self.robot.current is not None else []
+        result = self.robot.meet(views, object_id, truth=truth, learn_views=learn_views, views_id=views_id)
+        self._save(lines + self._arrival_lines(result))
+        return result
+
+    def begin(self, perception: Perception, object_id: str | None = None, *, views: Any = None,
+              views_id: str | None = None, truth: str | None = None) -> TurnResult:
+        """A new object already classified (a robot without eyes)."""
+        lines = self._close_lines() if self.robot.current is not None else []
+        result = self.robot.begin(perception, object_id, truth=truth, views=views, views_id=views_id)
+        self._save(lines + self._arrival_lines(result))
+        return result
+
+    def hear(self, tutor_input: TutorInput, *, spoken: Sequence[Act] | None = None, text: str | None = None
+             ) -> TurnResult:
+        """A tutor turn and the learner's answer. ``text`` is what to log as the tutor's words."""
+        before = self.robot.state
+        result = self.robot.hear(tutor_input, spoken=spoken)
+        words = text if text is not None else tutor_input if isinstance(tutor_input, str) else \
+            " | ".join(h[0] for h in tutor_input if isinstance(h, tuple)) or None
+        lines = [self._line("T", words, result.understood, confidence=result.confidence,
+                            cost=result.state.cost - (before.cost if before is not None else 0.0),
+                            events=[e for e in result.events if e.kind == "cost"])]
+        lines.append(self._learner_line(result, skip_cost=True))
+        self._save([line for line in lines if line is not None])
+        return result
+
+    def close(self) -> ObjectOutcome:
+        """End the current object; its outcome (and the bin's, when the bin closed) goes to the log."""
+        lines = self._close_lines()
+        self._save(lines)
+        return self._last_outcome
+
+    # -- log lines
+
+    def _line(self, speaker: str, text: str | None, acts: Sequence[Act] = (), **extra: Any) -> dict:
+        state = self.robot.state
+        line = {"time": round(time.time(), 3), "object": state.object_id if state is not None else None,
+                "speaker": speaker, "text": text, "acts": acts_to_json(tuple(acts))}
+        for key, value in extra.items():
+            if key == "events":
+                value = _event_json(value)
+                if not value:
+                    continue
+            if value is not None:
+                line[key] = value
+        return line
+
+    def _learner_line(self, result: TurnResult, skip_cost: bool = False) -> dict | None:
+        events = [e for e in result.events if not (skip_cost and e.kind == "cost")]
+        if not result.acts and not events:
+            return None
+        return self._line("L", result.text, result.acts, events=events)
+
+    def _arrival_lines(self, result: TurnResult) -> list[dict]:
+        state = result.state
+        p = state.perception
+        arrival = self._line("robot", None, event="meet", views=self.robot.current.views_id,
+                             perception={"label": p.label, "confidence": p.confidence,
+                                         "shares": {str(k): float(v) for k, v in p.shares.items()}},
+                             threshold=state.threshold)
+        learner = self._learner_line(result)
+        return [arrival] + ([learner] if learner else [])
+
+    def _close_lines(self) -> list[dict]:
+        bins_before = len(self.robot.bins)
+        object_id = self.robot.state.object_id
+        outcome = self.robot.close()
+        self._last_outcome = outcome
+        line = {"time": round(time.time(), 3), "object": object_id, "speaker": "robot", "text": None,
+                "acts": [], "event": "close", "outcome": outcome.as_dict()}
+        lines = [line]
+        if len(self.robot.bins) > bins_before:
+            lines.append({"time": round(time.time(), 3), "object": None, "speaker": "robot", "text": None,
+                          "acts": [], "event": "bin", "bin": self.robot.bins[-1].as_dict()})
+        return lines
+
+    # -- saving
+
+    def _save(self, lines: Sequence[dict]) -> None:
+        if lines:
+            data = "".join(json.dumps(line, ensure_ascii=False, allow_nan=False) + "\n" for line in lines)
+            self._log.write(data.encode("utf-8"))
+            self._log.flush()
+            os.fsync(self._log.fileno())
+            self._log_bytes += len(data.encode("utf-8"))
+        old_memory = self.memory_file
+        if self.robot.memory_version != self._saved_memory_version:
+            if self._can_save_memory():  # a new file: session.json still names the old one until step 3
+                name = f"memory-{self.robot.memory_version:06d}.npz"
+                self.robot.perceiver.save(self.folder / name)
+                self.memory_file = name
+            self._saved_memory_version = self.robot.memory_version
+        write_versioned_json(self.folder / STATE_FILE, FORMAT, VERSION, self._document())
+        if old_memory is not None and old_memory != self.memory_file:
+            (self.folder / old_memory).unlink(missing_ok=True)
+
+    def _can_save_memory(self) -> bool:
+        return self.robot.perceiver is not None and hasattr(self.robot.perceiver, "save")
+
+    def save(self) -> None:
+        """Save now (every step already did; for a caller that changed the robot directly)."""
+        self._save(())
+
+    def _document(self) -> dict:
+        robot = self.robot
+        current = robot.current
+        return {
+            "saved": round(time.time(), 3),
+            "policies": self.policies,
+            "memory": self.memory_file,
+            "memory_version": robot.memory_version,
+            "log": {"file": LOG_FILE, "bytes": self._log_bytes},
+            "robot": {
+                "threshold": robot.threshold, "bin_size": robot.bin_size, "objects": robot.objects,
+                "cost": robot.cost, "bin_opened": robot.bin_opened, "rng": robot.rng.bit_generator.state,
+                "bins": [b.as_dict() for b in robot.bins], "pending": [o.as_dict() for o in robot.pending],
+            },
+            "current": None if current is None else {
+                "state": state_to_json(current.state), "views": current.views_id, "truth": current.truth,
+                "trusted": current.trusted, "learned": current.learned, "lesson": _jsonable(current.lesson),
+                "turns": current.turns,
+            },
+        }
+
+    # -- loading
+
+    def _restore(self) -> None:
+        path = self.folder / STATE_FILE
+        try:
+            document = read_versioned_json(path, FORMAT, {VERSION})
+        except FormatError as exc:
+            raise SessionError(f"{exc}; this folder was written by another version of robot-tutor "
+                               "(or is damaged): open another folder, or move this one away") from None
+        try:
+            self._apply(document)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise SessionError(f"{path}: malformed session ({type(exc).__name__}: {exc})") from None
+
+    def _apply(self, document: dict) -> None:
+        robot = self.robot
+        saved = document["robot"]
+        if int(saved["bin_size"]) != robot.bin_size:
+            raise SessionError(f"{self.folder / STATE_FILE}: saved with bins of {saved['bin_size']}, "
+                               f"this robot counts bins of {robot.bin_size}")
+        log = self.folder / LOG_FILE
+        self._log_bytes = int(document["log"]["bytes"])
+        size = log.stat().st_size if log.exists() else 0
+        if size < self._log_bytes:
+            raise SessionError(f"{log}: shorter ({size} bytes) than the session says ({self._log_bytes})")
+        with open(log, "r+b" if log.exists() else "w+b") as fh:
+            fh.truncate(self._log_bytes)  # the lines of a step that never committed
+        self.memory_file = document["memory"]
+        for stray in self.folder.glob("memory-*.npz"):
+            if stray.name != self.memory_file:
+                stray.unlink()
+        for stray in self.folder.glob(".*.tmp"):
+            stray.unlink()
+        if self.memory_file is not None:
+            loader = self.load_perceiver or type(robot.perceiver).load
+            robot.perceiver = loader(self.folder / self.memory_file)
+        robot.memory_version = int(document["memory_version"])
+        self._saved_memory_version = robot.memory_version
+        robot.threshold = float(saved["threshold"])
+        robot.objects = int(saved["objects"])
+        robot.cost = float(saved["cost"])
+        robot.bin_opened = bool(saved["bin_opened"])
+        robot.rng.bit_generator.state = saved["rng"]
+        robot.bins = [BinRecord.from_dict(b) for b in saved["bins"]]
+        robot.pending = [ObjectOutcome.from_dict(o) for o in saved["pending"]]
+        current = document["current"]
+        notes: list[dict] = []
+        if current is None:
+            robot.current = None
+        else:
+            views = None
+            if current["views"] is not None and self.views_of is not None:
+                views = self.views_of(current["views"])
+            elif current["views"] is not None:
+                notes.append({"event": "views unavailable", "views": current["views"]})
+            robot.current = CurrentObject(state_from_json(current["state"]), views, views, current["views"],
+                                          current["truth"], bool(current["trusted"]), current["learned"],
+                                          current["lesson"], int(current["turns"]))
+        for name, identity in self.policies.items():
+            if document["policies"].get(name) != identity:
+                self.policies_changed[name] = (document["policies"].get(name), identity)
+        if self.policies_changed:
+            notes.append({"event": "policies changed",
+                          "policies": {k: {"saved": a, "now": b} for k, (a, b) in self.policies_changed.items()}})
+        self._open_log(truncate=False)
+        self._save([{"time": round(time.time(), 3), "speaker": "robot", "event": "resume", **n} for n in notes]
+                   or [{"time": round(time.time(), 3), "speaker": "robot", "event": "resume"}])
+
+    def _open_log(self, truncate: bool) -> None:
+        self._log = open(self.folder / LOG_FILE, "wb" if truncate else "ab")  # noqa: SIM115 - held open
+        _fsync_dir(self.folder)
+
+    # -- the lock
+
+    def _acquire_lock(self):
+        fh = open(self.folder / LOCK_FILE, "a+")  # noqa: SIM115 - held for the session's life
+        try:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            fh.seek(0)
+            holder = fh.read().strip() or "another process"
+            fh.close()
+            raise SessionLocked(f"{self.folder}: this robot session is in use by {holder}; "
+                                "close that program first, or open another folder") from None
+        fh.seek(0)
+        fh.truncate()
+        fh.write(f"process {os.getpid()}\n")
+        fh.flush()
+        return fh
+
+    def release(self) -> None:
+        """Let go of the folder (the saved state stays)."""
+        if self._log is not None:
+            self._log.close()
+            self._log = None
+        if self._lock is not None:
+            self._lock.close()
+            self._lock = None
+
+    def __enter__(self) -> RobotSession:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+    # -- reading
+
+    def log(self) -> list[dict]:
+        """The committed dialogue log, one dict per line."""
+        with open(self.folder / LOG_FILE, "rb") as fh:
+            data = fh.read(self._log_bytes)
+        return [json.loads(line) for line in data.decode("utf-8").splitlines() if line.strip()]

@@ -1,0 +1,125 @@
+"""A robot session saves itself after every step, survives SIGKILL, and is held by one process."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import session_driver
+from stub_perception import CentroidPerceiver
+
+from dialogue.acts import parse_acts
+from dialogue.session import SessionError, SessionLocked
+
+DRIVER = Path(session_driver.__file__)
+
+
+def comparable(log):
+    """The log without its clock and the restarts' own lines."""
+    return [{k: v for k, v in line.items() if k != "time"} for line in log if line.get("event") != "resume"]
+
+
+def summary(session):
+    robot = session.robot
+    return {"bins": [b.as_dict() for b in robot.bins], "pending": [o.as_dict() for o in robot.pending],
+            "threshold": robot.threshold, "cost": robot.cost, "objects": robot.objects,
+            "state": robot.state, "learned": robot.perceiver.learned, "memory_version": robot.memory_version}
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The whole scripted session, never interrupted."""
+    folder = tmp_path_factory.mktemp("reference")
+    with session_driver.open_session(folder) as session:
+        session_driver.drive(session)
+        return summary(session), comparable(session.log())
+
+
+def test_the_scripted_session_teaches_and_trusts(reference):
+    final, log = reference
+    assert len(final["bins"]) == 3 and final["objects"] == 12 and final["pending"] == []
+    assert sum(b["trusted"] for b in final["bins"]) > 0  # it came to trust its eyes
+    assert [line["event"] for line in log if line.get("event") == "bin"] == ["bin"] * 3
+    turns = [line for line in log if line["speaker"] in ("T", "L")]
+    assert turns and all(isinstance(line["acts"], list) for line in turns)
+    assert any(line.get("cost") == 5.0 for line in turns if line["speaker"] == "T")
+
+
+def test_a_restarted_process_continues_the_same_conversation(tmp_path, reference):
+    session = session_driver.open_session(tmp_path)
+    robot = session.robot
+    for obj in session_driver.ORDER[:5]:
+        session.meet(obj.test_views, obj.object_id, views_id=obj.object_id)
+        if not robot.state.finished:
+            session.hear(session_driver.tutor_turn(robot.state.history, obj.label))
+    middle = summary(session)
+    session.release()
+    again = session_driver.open_session(tmp_path)  # a new robot from the folder alone
+    assert summary(again) == middle
+    session_driver.drive(again)
+    assert summary(again) == reference[0]
+    assert comparable(again.log()) == reference[1]
+    again.release()
+
+
+@pytest.mark.parametrize("point, n", [("step", 3), ("step", 12), ("commit", 7), ("commit", 20),
+                                      ("replace", 5), ("replace", 16)])
+def test_a_session_killed_at_any_point_loads_and_loses_at_most_the_step_in_progress(tmp_path, reference, point, n):
+    killed = subprocess.run([sys.executable, str(DRIVER), str(tmp_path), point, str(n)], capture_output=True,
+                            text=True, timeout=120)
+    assert killed.returncode == -9, killed.stderr  # SIGKILL, mid-session
+    with session_driver.open_session(tmp_path) as session:
+        log = comparable(session.log())
+        assert log == reference[1][:len(log)]  # a prefix of the real log: no torn or invented line
+        assert not list(tmp_path.glob(".*.tmp")) and len(list(tmp_path.glob("memory-*.npz"))) <= 1
+        session_driver.drive(session)  # and it carries on to the very same end
+        assert summary(session) == reference[0]
+        assert comparable(session.log()) == reference[1]
+
+
+def test_a_second_process_is_refused(tmp_path):
+    with session_driver.open_session(tmp_path):
+        other = subprocess.run([sys.executable, "-c", (
+            "import sys; sys.path.insert(0, %r)\n"
+            "import session_driver\n"
+            "from dialogue.session import SessionLocked\n"
+            "try:\n"
+            "    session_driver.open_session(%r)\n"
+            "except SessionLocked as exc:\n"
+            "    print(exc); sys.exit(3)\n") % (str(DRIVER.parent), str(tmp_path))],
+            capture_output=True, text=True, timeout=120)
+        assert other.returncode == 3, other.stderr
+        assert "in use by process" in other.stdout
+        with pytest.raises(SessionLocked, match="in use"):
+            session_driver.open_session(tmp_path)
+    session_driver.open_session(tmp_path).release()  # free again once the first let go
+
+
+def test_a_folder_of_another_version_is_refused(tmp_path):
+    session_driver.open_session(tmp_path).release()
+    document = json.loads((tmp_path / "session.json").read_text())
+    document["version"] = 99
+    (tmp_path / "session.json").write_text(json.dumps(document))
+    with pytest.raises(SessionError, match="version 99 is not supported.*another version"):
+        session_driver.open_session(tmp_path)
+    (tmp_path / "session.json").write_text("{ not json")
+    with pytest.raises(SessionError, match="session.json:1: corrupt JSON"):
+        session_driver.open_session(tmp_path)
+
+
+def test_the_memory_is_written_only_when_it_changed(tmp_path):
+    session = session_driver.open_session(tmp_path)
+    obj = session_driver.ORDER[0]
+    session.meet(obj.test_views, obj.object_id, views_id=obj.object_id)
+    assert session.memory_file is None  # nothing learned yet
+    session.hear(parse_acts(f"inform(obj={obj.label})"))
+    first = session.memory_file
+    assert first is not None and (tmp_path / first).exists()
+    stamp = (tmp_path / first).stat().st_mtime_ns
+    session.hear(parse_acts("ack()"))  # the closing "good job": nothing new to learn
+    assert session.memory_file == first and (tmp_path / first).stat().st_mtime_ns == stamp
+    session.release()
+    assert CentroidPerceiver.load(tmp_path / first).learned == [obj.label]
