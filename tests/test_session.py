@@ -83,13 +83,13 @@ def test_a_session_killed_at_any_point_loads_and_loses_at_most_the_step_in_progr
 def test_a_second_process_is_refused(tmp_path):
     with session_driver.open_session(tmp_path):
         other = subprocess.run([sys.executable, "-c", (
-            "import sys; sys.path.insert(0, %r)\n"
+            f"import sys; sys.path.insert(0, {str(DRIVER.parent)!r})\n"
             "import session_driver\n"
             "from dialogue.session import SessionLocked\n"
             "try:\n"
-            "    session_driver.open_session(%r)\n"
+            f"    session_driver.open_session({str(tmp_path)!r})\n"
             "except SessionLocked as exc:\n"
-            "    print(exc); sys.exit(3)\n") % (str(DRIVER.parent), str(tmp_path))],
+            "    print(exc); sys.exit(3)\n")],
             capture_output=True, text=True, timeout=120)
         assert other.returncode == 3, other.stderr
         assert "in use by process" in other.stdout
