@@ -64,13 +64,19 @@ class ObjectClassifier:
             return ObjectPrediction(None, 0.0, {})
         return self.network.classify_object(views)
 
-    def learn(self, views: Any, label: str) -> None:
-        """Learn every view of an object under ``label`` (a new label is a new class)."""
+    def learn(self, views: Any, label: str, *, shuffle_seed: int | None = None) -> None:
+        """Learn every view of an object under ``label`` (a new label is a new class).
+
+        The views are shuffled by the memory's own random stream, or, given
+        ``shuffle_seed``, by a generator of that seed alone (so that a lesson's order does
+        not depend on the lessons before it: :class:`vision.eyes.Eyes` replays lessons).
+        """
         if not isinstance(label, str) or not label:
             raise ValueError(f"label must be a non-empty string, got {label!r}")
         views = np.asarray(views, dtype=np.float32)
         if views.ndim == 2 and len(views) > 1:
-            views = views[self._rng.permutation(len(views))]
+            rng = self._rng if shuffle_seed is None else np.random.default_rng(shuffle_seed)
+            views = views[rng.permutation(len(views))]
         self.network.partial_fit(views, [label] * (len(views) if views.ndim == 2 else 1))
 
     def forget(self, label: str) -> int:

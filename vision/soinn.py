@@ -956,6 +956,13 @@ class LBSOINN:
     # ------------------------------------------------------------ persistence
     def save(self, path: str | Path) -> None:
         """Write the network to ``path`` (format in the module docstring), atomically."""
+        buffer = io.BytesIO()
+        np.savez(buffer, **self.to_arrays())
+        atomic_write_bytes(path, buffer.getvalue())
+
+    def to_arrays(self) -> dict[str, np.ndarray]:
+        """The saved format's arrays (module docstring), for embedding in another archive;
+        :meth:`from_arrays` reads them back."""
         n = self._n
         edges = sorted(self._edges().items())
         meta = {
@@ -967,7 +974,7 @@ class LBSOINN:
             "bounds": self._bounds.as_list(),
             "classes": self._classes,
         }
-        arrays = {
+        return {
             "meta": np.array(json.dumps(meta, allow_nan=False)),
             "weights": self._W[:n],
             "labels": self._label[:n],
@@ -979,9 +986,12 @@ class LBSOINN:
             "won": self._won[:n],
             "edges": np.array([[i, j, age] for (i, j), age in edges], dtype=np.int64).reshape(-1, 3),
         }
-        buffer = io.BytesIO()
-        np.savez(buffer, **arrays)
-        atomic_write_bytes(path, buffer.getvalue())
+
+    @classmethod
+    def from_arrays(cls, arrays: dict[str, np.ndarray], source: str | Path = "<arrays>") -> LBSOINN:
+        """A network from :meth:`to_arrays`'s arrays, validated; problems raise FormatError
+        naming ``source`` (the file they came from)."""
+        return cls._from_arrays(Path(source), arrays)
 
     @classmethod
     def load(cls, path: str | Path) -> LBSOINN:
