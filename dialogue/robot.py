@@ -50,8 +50,8 @@ from dialogue.policies.threshold import level_rel, move_threshold, threshold_key
 from dialogue.state import InformationState, start_object
 
 __all__ = [
-    "BinRecord", "Conversation", "Exchange", "ObjectOutcome", "Robot", "converse", "prediction_correct",
-    "true_label",
+    "BinRecord", "Conversation", "CurrentObject", "Exchange", "ObjectOutcome", "Robot", "converse", "load_robot",
+    "prediction_correct", "true_label",
 ]
 
 #: The paper's settings; frozen, so one shared instance serves as every default.
@@ -378,3 +378,19 @@ def converse(robot: Robot, tutor, truth: Mapping[str, str], rng: np.random.Gener
             break  # the tutor's closing turn ("good job") after the learner's acknowledgement
     outcome = robot.close()
     return Conversation(tuple(exchanges), outcome, tuple(events), robot.config.dialogue.success_reward)
+
+
+def load_robot(perceiver: Perceiver | None, config: Config = DEFAULT_CONFIG, setting: str | None = None,
+               manager: DialogueManager | None = None, seed: int | None = None) -> Robot:
+    """The shipped robot around ``perceiver``: the shipped dialogue manager and the ``setting``'s threshold policy.
+
+    ``setting`` is FT, RT or RLT (default: ``threshold.setting``); RLT reads
+    ``policies/threshold.json``. Bins are the test protocol's (``protocol.test_bin_size``).
+    """
+    from dialogue.manager import load_manager
+    from dialogue.policies.threshold import threshold_policy
+
+    setting = setting or config.threshold.setting
+    rlt = config.paths.resolve("policies") / "threshold.json" if setting == "RLT" else None
+    return Robot(manager or load_manager(config), perceiver, threshold_policy(setting, config.threshold, rlt), config,
+                 seed=config.seed if seed is None else seed)

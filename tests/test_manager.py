@@ -133,3 +133,15 @@ def test_act_level_simulator_without_templates():
 def test_threshold_policies_start_where_their_setting_says():
     assert Robot(DialogueManager(RULES), threshold_policy=FixedThreshold(1.0)).threshold == 1.0
     assert Robot(DialogueManager(RULES), threshold_policy=RuleThreshold()).threshold == CONFIG.threshold.initial
+
+
+def test_the_shipped_robot_loads_for_every_setting():
+    from stub_perception import CentroidPerceiver
+
+    from dialogue.robot import load_robot
+
+    for setting in ("FT", "RT", "RLT"):
+        robot = load_robot(CentroidPerceiver(), CONFIG, setting)
+        assert robot.threshold == (1.0 if setting == "FT" else CONFIG.threshold.initial)
+        assert robot.meet(np.ones((2, 3))).acts == parse_acts("ask()")  # an empty memory asks
+        assert robot.hear("it's a kettle").state.taught == "kettle"
