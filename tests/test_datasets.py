@@ -224,3 +224,23 @@ def test_choose_instances_covers_every_category_and_refuses_the_impossible():
     assert len(chosen) == 7 and {c.rsplit("_", 1)[0] for c in chosen} == {"apple", "ball", "banana"}
     with pytest.raises(ValueError, match="cannot choose 19 instances"):
         choose_instances(world, 19, ["apple", "ball", "banana"], seed=0)
+
+
+def test_an_instance_rendered_on_demand_is_the_world_s_files(tiny_world):
+    """The chat renders objects as it meets them; they are the very views the world's files hold."""
+    from vision.datasets.catalogue import load_catalogue
+    from vision.datasets.synthetic import instance_views
+    from vision.preprocess import read_view
+
+    catalogue, _ = load_catalogue(TINY.catalogue)
+    category = TINY.categories[0]
+    folder = tiny_world / "rgbd-dataset" / category / f"{category}_1"
+    seen = 0
+    for video, frame, view, _ in instance_views(TINY.seed, category, catalogue.categories[category], 1,
+                                                TINY.frames, TINY.elevations):
+        stem = folder / f"{category}_1_{video}_{frame}"
+        stored = read_view(f"{stem}_crop.png", f"{stem}_depthcrop.png", f"{stem}_maskcrop.png", f"{stem}_loc.txt")
+        assert np.array_equal(stored.rgb, view.rgb) and np.array_equal(stored.depth, view.depth)
+        assert np.array_equal(stored.mask, view.mask) and stored.intrinsics == view.intrinsics
+        seen += 1
+    assert seen == TINY.frames * len(TINY.elevations)

@@ -24,6 +24,7 @@ import shutil
 import tempfile
 import time
 import zlib
+from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -42,9 +43,9 @@ from vision.datasets.catalogue import (
 )
 from vision.datasets.layout import DATASET_FOLDER, SUFFIXES, instance_name, view_stem
 from vision.datasets.render import cast, look_at, part_corners
-from vision.preprocess import KINECT
+from vision.preprocess import KINECT, RGBDView
 
-__all__ = ["ELEVATIONS", "FRAMES", "WorldSpec", "ensure_world", "generate_world", "render_view"]
+__all__ = ["ELEVATIONS", "FRAMES", "WorldSpec", "ensure_world", "generate_world", "instance_views", "render_view"]
 
 GENERATOR_VERSION = 2
 MANIFEST = "world.json"
@@ -242,13 +243,18 @@ def _encode_png(image: np.ndarray) -> bytes:
     return data.tobytes()
 
 
-def _write_instance(args: tuple[Path, int, str, CategorySpec, int, int, tuple[float, ...]]) -> int:
-    root, seed, category, spec, n, frames, elevations = args
+def instance_views(seed: int, category: str, spec: CategorySpec, n: int, frames: int = FRAMES,
+                   elevations: tuple[float, ...] = ELEVATIONS
+                   ) -> Iterator[tuple[int, int, RGBDView, tuple[int, int]]]:
+    """``(video, frame, view, (left, top))`` of one instance, in filming order, as the world's files hold them.
+
+    ``(left, top)`` is the crop's place in the 640x480 frame (the ``_loc.txt`` file).
+
+    The chat renders objects with this on demand, so it never waits for the whole world.
+    """
     rng = _instance_rng(seed, category, n)
     name = instance_name(category, n)
     model = sample_instance(name, spec, rng)
-    folder = root / category / name
-    folder.mkdir(parents=True, exist_ok=True)
     start = rng.uniform(0, 360)
     white = 1 + rng.uniform(-0.12, 0.12, 3)  # this instance's session lighting colour
     for video, elevation in enumerate(elevations, start=1):
@@ -257,12 +263,24 @@ def _write_instance(args: tuple[Path, int, str, CategorySpec, int, int, tuple[fl
             azimuth = start + (frame - 1) * 360.0 / frames + rng.normal(0, 1.5)
             rgb, depth, mask, (left, top) = render_view(model, elevation + rng.normal(0, 1.0), azimuth, rng,
                                                         distance + rng.normal(0, 0.005), white)
-            stem = folder / view_stem(name, video, frame)
-            Path(f"{stem}_{SUFFIXES['rgb']}").write_bytes(_encode_png(cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)))
-            Path(f"{stem}_{SUFFIXES['depth']}").write_bytes(_encode_png(depth))
-            Path(f"{stem}_{SUFFIXES['mask']}").write_bytes(_encode_png(mask.astype(np.uint8) * 255))
-            Path(f"{stem}_{SUFFIXES['loc']}").write_text(f"{left},{top}\n")
-    return frames * len(elevations)
+            yield video, frame, RGBDView(rgb, depth, mask, KINECT.for_crop(left, top),
+                                         name=f"{view_stem(name, video, frame)}_{SUFFIXES['rgb']}"), (left, top)
+
+
+def _write_instance(args: tuple[Path, int, str, CategorySpec, int, int, tuple[float, ...]]) -> int:
+    root, seed, category, spec, n, frames, elevations = args
+    name = instance_name(category, n)
+    folder = root / category / name
+    folder.mkdir(parents=True, exist_ok=True)
+    count = 0
+    for video, frame, view, (left, top) in instance_views(seed, category, spec, n, frames, elevations):
+        stem = folder / view_stem(name, video, frame)
+        Path(f"{stem}_{SUFFIXES['rgb']}").write_bytes(_encode_png(cv2.cvtColor(view.rgb, cv2.COLOR_RGB2BGR)))
+        Path(f"{stem}_{SUFFIXES['depth']}").write_bytes(_encode_png(view.depth))
+        Path(f"{stem}_{SUFFIXES['mask']}").write_bytes(_encode_png(view.mask.astype(np.uint8) * 255))
+        Path(f"{stem}_{SUFFIXES['loc']}").write_text(f"{left},{top}\n")
+        count += 1
+    return count
 
 
 def _plan(spec: WorldSpec) -> tuple[list[tuple[str, CategorySpec, int]], dict]:
