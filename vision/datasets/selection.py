@@ -71,12 +71,24 @@ def choose_instances(dataset: _HasInstances, k: int, categories: Sequence[str], 
     return sorted(chosen, key=rank.__getitem__)
 
 
+#: Spaces the test draws of successive folds apart (fold 0 is the seed's own draw).
+_FOLD_STRIDE = 7919
+
+
 def protocol_instances(dataset: _HasInstances, train_classes: int = 10, train_instances: int = 48,
-                       test_classes: int = 25, test_instances: int = 143, seed: int = 0
+                       test_classes: int = 25, test_instances: int = 143, seed: int = 0, fold: int = 0
                        ) -> tuple[list[str], list[str]]:
-    """The training and the test instances of the paper's experiment, with minimal overlap."""
+    """The training and the test instances of the paper's experiment, with minimal overlap.
+
+    The training draw depends on ``seed`` only; each ``fold`` is another test draw
+    (other categories and instances where the dataset has them), still avoiding the
+    training ones.
+    """
+    if fold < 0:
+        raise ValueError(f"fold must be at least 0, got {fold}")
     train_cats = choose_categories(dataset.categories, train_classes, seed)
     train = choose_instances(dataset, train_instances, train_cats, seed)
-    test_cats = choose_categories(dataset.categories, test_classes, seed + 1, avoid=train_cats)
-    test = choose_instances(dataset, test_instances, test_cats, seed + 1, avoid=train)
+    test_seed = seed + 1 + _FOLD_STRIDE * fold
+    test_cats = choose_categories(dataset.categories, test_classes, test_seed, avoid=train_cats)
+    test = choose_instances(dataset, test_instances, test_cats, test_seed, avoid=train)
     return train, test
