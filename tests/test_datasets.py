@@ -218,6 +218,18 @@ def test_protocol_sets_match_the_paper_with_no_overlap():
     assert protocol_instances(world, seed=6) != (train, test)
 
 
+def test_each_fold_draws_its_own_test_instances_against_the_same_training_set():
+    world = FakeWorld()
+    train, first = protocol_instances(world, seed=5)
+    folds = [protocol_instances(world, seed=5, fold=f) for f in range(4)]
+    assert folds[0] == (train, first)  # fold 0 is the seed's own draw
+    assert all(t == train for t, _ in folds)
+    tests = [tuple(test) for _, test in folds]
+    assert len(set(tests)) == 4 and all(len(t) == 143 and not set(t) & set(train) for t in tests)
+    with pytest.raises(ValueError, match="fold"):
+        protocol_instances(world, seed=5, fold=-1)
+
+
 def test_choose_instances_covers_every_category_and_refuses_the_impossible():
     world = FakeWorld()
     chosen = choose_instances(world, 7, ["apple", "ball", "banana"], seed=0)
