@@ -143,3 +143,41 @@ def test_a_scripted_session_gives_the_same_bins_live_in_simulation_and_in_the_ex
     assert trusted > 0 and len({b["threshold"] for b in experiment}) > 1  # the threshold moved, it trusted
     assert [b.as_dict() for b in live.bins] == experiment
     assert [b.as_dict() for b in simulated.bins] == experiment
+
+
+def test_the_robot_with_its_real_eyes_learns_what_it_is_taught():
+    """CNN features + LB-SOINN (vision.eyes.Eyes) in the live robot, on objects rendered on demand."""
+    from dialogue.robot import load_robot
+    from vision.config import FeatureConfig
+    from vision.datasets.catalogue import load_catalogue
+    from vision.datasets.synthetic import instance_views
+    from vision.eyes import Eyes
+
+    catalogue, _ = load_catalogue()
+
+    def views(category, elevation):
+        return [view for video, _, view, _ in instance_views(0, category, catalogue.categories[category], 1,
+                                                             frames=8, elevations=(30.0, 60.0))
+                if video == elevation]
+
+    eyes = Eyes(features=FeatureConfig(precision="float32"), seed=0)
+    robot = load_robot(eyes, CONFIG, "FT")  # threshold 1: it always asks, so its questions show what it knows
+    first = robot.meet(views("apple", 1), "apple_1")
+    assert first.state.label is None and first.acts == parse_acts("ask()")
+    robot.hear("it's an apple")
+    assert eyes.classes_ == ["apple"]
+    robot.meet(views("coffee_mug", 1), "coffee_mug_1")
+    robot.hear("no, that is a coffee mug")
+    assert sorted(eyes.classes_) == ["apple", "coffee_mug"]
+    taught = [robot.close().cost]
+
+    again = robot.meet(views("apple", 2), "apple_1")  # the apple again, seen from above: new views
+    assert again.state.label == "apple" and again.state.confidence > 0.5
+    assert again.acts == parse_acts("polar(obj=apple)")
+    robot.hear("yes")
+    mug = robot.meet(views("coffee_mug", 2), "coffee_mug_1")
+    assert mug.state.label == "coffee_mug"
+    robot.hear("yes, right")
+    recognised = [robot.close().cost]
+    assert [o.correct for o in robot.pending] == [False, False, True, True]
+    assert recognised[0] < taught[0] and robot.pending[2].cost < robot.pending[0].cost

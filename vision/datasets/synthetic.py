@@ -263,6 +263,7 @@ def instance_views(seed: int, category: str, spec: CategorySpec, n: int, frames:
             azimuth = start + (frame - 1) * 360.0 / frames + rng.normal(0, 1.5)
             rgb, depth, mask, (left, top) = render_view(model, elevation + rng.normal(0, 1.0), azimuth, rng,
                                                         distance + rng.normal(0, 0.005), white)
+            left, top = int(left), int(top)  # as read back from the _loc.txt file: plain ints
             yield video, frame, RGBDView(rgb, depth, mask, KINECT.for_crop(left, top),
                                          name=f"{view_stem(name, video, frame)}_{SUFFIXES['rgb']}"), (left, top)
 
