@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 
@@ -49,9 +50,16 @@ def test_features_are_extracted_and_cached(world, tmp_path):
     assert summary["computed_views"] == 2 * (3 + 2) and summary["dim"] == 1280  # 6 views: 50% + 25%
 
 
-def test_teach_then_classify_a_folder_of_views(world, tmp_path):
-    memory = tmp_path / "memory.npz"
-    _, can = teach_lime_and_can(world, memory)
+@pytest.fixture(scope="module")
+def taught(world, tmp_path_factory):
+    """A memory taught lime (lesson 0) and soda_can (lesson 1) through the CLI, once."""
+    memory = tmp_path_factory.mktemp("taught") / "memory.npz"
+    lime, can = teach_lime_and_can(world, memory)
+    return memory, lime, can
+
+
+def test_teach_then_classify_a_folder_of_views(taught):
+    memory, _, can = taught
     result = vision("classify", "--memory", memory, "--json", can)
     assert result.returncode == 0, result.stderr
     answer = json.loads(result.stdout)
@@ -79,3 +87,25 @@ def test_errors_are_one_clear_line(tmp_path, args, message):
     result = vision(*[a.format(tmp=tmp_path) for a in args])
     assert result.returncode == 2
     assert message in result.stderr and "Traceback" not in result.stderr
+
+
+
+def test_forget_a_lesson_then_a_label(taught, tmp_path, capsys):
+    """Run in this process (no CNN needed: forgetting works on the saved lessons)."""
+    from vision.__main__ import main
+
+    memory = tmp_path / "memory.npz"
+    shutil.copy(taught[0], memory)
+
+    def forget(*args):
+        code = main(["forget", "--memory", str(memory), *map(str, args)])
+        out, err = capsys.readouterr()
+        return code, json.loads(out) if code == 0 else err
+
+    code, undone = forget("--lesson", 1, "--list")
+    assert code == 0 and undone["lessons"] == [1] and undone["classes"] == ["lime"]
+    assert [x["label"] for x in undone["lessons_left"]] == ["lime"]
+    code, error = forget("--lesson", 1)
+    assert code == 2 and "no lesson 1" in error
+    code, gone = forget("lime")
+    assert code == 0 and gone["lessons"] == [0] and gone["classes"] == []

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import Any
 
 from vision.commands._common import add_feature_options, feature_config
 
@@ -16,6 +17,7 @@ def add_source_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--depth", type=Path, help="16-bit depth PNG (mm) for a single image")
     parser.add_argument("--mask", type=Path, help="object mask for a single image")
     parser.add_argument("--limit", type=int, default=30, help="at most this many views (default 30)")
+    parser.add_argument("--cache", type=Path, help="feature cache folder: images seen before skip the CNN")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -25,32 +27,44 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_feature_options(parser)
 
 
-def source_features(args: argparse.Namespace):
-    """Features (n, D) of the views named on the command line."""
-    from vision.features import FeatureExtractor
-    from vision.sources import open_source
+def source(args: argparse.Namespace) -> Any:
+    """The views named on the command line, in a form :class:`vision.eyes.Eyes` takes."""
+    if args.depth is not None or args.mask is not None:
+        from vision.sources import ImageSource
 
-    source = open_source(args.source, args.depth, args.mask)
-    views = source.views(args.limit)
-    return FeatureExtractor(feature_config(args)).features(views)
+        return ImageSource(args.source, args.depth, args.mask)
+    return args.source
+
+
+def eye_options(args: argparse.Namespace) -> dict[str, Any]:
+    if args.limit < 1:
+        raise ValueError("--limit must be at least 1")
+    return {"view_limit": args.limit, "cache": args.cache}
+
+
+def open_eyes(args: argparse.Namespace, create: bool = False):
+    """The saved memory as :class:`vision.eyes.Eyes` (a new one if ``create`` and absent)."""
+    from vision.eyes import Eyes
+
+    if args.memory.is_dir() or args.memory.is_file():
+        return Eyes.load(args.memory, feature_config(args), **eye_options(args))
+    if not create:
+        raise ValueError(f"{args.memory}: no such memory file")
+    return Eyes(features=feature_config(args), **eye_options(args))
 
 
 def run(args: argparse.Namespace) -> int:
-    from vision.classifier import ObjectClassifier
-
-    if not args.memory.is_file():
-        raise ValueError(f"{args.memory}: no such memory file")
-    memory = ObjectClassifier.load(args.memory)
-    features = source_features(args)
-    prediction = memory.classify(features)
+    eyes = open_eyes(args)
+    seen = eyes.see(source(args))
+    prediction = eyes.classify(seen)
     shares = {str(k): round(float(v), 4) for k, v in sorted(prediction.shares.items(), key=lambda kv: -kv[1])}
     if args.json:
         print(json.dumps({"label": prediction.label, "confidence": round(float(prediction.confidence), 4),
-                          "views": len(features), "shares": shares}))
+                          "views": len(seen), "shares": shares, "identity": seen.identity}))
     elif prediction.label is None:
-        print(f"I don't know anything yet ({len(features)} views seen, the memory is empty)")
+        print(f"I don't know anything yet ({len(seen)} views seen, the memory is empty)")
     else:
-        print(f"{prediction.label} ({prediction.confidence:.2f} of {len(features)} views)")
+        print(f"{prediction.label} ({prediction.confidence:.2f} of {len(seen)} views)")
         for label, share in shares.items():
             print(f"  {label:20s} {share:.2f}")
     return 0

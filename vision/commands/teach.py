@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 
 from vision.commands._common import add_feature_options
-from vision.commands.classify import add_source_arguments, source_features
+from vision.commands.classify import add_source_arguments, open_eyes, source
 
 HELP = "teach the memory an object: learn its views (image, folder or camera) under a label"
 
@@ -20,13 +20,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from vision.classifier import ObjectClassifier
-
     label = args.label.strip().lower().replace(" ", "_")
-    memory = ObjectClassifier.load(args.memory) if args.memory.exists() else ObjectClassifier()
-    features = source_features(args)
-    memory.learn(features, label)
-    memory.save(args.memory)
-    print(json.dumps({"memory": str(args.memory), "label": label, "views": len(features),
-                      "classes": [str(c) for c in memory.classes_]}))
+    eyes = open_eyes(args, create=True)
+    seen = eyes.see(source(args))
+    lesson = eyes.learn(seen, label)
+    written = eyes.save(args.memory)
+    print(json.dumps({"memory": str(written), "label": label, "lesson": lesson, "views": len(seen),
+                      "identity": seen.identity, "classes": [str(c) for c in eyes.classes_]}))
     return 0

@@ -1,0 +1,38 @@
+"""``python -m vision forget``: remove a label, or undo one lesson, in a memory file."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+HELP = "forget a label (the class and its lessons) or one lesson (--lesson N, as teach printed it)"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--memory", type=Path, required=True, help="memory file (.npz) saved by teach")
+    what = parser.add_mutually_exclusive_group(required=True)
+    what.add_argument("label", nargs="?", help="the label to forget, e.g. coffee_mug")
+    what.add_argument("--lesson", type=int, help="the id of the lesson to undo exactly (the others are replayed)")
+    parser.add_argument("--list", action="store_true", help="also print the lessons left")
+
+
+def run(args: argparse.Namespace) -> int:
+    from vision.eyes import Eyes
+
+    if not (args.memory.is_file() or args.memory.is_dir()):
+        raise ValueError(f"{args.memory}: no such memory file")
+    eyes = Eyes.load(args.memory)
+    target = args.lesson if args.lesson is not None else args.label.strip().lower().replace(" ", "_")
+    try:
+        gone = eyes.forget(target)
+    except KeyError as exc:
+        raise ValueError(f"{args.memory}: {exc.args[0]}") from None
+    written = eyes.save(args.memory)
+    out = {"memory": str(written), "forgot": target, "lessons": list(gone.lessons), "nodes_removed": gone.nodes,
+           "classes": [str(c) for c in eyes.classes_]}
+    if args.list:
+        out["lessons_left"] = [{"id": x.id, "label": x.label, "views": x.views, "identity": x.identity}
+                               for x in eyes.lessons]
+    print(json.dumps(out))
+    return 0
