@@ -24,23 +24,21 @@ from vision.soinn import LBSOINN  # noqa: E402
 #: Every check expected to fail, with the reason. (Checks that do not apply skip
 #: themselves: the array-API check needs SCIPY_ARRAY_API, the pandas ones need pandas.)
 EXPECTED_FAILURES = {
-    "check_do_not_raise_errors_in_init_or_set_params":
-        "by design, parameters are validated in __init__ and set_params (a bad robot "
-        "configuration fails when it is loaded, not at the first lesson of a dialogue); "
-        "scikit-learn recommends validating in fit",
-    "check_methods_subset_invariance":
-        "predict_proba is float32 arithmetic (oneDNN inner products, blocked by batch size, "
-        "and distances from dot products): a sample alone and in a batch agree to about 1e-6 "
-        "relative, not the check's absolute 1e-7 (it may pass by luck); "
-        "test_answers_do_not_depend_on_the_batch checks predict exactly, predict_proba to 1e-5",
+    # A bad robot configuration should fail when it is loaded, not at the first lesson of
+    # a dialogue; scikit-learn recommends validating in fit.
+    "check_do_not_raise_errors_in_init_or_set_params": "parameters are validated in __init__/set_params, by design",
+    # oneDNN blocks its float32 products by batch size, and distances come from dot
+    # products: one sample alone and in a batch agree to about 1e-6 relative, not the
+    # check's absolute 1e-7 (it may pass by luck). test_answers_do_not_depend_on_the_batch
+    # checks predict exactly and predict_proba to 1e-5.
+    "check_methods_subset_invariance": "predict_proba is float32 arithmetic: batch-invariant to ~1e-6, not 1e-7",
 }
 
-#: Only with decision="nearest".
+#: Only with decision="nearest": a sample's label is its nearest node's while predict_proba
+#: stays eq. (1)-(2), the paper's confidence (see LBSOINN's docstring), so they disagree on
+#: some samples by design.
 NEAREST_FAILURES = {
-    "check_classifiers_train":
-        "decision='nearest' labels a sample by its nearest node while predict_proba stays "
-        "eq. (1)-(2), the paper's confidence (LBSOINN's docstring), so argmax(predict_proba) "
-        "and predict differ by design on some samples",
+    "check_classifiers_train": "decision='nearest': predict is not argmax(predict_proba), by design",
 }
 
 
