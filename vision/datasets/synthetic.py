@@ -45,7 +45,10 @@ from vision.datasets.layout import DATASET_FOLDER, SUFFIXES, instance_name, view
 from vision.datasets.render import cast, look_at, part_corners
 from vision.preprocess import KINECT, RGBDView
 
-__all__ = ["ELEVATIONS", "FRAMES", "WorldSpec", "ensure_world", "generate_world", "instance_views", "render_view"]
+__all__ = [
+    "ELEVATIONS", "FRAMES", "OnDemandWorld", "WorldSpec", "ensure_world", "generate_world", "instance_views",
+    "render_view",
+]
 
 GENERATOR_VERSION = 2
 MANIFEST = "world.json"
@@ -374,3 +377,45 @@ def ensure_world(data_dir: str | Path, spec: WorldSpec = WorldSpec(), workers: i
                 generate_world(out, spec, workers, show_progress)
     return out / DATASET_FOLDER
 
+
+
+class OnDemandWorld:
+    """The embedded world's instances, each rendered only when the robot meets it (no files).
+
+    ``views(name)`` gives ``per_object`` views spread evenly over the instance's filming
+    (every elevation, around the turntable): the same pixels as the world's files.
+    """
+
+    def __init__(self, spec: WorldSpec = WorldSpec(), per_object: int = 30):
+        if per_object < 1:
+            raise ValueError(f"per_object must be at least 1, got {per_object}")
+        jobs, _ = _plan(spec)
+        self.spec = spec
+        self.per_object = per_object
+        self._jobs = {instance_name(c, n): (c, s, n) for c, s, n in jobs}
+
+    @property
+    def instances(self) -> tuple[str, ...]:
+        return tuple(self._jobs)
+
+    def category_of(self, name: str) -> str:
+        return self._job(name)[0]
+
+    def _job(self, name: str) -> tuple[str, CategorySpec, int]:
+        try:
+            return self._jobs[name]
+        except KeyError:
+            raise KeyError(f"no instance {name!r} in the embedded world (e.g. {next(iter(self._jobs))})") from None
+
+    def identity(self, name: str) -> str:
+        """A name for the views of ``name`` that a saved session can record and ask for again."""
+        self._job(name)
+        return f"synthetic-world:{GENERATOR_VERSION}:{self.spec.seed}:{name}:{self.per_object}"
+
+    def views(self, name: str) -> list[RGBDView]:
+        category, spec, n = self._job(name)
+        total = self.spec.frames * len(self.spec.elevations)
+        keep = set(np.linspace(0, total - 1, min(self.per_object, total)).round().astype(int).tolist())
+        return [view for i, (_, _, view, _) in
+                enumerate(instance_views(self.spec.seed, category, spec, n, self.spec.frames, self.spec.elevations))
+                if i in keep]
