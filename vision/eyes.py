@@ -218,7 +218,8 @@ class Eyes:
         self.memory = memory if memory is not None else ObjectClassifier(self.soinn, seed)
         self._lessons: list[Lesson] = []
         self._next_lesson = 0
-        # True while the memory is exactly the replay of the lesson log
+        # True while the lesson log holds everything the memory learned (so a replay of it
+        # is the memory without what was forgotten)
         self._replayable = keep_lessons and not self.memory.network.__sklearn_is_fitted__()
 
     # ------------------------------------------------------------------ state

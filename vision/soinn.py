@@ -332,9 +332,22 @@ class LBSOINN:
         and never learns them (48 training instances, a "lower while Acc_loc > 0.5" policy:
         4.0 wrongly trusted objects per pass against 0.2, Acc_loc 0.844 against 0.867). The
         robot's default is therefore the paper's rule; use nearest for plain classification.
-    Learned attributes: ``classes_`` (labels in order of first sight: the column order of
-    :meth:`predict_proba`), ``n_nodes_``, ``n_features_in_``, ``n_inputs_`` (inputs learned).
+    Learned attributes: ``classes_`` (the column order of :meth:`predict_proba`: sorted by
+    :meth:`fit`, in order of first sight by :meth:`partial_fit`), ``n_nodes_``,
+    ``n_features_in_``, ``n_inputs_`` (inputs learned), ``bounds_``, ``nodes_``,
+    ``node_labels_``, ``wins_``, ``alpha_``, and the methods ``edges_()`` and
+    ``densities_()``. They exist once the network has learned a sample: before, reading
+    one raises :class:`NotFittedError` (so ``hasattr`` is False), and so do
+    :meth:`predict`, :meth:`predict_proba` and :meth:`classify_object`
+    (:class:`vision.classifier.ObjectClassifier` answers "nothing known" instead).
     There is no randomness: the same inputs in the same order give the same network.
+
+    scikit-learn conventions, kept without importing scikit-learn (a development dependency
+    only): ``get_params``/``set_params``, ``sklearn.base.clone``, ``__sklearn_is_fitted__``,
+    ``__sklearn_tags__`` (imports scikit-learn, which only scikit-learn calls), ``score``,
+    ``partial_fit(X, y, classes=None)``, its input errors and messages;
+    ``tests/test_soinn_sklearn.py`` runs its estimator checks and lists the exceptions.
+    :meth:`forget_class` removes a class.
     """
 
     # True: an isolated node's threshold always from one pass over every node, no probes
