@@ -131,8 +131,11 @@ def test_act_level_simulator_without_templates():
 
 
 def test_threshold_policies_start_where_their_setting_says():
-    assert Robot(DialogueManager(RULES), threshold_policy=FixedThreshold(1.0)).threshold == 1.0
-    assert Robot(DialogueManager(RULES), threshold_policy=RuleThreshold()).threshold == CONFIG.threshold.initial
+    from dialogue.config import ThresholdConfig
+
+    config = Config(threshold=ThresholdConfig(initial=0.96, fixed=1.0))
+    assert Robot(DialogueManager(RULES), threshold_policy=FixedThreshold(1.0), config=config).threshold == 1.0
+    assert Robot(DialogueManager(RULES), threshold_policy=RuleThreshold(), config=config).threshold == 0.96
 
 
 def test_the_shipped_robot_loads_for_every_setting():
@@ -140,8 +143,11 @@ def test_the_shipped_robot_loads_for_every_setting():
 
     from dialogue.robot import load_robot
 
+    from dialogue.config import ThresholdConfig
+
+    config = Config(threshold=ThresholdConfig(initial=0.96, fixed=1.0))  # distinct, so each branch is seen
     for setting in ("FT", "RT", "RLT"):
-        robot = load_robot(CentroidPerceiver(), CONFIG, setting)
-        assert robot.threshold == (1.0 if setting == "FT" else CONFIG.threshold.initial)
+        robot = load_robot(CentroidPerceiver(), config, setting)
+        assert robot.threshold == (1.0 if setting == "FT" else 0.96)
         assert robot.meet(np.ones((2, 3))).acts == parse_acts("ask()")  # an empty memory asks
         assert robot.hear("it's a kettle").state.taught == "kettle"
