@@ -23,6 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import numpy as np  # noqa: E402
 
+from dialogue.commands.train import fresh_eyes  # noqa: E402
 from dialogue.config import load_config  # noqa: E402
 from dialogue.corpus import load_corpus  # noqa: E402
 from dialogue.envs import ThresholdEnv, WorldObject, run_threshold_episode  # noqa: E402
@@ -31,7 +32,6 @@ from dialogue.policies.control import load_dialogue_policy  # noqa: E402
 from dialogue.policies.rules import load_rules  # noqa: E402
 from dialogue.policies.threshold import threshold_policy  # noqa: E402
 from dialogue.simulator import TutorSimulator  # noqa: E402
-from vision.classifier import ObjectClassifier  # noqa: E402
 from vision.datasets import default_world, protocol_instances  # noqa: E402
 
 
@@ -73,7 +73,7 @@ def main() -> None:
         costs, accuracies, finals = [], [], []
         for fold, objects in enumerate(fold_objects):
             seed = fold + 1
-            env = ThresholdEnv(objects, lambda s: ObjectClassifier(config.soinn, seed=s), tutor,
+            env = ThresholdEnv(objects, lambda s: fresh_eyes(config, s), tutor,
                                DialogueManager(dialogue, config), config, bin_size=p.test_bin_size, seed=seed)
             bins = run_threshold_episode(env, policy=policy, seed=seed)
             costs.append(bins[-1].cumulative_cost)

@@ -3,7 +3,7 @@
 The paper's protocol (section 5): 48 instances of 10 classes drawn from the
 world, bins of 8, every instance met twice (reshuffled) per episode, each
 episode from an empty LB-SOINN. The classifier is the real one
-(:class:`vision.classifier.ObjectClassifier`) over the real CNN features of the
+(:class:`vision.eyes.Eyes`, the robot's own eyes) over the real CNN features of the
 embedded world (or of a Washington RGB-D folder, ``--dataset``); features are
 computed once and cached, but every classification and every learning step
 happens during training, so the classifier learns only what the tutor taught.
@@ -56,6 +56,17 @@ def load_training_objects(config, dataset: str | None = None, show_progress: boo
     return objects, str(world.root)
 
 
+def fresh_eyes(config, seed: int):
+    """The robot's eyes with an empty memory, for one episode over cached features.
+
+    Lessons are not kept (an episode never forgets one) and rows are learned as float32,
+    exactly the cached features.
+    """
+    from vision.eyes import Eyes
+
+    return Eyes(config.soinn, config.features, seed=seed, keep_lessons=False, lesson_dtype="float32")
+
+
 def run(args: argparse.Namespace, config) -> int:
     from pathlib import Path
 
@@ -66,7 +77,6 @@ def run(args: argparse.Namespace, config) -> int:
     from dialogue.simulator import TutorSimulator
     from dialogue.training import train_policies
     from robotio.atomic import atomic_write_text
-    from vision.classifier import ObjectClassifier
 
     episodes = config.protocol.episodes if args.episodes is None else args.episodes
     if episodes < 1:
@@ -77,9 +87,9 @@ def run(args: argparse.Namespace, config) -> int:
     objects, source = load_training_objects(config, args.dataset, args.progress)
     corpus = load_corpus(config.paths.resolve("corpora"))
     tutor = TutorSimulator.from_config(config, corpus, with_text=False)
-    def fresh_classifier(episode_seed: int) -> ObjectClassifier:
+    def fresh_classifier(episode_seed: int):
         # A new, empty memory per episode; its view-order seed comes from the episode's seed.
-        return ObjectClassifier(config.soinn, seed=episode_seed)
+        return fresh_eyes(config, episode_seed)
 
     classes = sorted({o.label for o in objects})
     print(f"train: {len(objects)} instances of {len(classes)} classes from {source}; "
