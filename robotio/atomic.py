@@ -12,13 +12,20 @@ with a clear :class:`FormatError` instead of being misread.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import tempfile
+import zipfile
 from pathlib import Path
 from typing import Any
 
-__all__ = ["FormatError", "atomic_write_bytes", "atomic_write_text", "read_versioned_json", "write_versioned_json"]
+import numpy as np
+
+__all__ = [
+    "FormatError", "atomic_write_bytes", "atomic_write_text", "file_sha256", "read_npz", "read_versioned_json",
+    "write_versioned_json",
+]
 
 
 class FormatError(ValueError):
@@ -93,3 +100,30 @@ def read_versioned_json(path: str | Path, fmt: str, supported: set[int] | frozen
             f"{p}: {fmt} version {version!r} is not supported (this build reads {sorted(supported)})"
         )
     return document
+
+
+def read_npz(path: str | Path, what: str) -> dict[str, np.ndarray]:
+    """Every array of a NumPy ``.npz`` archive, read without pickles; FormatError names the file.
+
+    ``what`` says what the file should have been ("an LB-SOINN file", "a memory file").
+    """
+    p = Path(path)
+    try:
+        archive = np.load(p, allow_pickle=False)
+        if not isinstance(archive, np.lib.npyio.NpzFile):
+            raise ValueError("a single array, not an .npz archive")
+        with archive:
+            return {key: archive[key] for key in archive.files}
+    except FileNotFoundError:
+        raise FormatError(f"{p}: file not found") from None
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        raise FormatError(f"{p}: not {what} ({exc})") from None
+
+
+def file_sha256(path: str | Path) -> str:
+    """The SHA-256 of a file's bytes (hex), read in 1 MiB blocks."""
+    digest = hashlib.sha256()
+    with Path(path).open("rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()

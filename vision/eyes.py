@@ -64,7 +64,6 @@ from __future__ import annotations
 import hashlib
 import io
 import json
-import zipfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -72,7 +71,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from robotio.atomic import FormatError, atomic_write_bytes
+from robotio.atomic import FormatError, atomic_write_bytes, file_sha256, read_npz
 from vision.classifier import ObjectClassifier, ObjectPrediction
 from vision.config import FeatureConfig, SoinnConfig
 from vision.preprocess import KINECT, Intrinsics, RGBDView, read_view
@@ -160,14 +159,6 @@ def _image_file_view(path: Path, depth: Path | None = None, mask: Path | None = 
         found = [path.with_name(f"{stem}_{s}.png") for s in ("depth", "mask")] + [None]
     d, m, loc = (f if f is not None and f.is_file() else None for f in found)
     return _FileView(path, depth if depth is not None else d, mask if mask is not None else m, loc)
-
-
-def _sha256_file(path: Path) -> str:
-    digest = hashlib.sha256()
-    with path.open("rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
 
 
 def _array_digest(digest: Any, array: np.ndarray | None) -> None:
@@ -307,7 +298,7 @@ class Eyes:
 
                 self._digests = FileDigests(self.cache / "file-digests.json")
             return self._digests.digest(path)
-        return _sha256_file(path)
+        return file_sha256(path)
 
     def _view_key(self, item: RGBDView | _FileView) -> str:
         if isinstance(item, _FileView):
@@ -473,16 +464,7 @@ class Eyes:
         """Read :meth:`save`'s file (or a plain LB-SOINN memory file); ``features`` overrides
         the saved feature settings, ``options`` are the constructor's (cache, view_limit, ...)."""
         p = cls._file(path)
-        try:
-            archive = np.load(p, allow_pickle=False)
-            if not isinstance(archive, np.lib.npyio.NpzFile):
-                raise ValueError("a single array, not an .npz archive")
-            with archive:
-                arrays = {key: archive[key] for key in archive.files}
-        except FileNotFoundError:
-            raise FormatError(f"{p}: file not found") from None
-        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
-            raise FormatError(f"{p}: not a memory file ({exc})") from None
+        arrays = read_npz(p, "a memory file")
 
         def fail(msg: str) -> FormatError:
             return FormatError(f"{p}: {msg}")

@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from robotio.atomic import file_sha256
 from vision._torch import torch  # torch with passive OpenMP waiting (see vision._torch)
 from vision.config import FeatureConfig
 from vision.preprocess import RGBDView, prepare_view
@@ -140,14 +141,6 @@ class _PooledEfficientNet(torch.nn.Module):
         return copy
 
 
-def _file_sha256(path: Path) -> str:
-    digest = hashlib.sha256()
-    with path.open("rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
-
-
 def _module_fingerprint(module: torch.nn.Module) -> str:
     """A stable name for an in-memory network: its class and every parameter/buffer value."""
     digest = hashlib.sha256(type(module).__qualname__.encode())
@@ -168,11 +161,11 @@ def backbone_identity(spec: str | Path | torch.nn.Module) -> str:
     if isinstance(spec, torch.nn.Module):
         return _module_fingerprint(spec)
     if str(spec) == DEFAULT_BACKBONE:
-        return f"{DEFAULT_BACKBONE}-{_file_sha256(_default_weights())[:16]}"
+        return f"{DEFAULT_BACKBONE}-{file_sha256(_default_weights())[:16]}"
     path = Path(spec)
     if not path.is_file():
         raise ValueError(f"backbone {str(spec)!r}: not {DEFAULT_BACKBONE!r} and no such TorchScript file")
-    return f"torchscript-{_file_sha256(path)[:16]}"
+    return f"torchscript-{file_sha256(path)[:16]}"
 
 
 def bfloat16_native() -> bool:

@@ -113,14 +113,13 @@ import json
 import math
 import sys
 import warnings
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from robotio.atomic import FormatError, atomic_write_bytes
+from robotio.atomic import FormatError, atomic_write_bytes, read_npz
 from vision import _soinn_kernel as kernel
 from vision._torch import PackedRows, products
 
@@ -1010,17 +1009,7 @@ class LBSOINN:
     def load(cls, path: str | Path) -> LBSOINN:
         """Read a network written by :meth:`save`; anything malformed raises FormatError."""
         p = Path(path)
-        try:
-            archive = np.load(p, allow_pickle=False)
-            if not isinstance(archive, np.lib.npyio.NpzFile):
-                raise ValueError("a single array, not an .npz archive")
-            with archive:
-                arrays = {key: archive[key] for key in archive.files}
-        except FileNotFoundError:
-            raise FormatError(f"{p}: file not found") from None
-        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
-            raise FormatError(f"{p}: not an LB-SOINN file ({exc})") from None
-        return cls._from_arrays(p, arrays)
+        return cls._from_arrays(p, read_npz(p, "an LB-SOINN file"))
 
     @classmethod
     def _from_arrays(cls, p: Path, arrays: dict[str, np.ndarray]) -> LBSOINN:
