@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 __all__ = [
-    "FormatError", "atomic_write_bytes", "atomic_write_text", "file_sha256", "read_npz", "read_versioned_json",
+    "FormatError", "atomic_write_bytes", "atomic_write_text", "file_sha256", "npz_header", "read_npz", "read_versioned_json",
     "write_versioned_json",
 ]
 
@@ -118,6 +118,23 @@ def read_npz(path: str | Path, what: str) -> dict[str, np.ndarray]:
         raise FormatError(f"{p}: file not found") from None
     except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
         raise FormatError(f"{p}: not {what} ({exc})") from None
+
+
+def npz_header(path: str | Path, arrays: dict[str, np.ndarray], entry: str, fmt: str, version: int) -> dict:
+    """The JSON header an ``.npz`` archive keeps under ``entry``, checked for ``fmt`` and ``version``."""
+    if entry not in arrays:
+        raise FormatError(f"{path}: no '{entry}' entry: not a {fmt} file")
+    try:
+        meta = json.loads(str(arrays[entry]))
+    except json.JSONDecodeError as exc:
+        raise FormatError(f"{path}: corrupt '{entry}' JSON ({exc.msg})") from None
+    if not isinstance(meta, dict) or meta.get("format") != fmt:
+        found = meta.get("format") if isinstance(meta, dict) else None
+        raise FormatError(f"{path}: format is {found!r}, expected {fmt!r}")
+    if meta.get("version") != version:
+        raise FormatError(f"{path}: {fmt} version {meta.get('version')!r} is not supported "
+                          f"(this build reads [{version}])")
+    return meta
 
 
 def file_sha256(path: str | Path) -> str:

@@ -71,7 +71,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from robotio.atomic import FormatError, atomic_write_bytes, file_sha256, read_npz
+from robotio.atomic import FormatError, atomic_write_bytes, file_sha256, npz_header, read_npz
 from vision.classifier import ObjectClassifier, ObjectPrediction
 from vision.config import FeatureConfig, SoinnConfig
 from vision.preprocess import KINECT, Intrinsics, RGBDView, read_view
@@ -475,14 +475,7 @@ class Eyes:
                 return cls(SoinnConfig(**network.get_params()), features, memory=ObjectClassifier(
                     SoinnConfig(**network.get_params()), options.get("seed", 0), network=network), **options)
             raise fail(f"neither a {FORMAT} nor an {SOINN_FORMAT} file (no 'eyes' entry)")
-        try:
-            meta = json.loads(str(arrays["eyes"]))
-        except json.JSONDecodeError as exc:
-            raise fail(f"corrupt 'eyes' JSON ({exc.msg})") from None
-        if not isinstance(meta, dict) or meta.get("format") != FORMAT:
-            raise fail(f"format is {meta.get('format') if isinstance(meta, dict) else None!r}, expected {FORMAT!r}")
-        if meta.get("version") != FORMAT_VERSION:
-            raise fail(f"{FORMAT} version {meta.get('version')!r} is not supported (this build reads [{FORMAT_VERSION}])")
+        meta = npz_header(p, arrays, "eyes", FORMAT, FORMAT_VERSION)
         network = LBSOINN.from_arrays({k[len("memory."):]: v for k, v in arrays.items() if k.startswith("memory.")}, p)
         seed, dtype, next_lesson = meta.get("seed"), meta.get("lesson_dtype"), meta.get("next_lesson")
         if not isinstance(seed, int) or isinstance(seed, bool):

@@ -119,7 +119,7 @@ from typing import Any
 
 import numpy as np
 
-from robotio.atomic import FormatError, atomic_write_bytes, read_npz
+from robotio.atomic import FormatError, atomic_write_bytes, npz_header, read_npz
 from vision import _soinn_kernel as kernel
 from vision._torch import PackedRows, products
 
@@ -1016,16 +1016,7 @@ class LBSOINN:
         def fail(msg: str) -> FormatError:
             return FormatError(f"{p}: {msg}")
 
-        if "meta" not in arrays:
-            raise fail("no 'meta' entry: not an LB-SOINN file")
-        try:
-            meta = json.loads(str(arrays["meta"]))
-        except json.JSONDecodeError as exc:
-            raise fail(f"corrupt meta JSON ({exc.msg})") from None
-        if not isinstance(meta, dict) or meta.get("format") != FORMAT:
-            raise fail(f"format is {meta.get('format') if isinstance(meta, dict) else None!r}, expected {FORMAT!r}")
-        if meta.get("version") != FORMAT_VERSION:
-            raise fail(f"{FORMAT} version {meta.get('version')!r} is not supported (this build reads [{FORMAT_VERSION}])")
+        meta = npz_header(p, arrays, "meta", FORMAT, FORMAT_VERSION)
         missing = [k for k in (*_ARRAYS, "meta") if k not in arrays]
         if missing:
             raise fail(f"missing arrays: {', '.join(missing)}")
