@@ -187,14 +187,19 @@ _CLOSING_ACTS = frozenset({"ack", "greet", "bye"})
 
 
 def _reopens(state: InformationState, understood: Sequence[Act]) -> bool:
-    """Does the tutor's turn go on about a finished object (anything but a plain confirmation)?"""
+    """Does the tutor's turn go on about a finished object?
+
+    Praise, greetings and the settled label said again ("yes, a lime") do not; a
+    rejection, a question, another label or a request to repeat do.
+    """
     final = state.final_label
     for act in understood:
-        if act.name not in _CLOSING_ACTS:
-            return True
         value = act.get(state.attribute)
-        if act.name == "ack" and value is not None and value != final:
-            return True
+        if act.name in _CLOSING_ACTS and (act.name != "ack" or value is None or value == final):
+            continue
+        if act.name == "inform" and value == final and len(act.slots) == 1:
+            continue
+        return True
     return False
 
 

@@ -117,7 +117,7 @@ class Lesson:
 
     id: int
     label: str
-    identity: str
+    identity: str | None  # None for a lesson not kept (no one will ask)
     rows: np.ndarray = field(repr=False)  # (views, d) in the lesson dtype
 
     @property
@@ -368,22 +368,24 @@ class Eyes:
         assert rows is not None
         return rows
 
-    def _rows(self, views: Any) -> tuple[np.ndarray, str]:
-        seen = self.see(views)
-        assert seen.identity is not None
-        return seen.rows, seen.identity
+    def _features(self, items: Features | list[RGBDView | _FileView]) -> np.ndarray:
+        """The feature rows of views already resolved by ``_items`` (no identity computed)."""
+        return items.rows if isinstance(items, Features) else self._embed(items)
 
     # ------------------------------------------------------------- the memory
     def classify(self, views: Any) -> ObjectPrediction:
         """The object's label by its views' vote: ``label`` (None while the memory is
         empty), ``confidence`` (the label's vote share) and ``shares`` per voted class."""
-        return self.memory.classify(self._rows(views)[0])
+        return self.memory.classify(self._features(self._items(views)))
 
     def learn(self, views: Any, label: str) -> int:
         """Learn the object's views under ``label``; returns the lesson's id."""
         if not isinstance(label, str) or not label:
             raise ValueError(f"label must be a non-empty string, got {label!r}")
-        rows, identity = self._rows(views)
+        items = self._items(views)
+        rows = self._features(items)
+        # the identity is recorded with a kept lesson; a lesson not kept needs none (no hashing)
+        identity = self._identity(items) if self.keep_lessons else None
         if len(rows) == 0:
             raise ValueError("no views to learn")
         self.network.validate(rows)  # NaN, feature count: refused before anything is recorded
