@@ -91,6 +91,11 @@ def test_closing_feedback_keeps_a_dialogue_closed_but_a_correction_reopens_it(ma
     assert done.finished
     praise = manager.turn(done, "good job")
     assert praise.acts == () and praise.state.finished and praise.state.cost == done.cost + 0.5
+    for same in ("yes, it's a lime", "it is a lime", "hello"):
+        again = manager.turn(done, same)
+        assert again.acts == () and again.state.finished and again.state.taught == "lime", same
+    question = manager.turn(done, "what is this?")
+    assert question.acts and question.event("cost") is None  # a question reopens the dialogue: an answer
     correction = manager.turn(done, "no, it's a lemon")
     assert correction.state.taught == "lemon" and correction.event("learned").label == "lemon"
 
