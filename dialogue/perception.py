@@ -1,9 +1,12 @@
 """The one door between dialogue and vision: what the learner sees of an object.
 
-The dialogue manager never touches images, features or the LB-SOINN. It asks a
-:class:`Perceiver` to classify an object's views and, when the tutor gave a
-label, to learn them. :class:`vision.classifier.ObjectClassifier` is the real
-perceiver; tests may pass any object with the same two methods.
+The dialogue side never touches images, features or the LB-SOINN. The robot
+(:class:`dialogue.robot.Robot`) asks a :class:`Perceiver` to classify an object's
+views and, when the tutor gave a label, to learn them. :class:`vision.eyes.Eyes`
+(CNN features + LB-SOINN) is the real perceiver; tests may pass any object with
+the same two methods. A perceiver that also has ``forget(lesson)`` lets the robot
+replace a lesson the tutor took back; one with ``save(path)`` and a ``load``
+classmethod is kept by a saved session (:mod:`dialogue.session`).
 """
 
 from __future__ import annotations
