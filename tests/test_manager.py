@@ -146,9 +146,8 @@ def test_threshold_policies_start_where_their_setting_says():
 def test_the_shipped_robot_loads_for_every_setting():
     from stub_perception import CentroidPerceiver
 
-    from dialogue.robot import load_robot
-
     from dialogue.config import ThresholdConfig
+    from dialogue.robot import load_robot
 
     config = Config(threshold=ThresholdConfig(initial=0.96, fixed=1.0))  # distinct, so each branch is seen
     for setting in ("FT", "RT", "RLT"):
