@@ -37,7 +37,7 @@ corrects it.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -47,7 +47,7 @@ from dialogue.config import Config
 from dialogue.manager import DialogueManager, Event, TurnResult, TutorInput
 from dialogue.perception import Perceiver, Perception
 from dialogue.policies.threshold import level_rel, move_threshold, threshold_key
-from dialogue.state import InformationState, start_object
+from dialogue.state import InformationState, observe_learner, start_object
 
 __all__ = [
     "BinRecord", "Conversation", "CurrentObject", "Exchange", "ObjectOutcome", "Robot", "converse", "load_robot",
@@ -278,6 +278,59 @@ class Robot:
             action = self.threshold_policy.decide(self.threshold_observation, {"accuracies": self.accuracies})
             self.move_threshold(action)
         self.bin_opened = True
+
+    # -- front-end conveniences (the chat's /undo and /state, a polite goodbye)
+
+    def answer(self, tutor_input: TutorInput, *, spoken: Sequence[Act] | None = None) -> TurnResult:
+        """The tutor's turn, as :meth:`hear`, except that a farewell ("bye", "see you") is answered
+        with the learner's goodbye instead of more about the object (the result has a ``bye`` event).
+        The object stays under discussion: a later session carries on with it."""
+        current = self._current()
+        heard = self.manager.hear(current.state, tutor_input, spoken)
+        if any(a.name == "bye" for a in heard.understood):
+            acts = (Act("bye"),)
+            text = self.manager.say(heard.state, acts)
+            state = observe_learner(heard.state, acts)
+            return self._apply(TurnResult(acts, text, state, heard.events + (Event("bye"),), heard.understood,
+                                          heard.confidence))
+        if heard.state.finished:
+            return self._apply(heard)
+        return self._apply(self.manager.respond(heard.state, events=heard.events, understood=heard.understood,
+                                                confidence=heard.confidence))
+
+    def undo(self) -> tuple[Any, str] | None:
+        """Forget the perceiver's last lesson (``(lesson id, label)``; None when there is none).
+
+        If the lesson was the current object's, that object's label is unsettled again (its
+        dialogue reopens, and closing it learns nothing) so that the tutor may teach it anew.
+        Outcomes and costs already counted stay: they are what happened.
+        """
+        lessons = getattr(self.perceiver, "lessons", None)
+        if not lessons or not hasattr(self.perceiver, "forget"):
+            return None
+        last = lessons[-1]
+        self.perceiver.forget(last.id)
+        self.memory_version += 1
+        current = self.current
+        if current is not None and current.lesson == last.id:
+            current.lesson = None
+            current.learned = None
+            current.state = replace(current.state, taught=None, finished=False, trusted=False)
+        return last.id, last.label
+
+    def summary(self) -> dict[str, Any]:
+        """What the robot knows and has done: threshold, labels, memory nodes, cost, objects, Acc_loc of recent bins."""
+        perceiver = self.perceiver
+        labels = list(getattr(perceiver, "classes_", []) or [])
+        network = getattr(perceiver, "network", None)
+        nodes = 0
+        if network is not None and getattr(network, "__sklearn_is_fitted__", lambda: False)():
+            nodes = int(network.n_nodes_)
+        return {"threshold": self.threshold, "labels": labels, "nodes": nodes, "cost": self.cost,
+                "objects": self.objects, "bins": len(self.bins), "in_bin": len(self.pending),
+                "acc_loc": [b.accuracy for b in self.bins[-5:]],
+                "lessons": len(getattr(perceiver, "lessons", ()) or ()),
+                "current": self.state.object_id if self.state is not None else None}
 
     # -- internals
 

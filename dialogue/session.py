@@ -383,3 +383,42 @@ class RobotSession:
         with open(self.folder / LOG_FILE, "rb") as fh:
             data = fh.read(self._log_bytes)
         return [json.loads(line) for line in data.decode("utf-8").splitlines() if line.strip()]
+
+    # -- front-end steps (the chat's): a polite goodbye, /undo, the log since a mark
+
+    def answer(self, tutor_input: TutorInput, *, spoken: Sequence[Act] | None = None, text: str | None = None
+               ) -> TurnResult:
+        """A tutor turn as :meth:`hear`, with a farewell answered by the learner's goodbye
+        (:meth:`dialogue.robot.Robot.answer`); logged and saved the same way."""
+        before = self.robot.state
+        result = self.robot.answer(tutor_input, spoken=spoken)
+        words = text if text is not None else tutor_input if isinstance(tutor_input, str) else None
+        lines = [self._line("T", words, result.understood, confidence=result.confidence,
+                            cost=result.state.cost - (before.cost if before is not None else 0.0),
+                            events=[e for e in result.events if e.kind == "cost"]),
+                 self._learner_line(result, skip_cost=True)]
+        self._save([line for line in lines if line is not None])
+        return result
+
+    def undo(self) -> tuple[Any, str] | None:
+        """Forget the last lesson (:meth:`dialogue.robot.Robot.undo`): the memory file and the log
+        (an ``undo`` line naming the lesson and its label) change in one committed step."""
+        undone = self.robot.undo()
+        if undone is not None:
+            lesson, label = undone
+            self._save([{"time": round(time.time(), 3), "object": self.robot.state.object_id if self.robot.state
+                         else None, "speaker": "robot", "text": None, "acts": [], "event": "undo",
+                         "lesson": _jsonable(lesson), "label": label}])
+        return undone
+
+    @property
+    def log_bytes(self) -> int:
+        """The committed length of the log: a mark for :meth:`log_since`."""
+        return self._log_bytes
+
+    def log_since(self, mark: int) -> list[dict]:
+        """The committed log lines written after ``mark`` (a :attr:`log_bytes` taken earlier)."""
+        with open(self.folder / LOG_FILE, "rb") as fh:
+            fh.seek(mark)
+            data = fh.read(self._log_bytes - mark)
+        return [json.loads(line) for line in data.decode("utf-8").splitlines() if line.strip()]

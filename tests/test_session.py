@@ -123,3 +123,61 @@ def test_the_memory_is_written_only_when_it_changed(tmp_path):
     assert session.memory_file == first and (tmp_path / first).stat().st_mtime_ns == stamp
     session.release()
     assert CentroidPerceiver.load(tmp_path / first).learned == [obj.label]
+
+
+# -- the front end's steps: a polite goodbye, /undo, the log since a mark (the chat uses them)
+
+def _eyes_session(folder):
+    import numpy as np
+
+    from dialogue.config import Config
+    from dialogue.robot import load_robot
+    from dialogue.session import RobotSession
+    from vision.eyes import Eyes
+
+    rng = np.random.default_rng(0)
+    views = {name: (rng.normal(0, 0.05, (6, 16)) + centre).astype(np.float32)
+             for name, centre in (("apple_1", np.eye(16)[0]), ("lime_1", np.eye(16)[5]))}
+    robot = load_robot(Eyes(seed=0), Config(), "FT")
+    session = RobotSession(folder, robot, views_of=lambda name: views[name], load_perceiver=Eyes.load)
+    return session, views
+
+
+def test_bye_is_answered_with_a_goodbye_and_the_object_stays_open(tmp_path):
+    session, views = _eyes_session(tmp_path)
+    with session:
+        session.meet(views["apple_1"], "apple_1", views_id="apple_1")
+        mark = session.log_bytes
+        result = session.answer("bye")
+        assert [a.name for a in result.acts] == ["bye"] and result.event("bye") is not None
+        assert result.text and "?" not in result.text
+        assert [line["speaker"] for line in session.log_since(mark)] == ["T", "L"]
+        assert session.log_since(session.log_bytes) == []
+    again, _ = _eyes_session(tmp_path)
+    with again:
+        assert again.robot.state.object_id == "apple_1" and not again.robot.state.finished
+        answered = again.answer("it's an apple")  # and any other turn is the plain dialogue
+        assert answered.event("learned") is not None and again.robot.perceiver.classes_ == ["apple"]
+
+
+def test_undo_forgets_the_last_lesson_in_the_memory_file_and_the_log(tmp_path):
+    session, views = _eyes_session(tmp_path)
+    with session:
+        session.meet(views["apple_1"], "apple_1", views_id="apple_1")
+        session.answer("this is an apple")
+        session.meet(views["lime_1"], "lime_1", views_id="lime_1")
+        session.answer("a lime")
+        assert session.robot.perceiver.classes_ == ["apple", "lime"]
+        assert session.undo() == (1, "lime")
+        state = session.robot.state
+        assert state.taught is None and not state.finished  # the current object may be taught anew
+        assert session.robot.summary()["labels"] == ["apple"]
+        undo = [line for line in session.log() if line.get("event") == "undo"]
+        assert undo == [{**undo[0], "lesson": 1, "label": "lime", "object": "lime_1"}]
+    again, _ = _eyes_session(tmp_path)  # a new process: the memory file says the same
+    with again:
+        assert again.robot.perceiver.classes_ == ["apple"]
+        outcome = again.close()
+        assert outcome.learned is None  # closing the reopened object learned nothing
+        assert again.undo() == (0, "apple") and again.undo() is None
+        assert again.robot.summary()["labels"] == [] and again.robot.summary()["objects"] == 2
