@@ -23,7 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import numpy as np  # noqa: E402
 
-from dialogue.commands.train import fresh_eyes  # noqa: E402
+from dialogue.training import fresh_eyes  # noqa: E402
 from dialogue.config import load_config  # noqa: E402
 from dialogue.corpus import load_corpus  # noqa: E402
 from dialogue.envs import ThresholdEnv, WorldObject, run_threshold_episode  # noqa: E402

@@ -26,7 +26,19 @@ from dialogue.policies.sarsa import QTable, Sarsa
 from dialogue.policies.threshold import THRESHOLD_ACTIONS
 from robotio.progress import progress
 
-__all__ = ["EpisodeSummary", "TrainingResult", "sarsa_episode", "train_dialogue_policy", "train_policies"]
+__all__ = ["EpisodeSummary", "TrainingResult", "fresh_eyes", "sarsa_episode", "train_dialogue_policy",
+           "train_policies"]
+
+
+def fresh_eyes(config: Config, seed: int):
+    """The robot's eyes with an empty memory, for one episode over cached features.
+
+    Lessons are not kept (an episode never forgets one) and rows are learned as float32,
+    exactly the cached features.
+    """
+    from vision.eyes import Eyes
+
+    return Eyes(config.soinn, config.features, seed=seed, keep_lessons=False, lesson_dtype="float32")
 
 
 def sarsa_episode(env, learner: Sarsa, options: Mapping[str, Any] | None = None, masked: bool = True) -> float:

@@ -103,13 +103,15 @@ def test_vision_never_imports_dialogue(root):
 
 #: The dialogue side's layers, bottom to top: a module imports only from its own layer or below.
 DIALOGUE_LAYERS = [
-    {"dialogue.acts", "dialogue.config", "dialogue.perception", "dialogue.cost", "dialogue.nlu", "dialogue.corpus"},
+    {"dialogue.acts", "dialogue.config", "dialogue.perception", "dialogue.cost", "dialogue.nlu", "dialogue.corpus",
+     "dialogue.significance"},
     {"dialogue.state", "dialogue.nlg", "dialogue.simulator"},
     {"dialogue.policies"},
     {"dialogue.manager"},
     {"dialogue.robot"},
     {"dialogue.envs", "dialogue.session"},
     {"dialogue.training"},
+    {"dialogue.experiment"},
     {"dialogue.commands", "dialogue.__main__", "dialogue"},
 ]
 

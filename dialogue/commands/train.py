@@ -56,17 +56,6 @@ def load_training_objects(config, dataset: str | None = None, show_progress: boo
     return objects, str(world.root)
 
 
-def fresh_eyes(config, seed: int):
-    """The robot's eyes with an empty memory, for one episode over cached features.
-
-    Lessons are not kept (an episode never forgets one) and rows are learned as float32,
-    exactly the cached features.
-    """
-    from vision.eyes import Eyes
-
-    return Eyes(config.soinn, config.features, seed=seed, keep_lessons=False, lesson_dtype="float32")
-
-
 def run(args: argparse.Namespace, config) -> int:
     from pathlib import Path
 
@@ -75,7 +64,7 @@ def run(args: argparse.Namespace, config) -> int:
     from dialogue.policies.sarsa import save_q_table
     from dialogue.policies.threshold import THRESHOLD_FEATURES, THRESHOLD_MDP
     from dialogue.simulator import TutorSimulator
-    from dialogue.training import train_policies
+    from dialogue.training import fresh_eyes, train_policies
     from robotio.atomic import atomic_write_text
 
     episodes = config.protocol.episodes if args.episodes is None else args.episodes
