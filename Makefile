@@ -19,7 +19,7 @@ install: $(STAMP)
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check --upgrade pip
-	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[server,asr,dev]'
+	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[server,asr,ray,dev]'
 	touch $(STAMP)
 
 lint: $(STAMP)
