@@ -1,205 +1,200 @@
-"""Terminal chat: you are the tutor of the robot, which looks at the embedded world's objects.
+"""Terminal chat: the robot looks at objects one at a time, and you are its tutor.
 
-The robot meets one object at a time (rendered on demand from the embedded world,
-30 views), classifies it with its eyes (CNN features + LB-SOINN), and either
-trusts itself or talks: it asks, guesses, says it does not know. You answer in
-free text ("it's a coffee mug", "no, that's a lime", "yes"). It learns an
-object's views as soon as the label is settled, and its threshold moves with the
-shipped RLT policy at every bin. Everything it learns and every turn is saved to
-the session folder (``paths.memory``, ``memory/``) after each turn, so the next
-``python chat.py`` carries on where this one stopped.
+The robot meets an object (the embedded world's, rendered on demand; or a Washington RGB-D
+folder, your own images, a camera), classifies its views with its eyes (CNN features +
+LB-SOINN) and either trusts itself and moves on, or talks: it asks, guesses, or says it does
+not know. You answer in free text ("it's a coffee mug", "no, that's a lime", "yes"). It learns
+an object's views as soon as the label is settled, and its threshold moves with the shipped RLT
+policy at every bin. Everything is saved to the memory folder after every turn, so the next
+``python chat.py`` carries on where this one stopped, mid-dialogue included.
 
-Commands: an empty line moves on once the robot is done with an object (or trusts
-it); ``/next`` moves on at any time; ``/stop`` (or end of input, or "bye") ends.
-With standard input not a terminal, lines are read from the pipe; with no input
-at all (or ``--demo``), the simulated tutor plays the tutor for a few objects.
+On a terminal: the scene of the paper's Figure 3 (labels known, a map of the world with the
+robot, the dialogue and the object's images). On a pipe: plain text, one robot turn per line
+prefixed ``L:``, tutor lines read one at a time as they arrive; ``--jsonl``: one JSON object
+per turn. With no input at all (or ``--demo``), the simulated tutor teaches a few objects.
 
-All the dialogue happens in :class:`dialogue.session.RobotSession`; this file
-only picks the next object, reads your lines and prints the robot's.
+Commands: /help /next /show PATH [DEPTH] /state /undo /save /quit; "bye" ends politely.
+The front end is the ``chatui`` package; all the dialogue happens in
+:class:`dialogue.session.RobotSession` over :class:`dialogue.robot.Robot`.
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
 DEMO_OBJECTS = 4
 
 
-def _build(args: argparse.Namespace):
-    """The session (robot + folder) and the world it looks at."""
-    import numpy as np
-
-    from dialogue.config import load_config
-    from dialogue.robot import load_robot
-    from dialogue.session import RobotSession
-    from vision.datasets.synthetic import OnDemandWorld, WorldSpec
-    from vision.eyes import Eyes
-
-    config = load_config(args.config)
-    folder = Path(args.session) if args.session else config.paths.resolve("memory")
-    if args.new and folder.exists():
-        kept = folder.with_name(f"{folder.name}.{time.strftime('%Y%m%d-%H%M%S')}")
-        folder.rename(kept)
-        print(f"[the previous session was kept in {kept}]")
-    world = OnDemandWorld(WorldSpec(seed=config.dataset.world_seed), per_object=args.views)
-    if args.objects:
-        order = [name.strip() for name in args.objects.split(",") if name.strip()]
-        for name in order:
-            world.category_of(name)  # a clear error for an unknown instance
-    else:
-        instances = list(world.instances)
-        order = [instances[i] for i in np.random.default_rng(config.seed).permutation(len(instances))]
-    by_identity = {world.identity(name): name for name in order}
-
-    def load_eyes(path):
-        return Eyes.load(path, config.features)
-
-    eyes = Eyes(config.soinn, config.features, seed=config.seed)
-    robot = load_robot(eyes, config, args.setting)
-    session = RobotSession(folder, robot, views_of=lambda views_id: world.views(by_identity[views_id]),
-                           load_perceiver=load_eyes)
-    return session, world, order, folder
+def build_parser() -> argparse.ArgumentParser:
+    """The chat's options (another front end may add its own to this parser)."""
+    parser = argparse.ArgumentParser(prog="python chat.py", description=__doc__.splitlines()[0],
+                                     epilog="commands in the chat: /help /next /show PATH [DEPTH] /state /undo "
+                                            "/save /quit; \"bye\" ends politely")
+    parser.add_argument("--memory", "--session", dest="memory", metavar="DIR",
+                        help="the robot's memory folder (default: the config's paths.memory, memory/)")
+    parser.add_argument("--fresh", "--new", dest="fresh", action="store_true",
+                        help="start a new robot in that folder (the old one is kept aside; asks first on a terminal)")
+    parser.add_argument("--world", metavar="WHERE",
+                        help="what the robot looks at: the embedded world (default), a Washington RGB-D folder, "
+                             "a folder of images (each image or sub-folder is one object), or camera:N")
+    parser.add_argument("--objects", metavar="NAMES", help="the objects to show, in order, e.g. apple_1,coffee_mug_2 "
+                        "(default: the whole world, shuffled by --seed)")
+    parser.add_argument("--views", type=int, default=30, help="views per object (default 30)")
+    parser.add_argument("--setting", choices=("FT", "RT", "RLT"), help="threshold policy (default: the config's)")
+    parser.add_argument("--policy", metavar="JSON", help="dialogue policy file (default: policies/dialogue.json)")
+    parser.add_argument("--config", metavar="YAML", help="configuration file")
+    parser.add_argument("--seed", type=int, help="seed of the tour's order and of the robot (default: the config's)")
+    parser.add_argument("--jsonl", action="store_true", help="print one JSON object per turn instead of text")
+    parser.add_argument("--demo", action="store_true", help="the simulated tutor teaches a few objects")
+    return parser
 
 
-def _status(session, order: Sequence[str]) -> str:
-    robot = session.robot
-    return (f"[object {robot.objects} of {len(order)} | threshold {robot.threshold:.2f} | "
-            f"cost so far {robot.cost:g} | knows {len(robot.perceiver.classes_)} label(s)]")
+def _holder(folder: Path) -> str | None:
+    """Who holds the memory folder's lock (None: nobody)."""
+    import fcntl
+
+    lock = folder / "lock"
+    if not lock.exists():
+        return None
+    with open(lock) as fh:
+        try:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return fh.read().strip() or "another process"
+    return None
 
 
-def _say(result) -> None:
-    if result.acts:
-        print(f"L: {result.text or '(listens)'}", flush=True)
-
-
-def _meet_next(session, world, order: Sequence[str]) -> bool:
-    """Show the robot the next object; False when the tour is over."""
-    robot = session.robot
-    if robot.objects >= len(order):
-        return False
-    name = order[robot.objects]
-    started = time.perf_counter()
-    result = session.meet(world.views(name), name, views_id=world.identity(name))
-    print(_status(session, order) + f"  ({time.perf_counter() - started:.1f} s to look)")
-    state = result.state
-    if state.trusted:
-        print(f"[classified: {state.label} ({state.confidence:.2f} > {state.threshold:.2f}): trusted, no question"
-              " - an empty line moves on, or correct me]", flush=True)
-    _say(result)
+def _fresh(folder: Path, interactive: bool, say) -> bool:
+    """Put an existing robot aside; False when you said no."""
+    if not (folder / "session.json").exists():
+        return True
+    holder = _holder(folder)
+    if holder is not None:
+        raise RuntimeError(f"{folder}: this robot session is in use by {holder}; close that program first")
+    if interactive:
+        answer = input(f"{folder} holds a robot already. Start a new one (the old one is kept aside)? [y/N] ")
+        if answer.strip().lower() not in ("y", "yes"):
+            return False
+    kept = folder.with_name(f"{folder.name}.{time.strftime('%Y%m%d-%H%M%S')}")
+    folder.rename(kept)
+    say(f"the previous robot was kept in {kept}")
     return True
 
 
-def _lines(interactive: bool) -> Iterator[str]:
-    while True:
-        try:
-            yield input("T: ")
-        except EOFError:
-            print()
-            return
-
-
-def _converse(session, world, order: Sequence[str], lines: Iterator[str], echo: bool) -> None:
-    robot = session.robot
-    if robot.current is None or robot.state.finished:
-        if robot.current is not None:
-            session.close()
-        if not _meet_next(session, world, order):
-            print("[every object has been met]")
-            return
-    else:
-        print(_status(session, order) + f"  (carrying on with {robot.state.object_id})")
-        said = [line for line in session.log() if line.get("speaker") == "L" and line.get("text")]
-        if said:
-            print(f"L: {said[-1]['text']}", flush=True)
-    for line in lines:
-        text = line.strip()
-        if echo:
-            print(f"T: {text}")
-        if text in ("/stop", "/quit"):
-            break
-        done = robot.state.finished
-        if text == "/next" or (not text and done):
-            if not _meet_next(session, world, order):
-                print("[every object has been met]")
-                break
-            continue
-        result = session.hear(text)
-        _say(result)
-        if any(a.name == "bye" for a in result.understood):
-            break
-        if result.state.finished and not result.acts and done:
-            # the tutor's closing words ("good job") after the robot was done: on to the next object
-            if not _meet_next(session, world, order):
-                print("[every object has been met]")
-                break
-    if robot.current is not None:
-        session.close()
-
-
-def _demo(session, world, order: Sequence[str]) -> None:
-    """The simulated tutor (the n-gram model, speaking through its templates) teaches a few objects."""
+def _order(world, args, seed: int) -> list[str]:
     import numpy as np
 
-    from dialogue.simulator import TutorSimulator
-
-    tutor = TutorSimulator.from_config(session.robot.config)
-    rng = np.random.default_rng(0)
-    robot = session.robot
-    print("[demo: the simulated tutor plays the tutor]")
-    if robot.current is not None:
-        session.close()
-    for _ in range(DEMO_OBJECTS):
-        if not _meet_next(session, world, order):
-            break
-        truth = {"obj": world.category_of(robot.state.object_id)}
-        while not robot.state.trusted:
-            meant, text, _ = tutor.respond(robot.state.history, truth, rng)
-            print(f"T: {text or '(says nothing)'}")
-            result = session.hear(text, spoken=meant)
-            _say(result)
-            if robot.state.finished and not result.acts:
-                break
-            if robot.current.turns >= robot.config.dialogue.max_turns:
-                break
-        session.close()
+    if args.objects:
+        order = [name.strip() for name in args.objects.split(",") if name.strip()]
+        unknown = [n for n in order if n not in world.instances]
+        if unknown:
+            raise KeyError(f"no object {', '.join(unknown)} in {world.description} (e.g. {world.instances[0]})")
+        return order
+    instances = list(world.instances)
+    if world.kind == "camera":
+        return instances
+    return [instances[i] for i in np.random.default_rng(seed).permutation(len(instances))]
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--demo", action="store_true", help="the simulated tutor teaches a few objects")
-    parser.add_argument("--session", metavar="DIR", help="session folder (default: paths.memory, memory/)")
-    parser.add_argument("--new", action="store_true", help="start a new session (the old folder is kept aside)")
-    parser.add_argument("--objects", metavar="NAMES", help="the objects to show, e.g. apple_1,coffee_mug_2 "
-                        "(default: the whole embedded world, shuffled)")
-    parser.add_argument("--setting", choices=("FT", "RT", "RLT"), help="threshold policy (default: the config's)")
-    parser.add_argument("--views", type=int, default=30, help="views per object (default 30)")
-    parser.add_argument("--config", metavar="YAML", help="configuration file")
-    args = parser.parse_args(argv)
-    from dialogue.session import SessionError
+    args = build_parser().parse_args(argv)
+    started = time.perf_counter()
+    stdin_open = sys.stdin is not None and not sys.stdin.closed
+    interactive = stdin_open and sys.stdin.isatty() and sys.stdout.isatty() and not args.jsonl and not args.demo
+
+    from chatui.app import Chat, JsonlOutput, PlainOutput, run_piped
+
+    if interactive:
+        from chatui.terminal import TerminalOutput
+
+        output = TerminalOutput()
+    else:
+        output = JsonlOutput() if args.jsonl else PlainOutput()
+
+    def fail(message: str) -> int:
+        print(f"chat: {message}", file=sys.stderr)
+        return 2
+
+    from dialogue.config import load_config
+    from robotio import YamlError
 
     try:
-        session, world, order, folder = _build(args)
-    except (SessionError, KeyError, ValueError) as exc:
-        print(f"chat: {exc}", file=sys.stderr)
-        return 2
+        config = load_config(args.config)
+    except (YamlError, OSError) as exc:
+        return fail(str(exc))
+    if args.seed is not None:
+        config = config.model_copy(update={"seed": args.seed})
+    folder = Path(args.memory).expanduser() if args.memory else config.paths.resolve("memory")
+    say = output.info if not interactive else (lambda text: print(f"[{text}]", flush=True))
+    try:
+        if args.fresh and not _fresh(folder, interactive, say):
+            return 1
+    except RuntimeError as exc:
+        return fail(str(exc))
+
+    from chatui.worlds import Looker, open_world, warm_memory
+    from dialogue.session import RobotSession, SessionError
+
+    try:
+        world = open_world(args.world, seed=config.dataset.world_seed, per_object=args.views,
+                           data=config.paths.resolve("data"), dataset_config=config.dataset)
+        order = _order(world, args, config.seed)
+    except (KeyError, ValueError, OSError) as exc:
+        return fail(str(exc).strip('"'))
+    say(f"memory: {folder} | world: {world.description}")
+
+    from dialogue.manager import load_manager
+    from dialogue.robot import load_robot
+    from vision.eyes import Eyes
+
+    seer = Eyes(config.soinn, config.features, seed=config.seed, cache=config.paths.resolve("cache"),
+                view_limit=args.views)
+    looker = Looker(seer, warm=lambda: warm_memory(config.soinn))
+    chat = Chat(world, order, looker, output, folder=folder)
+    robot = load_robot(Eyes(config.soinn, config.features, seed=config.seed), config, args.setting,
+                       manager=load_manager(config, args.policy) if args.policy else None)
+    try:
+        session = RobotSession(folder, robot, views_of=chat.views_of,
+                               load_perceiver=lambda path: Eyes.load(path, config.features))
+    except (SessionError, ValueError, OSError) as exc:
+        looker.close()
+        return fail(str(exc))
+    chat.attach(session)
+
+    def terminate(signum, frame):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, terminate)
+    code = 0
     with session:
-        stdin_open = sys.stdin is not None and not sys.stdin.closed
-        piped = [] if args.demo or not stdin_open or sys.stdin.isatty() else list(sys.stdin)
-        if stdin_open and not args.demo and sys.stdin.isatty():
-            print("You are the tutor. Answer the robot in your own words; /next, /stop.")
-            _converse(session, world, order, _lines(interactive=True), echo=False)
-        elif any(line.strip() for line in piped):
-            _converse(session, world, order, (line.rstrip("\n") for line in piped), echo=True)
-        else:
-            _demo(session, world, order)
-        robot = session.robot
-        print(f"[session saved in {folder}: {robot.objects} object(s) met, tutoring cost {robot.cost:g}, "
-              f"labels known: {', '.join(robot.perceiver.classes_) or 'none'}]")
-    return 0
+        try:
+            if interactive:
+                from chatui.terminal import run_interactive
+
+                run_interactive(chat, output, folder / "history")
+            elif args.demo or not stdin_open:
+                chat.start()
+                chat.demo(DEMO_OBJECTS)
+            else:
+                run_piped(chat, sys.stdin)
+        except KeyboardInterrupt:
+            chat.leave()
+        except (OSError, ValueError) as exc:  # a photo or camera that cannot be read, a closed pipe
+            chat.leave()
+            code = fail(str(exc))
+        finally:
+            looker.close()
+        if not interactive:
+            robot = session.robot
+            labels = ", ".join(getattr(robot.perceiver, "classes_", [])) or "none"
+            say(f"session saved in {folder}: {robot.objects} object(s) met, tutoring cost {robot.cost:g}, "
+                f"labels known: {labels}; {time.perf_counter() - started:.1f} s")
+    return code
 
 
 if __name__ == "__main__":
