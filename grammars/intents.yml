@@ -11,6 +11,11 @@
 # cover its whole sentence; `start: true` - it must start the sentence; `after: [acts]` - only
 # when the other speaker's previous turn had one of these acts; `labels: known` - unknown
 # words are not a label here; `labels: after_question` - only right after a question or guess.
+# `family` names a group of intents; `python -m dialogue validate` reports how many patterns and
+# corpus turns each family has. Act forms beyond name() / name({value}) / name(attr={attr}):
+# ack(attr={attr}) / reject(attr={attr}) - a verdict on the value the other speaker guessed for
+# that attribute ("the colour is right"); ask(attr={value}) - a question about the attribute of
+# the value phrase ("is it red or green?" asks for the colour).
 version: 1
 intents:
   # ------------------------------------------------------------------ teaching: inform
@@ -40,9 +45,20 @@ intents:
       - (it is|this is|that is) {value} (this time|now|instead)
       - it is {value} in (colour|color)
       - (its|the) (colour|color|shape) is {value}
+      - (and|so|now|then) (its|the) (colour|color|shape) is {value}
+      - "[(and|so|now|then)] (its|the) (colour|color|shape) of (it|this|that|the object|the thing) [(one|object|thing|item)] is {value}"
+      - (it|this|that) has (the|a) (colour|color|shape) [of] {value}
+      - (it|this|that) has {value} (colour|color|shape)
       - the answer is {value}
       - (learn|remember) (this|that|it) [is] [as] {value}
       - this one {value}
+  # "it's known as a triangle": the frame names the value; "known" is never a label.
+  - acts: inform({value})
+    family: not_labels
+    patterns:
+      - (this|that|it) [(one|thing|object|item)] (is|was) [(also|usually|commonly|generally|often|sometimes|normally)] (known|referred to) as {value}
+      - (its|the) (colour|color|shape|name) is [(usually|commonly|generally|often)] (known|referred to) as {value}
+      - (we|people|you|i) (know|refer to) (it|this|that) as {value}
   - acts: inform({value})
     whole: true
     patterns:
@@ -84,10 +100,33 @@ intents:
     whole: true
     patterns:
       - (it is|that is|you are|it was|it does|you did|this is it)
+  # Said alone, these confirm whatever came before, even when nothing did; "okay" opening a
+  # longer turn ("OK. This is a bell pepper.") is a discourse marker.
+  - acts: ack()
+    alone: true
+    family: bare_feedback
+    patterns:
+      - (okay|all right|alright)
+  - acts: ack()
+    whole: true
+    family: bare_feedback
+    patterns:
+      - (right|yay|yippee|hooray|woohoo|cool|super|sweet|awesome|nice|great|good|lovely|close enough)
+  - acts: ack()
+    family: bare_feedback
+    patterns:
+      - (yay|yippee|hooray|woohoo|close enough)
+  # "okay and it's a cylinder", "right, and the shape is round": feedback, then teaching.
+  - acts: ack(); inform({value})
+    start: true
+    family: teaching_after_feedback
+    patterns:
+      - (okay|all right|right) [,] and (it|this|that) (is|has) [(the|a)] [(colour|color|shape)] {value}
+      - (okay|all right|right) [,] and (its|the) (colour|color|shape) is {value}
   # "okay", "right" confirm what was just said; opening a turn they are discourse markers
   # ("right, so this is a mug").
   - acts: ack()
-    after: [inform, polar, ack, reject, dont_know, ask, repeat]
+    after: [inform, polar, reject, dont_know, ask, repeat]
     patterns:
       - (okay|all right|right)
   - acts: ack()
@@ -108,13 +147,17 @@ intents:
       - (sorry|afraid) not
       - (i am afraid|unfortunately) (not|no|that is wrong|you are wrong)
       - (nice|good) try
-      - (guess|try) again
       - (that is|it is) a (no|wrong guess)
       - of course not
   - acts: reject()
     whole: true
     patterns:
       - not [(it|that|this|this one|that one)]
+  # "nearly", "close": part of the guess is wrong (per attribute, when the turn says which).
+  - acts: reject()
+    family: attribute_feedback
+    patterns:
+      - (nearly|almost|close|half right|partly right|partially right|nearly right|almost right|so close|very close|close but no|not exactly|half of it)
   - acts: reject({value})
     patterns:
       - (it|this|that) (is not|is no|was not|can not be|could not be) [(really|actually|exactly)] {value}
@@ -127,6 +170,27 @@ intents:
       - "{value} (is wrong|is not right|is incorrect|is not correct|is not it)"
       - (no|nope) [(it|this|that)] (is not|was not|is no) [(really|actually|exactly)] {value}
       - (that|it) is (wrong|not right) (it|this|that) is not {value}
+      - (its|the) (colour|color|shape) (is not|was not) [(really|actually|exactly)] {value}
+
+  # ------------------------------------------------------------------ verdicts per attribute
+  # After "is it a red square?": "the colour is right" is ack(color=red), "wrong shape"
+  # reject(shape=square) (the guessed value; a bare act when nothing was guessed).
+  - acts: ack(attr={attr})
+    family: attribute_feedback
+    patterns:
+      - (the|its|your) {attr} is (right|correct|fine|good|okay|spot on|perfect|true|ok)
+      - (the|its|your) {attr} (right|correct|fine|good|okay|yes)
+      - (right|correct|good|the right|the correct|same) {attr}
+      - "{attr} (right|correct|yes|is right|is correct|fine|good|okay|ok|is fine|is good)"
+      - you (got|have) the {attr} (right|correct)
+  - acts: reject(attr={attr})
+    family: attribute_feedback
+    patterns:
+      - (the|its|your) {attr} is (wrong|not right|not correct|incorrect|off|not|false|not it)
+      - (the|its|your) {attr} (wrong|no|not|not right|is not)
+      - (wrong|incorrect|the wrong|bad|not the right) {attr}
+      - "{attr} (wrong|no|not|is wrong|is not|is not right|incorrect|is incorrect)"
+      - you (got|have) the {attr} wrong
 
   # ------------------------------------------------------------------ questions: ask
   - acts: ask()
@@ -161,6 +225,24 @@ intents:
       - what is this called again
       - what could (it|this) be
       - what (do|did) i show you
+  - acts: ask()
+    family: object_questions
+    patterns:
+      - what (can|could) you see [(here|now|there)]
+      - what would you call (it|this|that) [(one|object|thing|item)]
+  - acts: ask()
+    start: true
+    family: object_questions
+    patterns:
+      - (know|recognise|recognize) (this|that|it) [(one|object|thing|item)]
+  - acts: ask()
+    whole: true
+    family: object_questions
+    patterns:
+      - "[(and|so|okay|then)] [now] (this|that) [(one|object|thing|item)] [now]"
+      - (this|that) (one|object|thing|item) (is|is called|called)
+      - this is called
+      - "[(and|so|okay)] (what|how) about (this|that|these|those) [(one|object|thing|item)] [now]"
   - acts: ask(attr={attr})
     patterns:
       - what {attr} (is|are|was) (it|this|that|they) [{any}]
@@ -175,11 +257,39 @@ intents:
       - what {attr} do you (think|see|say) [(it is|this is)]
       - how about [(its|the)] {attr}
   - acts: ask(attr={attr})
+    family: attribute_questions
+    patterns:
+      - (what|which) {attr} would you (say|call) (it|this|that) [(one|object|thing|item)] [(is|has)]
+      - (any idea|do you know|can you tell me|could you tell me|tell me|guess) (what|which) {attr} (it|this|that) [(one|object|thing|item)] (is|has)
+      - (do|can|could|would) you (know|tell me|say|name|guess|see) (its|the|what) {attr} of (it|this|that) [(one|object|thing|item)]
+      - (do|can|could|would) you (name|guess|see) (its|the|what) {attr}
+      - (name|guess|tell me) (its|the) {attr}
+      - how would you describe (its|the) {attr}
+      - (what|which) (kind|sort|type) of {attr} (is|does) (it|this|that) [have]
+      - what {attr} (is|does) (it|this|that) (one|object|thing|item) [have]
+      - (now|and|so|okay) (tell me|what is) (its|the) {attr}
+      - (and|so|okay|then) what {attr} [(is it|is this|now)]
+      - (its|the) {attr} is what
+      - what is the {attr} of (it|this|that) [(one|object|thing|item)]
+  - acts: ask(attr={attr})
     whole: true
     patterns:
       - what {attr}
       - (its|the) {attr}
       - and [(its|the)] {attr}
+  - acts: ask(attr={attr})
+    whole: true
+    family: attribute_questions
+    patterns:
+      - "{attr}"
+      - (its|the) {attr} [of (it|this|that) [(one|object|thing|item)]] [is]
+  # An either-or question asks for the attribute: "is it a lime or a lemon?" is ask().
+  - acts: ask(attr={value})
+    family: questions_not_teaching
+    patterns:
+      - (is|was|are) (this|that|it|these|those) [(one|object|thing)] {value} or {any}
+      - which (is it|one is it|is this|one) [,] {value} or {any}
+      - (is|was) (its|the) {attr} {value} or {any}
 
   # ------------------------------------------------------------------ guesses: polar
   - acts: polar({value})
@@ -201,6 +311,11 @@ intents:
       - (would|could|should) you say (it|this|that) is {value}
       - is (its|the) {attr} {value}
       - (is it|is this) {value} in (colour|color)
+  - acts: polar({value})
+    family: questions_not_teaching
+    patterns:
+      - (can|do|could) you see (a|an|the|my|any) {value}
+      - do you think (it is|this is|that is) {value}
 
   # ------------------------------------------------------------------ dont_know
   - acts: dont_know()
@@ -238,6 +353,23 @@ intents:
       - i (could not|can not) (hear|understand) (you|that|it)
       - (what|sorry) (did you|was that)
       - again please
+  # Inviting another go: "once more?", "try the shape again" (repeat has no slots).
+  - acts: repeat()
+    family: repeat_requests
+    patterns:
+      - (try|guess|go) (again|once more|one more time)
+      - (have|give it|take|make) (another|a second) (try|go|guess|shot)
+      - another (try|go|guess|shot)
+      - (try|guess|have another go at|have a go at|give) (the|its) {attr} (again|once more|one more time|another try|another go|another guess)
+      - (have another go|have a go|another go|another try|another guess) at (the|its) {attr}
+      - (do|would) you (want|like) to (try|guess|have another go|have another try|go) [(again|once more|one more time)]
+      - (want|like) to (try|guess) [(the|its) {attr}] (again|once more|one more time)
+      - (could|can|would) you (try|guess) again
+  - acts: repeat()
+    whole: true
+    family: repeat_requests
+    patterns:
+      - (once again|again|once more|one more time|repeat|what|huh|come again|say what|repeat that)
 
   # ------------------------------------------------------------------ greet / bye
   - acts: greet()

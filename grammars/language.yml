@@ -57,7 +57,7 @@ contractions:
   "tho": though
 
 # Hesitations and discourse noise: dropped wherever they occur ("um it's uh a lemon").
-fillers: [um, umm, uh, uhh, uhm, er, err, erm, ehm, hmm, hm, mm, mmm, ah, ahh, eh, oh, ooh, huh,
+fillers: [um, umm, uh, uhh, uhm, er, err, erm, ehm, hmm, hm, mm, mmm, ah, ahh, eh, oh, ooh,
           oops, look, so, hey robot, robot, buddy, mate, please, actually, basically, honestly,
           just, then, really, i mean, let me see, let me think, sorry, listen, okay so, ok so]
 
@@ -81,7 +81,7 @@ stop_words: [and, or, but, is, are, was, were, be, been, it, this, that, not, no
              good, great, well, done, job, perfect, exactly, indeed, hello, hi, bye, goodbye,
              thanks, thank, idea, sure, called, named, got, see, is, let, us, fine, nice,
              excellent, brilliant, awesome, wonderful, fantastic, cool, lovely, problem, worries,
-             mind, enough]
+             mind, enough, yup, yay, known]
 
 # Fuzzy matching of typos and ASR errors to vocabulary forms (optimal string alignment
 # distance: one edit, or swapping two neighbouring letters, costs 1).
@@ -89,7 +89,10 @@ fuzzy:
   min_length: 5          # shorter words are never corrected ("cap", "pear" stay as said)
   max_edits: 1           # for words of min_length .. long_length-1 letters
   long_length: 8
-  max_edits_long: 2      # for forms of long_length letters or more ("stapeler" -> "stapler")
+  max_edits_long: 2      # for words of long_length letters or more ("stapeler" -> "stapler")
+  # Spellings that sound alike, rewritten in the word and the forms for a second comparison
+  # within the same edits: "flashlite" is 3 edits from "flashlight" but sounds the same.
+  sounds_like: {ight: ite, ph: f, ck: k}
   # Ordinary words one edit away from a form: never corrected to it.
   never: [union, melon, demon, lemonade, caps, plates, plater, poster, roller, torch's, limes,
           pearl, tomb, tower, power, mango, pitch, platter, bawl, water, later, taper, paper,
@@ -105,6 +108,21 @@ fuzzy:
 # after "what is this?" the answer "kettle" is inform(obj=kettle).
 labels_after: [ask, dont_know, polar, reject]
 
+# What may become a new label of an open attribute ("this is a kettle"): every word must
+# match `word` (letters only, at least two) and be no stop word, no determiner and none of
+# `never` (words of a naming frame or a hedge, not nouns: "it's known as", "it is still").
+new_labels:
+  word: "[a-z]{2,}"
+  never: [known, still, also, even, only, once, more, most, less, much, many, time, times, another,
+          other, same, such, now, ever, never, always, almost, nearly, half, close, like, kind, sort,
+          type, try, go, shot, guess, again, what, very, quite, yay, yup, ok, okey, okay, nope, yep,
+          right, wrong, correct, incorrect, true, false, here, there, thing, things, stuff, something,
+          anything, nothing, them, none, "null", undefined]
+
+# The other speaker's acts whose values are a guess that feedback on an attribute refers to:
+# after "is it a red square?", "the colour is right" is ack(color=red).
+guess_acts: [polar]
+
 # Acts of one turn that combine, in order (see README): a bare act absorbs the same act
 # with values ("no. it's not a shampoo" is reject(obj=shampoo)); two acts of one kind with
 # different attributes join ("it's white. and round" is one inform); and these pairs fuse,
@@ -112,4 +130,9 @@ labels_after: [ask, dont_know, polar, reject]
 combine:
   # "yes, it's an apple" after a guess, "okay, apple" after being told: ack(obj=apple).
   # Not after a question: "that's fine, it's a comb" after "I don't know" teaches.
-  - {first: ack, then: inform, into: ack, after: [polar, inform, ack]}
+  - {first: ack, then: inform, into: ack, after: [polar, inform]}
+  # After the other speaker's acknowledgement only an echo fuses ("okay, a banana" - "yes, a
+  # banana"); "good, and the colour is green" teaches something new: ack(); inform(color=green).
+  - {first: ack, then: inform, into: ack, after: [ack], echo: true}
+  # "no, try again": the rejection says it; the invitation to guess again adds nothing.
+  - {first: reject, then: repeat, into: reject}

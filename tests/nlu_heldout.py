@@ -211,7 +211,7 @@ HELDOUT = [
     ("ask()", "I'm not sure", "dont_know()"),
     ("ask()", "I have no idea what it is", "dont_know()"),
     ("ask(attr=color)", "I don't know the colour", "dont_know(attr=color)"),
-    ("", "sorry, what?", ""),
+    ("", "sorry, what?", "repeat()"),  # issue 14: a repeat request (was: nothing)
     ("", "can you repeat that?", "repeat()"),
     ("", "say that again please", "repeat()"),
     ("", "pardon?", "repeat()"),
@@ -416,7 +416,7 @@ HELDOUT = [
     ('ask(attr=color)', 'white', 'inform(color=white)'),
     ('ask(attr=shape)', "it's a round one", 'inform(shape=round)'),
     ('ask(attr=shape)', 'rectangular', 'inform(shape=rectangular)'),
-    ('', "it's a red and white mug", 'inform(obj=coffee_mug, color=red)'),
+    ('', "it's a red and white mug", 'inform(color=red); inform(obj=coffee_mug, color=white)'),  # issue 14: both colours
     ('ask()', "i really don't know", 'dont_know()'),
     ('ask()', 'no idea sorry', 'dont_know()'),
     ('ask()', "i can't remember", 'dont_know()'),

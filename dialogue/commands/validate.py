@@ -132,7 +132,7 @@ def validate_all(grammars: Path, templates: Path, corpora: Path) -> Report:
         for signature, entries in nlg.templates.items():
             for template in entries:
                 report.templates += 1
-                acts = sample_acts(signature, sample)
+                acts = _rejected_differ(sample_acts(signature, sample), nlu)
                 if acts == sample_acts("listen()", sample):
                     continue
                 text = nlg.fill(template.text, acts)
@@ -152,6 +152,24 @@ def validate_all(grammars: Path, templates: Path, corpora: Path) -> Report:
                     report.problems.append((dialogue.source, turn.line,
                         f"{speaker} acts {act_signature(turn.acts)} have no template in {path.name}"))
     return _sorted(report)
+
+
+def _rejected_differ(acts: tuple, nlu) -> tuple:
+    """A sample correction rejects another value than it teaches ("not a pear, it's an apple"):
+    rejecting the value a turn teaches is only a choice of words, which the NLU drops."""
+    from dialogue.acts import Act
+
+    taught = {pair for act in acts if act.name == "inform" for pair in act.slots}
+    if not taught:
+        return acts
+    out = []
+    for act in acts:
+        if act.name == "reject" and any(pair in taught for pair in act.slots):
+            slots = tuple((k, next((x for x in nlu.values(k) if x != v), v)) if (k, v) in taught else (k, v)
+                          for k, v in act.slots)
+            act = Act(act.name, slots)
+        out.append(act)
+    return tuple(out)
 
 
 def _unordered(acts: Sequence) -> list:

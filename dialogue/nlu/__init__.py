@@ -35,7 +35,7 @@ from pathlib import Path
 from dialogue.acts import ACT_SLOT_RULES, Act
 from dialogue.nlu.combine import Combiner
 from dialogue.nlu.grammar import Grammar, Problem, attribute_order, read_grammar
-from dialogue.nlu.matcher import Matcher
+from dialogue.nlu.matcher import Matcher, TurnNotes
 from dialogue.nlu.text import Cleaner
 from dialogue.nlu.vocabulary import Vocabulary
 
@@ -96,16 +96,27 @@ class NLU:
 
     def parse(self, text: str | bytes, context: Sequence[Act] = ()) -> tuple[Act, ...]:
         """The acts of one utterance, given the other speaker's previous acts."""
-        text = _as_text(text)
-        context = tuple(context)
+        return self._parse(_as_text(text), tuple(context), None)
+
+    def explain(self, text: str | bytes, context: Sequence[Act] = ()) -> tuple[tuple[Act, ...], list]:
+        """The acts of one utterance and the matches that made them: ``[(intent, matched words), ...]``."""
+        trace: list = []
+        return self._parse(_as_text(text), tuple(context), trace), trace
+
+    def _parse(self, text: str, context: tuple[Act, ...], trace: list | None) -> tuple[Act, ...]:
         context_attributes = self._context_attributes(context)
-        labels_after_question = any(a.name in self.grammar.language.labels_after for a in context)
+        language = self.grammar.language
+        labels_after_question = any(a.name in language.labels_after for a in context)
+        guess = {k: v for a in context if a.name in language.guess_acts for k, v in a.slots}
         acts: list[Act] = []
         taken: set[str] = set()
-        for sentence in self._cleaner.sentences(text):
+        notes = TurnNotes()
+        sentences = self._cleaner.sentences(text)
+        alone = len(sentences) == 1
+        for sentence in sentences:
             acts.extend(self._matcher.sentence_acts(sentence, context, context_attributes, labels_after_question,
-                                                    taken))
-        return self._combiner.combine(acts, context)
+                                                    taken, guess, trace, alone, notes))
+        return self._combiner.combine(self._combiner.settle(acts, guess, notes.verdicts, notes.words), context)
 
     def parse_nbest(self, hyps: Sequence[tuple[str, float | None]], context: Sequence[Act] = ()) -> Interpretation:
         """One interpretation of ASR hypotheses (best first), each with a confidence in [0, 1] or None.

@@ -86,7 +86,14 @@ class _FuzzyEntry(StrictModel):
     max_edits: int = Field(1, ge=0)
     long_length: int = Field(8, ge=1)
     max_edits_long: int = Field(2, ge=0)
+    sounds_like: dict[str, str] = Field(default_factory=dict, description="spellings that sound alike, rewritten "
+                                        "in both the word and the forms before a second comparison ('ight': 'ite')")
     never: list[str] = Field(default_factory=list)
+
+
+class _LabelsEntry(StrictModel):
+    word: str = Field("[a-z]{2,}", description="regular expression every word of a new label must match")
+    never: list[str] = Field(default_factory=list, description="words that are never (part of) a new label")
 
 
 class _CombineEntry(StrictModel):
@@ -94,6 +101,7 @@ class _CombineEntry(StrictModel):
     then: str
     into: str
     after: list[str] | None = Field(None, description="only when the other speaker's last turn had one of these acts")
+    echo: bool = Field(False, description="only when the second act's values are ones the other speaker just said")
 
 
 class _LanguageFile(StrictModel):
@@ -105,6 +113,9 @@ class _LanguageFile(StrictModel):
     stop_words: list[str] = Field(default_factory=list)
     fuzzy: _FuzzyEntry = _FuzzyEntry()
     labels_after: list[str] = Field(default_factory=list)
+    new_labels: _LabelsEntry = _LabelsEntry()
+    guess_acts: list[str] = Field(default_factory=list, description="the other speaker's acts whose values are a "
+                                  "guess that feedback ('the colour is right') refers to")
     combine: list[_CombineEntry] = Field(default_factory=list)
     max_value_words: int = Field(5, ge=1, le=12, description="longest value phrase, in words")
     max_label_words: int = Field(3, ge=1, description="longest unknown label, in words")
@@ -114,9 +125,11 @@ class _IntentEntry(StrictModel):
     acts: str
     patterns: list[str] = Field(min_length=1)
     whole: bool = False
+    alone: bool = Field(False, description="the pattern must be the whole utterance (one sentence, all of it)")
     start: bool = False
     after: list[str] | None = Field(None, description="only after the other speaker used one of these acts")
     labels: Literal["always", "known", "after_question"] = "always"
+    family: str | None = Field(None, description="a name grouping intents, reported by validate")
 
 
 class _IntentsFile(StrictModel):
@@ -148,7 +161,10 @@ class Language:
     stop_words: frozenset[str]
     fuzzy: _FuzzyEntry
     labels_after: frozenset[str]
-    combine: tuple[tuple[str, str, str, frozenset[str] | None], ...]  # first, then, into, after
+    label_word: re.Pattern[str]
+    never_labels: frozenset[str]
+    guess_acts: frozenset[str]
+    combine: tuple[tuple[str, str, str, frozenset[str] | None, bool], ...]  # first, then, into, after, echo
     max_value_words: int
     max_label_words: int
 
@@ -159,7 +175,11 @@ class ActSpec:
 
     name: str
     values_from: str | None = None  # pattern slot whose value phrase fills the act ({value})
-    attr_from: str | None = None  # pattern slot naming the attribute ({attr})
+    # ask/dont_know: the pattern slot naming the attribute ({attr}), or a value slot whose
+    # value's attribute is meant ("is it red or green?": ask(attr={value}));
+    # ack/reject: {attr}, the attribute whose value the other speaker guessed
+    # ("the colour is right": ack(attr={attr}) is ack(color=<the guessed colour>)).
+    attr_from: str | None = None
 
 
 @dataclass(frozen=True)
@@ -171,6 +191,8 @@ class Intent:
     after: frozenset[str] | None
     labels: str
     line: int
+    family: str | None = None
+    alone: bool = False
 
 
 @dataclass
@@ -204,7 +226,9 @@ def _parse_act_specs(text: str) -> tuple[ActSpec, ...]:
         rule = ACT_SLOT_RULES[name]
         if values_from and rule not in ("values", "values+"):
             raise ValueError(f"{name} takes no attribute=value slots")
-        if attr_from and rule != "attr":
+        if attr_from and rule == "values" and attr_from != "attr":
+            raise ValueError(f"{name}(attr={{...}}) takes the guessed value of an attribute: write {name}(attr={{attr}})")
+        if attr_from and rule not in ("attr", "values"):
             raise ValueError(f"{name} takes no attr= slot")
         if rule == "values+" and not values_from:
             raise ValueError(f"{name} needs a value slot, e.g. {name}({{value}})")
@@ -277,6 +301,14 @@ def _language_from(lang: _LanguageFile, node, path: str, problems: list[Problem]
     for act in lang.labels_after:
         if act not in ACT_TYPES:
             problems.append((path, line_of(node, ["labels_after"]), f"labels_after: unknown dialogue act {act!r}"))
+    for act in lang.guess_acts:
+        if act not in ACT_TYPES:
+            problems.append((path, line_of(node, ["guess_acts"]), f"guess_acts: unknown dialogue act {act!r}"))
+    try:
+        label_word = re.compile(lang.new_labels.word)
+    except re.error as exc:
+        problems.append((path, line_of(node, ["new_labels", "word"]), f"new_labels.word: not a regular expression: {exc}"))
+        label_word = re.compile("[a-z]{2,}")
     for index, rule in enumerate(lang.combine):
         for act in (rule.first, rule.then, rule.into, *(rule.after or ())):
             if act not in ACT_TYPES:
@@ -291,7 +323,10 @@ def _language_from(lang: _LanguageFile, node, path: str, problems: list[Problem]
         stop_words=frozenset(words_of(w) for w in lang.stop_words),
         fuzzy=lang.fuzzy,
         labels_after=frozenset(lang.labels_after),
-        combine=tuple((r.first, r.then, r.into, frozenset(r.after) if r.after is not None else None)
+        label_word=label_word,
+        never_labels=frozenset(words_of(w) for w in lang.new_labels.never),
+        guess_acts=frozenset(lang.guess_acts),
+        combine=tuple((r.first, r.then, r.into, frozenset(r.after) if r.after is not None else None, r.echo)
                       for r in lang.combine),
         max_value_words=lang.max_value_words,
         max_label_words=lang.max_label_words,
@@ -374,7 +409,8 @@ def _intents_from(document: _IntentsFile, node, path: str, problems: list[Proble
                 problems.append((path, line_of(node, [*where, "after"]), f"intents.{index}.after: unknown "
                                  f"dialogue act {act!r}"))
         after = frozenset(entry.after) if entry.after is not None else None
-        intents.append(Intent(specs, tuple(patterns), entry.whole, entry.start, after, entry.labels, line))
+        intents.append(Intent(specs, tuple(patterns), entry.whole or entry.alone, entry.start, after, entry.labels,
+                              line, entry.family, entry.alone))
     return intents
 
 

@@ -8,6 +8,7 @@ Syntax, in the spirit of OpenDial's templates and JSGF::
     {value}      a value phrase of any attribute; {obj}, {color}, ... of that attribute
     {attr}       the name of an attribute ("colour", "shape")
     {any}        a few words that are matched and ignored ("what colour is [the] {any}")
+    ,            a comma (a value phrase never starts with one: "which is it [,] {value} or {any}")
 
 A cleaned sentence is ``" w1 w2 ..."``: every word is preceded by a space, so a
 compiled pattern is a sequence of ``" word"`` pieces and optional pieces nest
@@ -130,6 +131,8 @@ class PatternCompiler:
             raise PatternError(f"pattern {state.text!r}: unmatched {token!r}")
         if token.startswith("{"):
             return self._slot(state, token[1:-1])
+        if token == ",":
+            return " ,", {","}, False, 0
         if not _WORD.match(token):
             raise PatternError(f"pattern {state.text!r}: {token!r} is not a lower-case word")
         # A comma may come before any fixed word: "this is a shampoo, right".

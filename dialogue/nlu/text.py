@@ -4,7 +4,12 @@ What the patterns see is fixed here, once: lower case; sentences split at
 ``. ? ! ;`` and ``:``; commas kept as a word of their own (a soft boundary
 that value phrases do not cross), other marks dropped; contractions expanded
 (``it's`` -> ``it is``); fillers dropped (``um``, ``uh``); a word said twice in a
-row said once ("it's a a lemon"). Every sentence comes out as a string of words,
+row said once ("it's a a lemon"). Accents and other combining marks go after
+Unicode case folding, so "LİME" is "lime" and "café" "cafe". A word glued to a
+markup or symbol character ("%s", "{label}", "<unk>", an emoji) is not a word a
+person said: it becomes the placeholder ``#``, which no pattern and no form
+contains and no label may be, and is dropped at either end of a sentence.
+Every sentence comes out as a string of words,
 each preceded by one space (``" it is a lemon"``), the form the compiled
 patterns match at word starts.
 
@@ -24,7 +29,12 @@ _SENTENCE_BREAK = re.compile(r"[.?!;:\n\r]+")
 # A word: letters/digits, with inner apostrophes or hyphens ("it's", "ball-shaped"); or a
 # comma, kept as a soft boundary: a value phrase never runs across one ("not a bowl, a
 # plate"), while patterns step over it ("this is a shampoo, right?").
-_WORD = re.compile(r"[^\W_]+(?:['\-][^\W_]+)*|,")
+_WORD = re.compile(r"[^\W_]+(?:['\-][^\W_]+)*|,|#")
+#: Text made only of these characters needs no markup check (the common case, kept fast).
+_PLAIN = re.compile(r"[a-z0-9\s.,?!;:'\"()\-/&+_]*\Z")
+#: Punctuation that separates words; any other punctuation or symbol marks its chunk as markup.
+_SEPARATORS = frozenset(".,?!;:'\"()-/&+_\u2026\u2013\u2014\u00ab\u00bb\u201c\u201d")
+JUNK = "#"
 _QUOTES = str.maketrans({"\u2019": "'", "\u2018": "'", "\u02bc": "'", "`": "'", "\u2010": "-", "\u2011": "-"})
 
 
@@ -63,19 +73,41 @@ class Cleaner:
                 continue
             if out and out[-1] == word:
                 continue  # stutter: "a a lemon"
-            if word == "," and not out:
-                continue
             out.append(word)
-        if out and out[-1] == ",":
+        while out and out[-1] in (",", JUNK):
             out.pop()
+        while out and out[0] in (",", JUNK):
+            out.pop(0)
         return out
 
     def sentences(self, text: str) -> list[str]:
         """Cleaned sentences, each ``" w1 w2 ..."``; empty sentences are left out."""
         text = unicodedata.normalize("NFKC", text).translate(_QUOTES).lower()
+        if not _PLAIN.match(text):
+            text = _mark_markup(_strip_marks(text))
         result = []
         for part in _SENTENCE_BREAK.split(text):
             words = self.words(part)
             if words:
                 result.append(" " + " ".join(words))
         return result
+
+
+def _strip_marks(text: str) -> str:
+    """Combining marks removed: "li\u0307me" (from "LİME") is "lime", "café" is "cafe"."""
+    if text.isascii():
+        return text
+    decomposed = unicodedata.normalize("NFD", text)
+    return unicodedata.normalize("NFC", "".join(c for c in decomposed if not unicodedata.combining(c)))
+
+
+def _is_markup(char: str) -> bool:
+    if char.isalnum() or char.isspace() or char in _SEPARATORS:
+        return False
+    return unicodedata.category(char)[0] in "PSC"
+
+
+def _mark_markup(text: str) -> str:
+    """Each whitespace-separated chunk holding a markup or symbol character becomes ``#``."""
+    chunks = text.split()
+    return " ".join(JUNK if any(_is_markup(c) for c in chunk) else chunk for chunk in chunks)

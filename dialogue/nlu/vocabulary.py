@@ -13,7 +13,9 @@ A value phrase is what a pattern's ``{value}`` captured ("a can of soda",
    be safe and not on the grammar's list of ordinary words;
 5. if words are left at the end of the phrase and no category was found, they
    are a new label of an open attribute ("a red kettle" -> obj=kettle, color=red),
-   when the caller allows labels.
+   when the caller allows labels and every word looks like a noun's: it matches
+   ``new_labels.word`` (letters only, two or more), and is no stop word,
+   determiner or ``new_labels.never`` word ("it's known as", "it is still").
 
 A form of several attributes ("orange") is the adjective when a noun follows
 ("an orange ball", "an orange one"); else it takes the attribute the context is
@@ -42,19 +44,27 @@ class Vocabulary:
         self._language = language
         self._forms: dict[str, list[tuple[str, str]]] = {}  # form -> [(attribute, value)]
         self._fuzzy_choices: dict[str, list[str]] = {a: [] for a in attributes}  # attribute -> forms
+        self._sounds = tuple(sorted(language.fuzzy.sounds_like.items(), key=lambda kv: -len(kv[0])))
         for name, attribute in attributes.items():
             for value, forms in attribute.values.items():
                 for form in forms:
                     self._forms.setdefault(form, []).append((name, value))
                     self._fuzzy_choices[name].append(form)
         self._longest_form = max((len(f.split()) for f in self._forms), default=1)
+        # attribute -> (forms as they sound, the form each stands for)
+        self._sound_choices: dict[str, tuple[list[str], list[str]]] = {}
+        for name, forms in self._fuzzy_choices.items():
+            sounded = [(self._sound(f), f) for f in forms]
+            self._sound_choices[name] = ([s for s, _ in sounded], [f for _, f in sounded])
         self._determiners = [tuple(d.split()) for d in language.determiners]
         self._dropped = set(language.empty_words)
         for attribute in attributes.values():
             self._dropped.update(n for n in attribute.names if " " not in n)
         self._never_fuzzy = frozenset(language.fuzzy.never) | language.stop_words
         self._open = tuple(a for a, attr in attributes.items() if attr.open)
-        self._label_ok = frozenset(language.stop_words)
+        self._not_label = (frozenset(language.stop_words) | language.never_labels
+                           | {d for d in language.determiners if " " not in d})
+        self._label_word = language.label_word
 
     # ------------------------------------------------------------------ lookups
 
@@ -184,7 +194,14 @@ class Vocabulary:
                     i += 1
         return remaining
 
+    def _sound(self, text: str) -> str:
+        for spelling, sound in self._sounds:
+            text = text.replace(spelling, sound)
+        return text
+
     def _closest(self, text: str, allowed: Sequence[str], found: dict[str, str], edits: int) -> str | None:
+        """The nearest form within ``edits``; failing that, the nearest as spelled by sound
+        ("flashlite" and "flashlight" both sound "flashlite")."""
         best, best_distance = None, edits + 1
         for attribute in allowed:
             if attribute in found:
@@ -194,6 +211,16 @@ class Vocabulary:
             # Ties go to the earlier attribute: deterministic.
             if hit is not None and hit[1] < best_distance:
                 best, best_distance = hit[0], hit[1]
+        if best is not None or not self._sounds:
+            return best
+        sounded = self._sound(text)
+        for attribute in allowed:
+            if attribute in found:
+                continue
+            choices, forms = self._sound_choices[attribute]
+            hit = process.extractOne(sounded, choices, scorer=OSA.distance, score_cutoff=edits)
+            if hit is not None and hit[1] < best_distance:
+                best, best_distance = forms[hit[2]], hit[1]
         return best
 
     def _label(self, words: list[str], unmatched: list[int], allowed: Sequence[str], found: dict[str, str],
@@ -206,7 +233,7 @@ class Vocabulary:
         if tail[-1] != len(words) - 1:
             return  # the head noun is last in English; words before known ones are modifiers
         label_words = [words[i] for i in tail][-self._language.max_label_words:]
-        if any(w in self._label_ok or not w[0].isalpha() for w in label_words):
+        if any(w in self._not_label or not self._label_word.fullmatch(w) for w in label_words):
             return
         label = "_".join(label_words)
         if only is not None and (open_attrs[0], label) not in only:
