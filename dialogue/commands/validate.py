@@ -8,6 +8,10 @@ simulator could not say; a template whose words the NLU does not understand as
 its act; a corpus utterance the NLU does not parse to its annotated acts
 (read with the acts of the two turns before it as context, as in a live dialogue).
 Exit status 0 when all is clean, 1 when there are problems.
+
+The summary also reports each intent ``family`` of the grammar (issue 14): how
+many patterns it has and how many corpus turns were understood through it, so a
+family the corpus never shows (and the simulator never learns) stands out.
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--templates", metavar="DIR", help="template folder")
     parser.add_argument("--corpora", metavar="PATH", help="corpus folder or file")
     parser.add_argument("--quiet", action="store_true", help="print problems only, no summary")
+    parser.add_argument("--families", action="store_true", help="also list the corpus turns of each intent family")
 
 
 def run(args: argparse.Namespace, config) -> int:
@@ -41,6 +46,14 @@ def run(args: argparse.Namespace, config) -> int:
         summary = (f"{len(report.problems)} problem(s); checked {report.files} files, {report.patterns} patterns, "
                    f"{report.templates} templates, {report.dialogues} dialogues, {report.turns} turns")
         print(("ok: " if not report.problems else "") + summary, file=sys.stderr)
+        if report.families:
+            print("intent families (patterns, corpus turns understood through them):", file=sys.stderr)
+            for family, (patterns, turns) in sorted(report.families.items()):
+                note = "" if turns else "  <- no corpus turn"
+                print(f"  {family:26s} {patterns:4d} patterns {len(turns):5d} turns{note}", file=sys.stderr)
+                if args.families:
+                    for text in turns[:20]:
+                        print(f"      {text}", file=sys.stderr)
     return 1 if report.problems else 0
 
 
@@ -60,6 +73,7 @@ class Report:
     templates: int = 0
     dialogues: int = 0
     turns: int = 0
+    families: dict = field(default_factory=dict)  # family -> [patterns, [corpus texts understood through it]]
 
 
 def validate_all(grammars: Path, templates: Path, corpora: Path) -> Report:
@@ -83,6 +97,9 @@ def validate_all(grammars: Path, templates: Path, corpora: Path) -> Report:
     if nlu is None:
         return _sorted(report)
     report.patterns = sum(len(i.patterns) for i in nlu.grammar.intents)
+    for intent in nlu.grammar.intents:
+        if intent.family:
+            report.families.setdefault(intent.family, [0, []])[0] += len(intent.patterns)
 
     # Corpora: schema, truth, ids, and the NLU reading of every turn.
     dialogues = []
@@ -110,7 +127,9 @@ def validate_all(grammars: Path, templates: Path, corpora: Path) -> Report:
                 # Context: what a listener has just heard, the last two turns, the latest last
                 # (a learner may echo its own guess after the tutor's "yes").
                 context = earlier + previous
-                got = nlu.parse(turn.text, context)
+                got, trace = nlu.explain(turn.text, context)
+                for family in dict.fromkeys(intent.family for intent, _ in trace if intent.family):
+                    report.families[family][1].append(turn.text)
                 if _unordered(got) != _unordered(turn.acts):
                     report.problems.append((dialogue.source, turn.line,
                         f"{dialogue.id}: {turn.text!r} is understood as {format_acts(got) or 'nothing'!r}, "
