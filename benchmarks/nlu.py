@@ -1,9 +1,11 @@
 """NLU speed: utterances per second and per-utterance latency (p50, p99), plus held-out accuracy.
 
-Utterances: every tutor turn of the corpus (with its context) and the held-out
-phrasings of tests/nlu_heldout.py, parsed in rounds; each parse is timed alone.
-Target (issue 5): >= 5,000 utterances/s and p99 < 1 ms on the 2-core CI machine.
-The last line printed is a JSON object with the figures.
+Utterances: every tutor turn of the corpus (with its context), the held-out
+phrasings of tests/nlu_heldout.py and issue 14's family set (tests/nlu_families.py),
+parsed in rounds; each parse is timed alone. Targets: >= 10,000 utterances/s
+(issue 14; issue 5 asked 5,000) and p99 < 1 ms on the 2-core CI machine; on the
+family set >= 95% exact acts, every family >= 90%. The CPU model is printed
+beside the figures. The last line printed is a JSON object with the figures.
 
     .venv/bin/python benchmarks/nlu.py [--rounds N]
 """
@@ -13,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import platform
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -25,7 +28,19 @@ sys.path.insert(0, str(ROOT))
 from dialogue.acts import parse_acts  # noqa: E402
 from dialogue.corpus import load_corpus  # noqa: E402
 from dialogue.nlu import load_nlu  # noqa: E402
+from tests.nlu_families import FAMILIES  # noqa: E402
 from tests.nlu_heldout import HELDOUT  # noqa: E402
+
+
+def cpu_model() -> str:
+    try:
+        out = subprocess.run(["lscpu"], capture_output=True, text=True, timeout=10).stdout
+    except (OSError, subprocess.SubprocessError):
+        out = ""
+    for line in out.splitlines():
+        if line.startswith("Model name:"):
+            return line.split(":", 1)[1].strip()
+    return platform.processor() or "unknown"
 
 
 def workload(nlu):
@@ -37,6 +52,7 @@ def workload(nlu):
                 items.append((turn.text, previous))
             previous = turn.acts
     items += [(text, parse_acts(ctx)) for ctx, text, _ in HELDOUT]
+    items += [(text, parse_acts(ctx)) for rows in FAMILIES.values() for ctx, text, _ in rows]
     return items
 
 
@@ -65,6 +81,10 @@ def main() -> None:
     nlu.parse(long_text)
     long_ms = (clock() - t0) * 1e3
     correct = sum(nlu.parse(text, parse_acts(ctx)) == parse_acts(want) for ctx, text, want in HELDOUT)
+    families = {family: round(sum(nlu.parse(t, parse_acts(c)) == parse_acts(w) for c, t, w in rows) / len(rows), 4)
+                for family, rows in FAMILIES.items()}
+    family_rows = sum(len(rows) for rows in FAMILIES.values())
+    family_right = sum(round(families[f] * len(rows)) for f, rows in FAMILIES.items())
     result = {
         "utterances": len(items),
         "rounds": args.rounds,
@@ -76,11 +96,16 @@ def main() -> None:
         "grammar_load_s": round(load_s, 3),
         "heldout_accuracy": round(correct / len(HELDOUT), 4),
         "heldout_size": len(HELDOUT),
+        "families_accuracy": round(family_right / family_rows, 4),
+        "families_size": family_rows,
+        "per_family": families,
+        "cpu": cpu_model(),
         "python": platform.python_version(),
     }
     print(f"{result['utterances_per_s']:.0f} utterances/s, p50 {result['p50_ms']:.3f} ms, "
           f"p99 {result['p99_ms']:.3f} ms over {len(latencies)} parses; 10,000 characters: {long_ms:.1f} ms; "
-          f"held-out accuracy {correct}/{len(HELDOUT)}")
+          f"held-out accuracy {correct}/{len(HELDOUT)}; families {family_right}/{family_rows} "
+          f"(lowest {min(families.values()):.0%}); CPU: {result['cpu']}")
     print(json.dumps(result))
 
 
