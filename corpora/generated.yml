@@ -29,9 +29,9 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "this is an apple, right?"
+      - L: "is this an apple?"
         acts: polar(obj=apple)
-      - T: "great"
+      - T: "well done"
         acts: ack()
       - L: "what shape is it?"
         acts: ask(attr=shape)
@@ -63,7 +63,7 @@ dialogues:
         acts: inform(obj=notebook)
       - T: "no, it is not notebook, it is an apple."
         acts: reject(obj=notebook); inform(obj=apple)
-      - L: "okay, an apple. got it."
+      - L: "okay, apple. got it."
         acts: ack(obj=apple)
   - id: gen-learner-wh-apple-5
     truth: {obj: apple, color: red, shape: round}
@@ -110,7 +110,7 @@ dialogues:
         acts: repeat()
       - T: "a ball."
         acts: inform(obj=ball)
-      - L: "okay, a ball. got it."
+      - L: "okay, ball. got it."
         acts: ack(obj=ball)
   - id: gen-learner-polar-right-ball-1
     truth: {obj: ball, color: red, shape: round}
@@ -119,7 +119,7 @@ dialogues:
     turns:
       - L: "is this a ball?"
         acts: polar(obj=ball)
-      - T: "yes thats right"
+      - T: "yes, well done"
         acts: ack()
   - id: gen-learner-polar-right-ball-2
     truth: {obj: ball, color: red, shape: round}
@@ -145,7 +145,7 @@ dialogues:
         acts: reject(obj=comb)
       - L: "what is this object?"
         acts: ask()
-      - T: "it is a ball"
+      - T: "it's a ball"
         acts: inform(obj=ball)
       - L: "okay, ball."
         acts: ack(obj=ball)
@@ -178,7 +178,7 @@ dialogues:
     turns:
       - L: "is this a ball?"
         acts: polar(obj=ball)
-      - T: "exactly"
+      - T: "yep"
         acts: ack()
       - L: "okay, got it."
         acts: ack()
@@ -219,7 +219,7 @@ dialogues:
         acts: ask()
       - L: "I have no idea."
         acts: dont_know()
-      - T: "that's a banana"
+      - T: "it is a banana"
         acts: inform(obj=banana)
       - L: "okay, banana. got it."
         acts: ack(obj=banana)
@@ -234,7 +234,7 @@ dialogues:
         acts: reject(); inform(obj=banana)
       - L: "okay, got it."
         acts: ack()
-      - T: "correct!"
+      - T: "that's right, well done"
         acts: ack()
   - id: gen-learner-listens-banana-4
     truth: {obj: banana, color: green, shape: long}
@@ -271,7 +271,7 @@ dialogues:
         acts: inform(obj=banana)
       - L: "okay, banana. got it."
         acts: ack(obj=banana)
-      - T: "well done"
+      - T: "yes it is"
         acts: ack()
   - id: gen-learner-polar-wrong-corrected-bell_pepper-0
     truth: {obj: bell_pepper, color: red}
@@ -297,7 +297,7 @@ dialogues:
         acts: inform(obj=bell_pepper)
       - L: "okay, bell pepper."
         acts: ack(obj=bell_pepper)
-      - T: "great"
+      - T: "well done"
         acts: ack()
   - id: gen-learner-polar-wrong-then-ask-bell_pepper-2
     truth: {obj: bell_pepper, color: orange}
@@ -312,7 +312,7 @@ dialogues:
         acts: ask()
       - T: "this is a bell pepper"
         acts: inform(obj=bell_pepper)
-      - L: "okay, bell pepper. got it."
+      - L: "okay, a bell pepper."
         acts: ack(obj=bell_pepper)
   - id: gen-colour-guessed-bell_pepper-3
     truth: {obj: bell_pepper, color: orange}
@@ -321,7 +321,7 @@ dialogues:
     turns:
       - L: "a bell pepper, am I right?"
         acts: polar(obj=bell_pepper)
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
       - L: "is it red?"
         acts: polar(color=red)
@@ -369,7 +369,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a binder, right?"
+      - L: "is this a binder?"
         acts: polar(obj=binder)
       - T: "yes thats right"
         acts: ack()
@@ -438,7 +438,7 @@ dialogues:
         acts: reject(obj=tomato); inform(obj=binder)
       - L: "okay, binder."
         acts: ack(obj=binder)
-      - T: "perfect"
+      - T: "exactly"
         acts: ack()
   - id: gen-learner-wh-binder-6
     truth: {obj: binder, color: blue, shape: rectangular}
@@ -447,11 +447,11 @@ dialogues:
     turns:
       - L: "what is this called?"
         acts: ask()
-      - T: "this one is a binder"
+      - T: "that's a binder"
         acts: inform(obj=binder)
       - L: "okay, got it."
         acts: ack()
-      - T: "very good"
+      - T: "exactly"
         acts: ack()
   - id: gen-colour-asked-after-label-bowl-0
     truth: {obj: bowl, color: white, shape: round}
@@ -479,7 +479,7 @@ dialogues:
         acts: reject(obj=greens)
       - L: "what is this?"
         acts: ask()
-      - T: "it is a bowl"
+      - T: "it's a bowl"
         acts: inform(obj=bowl)
       - L: "okay, got it."
         acts: ack()
@@ -492,7 +492,7 @@ dialogues:
         acts: polar(obj=bowl)
       - L: "okay, bowl."
         acts: ack(obj=bowl)
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
   - id: gen-tutor-quiz-yes-bowl-3
     truth: {obj: bowl, color: white, shape: round}
@@ -518,7 +518,7 @@ dialogues:
         acts: inform(obj=bowl)
       - L: "okay, bowl."
         acts: ack(obj=bowl)
-      - T: "yes it is"
+      - T: "good"
         acts: ack()
   - id: gen-learner-polar-wrong-then-ask-bowl-5
     truth: {obj: bowl, color: blue, shape: round}
@@ -550,7 +550,7 @@ dialogues:
         acts: inform(obj=bowl)
       - L: "okay, bowl."
         acts: ack(obj=bowl)
-      - T: "well done"
+      - T: "yes it is"
         acts: ack()
   - id: gen-colour-asked-after-label-calculator-0
     truth: {obj: calculator, color: grey, shape: rectangular}
@@ -576,7 +576,7 @@ dialogues:
         acts: listen()
       - T: "a calculator."
         acts: inform(obj=calculator)
-      - L: "okay, calculator. got it."
+      - L: "okay, calculator."
         acts: ack(obj=calculator)
   - id: gen-learner-polar-wrong-corrected-calculator-2
     truth: {obj: calculator, color: grey, shape: rectangular}
@@ -611,7 +611,7 @@ dialogues:
     turns:
       - L: "I have no idea."
         acts: dont_know()
-      - T: "this one is a calculator"
+      - T: "that's a calculator"
         acts: inform(obj=calculator)
       - L: "okay, calculator."
         acts: ack(obj=calculator)
@@ -629,9 +629,9 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "can you tell me what this is?"
+      - L: "what do you call this?"
         acts: ask()
-      - T: "that's a calculator"
+      - T: "it is a calculator"
         acts: inform(obj=calculator)
       - L: "okay, calculator."
         acts: ack(obj=calculator)
@@ -666,7 +666,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "sorry, I don't know."
+      - L: "I don't know."
         acts: dont_know()
       - T: "it's a camera"
         acts: inform(obj=camera)
@@ -694,7 +694,7 @@ dialogues:
     initiative: tutor
     learner_confidence: null
     turns:
-      - T: "it's a camera"
+      - T: "this is a camera"
         acts: inform(obj=camera)
       - L: "okay, camera."
         acts: ack(obj=camera)
@@ -711,7 +711,7 @@ dialogues:
         acts: ask(attr=color)
       - L: "I think it is black."
         acts: inform(color=black)
-      - T: "good"
+      - T: "perfect"
         acts: ack()
   - id: gen-learner-wh-camera-6
     truth: {obj: camera, color: black}
@@ -737,7 +737,7 @@ dialogues:
         acts: greet()
       - L: "is this a cap?"
         acts: polar(obj=cap)
-      - T: "great"
+      - T: "well done"
         acts: ack()
       - L: "got it."
         acts: ack()
@@ -793,7 +793,7 @@ dialogues:
         acts: polar(obj=food_bag)
       - L: "no, it is not."
         acts: reject()
-      - T: "this one is a cap"
+      - T: "that's a cap"
         acts: inform(obj=cap)
       - L: "okay, cap."
         acts: ack(obj=cap)
@@ -869,7 +869,7 @@ dialogues:
         acts: reject(); inform(obj=cell_phone)
       - L: "okay, got it."
         acts: ack()
-      - T: "great"
+      - T: "well done"
         acts: ack()
   - id: gen-learner-polar-right-cell_phone-4
     truth: {obj: cell_phone, color: black, shape: rectangular}
@@ -898,7 +898,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a cell phone, right?"
+      - L: "is this a cell phone?"
         acts: polar(obj=cell_phone)
       - T: "yes, a cell phone"
         acts: ack(obj=cell_phone)
@@ -918,7 +918,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a keyboard, right?"
+      - L: "is this a keyboard?"
         acts: polar(obj=keyboard)
       - T: "it's not a keyboard"
         acts: reject(obj=keyboard)
@@ -935,9 +935,9 @@ dialogues:
     turns:
       - L: "this is a cereal box, right?"
         acts: polar(obj=cereal_box)
-      - T: "very good"
+      - T: "exactly"
         acts: ack()
-      - L: "what shape is this?"
+      - L: "what shape is it?"
         acts: ask(attr=shape)
       - T: "rectangular"
         acts: inform(shape=rectangular)
@@ -983,7 +983,7 @@ dialogues:
         acts: reject(); inform(obj=cereal_box)
       - L: "okay, got it."
         acts: ack()
-      - T: "that's right, well done"
+      - T: "great"
         acts: ack()
   - id: gen-colour-asked-after-label-coffee_mug-0
     truth: {obj: coffee_mug, color: black, shape: cylindrical}
@@ -996,7 +996,7 @@ dialogues:
         acts: greet()
       - L: "what is this object called?"
         acts: ask()
-      - T: "it's a coffee mug"
+      - T: "this is a coffee mug"
         acts: inform(obj=coffee_mug)
       - L: "okay, coffee mug. and what colour is it?"
         acts: ack(obj=coffee_mug); ask(attr=color)
@@ -1022,7 +1022,7 @@ dialogues:
     turns:
       - L: "a coffee mug, am I right?"
         acts: polar(obj=coffee_mug)
-      - T: "yes, you got it"
+      - T: "yep"
         acts: ack()
       - L: "is it grey?"
         acts: polar(color=grey)
@@ -1065,7 +1065,7 @@ dialogues:
         acts: inform(obj=coffee_mug)
       - L: "okay, coffee mug."
         acts: ack(obj=coffee_mug)
-      - T: "perfect"
+      - T: "exactly"
         acts: ack()
   - id: gen-tutor-asks-learner-wrong-coffee_mug-6
     truth: {obj: coffee_mug, color: white, shape: cylindrical}
@@ -1175,7 +1175,7 @@ dialogues:
         acts: polar(obj=comb)
       - L: "okay, comb."
         acts: ack(obj=comb)
-      - T: "yes it is"
+      - T: "good"
         acts: ack()
   - id: gen-learner-polar-wrong-corrected-dry_battery-0
     truth: {obj: dry_battery, color: grey, shape: cylindrical}
@@ -1199,7 +1199,7 @@ dialogues:
         acts: polar(obj=dry_battery)
       - L: "yes, it is a battery."
         acts: ack(obj=dry_battery)
-      - T: "great"
+      - T: "well done"
         acts: ack()
   - id: gen-tutor-asks-learner-wrong-dry_battery-2
     truth: {obj: dry_battery, color: grey, shape: cylindrical}
@@ -1266,7 +1266,7 @@ dialogues:
         acts: ask()
       - L: "sorry, I don't know."
         acts: dont_know()
-      - T: "it is a battery"
+      - T: "it's a battery"
         acts: inform(obj=dry_battery)
       - L: "okay, battery."
         acts: ack(obj=dry_battery)
@@ -1279,7 +1279,7 @@ dialogues:
         acts: inform(obj=flashlight)
       - L: "great, a flashlight."
         acts: ack(obj=flashlight)
-      - T: "very good"
+      - T: "exactly"
         acts: ack()
   - id: gen-shape-asked-flashlight-1
     truth: {obj: flashlight, color: grey, shape: cylindrical}
@@ -1292,9 +1292,9 @@ dialogues:
         acts: greet()
       - L: "is this a flashlight?"
         acts: polar(obj=flashlight)
-      - T: "perfect"
+      - T: "exactly"
         acts: ack()
-      - L: "and what shape is it?"
+      - L: "what shape is this?"
         acts: ask(attr=shape)
       - T: "it's cylindrical"
         acts: inform(shape=cylindrical)
@@ -1338,7 +1338,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "so what is it?"
+      - L: "what is this object called?"
         acts: ask()
       - T: "this is a flashlight"
         acts: inform(obj=flashlight)
@@ -1362,7 +1362,7 @@ dialogues:
     turns:
       - L: ""
         acts: listen()
-      - T: "a food bag."
+      - T: "this one is a food bag"
         acts: inform(obj=food_bag)
       - L: "okay, food bag."
         acts: ack(obj=food_bag)
@@ -1403,9 +1403,9 @@ dialogues:
     turns:
       - L: "is this a food bag?"
         acts: polar(obj=food_bag)
-      - T: "that's right, well done"
+      - T: "great"
         acts: ack()
-      - L: "it is red, right?"
+      - L: "is this red?"
         acts: polar(color=red)
       - T: "no, it's blue"
         acts: reject(); inform(color=blue)
@@ -1418,7 +1418,7 @@ dialogues:
     turns:
       - T: "a food bag."
         acts: inform(obj=food_bag)
-      - L: "okay, food bag. got it."
+      - L: "okay, food bag."
         acts: ack(obj=food_bag)
   - id: gen-learner-wh-food_bag-5
     truth: {obj: food_bag, color: red}
@@ -1435,7 +1435,7 @@ dialogues:
         acts: inform(obj=food_bag)
       - L: "okay, food bag. got it."
         acts: ack(obj=food_bag)
-      - T: "yes it is"
+      - T: "perfect"
         acts: ack()
   - id: gen-learner-wh-food_bag-6
     truth: {obj: food_bag, color: yellow}
@@ -1448,7 +1448,7 @@ dialogues:
         acts: inform(obj=food_bag)
       - L: "okay, got it."
         acts: ack()
-      - T: "that's right, well done"
+      - T: "great"
         acts: ack()
   - id: gen-colour-guessed-food_box-0
     truth: {obj: food_box, color: yellow, shape: rectangular}
@@ -1470,7 +1470,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "I think this is a water bottle, am I right?"
+      - L: "is it a water bottle?"
         acts: polar(obj=water_bottle)
       - T: "no, it is not water bottle, it is a food box."
         acts: reject(obj=water_bottle); inform(obj=food_box)
@@ -1483,7 +1483,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is some instant noodles, right?"
+      - L: "is this some instant noodles?"
         acts: polar(obj=instant_noodles)
       - T: "it's not some instant noodles"
         acts: reject(obj=instant_noodles)
@@ -1509,7 +1509,7 @@ dialogues:
     turns:
       - L: "what is this object?"
         acts: ask()
-      - T: "it's a food box"
+      - T: "this is a food box"
         acts: inform(obj=food_box)
       - L: "okay, food box."
         acts: ack(obj=food_box)
@@ -1559,7 +1559,7 @@ dialogues:
         acts: inform(obj=food_can)
       - L: "okay, got it."
         acts: ack()
-      - T: "that's right, well done"
+      - T: "great"
         acts: ack()
   - id: gen-learner-wh-food_can-2
     truth: {obj: food_can, color: red, shape: cylindrical}
@@ -1592,7 +1592,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "what is this called?"
+      - L: "so what is it?"
         acts: ask()
       - T: "a food can."
         acts: inform(obj=food_can)
@@ -1607,7 +1607,7 @@ dialogues:
         acts: polar(obj=food_can)
       - T: "correct!"
         acts: ack()
-      - L: "what shape is this?"
+      - L: "what shape is it?"
         acts: ask(attr=shape)
       - T: "cylindrical"
         acts: inform(shape=cylindrical)
@@ -1618,7 +1618,7 @@ dialogues:
     initiative: tutor
     learner_confidence: null
     turns:
-      - T: "that's a food can"
+      - T: "it is a food can"
         acts: inform(obj=food_can)
       - L: "okay, food can."
         acts: ack(obj=food_can)
@@ -1631,7 +1631,7 @@ dialogues:
     turns:
       - L: "this is a food cup, right?"
         acts: polar(obj=food_cup)
-      - T: "perfect"
+      - T: "exactly"
         acts: ack()
       - L: "is it pink?"
         acts: polar(color=pink)
@@ -1674,7 +1674,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "I don't know what this is."
+      - L: "sorry, I don't know."
         acts: dont_know()
       - T: "it's a food cup"
         acts: inform(obj=food_cup)
@@ -1700,7 +1700,7 @@ dialogues:
         acts: polar(obj=food_cup)
       - L: "okay, food cup."
         acts: ack(obj=food_cup)
-      - T: "well done"
+      - T: "yes it is"
         acts: ack()
   - id: gen-tutor-asks-learner-right-food_cup-6
     truth: {obj: food_cup, color: pink, shape: round}
@@ -1711,7 +1711,7 @@ dialogues:
         acts: ask()
       - L: "it is a food cup."
         acts: inform(obj=food_cup)
-      - T: "perfect"
+      - T: "exactly"
         acts: ack()
   - id: gen-learner-polar-wrong-then-ask-food_jar-0
     truth: {obj: food_jar, color: white, shape: cylindrical}
@@ -1763,7 +1763,7 @@ dialogues:
         acts: inform(obj=food_jar)
       - L: "okay, food jar."
         acts: ack(obj=food_jar)
-      - T: "well done"
+      - T: "good"
         acts: ack()
   - id: gen-learner-polar-wrong-corrected-food_jar-4
     truth: {obj: food_jar, color: red, shape: cylindrical}
@@ -1820,7 +1820,7 @@ dialogues:
         acts: polar(obj=garlic)
       - T: "yes, some garlic"
         acts: ack(obj=garlic)
-      - L: "yes, it is some garlic."
+      - L: "great, some garlic."
         acts: ack(obj=garlic)
   - id: gen-tutor-asks-learner-unsure-garlic-2
     truth: {obj: garlic, color: white, shape: round}
@@ -1857,7 +1857,7 @@ dialogues:
         acts: inform(obj=garlic)
       - L: "okay, garlic. what colour is it?"
         acts: ack(obj=garlic); ask(attr=color)
-      - T: "it is white"
+      - T: "white"
         acts: inform(color=white)
       - L: "okay, white."
         acts: ack(color=white)
@@ -1868,11 +1868,11 @@ dialogues:
     turns:
       - L: "what is this?"
         acts: ask()
-      - T: "that's some garlic"
+      - T: "it is some garlic"
         acts: inform(obj=garlic)
       - L: "okay, garlic."
         acts: ack(obj=garlic)
-      - T: "yes it is"
+      - T: "good"
         acts: ack()
   - id: gen-learner-wh-garlic-6
     truth: {obj: garlic, color: white, shape: round}
@@ -1902,7 +1902,7 @@ dialogues:
         acts: reject()
       - L: "what is this object?"
         acts: ask()
-      - T: "a glue stick."
+      - T: "this one is a glue stick"
         acts: inform(obj=glue_stick)
       - L: "yes, it is a glue stick."
         acts: ack(obj=glue_stick)
@@ -1926,7 +1926,7 @@ dialogues:
         acts: reject(); inform(obj=glue_stick)
       - L: "okay, got it."
         acts: ack()
-      - T: "good"
+      - T: "very good"
         acts: ack()
   - id: gen-learner-listens-glue_stick-3
     truth: {obj: glue_stick, color: purple, shape: cylindrical}
@@ -1965,14 +1965,14 @@ dialogues:
         acts: inform(obj=glue_stick)
       - L: "okay, glue stick."
         acts: ack(obj=glue_stick)
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
   - id: gen-tutor-asks-colour-glue_stick-6
     truth: {obj: glue_stick, color: white, shape: cylindrical}
     initiative: tutor
     learner_confidence: low
     turns:
-      - T: "it is a glue stick"
+      - T: "it's a glue stick"
         acts: inform(obj=glue_stick)
       - L: "okay, glue stick."
         acts: ack(obj=glue_stick)
@@ -2015,7 +2015,7 @@ dialogues:
         acts: ask()
       - T: "this is some greens"
         acts: inform(obj=greens)
-      - L: "okay, greens. got it."
+      - L: "okay, greens."
         acts: ack(obj=greens)
   - id: gen-learner-polar-wrong-then-ask-greens-3
     truth: {obj: greens, color: green}
@@ -2028,7 +2028,7 @@ dialogues:
         acts: reject()
       - L: "what is this?"
         acts: ask()
-      - T: "it's some greens"
+      - T: "this is some greens"
         acts: inform(obj=greens)
       - L: "okay, greens."
         acts: ack(obj=greens)
@@ -2088,7 +2088,7 @@ dialogues:
         acts: inform(obj=hand_towel)
       - L: "great, a hand towel."
         acts: ack(obj=hand_towel)
-      - T: "yes it is"
+      - T: "good"
         acts: ack()
   - id: gen-learner-dont-know-hand_towel-1
     truth: {obj: hand_towel, color: white, shape: rectangular}
@@ -2097,7 +2097,7 @@ dialogues:
     turns:
       - L: "I don't know what this is."
         acts: dont_know()
-      - T: "that's a hand towel"
+      - T: "it is a hand towel"
         acts: inform(obj=hand_towel)
       - L: "okay, hand towel."
         acts: ack(obj=hand_towel)
@@ -2132,7 +2132,7 @@ dialogues:
     turns:
       - L: "a hand towel, am I right?"
         acts: polar(obj=hand_towel)
-      - T: "perfect"
+      - T: "exactly"
         acts: ack()
       - L: "okay, hand towel."
         acts: ack(obj=hand_towel)
@@ -2283,7 +2283,7 @@ dialogues:
         acts: ask()
       - L: "sorry, I don't know."
         acts: dont_know()
-      - T: "it's a keyboard"
+      - T: "this is a keyboard"
         acts: inform(obj=keyboard)
       - L: "okay, keyboard."
         acts: ack(obj=keyboard)
@@ -2333,7 +2333,7 @@ dialogues:
     turns:
       - L: "what is this?"
         acts: ask()
-      - T: "this one is a keyboard"
+      - T: "that's a keyboard"
         acts: inform(obj=keyboard)
       - L: "okay, keyboard."
         acts: ack(obj=keyboard)
@@ -2350,7 +2350,7 @@ dialogues:
         acts: reject()
       - T: "a keyboard."
         acts: inform(obj=keyboard)
-      - L: "yes, it is a keyboard."
+      - L: "great, a keyboard."
         acts: ack(obj=keyboard)
   - id: gen-tutor-asks-colour-kleenex-0
     truth: {obj: kleenex, color: blue, shape: rectangular}
@@ -2365,7 +2365,7 @@ dialogues:
         acts: ask(attr=color)
       - L: "it is blue."
         acts: inform(color=blue)
-      - T: "good"
+      - T: "very good"
         acts: ack()
   - id: gen-tutor-quiz-no-kleenex-1
     truth: {obj: kleenex, color: blue, shape: rectangular}
@@ -2400,7 +2400,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a plate, right?"
+      - L: "is this a plate?"
         acts: polar(obj=plate)
       - T: "no"
         acts: reject()
@@ -2439,7 +2439,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a tube of toothpaste, right?"
+      - L: "is this a tube of toothpaste?"
         acts: polar(obj=toothpaste)
       - T: "it isn't a tube of toothpaste, it's a box of kleenex"
         acts: reject(obj=toothpaste); inform(obj=kleenex)
@@ -2465,7 +2465,7 @@ dialogues:
     turns:
       - L: "this is a lemon, right?"
         acts: polar(obj=lemon)
-      - T: "exactly"
+      - T: "yep"
         acts: ack()
       - L: "is it yellow?"
         acts: polar(color=yellow)
@@ -2486,7 +2486,7 @@ dialogues:
         acts: inform(obj=lemon)
       - L: "okay, lemon. got it."
         acts: ack(obj=lemon)
-      - T: "yes"
+      - T: "good job."
         acts: ack()
       - T: "that's all for today, bye"
         acts: bye()
@@ -2505,7 +2505,7 @@ dialogues:
         acts: listen()
       - T: "a lemon."
         acts: inform(obj=lemon)
-      - L: "great, a lemon."
+      - L: "okay, a lemon. got it."
         acts: ack(obj=lemon)
   - id: gen-tutor-teaches-lemon-4
     truth: {obj: lemon, color: yellow, shape: oval}
@@ -2525,7 +2525,7 @@ dialogues:
         acts: polar(obj=lemon)
       - T: "good job."
         acts: ack()
-      - L: "what shape is this?"
+      - L: "what shape is it?"
         acts: ask(attr=shape)
       - T: "oval"
         acts: inform(shape=oval)
@@ -2545,7 +2545,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "so what is it?"
+      - L: "what is this object called?"
         acts: ask()
       - T: "that's a lightbulb"
         acts: inform(obj=lightbulb)
@@ -2610,7 +2610,7 @@ dialogues:
     turns:
       - L: "what is this object?"
         acts: ask()
-      - T: "it is a lightbulb"
+      - T: "it's a lightbulb"
         acts: inform(obj=lightbulb)
       - L: "okay, lightbulb."
         acts: ack(obj=lightbulb)
@@ -2660,7 +2660,7 @@ dialogues:
     turns:
       - T: "a lime."
         acts: inform(obj=lime)
-      - L: "okay, lime. got it."
+      - L: "okay, lime."
         acts: ack(obj=lime)
       - T: "good job."
         acts: ack()
@@ -2773,7 +2773,7 @@ dialogues:
         acts: inform(obj=marker)
       - L: "okay, marker."
         acts: ack(obj=marker)
-      - T: "yes, you got it"
+      - T: "yep"
         acts: ack()
   - id: gen-learner-listens-marker-5
     truth: {obj: marker, color: blue, shape: cylindrical}
@@ -2782,7 +2782,7 @@ dialogues:
     turns:
       - L: ""
         acts: listen()
-      - T: "that's a marker"
+      - T: "it is a marker"
         acts: inform(obj=marker)
       - L: "okay, marker."
         acts: ack(obj=marker)
@@ -2793,7 +2793,7 @@ dialogues:
     turns:
       - L: "is this a marker?"
         acts: polar(obj=marker)
-      - T: "yes it is"
+      - T: "good"
         acts: ack()
       - L: "what is its shape?"
         acts: ask(attr=shape)
@@ -2834,7 +2834,7 @@ dialogues:
         acts: ask(attr=color)
       - L: "I don't know its colour."
         acts: dont_know(attr=color)
-      - T: "perfect"
+      - T: "very good"
         acts: ack()
   - id: gen-learner-polar-wrong-corrected-mushroom-3
     truth: {obj: mushroom, color: white, shape: round}
@@ -2851,7 +2851,7 @@ dialogues:
         acts: reject(); inform(obj=mushroom)
       - L: "yes, it is a mushroom."
         acts: ack(obj=mushroom)
-      - T: "yes, you got it"
+      - T: "yep"
         acts: ack()
   - id: gen-learner-wh-repeat-mushroom-4
     truth: {obj: mushroom, color: white, shape: round}
@@ -2877,7 +2877,7 @@ dialogues:
         acts: ask()
       - L: "it is a mushroom."
         acts: inform(obj=mushroom)
-      - T: "yes, you got it"
+      - T: "yep"
         acts: ack()
   - id: gen-tutor-quiz-yes-mushroom-6
     truth: {obj: mushroom, color: brown, shape: round}
@@ -2921,7 +2921,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "some greens, am I right?"
+      - L: "this is some greens, right?"
         acts: polar(obj=greens)
       - T: "no its a notebook"
         acts: reject(); inform(obj=notebook)
@@ -2934,7 +2934,7 @@ dialogues:
     turns:
       - L: "is this a notebook?"
         acts: polar(obj=notebook)
-      - T: "perfect"
+      - T: "very good"
         acts: ack()
       - L: "is it blue?"
         acts: polar(color=blue)
@@ -2981,7 +2981,7 @@ dialogues:
         acts: polar(obj=notebook)
       - L: "okay, notebook. got it."
         acts: ack(obj=notebook)
-      - T: "well done"
+      - T: "yes it is"
         acts: ack()
   - id: gen-learner-wh-onion-0
     truth: {obj: onion, color: brown, shape: round}
@@ -2990,11 +2990,11 @@ dialogues:
     turns:
       - L: "what is this?"
         acts: ask()
-      - T: "an onion."
+      - T: "this one is an onion"
         acts: inform(obj=onion)
       - L: "okay, got it."
         acts: ack()
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
   - id: gen-learner-wh-onion-1
     truth: {obj: onion, color: purple, shape: round}
@@ -3023,7 +3023,7 @@ dialogues:
     turns:
       - L: "is it an onion?"
         acts: polar(obj=onion)
-      - T: "perfect"
+      - T: "exactly"
         acts: ack()
   - id: gen-learner-polar-right-onion-4
     truth: {obj: onion, color: white, shape: round}
@@ -3064,7 +3064,7 @@ dialogues:
         acts: inform(obj=onion)
       - L: "okay, onion."
         acts: ack(obj=onion)
-      - T: "yes, you got it"
+      - T: "yep"
         acts: ack()
   - id: gen-tutor-quiz-yes-orange-0
     truth: {obj: orange, color: orange, shape: round}
@@ -3084,7 +3084,7 @@ dialogues:
     turns:
       - L: "this is an orange, right?"
         acts: polar(obj=orange)
-      - T: "good"
+      - T: "perfect"
         acts: ack()
       - L: "okay, got it."
         acts: ack()
@@ -3104,7 +3104,7 @@ dialogues:
     turns:
       - L: "is it an orange?"
         acts: polar(obj=orange)
-      - T: "yes it is"
+      - T: "good"
         acts: ack()
       - L: "okay, orange."
         acts: ack(obj=orange)
@@ -3134,7 +3134,7 @@ dialogues:
         acts: dont_know()
       - T: "an orange."
         acts: inform(obj=orange)
-      - L: "great, an orange."
+      - L: "okay, an orange. got it."
         acts: ack(obj=orange)
   - id: gen-learner-polar-right-orange-6
     truth: {obj: orange, color: orange, shape: round}
@@ -3143,14 +3143,14 @@ dialogues:
     turns:
       - L: "this is an orange, right?"
         acts: polar(obj=orange)
-      - T: "very good"
+      - T: "exactly"
         acts: ack()
   - id: gen-learner-polar-wrong-corrected-peach-0
     truth: {obj: peach, color: pink, shape: round}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "a food cup, am I right?"
+      - L: "this is a food cup, right?"
         acts: polar(obj=food_cup)
       - T: "no, it is not food cup, it is a peach."
         acts: reject(obj=food_cup); inform(obj=peach)
@@ -3217,7 +3217,7 @@ dialogues:
         acts: polar(obj=peach)
       - T: "correct!"
         acts: ack()
-      - L: "is this blue?"
+      - L: "is it blue?"
         acts: polar(color=blue)
       - T: "no, it's yellow"
         acts: reject(); inform(color=yellow)
@@ -3230,7 +3230,7 @@ dialogues:
     turns:
       - L: "a peach, am I right?"
         acts: polar(obj=peach)
-      - T: "yes, well done"
+      - T: "yes, you got it"
         acts: ack()
   - id: gen-colour-guessed-pear-0
     truth: {obj: pear, color: brown}
@@ -3289,7 +3289,7 @@ dialogues:
     turns:
       - T: "what's this?"
         acts: ask()
-      - L: "sorry, I don't know."
+      - L: "I don't know."
         acts: dont_know()
       - T: "a pear."
         acts: inform(obj=pear)
@@ -3308,7 +3308,7 @@ dialogues:
         acts: inform(obj=pear)
       - L: "okay, got it."
         acts: ack()
-      - T: "well done"
+      - T: "yes it is"
         acts: ack()
   - id: gen-learner-polar-wrong-corrected-pear-6
     truth: {obj: pear, color: brown}
@@ -3321,7 +3321,7 @@ dialogues:
         acts: reject(obj=stapler); inform(obj=pear)
       - L: "great, a pear."
         acts: ack(obj=pear)
-      - T: "very good"
+      - T: "exactly"
         acts: ack()
   - id: gen-learner-wh-pitcher-0
     truth: {obj: pitcher, color: blue}
@@ -3345,7 +3345,7 @@ dialogues:
         acts: reject()
       - L: "then what is it?"
         acts: ask()
-      - T: "a pitcher."
+      - T: "this one is a pitcher"
         acts: inform(obj=pitcher)
       - L: "okay, got it."
         acts: ack()
@@ -3382,7 +3382,7 @@ dialogues:
         acts: greet()
       - L: "this is a pitcher, right?"
         acts: polar(obj=pitcher)
-      - T: "very good"
+      - T: "exactly"
         acts: ack()
       - L: "okay, got it."
         acts: ack()
@@ -3419,7 +3419,7 @@ dialogues:
     turns:
       - L: "what is this?"
         acts: ask()
-      - T: "it is a plate"
+      - T: "it's a plate"
         acts: inform(obj=plate)
       - L: "sorry, can you say that again?"
         acts: repeat()
@@ -3466,7 +3466,7 @@ dialogues:
         acts: greet()
       - L: "a plate, am I right?"
         acts: polar(obj=plate)
-      - T: "great"
+      - T: "well done"
         acts: ack()
       - L: "okay, plate."
         acts: ack(obj=plate)
@@ -3503,7 +3503,7 @@ dialogues:
     turns:
       - L: "could this be a plate?"
         acts: polar(obj=plate)
-      - T: "good"
+      - T: "very good"
         acts: ack()
       - L: "is it green?"
         acts: polar(color=green)
@@ -3531,7 +3531,7 @@ dialogues:
         acts: polar(obj=food_bag)
       - L: "no, it is not."
         acts: reject()
-      - T: "a pair of pliers."
+      - T: "this one is a pair of pliers"
         acts: inform(obj=pliers)
       - L: "okay, pliers."
         acts: ack(obj=pliers)
@@ -3542,7 +3542,7 @@ dialogues:
     turns:
       - T: "can you tell me what this is?"
         acts: ask()
-      - L: "sorry, I don't know."
+      - L: "I don't know."
         acts: dont_know()
       - T: "a pair of pliers."
         acts: inform(obj=pliers)
@@ -3637,7 +3637,7 @@ dialogues:
     turns:
       - L: "this is a potato, right?"
         acts: polar(obj=potato)
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
       - L: "okay, got it."
         acts: ack()
@@ -3698,7 +3698,7 @@ dialogues:
     turns:
       - L: "I'm not sure."
         acts: dont_know()
-      - T: "it's a rubber eraser"
+      - T: "this is a rubber eraser"
         acts: inform(obj=rubber_eraser)
       - L: "okay, rubber eraser. got it."
         acts: ack(obj=rubber_eraser)
@@ -3728,7 +3728,7 @@ dialogues:
         acts: inform(obj=stapler)
       - T: "it isn't a stapler, it's a rubber eraser"
         acts: reject(obj=stapler); inform(obj=rubber_eraser)
-      - L: "great, a rubber eraser."
+      - L: "okay, a rubber eraser. got it."
         acts: ack(obj=rubber_eraser)
   - id: gen-tutor-asks-learner-wrong-rubber_eraser-3
     truth: {obj: rubber_eraser, color: pink, shape: rectangular}
@@ -3810,7 +3810,7 @@ dialogues:
         acts: inform(obj=scissors)
       - L: "okay, scissors. got it."
         acts: ack(obj=scissors)
-      - T: "good"
+      - T: "perfect"
         acts: ack()
   - id: gen-learner-polar-wrong-then-ask-scissors-2
     truth: {obj: scissors, color: black}
@@ -3836,7 +3836,7 @@ dialogues:
         acts: ask()
       - L: "it is a pair of scissors."
         acts: inform(obj=scissors)
-      - T: "exactly"
+      - T: "yep"
         acts: ack()
   - id: gen-colour-asked-after-label-scissors-4
     truth: {obj: scissors, color: red}
@@ -3849,7 +3849,7 @@ dialogues:
         acts: inform(obj=scissors)
       - L: "okay, scissors. what colour is it?"
         acts: ack(obj=scissors); ask(attr=color)
-      - T: "it is red"
+      - T: "red"
         acts: inform(color=red)
       - L: "okay, red."
         acts: ack(color=red)
@@ -3860,7 +3860,7 @@ dialogues:
     turns:
       - L: "this is a pair of scissors, right?"
         acts: polar(obj=scissors)
-      - T: "correct!"
+      - T: "that's right, well done"
         acts: ack()
       - L: "okay, scissors."
         acts: ack(obj=scissors)
@@ -3904,7 +3904,7 @@ dialogues:
     turns:
       - L: "so what is it?"
         acts: ask()
-      - T: "a shampoo"
+      - T: "this is a shampoo"
         acts: inform(obj=shampoo)
       - L: "okay, shampoo."
         acts: ack(obj=shampoo)
@@ -3926,7 +3926,7 @@ dialogues:
     turns:
       - L: "what is this called?"
         acts: ask()
-      - T: "it's a shampoo"
+      - T: "this is a shampoo"
         acts: inform(obj=shampoo)
       - L: "okay, shampoo. got it. what colour is it?"
         acts: ack(obj=shampoo); ask(attr=color)
@@ -3985,7 +3985,7 @@ dialogues:
     turns:
       - L: "is this a soda can?"
         acts: polar(obj=soda_can)
-      - T: "yes it is"
+      - T: "good"
         acts: ack()
   - id: gen-tutor-teaches-soda_can-3
     truth: {obj: soda_can, color: grey, shape: cylindrical}
@@ -3996,7 +3996,7 @@ dialogues:
         acts: inform(obj=soda_can)
       - L: "okay, soda can."
         acts: ack(obj=soda_can)
-      - T: "yes thats right"
+      - T: "yes, well done"
         acts: ack()
   - id: gen-learner-wh-soda_can-4
     truth: {obj: soda_can, color: grey, shape: cylindrical}
@@ -4031,7 +4031,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "sorry, I don't know."
+      - L: "I don't know."
         acts: dont_know()
       - T: "a soda can."
         acts: inform(obj=soda_can)
@@ -4104,7 +4104,7 @@ dialogues:
         acts: greet()
       - L: "is it a sponge?"
         acts: polar(obj=sponge)
-      - T: "yes, you got it"
+      - T: "yep"
         acts: ack()
       - L: "okay, sponge."
         acts: ack(obj=sponge)
@@ -4130,7 +4130,7 @@ dialogues:
         acts: inform(obj=sponge)
       - L: "okay, sponge. got it."
         acts: ack(obj=sponge)
-      - T: "good"
+      - T: "very good"
         acts: ack()
   - id: gen-tutor-asks-learner-wrong-stapler-0
     truth: {obj: stapler, color: black}
@@ -4171,7 +4171,7 @@ dialogues:
     turns:
       - L: "what is this?"
         acts: ask()
-      - T: "that's a stapler"
+      - T: "it is a stapler"
         acts: inform(obj=stapler)
       - L: "okay, stapler."
         acts: ack(obj=stapler)
@@ -4234,7 +4234,7 @@ dialogues:
         acts: dont_know()
       - T: "a tomato."
         acts: inform(obj=tomato)
-      - L: "yes, it is a tomato."
+      - L: "great, a tomato."
         acts: ack(obj=tomato)
       - T: "good job."
         acts: ack()
@@ -4258,7 +4258,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a sponge, right?"
+      - L: "is this a sponge?"
         acts: polar(obj=sponge)
       - T: "it's not a sponge"
         acts: reject(obj=sponge)
@@ -4286,11 +4286,11 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a tomato, right?"
+      - L: "is this a tomato?"
         acts: polar(obj=tomato)
       - T: "yes, a tomato"
         acts: ack(obj=tomato)
-      - L: "great, a tomato."
+      - L: "okay, a tomato. got it."
         acts: ack(obj=tomato)
   - id: gen-tutor-teaches-tomato-5
     truth: {obj: tomato, color: red, shape: round}
@@ -4301,7 +4301,7 @@ dialogues:
         acts: inform(obj=tomato)
       - L: "okay, tomato."
         acts: ack(obj=tomato)
-      - T: "correct!"
+      - T: "that's right, well done"
         acts: ack()
       - T: "that's all for today, bye"
         acts: bye()
@@ -4318,7 +4318,7 @@ dialogues:
         acts: inform(obj=tomato)
       - L: "okay, tomato."
         acts: ack(obj=tomato)
-      - T: "very good"
+      - T: "exactly"
         acts: ack()
   - id: gen-learner-polar-right-toothbrush-0
     truth: {obj: toothbrush, color: blue, shape: long}
@@ -4327,7 +4327,7 @@ dialogues:
     turns:
       - L: "is this a toothbrush?"
         acts: polar(obj=toothbrush)
-      - T: "yes it is"
+      - T: "perfect"
         acts: ack()
       - L: "okay, got it."
         acts: ack()
@@ -4338,7 +4338,7 @@ dialogues:
     turns:
       - L: "this is a toothbrush, right?"
         acts: polar(obj=toothbrush)
-      - T: "very good"
+      - T: "exactly"
         acts: ack()
       - L: "it is blue, right?"
         acts: polar(color=blue)
@@ -4368,7 +4368,7 @@ dialogues:
     turns:
       - L: "is this a toothbrush?"
         acts: polar(obj=toothbrush)
-      - T: "yes it is"
+      - T: "good"
         acts: ack()
       - L: "is it pink?"
         acts: polar(color=pink)
@@ -4381,7 +4381,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "I have no idea."
+      - L: "I don't know."
         acts: dont_know()
       - T: "a toothbrush."
         acts: inform(obj=toothbrush)
@@ -4416,13 +4416,13 @@ dialogues:
     turns:
       - T: "what's this?"
         acts: ask()
-      - L: "sorry, I don't know."
+      - L: "I don't know."
         acts: dont_know()
       - T: "a tube of toothpaste."
         acts: inform(obj=toothpaste)
       - L: "okay, toothpaste."
         acts: ack(obj=toothpaste)
-      - T: "perfect"
+      - T: "very good"
         acts: ack()
   - id: gen-learner-listens-toothpaste-1
     truth: {obj: toothpaste, color: white, shape: long}
@@ -4440,9 +4440,9 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "sorry, I don't know."
+      - L: "I don't know."
         acts: dont_know()
-      - T: "it's a tube of toothpaste"
+      - T: "a tube of toothpaste"
         acts: inform(obj=toothpaste)
       - L: "okay, toothpaste."
         acts: ack(obj=toothpaste)
@@ -4507,7 +4507,7 @@ dialogues:
     turns:
       - L: "I don't know what this is."
         acts: dont_know()
-      - T: "that's a water bottle"
+      - T: "it is a water bottle"
         acts: inform(obj=water_bottle)
       - L: "great, a water bottle."
         acts: ack(obj=water_bottle)
@@ -4518,7 +4518,7 @@ dialogues:
     turns:
       - L: "this is a water bottle, right?"
         acts: polar(obj=water_bottle)
-      - T: "well done"
+      - T: "yes it is"
         acts: ack()
       - L: "okay, got it."
         acts: ack()
@@ -4553,7 +4553,7 @@ dialogues:
         acts: ask()
       - T: "a water bottle."
         acts: inform(obj=water_bottle)
-      - L: "okay, a water bottle. got it."
+      - L: "okay, water bottle. got it."
         acts: ack(obj=water_bottle)
   - id: gen-tutor-asks-colour-water_bottle-5
     truth: {obj: water_bottle, color: green, shape: cylindrical}
@@ -4572,7 +4572,7 @@ dialogues:
         acts: ask(attr=color)
       - L: "I think it is green."
         acts: inform(color=green)
-      - T: "exactly"
+      - T: "yep"
         acts: ack()
   - id: gen-colour-guessed-water_bottle-6
     truth: {obj: water_bottle, color: grey, shape: cylindrical}
@@ -4581,7 +4581,7 @@ dialogues:
     turns:
       - L: "is this a water bottle?"
         acts: polar(obj=water_bottle)
-      - T: "yes"
+      - T: "good job."
         acts: ack()
       - L: "is it white?"
         acts: polar(color=white)
@@ -4704,9 +4704,9 @@ dialogues:
     turns:
       - L: "this is a teapot, right?"
         acts: polar(obj=teapot)
-      - T: "very good"
+      - T: "exactly"
         acts: ack()
-      - L: "okay, a teapot. got it."
+      - L: "okay, teapot. got it."
         acts: ack(obj=teapot)
   - id: gen-tutor-asks-learner-unsure-teapot-2
     truth: {obj: teapot, color: blue, shape: round}
@@ -4721,7 +4721,7 @@ dialogues:
         acts: inform(obj=teapot)
       - L: "okay, teapot."
         acts: ack(obj=teapot)
-      - T: "yes it is"
+      - T: "good"
         acts: ack()
   - id: gen-learner-polar-right-teapot-3
     truth: {obj: teapot, color: brown, shape: round}
@@ -4730,14 +4730,14 @@ dialogues:
     turns:
       - L: "could this be a teapot?"
         acts: polar(obj=teapot)
-      - T: "yes it is"
+      - T: "good"
         acts: ack()
   - id: gen-learner-polar-wrong-corrected-teapot-4
     truth: {obj: teapot, color: blue, shape: round}
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a comb, right?"
+      - L: "is this a comb?"
         acts: polar(obj=comb)
       - T: "no, it's a teapot"
         acts: reject(); inform(obj=teapot)
@@ -4787,9 +4787,9 @@ dialogues:
         acts: reject()
       - L: "what is this object?"
         acts: ask()
-      - T: "this one is a remote control"
+      - T: "that's a remote control"
         acts: inform(obj=remote_control)
-      - L: "great, a remote control."
+      - L: "okay, a remote control. got it."
         acts: ack(obj=remote_control)
       - T: "bye"
         acts: bye()
@@ -4828,11 +4828,11 @@ dialogues:
     turns:
       - L: "is this a remote control?"
         acts: polar(obj=remote_control)
-      - T: "yes it is"
+      - T: "good"
         acts: ack()
       - L: "what shape is it?"
         acts: ask(attr=shape)
-      - T: "rectangular"
+      - T: "it is rectangular"
         acts: inform(shape=rectangular)
       - L: "okay, rectangular."
         acts: ack(shape=rectangular)
@@ -4845,7 +4845,7 @@ dialogues:
     initiative: learner
     learner_confidence: high
     turns:
-      - L: "this is a rubber eraser, right?"
+      - L: "is this a rubber eraser?"
         acts: polar(obj=rubber_eraser)
       - T: "no, it's a remote control"
         acts: reject(); inform(obj=remote_control)
@@ -4856,7 +4856,7 @@ dialogues:
     initiative: learner
     learner_confidence: low
     turns:
-      - L: "so what is it?"
+      - L: "what is this object called?"
         acts: ask()
       - T: "this is a remote control"
         acts: inform(obj=remote_control)
@@ -4917,7 +4917,7 @@ dialogues:
     turns:
       - L: "is this a headphones?"
         acts: polar(obj=headphones)
-      - T: "exactly"
+      - T: "yep"
         acts: ack()
       - L: "okay, headphones. got it."
         acts: ack(obj=headphones)
@@ -4976,14 +4976,14 @@ dialogues:
         acts: polar(obj=wallet)
       - L: "okay, wallet."
         acts: ack(obj=wallet)
-      - T: "good job."
+      - T: "correct!"
         acts: ack()
   - id: gen-tutor-teaches-wallet-3
     truth: {obj: wallet, color: brown, shape: rectangular}
     initiative: tutor
     learner_confidence: null
     turns:
-      - T: "this one is a wallet"
+      - T: "that's a wallet"
         acts: inform(obj=wallet)
       - L: "okay, wallet."
         acts: ack(obj=wallet)
@@ -4992,7 +4992,7 @@ dialogues:
     initiative: tutor
     learner_confidence: null
     turns:
-      - T: "it is a wallet"
+      - T: "it's a wallet"
         acts: inform(obj=wallet)
       - L: "okay, wallet."
         acts: ack(obj=wallet)
@@ -5005,7 +5005,7 @@ dialogues:
     turns:
       - L: "I have no idea."
         acts: dont_know()
-      - T: "this one is a wallet"
+      - T: "that's a wallet"
         acts: inform(obj=wallet)
       - L: "yes, it is a wallet."
         acts: ack(obj=wallet)
