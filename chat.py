@@ -156,8 +156,12 @@ def main(argv: Sequence[str] | None = None) -> int:
                 view_limit=args.views)
     looker = Looker(seer, warm=lambda: warm_memory(config.soinn))
     chat = Chat(world, order, looker, output, folder=folder)
-    robot = load_robot(Eyes(config.soinn, config.features, seed=config.seed), config, args.setting,
-                       manager=load_manager(config, args.policy) if args.policy else None)
+    try:
+        robot = load_robot(Eyes(config.soinn, config.features, seed=config.seed), config, args.setting,
+                           manager=load_manager(config, args.policy) if args.policy else None)
+    except (YamlError, OSError, ValueError) as exc:
+        looker.close()
+        return fail(str(exc))
     try:
         session = RobotSession(folder, robot, views_of=chat.views_of,
                                load_perceiver=lambda path: Eyes.load(path, config.features))

@@ -11,6 +11,7 @@ lines, runs the slash commands and moves on to the next object.
 
 from __future__ import annotations
 
+import itertools
 import json
 import shlex
 import sys
@@ -453,7 +454,7 @@ def run_piped(chat: Chat, stream) -> None:
         chat.demo()
         return
     try:
-        for line in [*pending, *lines]:
+        for line in itertools.chain(pending, lines):  # not a list: lines are read as they come
             if not chat.handle(line):
                 break
     finally:
