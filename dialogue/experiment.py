@@ -230,14 +230,15 @@ def play_fold(config: Config, policies: Path, objects: Sequence[WorldObject], fo
     return {"fold": fold, "seed": seed, "instances": [o.object_id for o in objects], "settings": out}
 
 
-# Folds run in worker processes forked from the parent, which holds every fold's objects: the
-# features are shared copy-on-write rather than sent through pipes.
-_FORK_STATE: dict[str, Any] = {}
+def _worker_init() -> None:
+    """A fold worker: one compute thread, since the folds themselves run side by side."""
+    from vision._torch import torch
+
+    torch.set_num_threads(1)
 
 
-def _fold_in_worker(fold: int) -> dict:
-    s = _FORK_STATE
-    return play_fold(s["config"], s["policies"], s["objects"][fold], fold)
+def _fold_task(task: tuple) -> dict:
+    return play_fold(*task)
 
 
 def folds_phase(plan: Plan, out: Path, objects_per_fold: Sequence[Sequence[WorldObject]], policies: Path,
@@ -251,7 +252,7 @@ def folds_phase(plan: Plan, out: Path, objects_per_fold: Sequence[Sequence[World
         if path.exists():
             saved = read_versioned_json(path, FORMAT + "/fold", {VERSION})
             if saved.get("digest") == digest:
-                results[fold] = saved
+                results[fold] = {k: v for k, v in saved.items() if k not in ("format", "version")}
                 continue
         todo.append(fold)
 
@@ -266,15 +267,13 @@ def folds_phase(plan: Plan, out: Path, objects_per_fold: Sequence[Sequence[World
     elif jobs > 1 and len(todo) > 1:
         import multiprocessing
 
-        _FORK_STATE.update(config=config, policies=policies, objects=objects_per_fold)
-        try:
-            with ProcessPoolExecutor(max_workers=min(jobs, len(todo)),
-                                     mp_context=multiprocessing.get_context("fork")) as pool:
-                for result in progress(pool.map(_fold_in_worker, todo), total=len(todo), desc="test folds",
-                                       unit="fold", enabled=show_progress):
-                    keep(result)
-        finally:
-            _FORK_STATE.clear()
+        # spawned, not forked: the parent's compute threads (torch, numba) make fork unsafe
+        tasks = [(config, policies, objects_per_fold[f], f) for f in todo]
+        with ProcessPoolExecutor(max_workers=min(jobs, len(todo)), mp_context=multiprocessing.get_context("spawn"),
+                                 initializer=_worker_init) as pool:
+            for result in progress(pool.map(_fold_task, tasks), total=len(todo), desc="test folds",
+                                   unit="fold", enabled=show_progress):
+                keep(result)
     else:
         for fold in progress(todo, total=len(todo), desc="test folds", unit="fold", enabled=show_progress):
             keep(play_fold(config, policies, objects_per_fold[fold], fold))
