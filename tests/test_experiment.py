@@ -40,7 +40,7 @@ def test_compare_finds_a_real_difference_and_not_a_made_up_one():
     pair = result["pairs"]["FT vs RLT"]
     assert pair["mean_difference"] == pytest.approx(30, abs=1.5) and pair["p_holm"] < 1e-6 and pair["cohens_d"] > 5
     # Holm never lowers a p-value, and the paired test is the paired test
-    for (a, b), p in zip([("FT", "RT"), ("FT", "RLT"), ("RT", "RLT")], result["pairs"].values(), strict=True):
+    for p in result["pairs"].values():
         assert p["p_holm"] >= p["p"]
     x, y = base + 30, base + 10
     assert result["pairs"]["FT vs RT"]["p"] == pytest.approx(stats.ttest_rel(x, y).pvalue)
