@@ -23,7 +23,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from dialogue.config import load_config  # noqa: E402
-from dialogue.experiment import Plan, _cpu, quick_config, run_experiment  # noqa: E402
+from dialogue.experiment import Plan, cpu_model, quick_config, run_experiment  # noqa: E402
 
 
 def main() -> None:
@@ -47,7 +47,7 @@ def main() -> None:
                                  log=lambda line: print(line, flush=True))
     wall = time.perf_counter() - started
     p = config.protocol
-    figures = {"cpu": _cpu(), "preset": "full" if args.full else "quick", "episodes": p.episodes,
+    figures = {"cpu": cpu_model(), "preset": "full" if args.full else "quick", "episodes": p.episodes,
                "folds": p.folds, "jobs": args.jobs, **results["timing"], "wall_seconds": round(wall, 1),
                "seconds_per_training_episode": round(results["timing"]["training_seconds"] / p.episodes, 4),
                "claim_met": (results["claim"] or {}).get("met")}

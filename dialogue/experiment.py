@@ -43,7 +43,7 @@ from dialogue.significance import compare, mean_ci, mean_ci_per_bin
 from robotio.atomic import atomic_write_text, read_versioned_json, write_versioned_json
 from robotio.progress import progress
 
-__all__ = ["QUICK", "SETTINGS", "Plan", "quick_config", "run_experiment"]
+__all__ = ["QUICK", "SETTINGS", "Plan", "cpu_model", "quick_config", "run_experiment"]
 
 SETTINGS = ("FT", "RT", "RLT")
 FORMAT = "robot-tutor/experiment"
@@ -405,7 +405,8 @@ def _claim(stats: dict) -> dict | None:
     }
 
 
-def _cpu() -> str:
+def cpu_model() -> str:
+    """The CPU model as lscpu names it (every speed figure is printed beside it)."""
     try:
         out = subprocess.run(["lscpu"], capture_output=True, text=True, timeout=10).stdout
         for line in out.splitlines():
@@ -586,7 +587,7 @@ def run_experiment(plan: Plan, out: str | Path, jobs: int = 1, backend: str = "l
     timing["total_seconds"] = round(time.perf_counter() - started, 2)
     results.update({
         "plan": plan.as_dict(), "policies_folder": str(policies), "timing": timing,
-        "machine": {"cpu": _cpu(), "cores": os.cpu_count()},
+        "machine": {"cpu": cpu_model(), "cores": os.cpu_count()},
         "folds": [{"fold": f["fold"], "seed": f["seed"], "instances": f["instances"]} for f in folds],
         "training_instances": train,
     })
