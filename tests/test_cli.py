@@ -105,13 +105,14 @@ def test_vision_never_imports_dialogue(root):
 DIALOGUE_LAYERS = [
     {"dialogue.acts", "dialogue.config", "dialogue.perception", "dialogue.cost", "dialogue.nlu", "dialogue.corpus",
      "dialogue.significance"},
-    {"dialogue.state", "dialogue.nlg", "dialogue.simulator"},
+    {"dialogue.state", "dialogue.nlg", "dialogue.simulator", "dialogue.asr"},
     {"dialogue.policies"},
     {"dialogue.manager"},
     {"dialogue.robot"},
     {"dialogue.envs", "dialogue.session"},
     {"dialogue.training"},
     {"dialogue.experiment"},
+    {"dialogue.server", "dialogue.frontends", "dialogue.web"},
     {"dialogue.commands", "dialogue.__main__", "dialogue"},
 ]
 
