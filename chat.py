@@ -21,6 +21,7 @@ The front end is the ``chatui`` package; all the dialogue happens in
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 import time
@@ -196,8 +197,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         if not interactive:
             robot = session.robot
             labels = ", ".join(getattr(robot.perceiver, "classes_", [])) or "none"
-            say(f"session saved in {folder}: {robot.objects} object(s) met, tutoring cost {robot.cost:g}, "
-                f"labels known: {labels}; {time.perf_counter() - started:.1f} s")
+            try:
+                say(f"session saved in {folder}: {robot.objects} object(s) met, tutoring cost {robot.cost:g}, "
+                    f"labels known: {labels}; {time.perf_counter() - started:.1f} s")
+            except BrokenPipeError:  # the reader left first: nothing more to tell it
+                sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - so that the exit's flush is quiet
     return code
 
 

@@ -108,9 +108,10 @@ class JsonlOutput(PlainOutput):
         events = [{k: v for k, v in (("kind", e.kind), ("label", e.label), ("value", e.value)) if v is not None}
                   for e in result.events if e.kind != "cost"]
         if result.acts or events:
-            self._json({"speaker": "L", "object": result.state.object_id, "text": result.text,
-                        "acts": acts_to_json(result.acts), "confidence": result.state.confidence,
-                        "threshold": result.state.threshold, "events": events})
+            state = result.state
+            self._json({"speaker": "L", "object": state and state.object_id, "text": result.text,
+                        "acts": acts_to_json(result.acts), "confidence": state and state.confidence,
+                        "threshold": state and state.threshold, "events": events})
 
     def repeat(self, chat: Chat, text: str) -> None:
         self._json({"speaker": "L", "object": chat.robot.state.object_id, "text": text, "repeated": True})
@@ -120,7 +121,7 @@ class JsonlOutput(PlainOutput):
 
     def tutor(self, chat: Chat, text: str, result) -> None:
         cost = [e.value for e in result.events if e.kind == "cost"]
-        self._json({"speaker": "T", "object": result.state.object_id, "text": text,
+        self._json({"speaker": "T", "object": result.state and result.state.object_id, "text": text,
                     "acts": acts_to_json(result.understood), "confidence": result.confidence,
                     "events": [{"kind": "cost", "value": c} for c in cost]})
 
@@ -319,6 +320,12 @@ class Chat:
         robot = self.robot
         if robot.current is None:
             if text:
+                result = self.step("thinking", lambda: self.session.farewell(text))
+                if result is not None:  # "bye" with nothing in front of the robot
+                    self.transcript.append(("T", text))
+                    self.out.tutor(self, text, result)
+                    self._said(result)
+                    return False
                 self.note("no object in front of me: /next, /show PATH, or /quit")
             return True
         done = robot.state.finished

@@ -298,6 +298,18 @@ class Robot:
         return self._apply(self.manager.respond(heard.state, events=heard.events, understood=heard.understood,
                                                 confidence=heard.confidence))
 
+    def farewell(self, tutor_input: TutorInput) -> TurnResult | None:
+        """With no object under discussion: the learner's goodbye when the tutor's turn is a
+        farewell ("bye"), else None (there is nothing to talk about)."""
+        understood, confidence = self.manager.understand(tutor_input)
+        if not any(a.name == "bye" for a in understood):
+            return None
+        acts = (Act("bye"),)
+        nlg = self.manager.nlg
+        text = nlg.realise(acts, np.random.default_rng([self.objects, len(self.bins)]), understood) \
+            if nlg is not None else "bye()"
+        return TurnResult(acts, text, None, (Event("bye"),), understood, confidence)
+
     def undo(self) -> tuple[Any, str] | None:
         """Forget the perceiver's last lesson (``(lesson id, label)``; None when there is none).
 

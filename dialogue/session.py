@@ -400,6 +400,15 @@ class RobotSession:
         self._save([line for line in lines if line is not None])
         return result
 
+    def farewell(self, tutor_input: TutorInput, *, text: str | None = None) -> TurnResult | None:
+        """With no object under discussion, a tutor's goodbye gets the learner's (logged); else None."""
+        result = self.robot.farewell(tutor_input)
+        if result is not None:
+            words = text if text is not None else tutor_input if isinstance(tutor_input, str) else None
+            self._save([self._line("T", words, result.understood, confidence=result.confidence),
+                        self._line("L", result.text, result.acts, events=result.events)])
+        return result
+
     def undo(self) -> tuple[Any, str] | None:
         """Forget the last lesson (:meth:`dialogue.robot.Robot.undo`): the memory file and the log
         (an ``undo`` line naming the lesson and its label) change in one committed step."""

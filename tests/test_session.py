@@ -181,3 +181,14 @@ def test_undo_forgets_the_last_lesson_in_the_memory_file_and_the_log(tmp_path):
         assert outcome.learned is None  # closing the reopened object learned nothing
         assert again.undo() == (0, "apple") and again.undo() is None
         assert again.robot.summary()["labels"] == [] and again.robot.summary()["objects"] == 2
+
+
+def test_a_goodbye_with_no_object_in_front_of_the_robot(tmp_path):
+    session, _ = _eyes_session(tmp_path)
+    with session:
+        assert session.farewell("what a nice day") is None
+        mark = session.log_bytes
+        result = session.farewell("ok bye")
+        assert [a.name for a in result.acts] == ["bye"] and result.text
+        assert [(line["speaker"], line["acts"]) for line in session.log_since(mark)] == \
+            [("T", [{"act": "bye", "slots": {}}]), ("L", [{"act": "bye", "slots": {}}])]
