@@ -135,9 +135,9 @@ def render(scene: Scene, colour: bool = True, width: int = 120) -> RenderableTyp
         parts.append(Text(scene.note, "italic"))
 
     grid = Table.grid(expand=True, padding=(0, 1))
-    grid.add_column(ratio=1, min_width=14)
-    grid.add_column(ratio=2, min_width=2 * columns + 2)
-    grid.add_column(ratio=4)
+    grid.add_column(width=22, no_wrap=True)
+    grid.add_column(width=max(2 * columns + 4, 34), no_wrap=True)
+    grid.add_column(ratio=1)
     grid.add_row(Panel(labels, title="labels I know", border_style="green"),
                  Panel(world, title="the world", border_style="blue"),
                  Panel(Group(*parts), title=scene.current or "dialogue", border_style="cyan"))

@@ -127,9 +127,11 @@ class ImageWorld:
         for sub in sorted(p for p in self.folder.iterdir() if p.is_dir() and not p.name.startswith(".")):
             if any(f.suffix.lower() in IMAGE_SUFFIXES for f in sub.iterdir()):
                 objects[sub.name] = sub
+        self.companions: dict[Path, tuple] = {}
         if any(f.suffix.lower() in IMAGE_SUFFIXES for f in self.folder.iterdir() if f.is_file()):
-            for rgb, *_ in FolderSource(self.folder).files():
+            for rgb, depth, mask, _ in FolderSource(self.folder).files():
                 objects.setdefault(rgb.stem, rgb)
+                self.companions[rgb] = (depth, mask)
         if not objects:
             raise ValueError(f"{self.folder}: no images and no folders of images ({', '.join(IMAGE_SUFFIXES)})")
         self.objects = objects
@@ -153,7 +155,7 @@ class ImageWorld:
             files = _spread(FolderSource(path).files(), self.per_object)
             rgb, depth, mask, _ = files[0]
             return [str(f[0]) for f in files], ImageSource(rgb, depth, mask).views()[0], str(rgb)
-        return str(path), ImageSource(path).views()[0], str(path)
+        return str(path), ImageSource(path, *self.companions.get(path, (None, None))).views()[0], str(path)
 
 
 class CameraWorld:

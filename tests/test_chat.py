@@ -115,7 +115,8 @@ def test_a_program_drives_the_chat_line_by_line_and_the_robot_learns(root, tmp_p
 
 def test_a_restart_keeps_what_was_learned_and_jsonl_and_your_own_photos(root, tmp_path):
     """The second chat, a new process, knows the apple; it is shown your own photo of one, and a
-    folder of photos is a world. --jsonl prints one JSON object per turn."""
+    folder of photos is a world. --jsonl prints one JSON object per turn. A third chat on the
+    same folder while it is held is refused."""
     import cv2
 
     from vision.datasets.synthetic import OnDemandWorld
@@ -142,6 +143,13 @@ def test_a_restart_keeps_what_was_learned_and_jsonl_and_your_own_photos(root, tm
     assert said and all({"text", "acts", "confidence", "events"} <= set(t) for t in said)
     assert any(t.get("speaker") == "T" and t["text"] == "yes" and t["acts"] == [{"act": "ack", "slots": {}}]
                for t in turns)
+    with open(tmp_path / "lock") as held:  # a chat holding the folder refuses a second one
+        import fcntl
+
+        fcntl.flock(held.fileno(), fcntl.LOCK_EX)
+        refused = subprocess.run(chat_command(root, tmp_path), input="", capture_output=True, text=True,
+                                 timeout=120, cwd=root)
+    assert refused.returncode == 2 and "in use" in refused.stderr and "Traceback" not in refused.stderr
 
 
 def test_sigkill_mid_session_loses_at_most_the_turn_in_progress(root, tmp_path):
@@ -199,3 +207,59 @@ def test_the_terminal_chat_shows_the_map_a_thumbnail_and_leaves_on_ctrl_c(root, 
     assert [line["text"] for line in log(tmp_path) if line["speaker"] == "T"] == ["it's an apple"]
     assert list(tmp_path.glob("memory-*.npz"))  # the lesson is in the memory file
     assert (tmp_path / "history").read_text().count("it's an apple") == 1  # prompt_toolkit's history
+
+
+# -- the front end's parts, in process (no CNN)
+
+def test_worlds_are_told_apart_and_give_views_the_eyes_take(tmp_path):
+    import cv2
+
+    from chatui.worlds import CameraWorld, EmbeddedWorld, ImageWorld, WashingtonWorld, open_world
+    from vision.datasets.synthetic import WorldSpec, generate_world
+    from vision.eyes import Eyes
+
+    root = generate_world(tmp_path / "tiny", WorldSpec(seed=3, categories=("apple",), instances=1, frames=2),
+                          workers=1)
+    washington = open_world(str(root), per_object=4)
+    assert isinstance(washington, WashingtonWorld) and washington.instances == ("apple_1",)
+    views, view, path = washington.look("apple_1")
+    assert len(views) == 4 and path.endswith("_crop.png") and view.depth is not None
+    assert washington.name_of(washington.views_id("apple_1")) == "apple_1"
+    assert Eyes().identity(views).startswith("sha256:")  # the eyes take the world's views as they are
+    photos = tmp_path / "photos"
+    (photos / "mug").mkdir(parents=True)
+    for target in (photos / "lime.png", photos / "mug" / "a.png", photos / "mug" / "b.png"):
+        cv2.imwrite(str(target), cv2.cvtColor(view.rgb, cv2.COLOR_RGB2BGR))
+    cv2.imwrite(str(photos / "lime_depth.png"), view.depth)
+    images = open_world(str(photos))
+    assert isinstance(images, ImageWorld) and set(images.instances) == {"lime", "mug"}  # the depth is a companion
+    assert len(images.look("mug")[0]) == 2 and images.category_of("lime") is None
+    assert images.look("lime")[1].depth is not None
+    assert isinstance(open_world("camera:0"), CameraWorld)
+    embedded = open_world(None, per_object=2)
+    assert isinstance(embedded, EmbeddedWorld) and embedded.name_of(embedded.views_id("apple_2")) == "apple_2"
+    with pytest.raises(ValueError, match="not a folder"):
+        open_world(str(tmp_path / "nowhere"))
+
+
+def test_the_screen_draws_labels_map_legend_dialogue_and_thumbnails():
+    from rich.console import Console
+
+    from chatui.screen import Scene, half_blocks, render
+    from vision.datasets.synthetic import OnDemandWorld
+
+    view = OnDemandWorld(per_object=1).views("apple_1")[0]
+    assert half_blocks(view.rgb, 10).plain.count("▀") == 10 * 6  # 68x60 at 10 wide: 12 pixels, 6 rows
+    scene = Scene(status="[object 2 of 3]", labels={"apple": 2}, order=["apple_1", "apple_2", "lime_1"],
+                  cells={"apple_1": "taught"}, current="apple_2", transcript=[("L", "is this an apple?")],
+                  view=view, path="data/apple_1_1_1_crop.png")
+    console = Console(record=True, width=120, color_system="truecolor", force_terminal=True)
+    console.print(render(scene))
+    text = console.export_text()
+    for expected in ("labels I know", "apple", "the world", "not yet discovered", "L: is this an apple?",
+                     "RGB", "normals", "apple_1_1_1_crop.png", "○ R ·"):
+        assert expected in text, expected
+    plain = Console(record=True, width=120, color_system=None)
+    plain.print(render(scene, colour=False))
+    text = plain.export_text()
+    assert "▀" not in text and "crop.png" in text  # no colour: the path alone

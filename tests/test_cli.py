@@ -65,30 +65,8 @@ def test_main_job_with_no_input_runs_the_simulated_tutor_and_the_robot_learns(ro
     assert closed[2]["predicted"] == "apple"  # and the second apple is recognised
 
 
-def test_the_chat_is_a_front_end_over_the_saved_session(root, tmp_path):
-    """You teach in one chat; the next chat, a new process, remembers and carries on."""
-    chat = [str(root / "chat.py"), "--session", str(tmp_path), "--objects", "apple_1,apple_2,banana_1",
-            "--views", "8", "--setting", "FT"]
-    first = run(chat, stdin="it's an apple\n/stop\n", timeout=300, text=True)
-    assert first.returncode == 0, first.stderr
-    assert "L: what is this?" in first.stdout and "T: it's an apple" in first.stdout
-    assert "labels known: apple" in first.stdout
-    second = run(chat, stdin="yes\n\nthis is a banana\n", timeout=300, text=True)
-    assert second.returncode == 0, second.stderr
-    assert "apple" in second.stdout.split("T: yes")[0].splitlines()[-1]  # it guesses the apple it was taught
-    log = session_log(tmp_path)
-    closed = [line["outcome"] for line in log if line.get("event") == "close"]
-    assert [(o["object"], o["learned"]) for o in closed] == [("apple_1", "apple"), ("apple_2", "apple"),
-                                                           ("banana_1", "banana")]
-    assert closed[1]["cost"] < closed[0]["cost"]  # "yes" costs the tutor less than naming it
-    tutor = [line["text"] for line in log if line["speaker"] == "T"]
-    assert tutor == ["it's an apple", "yes", "this is a banana"]
-    with open(tmp_path / "lock") as held:  # a chat holding the folder refuses a second one
-        import fcntl
-
-        fcntl.flock(held.fileno(), fcntl.LOCK_EX)
-        refused = run(chat, stdin="", timeout=120, text=True)
-    assert refused.returncode == 2 and "in use" in refused.stderr
+# The chat as a front end over the saved session (restart, cost, the lock, SIGKILL, a terminal):
+# tests/test_chat.py.
 
 
 def test_vision_never_imports_dialogue(root):
