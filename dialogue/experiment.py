@@ -53,10 +53,10 @@ PAPER = {"anova_cost_p_vs_FT": 4e-14, "anova_cost_p_vs_RT": 0.006}
 
 #: The ``--quick`` preset: a smaller protocol on a smaller world that still shows the direction.
 QUICK = {
-    "protocol": {"train_classes": 6, "train_instances": 24, "train_bin_size": 6, "episodes": 300,
+    "protocol": {"train_classes": 6, "train_instances": 24, "train_bin_size": 6, "episodes": 600,
                  "test_classes": 8, "test_instances": 24, "test_bin_size": 6, "folds": 4},
-    "dataset": {"images_per_object": 40},
-    "frames": 14,
+    "dataset": {"images_per_object": 24},  # 12 learned, 6 classified
+    "frames": 8,  # per elevation: 24 views per instance rendered
     "dialogues": 400,
 }
 
@@ -145,7 +145,8 @@ def open_world(plan: Plan, show_progress: bool | None = None):
     train, tests = protocol_draws(_Catalogue(OnDemandWorld(full)), config)
     categories = None
     if plan.quick:  # only the categories the draws use
-        needed = {OnDemandWorld(full).category_of(n) for n in [*train, *(i for t in tests for i in t)]}
+        drawn = [*(train if plan.policies is None else []), *(i for t in tests for i in t)]
+        needed = {OnDemandWorld(full).category_of(n) for n in drawn}
         categories = tuple(sorted(needed))
     spec = WorldSpec(seed=config.dataset.world_seed, categories=categories, frames=frames)
     root = ensure_world(config.paths.resolve("data"), spec, workers=config.dataset.world_workers or None,
@@ -566,8 +567,9 @@ def run_experiment(plan: Plan, out: str | Path, jobs: int = 1, backend: str = "l
 
     t0 = time.perf_counter()
     world, train, tests = open_world(plan, show_progress)
-    world.compute_features([*train, *{i for t in tests for i in t}], show_progress=show_progress)
-    train_objects = world_objects(world, train)
+    needed = sorted({i for t in tests for i in t} | (set() if plan.policies else set(train)))
+    world.compute_features(needed, show_progress=show_progress)  # training instances only when training
+    train_objects = [] if plan.policies else world_objects(world, train)
     fold_objects = [world_objects(world, t) for t in tests]
     phase("features_seconds", t0)
 

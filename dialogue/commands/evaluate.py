@@ -21,8 +21,8 @@ HELP = "run the paper's experiment (FT vs RT vs RLT over folds): statistics, Fig
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="experiment", metavar="DIR", help="output folder (default: experiment/)")
     parser.add_argument("--quick", action="store_true",
-                        help="a small preset (fewer instances, views, episodes and folds) that shows the direction "
-                             "in a few minutes")
+                        help="a small preset (fewer instances, views and folds) that shows the direction in a few "
+                             "minutes: it evaluates the shipped policies unless --episodes asks it to train")
     parser.add_argument("--episodes", type=int, default=None, help="training episodes (default: protocol.episodes)")
     parser.add_argument("--folds", type=int, default=None, help="test folds (default: protocol.folds)")
     parser.add_argument("--seed", type=int, default=None, help="master seed (default: the config's)")
@@ -57,6 +57,8 @@ def run(args: argparse.Namespace, config) -> int:
     if args.seed is not None:
         config = config.model_copy(update={"seed": args.seed})
     policies = args.policies
+    if args.quick and policies is None and args.episodes is None:
+        policies = "shipped"  # 5000 training episodes do not fit in the quick preset's minutes
     if policies == "shipped":
         policies = str(config.paths.resolve("policies"))
     if policies is not None and not all((Path(policies) / f).is_file() for f in ("dialogue.json", "threshold.json")):
