@@ -19,6 +19,7 @@ standard deviation of the differences) for each pair.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping, Sequence
 from itertools import combinations
 
@@ -73,14 +74,17 @@ def compare(groups: Mapping[str, Sequence[float]], paired: bool = True) -> dict:
     grand = everything.mean()
     ss_between = sum(d.size * (d.mean() - grand) ** 2 for d in data)
     ss_total = float(((everything - grand) ** 2).sum())
-    with np.errstate(all="ignore"):
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        # nearly equal groups (FT's costs in every fold, say) make scipy warn; the p-value says it
+        warnings.simplefilter("ignore", RuntimeWarning)
         f, p = stats.f_oneway(*data)
     anova = {"F": _finite(f), "p": _finite(p), "eta_squared": _finite(ss_between / ss_total) if ss_total else None,
              "df_between": len(data) - 1, "df_within": int(everything.size - len(data))}
     pairs: dict[str, dict] = {}
     raw = []
     for (a, x), (b, y) in combinations(zip(names, data, strict=True), 2):
-        with np.errstate(all="ignore"):
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
             test = stats.ttest_rel(x, y) if paired else stats.ttest_ind(x, y, equal_var=False)
         if paired:
             diff = x - y
