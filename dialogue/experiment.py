@@ -486,8 +486,10 @@ def _report(results: dict) -> str:
         f"- World: {plan['dataset'] or 'the embedded synthetic world'}; {plan['dataset_sampling']['images_per_object']}"
         f" views per object ({plan['dataset_sampling']['learn_fraction']:.0%} learned, "
         f"{plan['dataset_sampling']['test_fraction']:.0%} classified).",
-        f"- Training: {'given tables from ' + plan['policies'] if plan['policies'] else str(p['episodes']) + ' episodes'}"
-        f" on {p['train_instances']} instances of {p['train_classes']} classes, bins of {p['train_bin_size']}.",
+        (f"- Training: none here; the tables in {plan['policies']} were evaluated (their own training is recorded in "
+         "their `trained` field)." if plan["policies"] else
+         f"- Training: {p['episodes']} episodes on {p['train_instances']} instances of {p['train_classes']} classes, "
+         f"bins of {p['train_bin_size']}."),
         f"- Test: {p['folds']} folds, each {p['test_instances']} instances of {p['test_classes']} classes met "
         f"{p['repeats']} times in a reshuffled order, bins of {p['test_bin_size']}; FT, RT and RLT on the same "
         "instances and order in a fold.",
