@@ -15,7 +15,9 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import tempfile
+import time
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -23,9 +25,70 @@ from typing import Any
 import numpy as np
 
 __all__ = [
-    "FormatError", "atomic_write_bytes", "atomic_write_text", "file_sha256", "npz_header", "read_npz", "read_versioned_json",
-    "write_versioned_json",
+    "FormatError", "atomic_write_bytes", "atomic_write_text", "file_mode", "file_sha256", "npz_header", "read_npz",
+    "read_versioned_json", "remove_leftovers", "umask", "write_versioned_json",
 ]
+
+#: A temporary file of :func:`atomic_write_bytes`: ``.<target>.<writer pid>.<random>.tmp``.
+_TMP = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)\.(?P<rand>[A-Za-z0-9_]{8})\.tmp$")
+#: The same, written before the writer's pid was part of the name.
+_OLD_TMP = re.compile(r"^\.(?P<name>.+)\.(?P<rand>[A-Za-z0-9_]{8})\.tmp$")
+#: A temporary file without a pid is a leftover once it is this old (seconds).
+OLD_LEFTOVER_AGE = 600.0
+
+
+def umask() -> int:
+    """The process's umask, read without changing it where the system allows."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    mask = os.umask(0o022)  # pragma: no cover - not Linux
+    os.umask(mask)
+    return mask
+
+
+def file_mode(existing: Path | None = None, *, folder: bool = False) -> int:
+    """The mode a new file (or folder) gets: an existing target's, else 0o666 (0o777) less the umask."""
+    if existing is not None:
+        try:
+            return existing.stat().st_mode & 0o7777
+        except OSError:
+            pass
+    return (0o777 if folder else 0o666) & ~umask()
+
+
+def remove_leftovers(folder: str | Path) -> list[Path]:
+    """Remove the temporary files that killed writers left in ``folder``: only those whose
+    writer process is gone (or, for nameless old ones, older than ten minutes). Returns them."""
+    from robotio.lock import process_alive
+
+    gone: list[Path] = []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return gone
+    now = time.time()
+    for entry in entries:
+        if not (entry.name.startswith(".") and entry.name.endswith(".tmp")):
+            continue
+        match = _TMP.match(entry.name)
+        try:
+            if match is not None:
+                stale = not process_alive(int(match["pid"]))
+            elif _OLD_TMP.match(entry.name):
+                stale = now - entry.stat(follow_symlinks=False).st_mtime > OLD_LEFTOVER_AGE
+            else:
+                continue
+            if stale and entry.is_file(follow_symlinks=False):
+                os.unlink(entry.path)
+                gone.append(Path(entry.path))
+        except OSError:
+            continue
+    return gone
 
 
 class FormatError(ValueError):
@@ -49,8 +112,10 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
     """Write ``data`` to ``path`` atomically and durably (temp + fsync + rename)."""
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    mode = file_mode(target)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.{os.getpid()}.", suffix=".tmp", dir=target.parent)
     try:
+        os.fchmod(fd, mode)  # mkstemp makes it 0600: the file gets the umask's mode (or the old file's)
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()

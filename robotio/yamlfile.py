@@ -16,9 +16,10 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 import yaml
-from pydantic import BaseModel, ValidationError
+from pydantic import BaseModel, ValidationError, ValidationInfo, field_validator
 
-__all__ = ["StrictModel", "YamlError", "line_of", "load_yaml", "load_yaml_model", "validation_error_lines"]
+__all__ = ["StrictModel", "YamlError", "duplicate_keys", "line_of", "load_yaml", "load_yaml_model",
+           "mapping_duplicates", "validation_error_lines"]
 
 M = TypeVar("M", bound=BaseModel)
 
@@ -38,6 +39,54 @@ class YamlError(ValueError):
         ))
 
 
+def _key_identity(node: yaml.Node) -> tuple[str, str] | None:
+    if isinstance(node, yaml.ScalarNode):
+        value = node.value
+        if node.tag == "tag:yaml.org,2002:str":
+            return ("str", value)
+        if node.tag == "tag:yaml.org,2002:bool":
+            return ("bool", str(value.lower() in ("yes", "true", "on", "y")))
+        if node.tag == "tag:yaml.org,2002:null":
+            return ("null", "")
+        return (node.tag, value)
+    return None  # a complex key: rare, never duplicated by accident
+
+
+def mapping_duplicates(node: yaml.MappingNode) -> list[tuple[int, str]]:
+    """``(line, message)`` for every key of one mapping node that repeats an earlier key."""
+    seen: dict[tuple[str, str], int] = {}
+    problems = []
+    for key_node, _ in node.value:
+        if isinstance(key_node, yaml.ScalarNode) and key_node.tag == "tag:yaml.org,2002:merge":
+            continue
+        ident = _key_identity(key_node)
+        if ident is None:
+            continue
+        line = key_node.start_mark.line + 1
+        if ident in seen:
+            problems.append((line, f"duplicate key {key_node.value!r} (first at line {seen[ident]}); "
+                                   "YAML keeps only the last, so one of them would be silently lost"))
+        else:
+            seen[ident] = line
+    return problems
+
+
+def duplicate_keys(node: yaml.Node | None) -> list[tuple[int, str]]:
+    """Every repeated key in the node tree, as ``(line, message)``."""
+    problems: list[tuple[int, str]] = []
+    stack = [node] if node is not None else []
+    while stack:
+        current = stack.pop()
+        if isinstance(current, yaml.MappingNode):
+            problems.extend(mapping_duplicates(current))
+            for key, value in current.value:
+                stack.append(key)
+                stack.append(value)
+        elif isinstance(current, yaml.SequenceNode):
+            stack.extend(current.value)
+    return sorted(problems)
+
+
 def _compose(text: str, path: str | Path) -> tuple[Any, yaml.Node | None]:
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
@@ -49,6 +98,9 @@ def _compose(text: str, path: str | Path) -> tuple[Any, yaml.Node | None]:
         raise YamlError(path, [(line, f"YAML syntax error: {what}")]) from None
     except yaml.YAMLError as exc:  # pragma: no cover - pyyaml raises Marked errors for text
         raise YamlError(path, [(None, f"YAML error: {exc}")]) from None
+    problems = duplicate_keys(node)
+    if problems:
+        raise YamlError(path, problems)
     return data, node
 
 
@@ -138,3 +190,46 @@ class StrictModel(BaseModel):
     """Base for configuration and data-file schemas: unknown keys are errors, values frozen."""
 
     model_config = {"extra": "forbid", "frozen": True}
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_booleans_for_numbers(cls, value: Any, info: ValidationInfo) -> Any:
+        """``seed: true`` is a mistake, not 1: a boolean is accepted only where a field takes one."""
+        if isinstance(value, bool) and info.field_name is not None:
+            field = cls.model_fields.get(info.field_name)
+            if field is not None and not _admits_bool(field.annotation):
+                raise ValueError(f"expected {_expected(field.annotation)}, got the boolean {str(value).lower()}")
+        return value
+
+
+def _admits_bool(annotation: Any) -> bool:
+    import typing
+
+    if annotation is bool or annotation is Any or annotation is object:
+        return True
+    args = typing.get_args(annotation)
+    origin = typing.get_origin(annotation)
+    if origin is typing.Literal:
+        return any(isinstance(a, bool) for a in args)
+    if origin is typing.Annotated:
+        return _admits_bool(args[0])
+    if origin in (typing.Union, getattr(__import__("types"), "UnionType", None)):
+        return any(_admits_bool(a) for a in args)
+    if annotation is int or annotation is float or annotation is str:
+        return False
+    if origin is None and isinstance(annotation, type):
+        return not issubclass(annotation, (int, float, str, BaseModel)) or issubclass(annotation, bool)
+    return origin is None and not isinstance(annotation, type)
+
+
+def _expected(annotation: Any) -> str:
+    import typing
+
+    args = [a for a in typing.get_args(annotation) if a is not type(None)] or [annotation]
+    if any(a is int for a in args):
+        return "an integer"
+    if any(a is float for a in args):
+        return "a number"
+    if any(a is str for a in args):
+        return "text"
+    return "another type"

@@ -6,6 +6,10 @@ templates and corpora those are utterances ("- T: yes"), so a language file
 reads every would-be boolean back as the text it was written as. Numbers and
 ``null`` keep their meaning (``version: 1``, ``learner_confidence: null``).
 
+A key written twice in one mapping (a second ``lemon:`` in a vocabulary, a template
+signature repeated) is an error naming the file and both lines, never a silent
+"last one wins".
+
 >>> import tempfile, pathlib
 >>> path = pathlib.Path(tempfile.mkdtemp()) / "t.yml"
 >>> _ = path.write_text("- T: yes\\n  n: 3\\n  x: null\\n")
@@ -20,7 +24,7 @@ from typing import Any
 
 import yaml
 
-from robotio.yamlfile import load_yaml
+from robotio.yamlfile import YamlError, load_yaml, mapping_duplicates
 
 __all__ = ["load_language_yaml"]
 
@@ -28,8 +32,10 @@ _BOOL_TAG = "tag:yaml.org,2002:bool"
 _STR_TAG = "tag:yaml.org,2002:str"
 
 
-def _words_not_booleans(node: yaml.Node | None) -> None:
-    """Retag boolean scalars as strings, in place, over the whole node tree."""
+def _words_not_booleans(node: yaml.Node | None) -> list[tuple[int, str]]:
+    """Retag boolean scalars as strings, in place, over the whole node tree; returns the
+    repeated keys found on the way (``(line, message)``), after retagging (``yes`` = ``"yes"``)."""
+    duplicates: list[tuple[int, str]] = []
     stack = [node] if node is not None else []
     while stack:
         current = stack.pop()
@@ -40,8 +46,12 @@ def _words_not_booleans(node: yaml.Node | None) -> None:
             stack.extend(current.value)
         elif isinstance(current, yaml.MappingNode):
             for key, value in current.value:
+                if isinstance(key, yaml.ScalarNode) and key.tag == _BOOL_TAG:
+                    key.tag = _STR_TAG
                 stack.append(key)
                 stack.append(value)
+            duplicates.extend(mapping_duplicates(current))
+    return duplicates
 
 
 _FAST_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
@@ -66,7 +76,9 @@ def load_language_yaml(path: str | Path) -> tuple[Any, yaml.Node | None]:
     node = _compose_fast(path)
     if node is None:
         return None, None
-    _words_not_booleans(node)
+    duplicates = _words_not_booleans(node)
+    if duplicates:
+        raise YamlError(path, sorted(duplicates))
     # Build the data from the retagged node tree so data and line map agree.
     loader = yaml.SafeLoader("")
     try:
