@@ -18,7 +18,6 @@ generates it once under the data folder and reuses it while its manifest
 
 from __future__ import annotations
 
-import fcntl
 import os
 import shutil
 import tempfile
@@ -32,7 +31,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from robotio.atomic import FormatError, read_versioned_json, write_versioned_json
+from robotio.atomic import FormatError, file_mode, read_versioned_json, write_versioned_json
 from robotio.progress import progress
 from vision.datasets.catalogue import (
     CATALOGUE_PATH,
@@ -46,8 +45,8 @@ from vision.datasets.render import cast, look_at, part_corners
 from vision.preprocess import KINECT, RGBDView
 
 __all__ = [
-    "ELEVATIONS", "FRAMES", "OnDemandWorld", "WorldSpec", "ensure_world", "generate_world", "instance_views",
-    "render_view",
+    "ELEVATIONS", "FRAMES", "OnDemandWorld", "WorldSpec", "WorldTargetError", "check_world_target", "ensure_world",
+    "generate_world", "instance_views", "render_view",
 ]
 
 GENERATOR_VERSION = 2
@@ -301,46 +300,112 @@ def _plan(spec: WorldSpec) -> tuple[list[tuple[str, CategorySpec, int]], dict]:
     return jobs, identity
 
 
+class WorldTargetError(ValueError):
+    """A folder the world may not be written into (it holds something else)."""
+
+
+def check_world_target(out: str | Path, spec: WorldSpec = WorldSpec(), replace: bool = False) -> Path:
+    """``out`` as an absolute path, if a world may be written there; else :class:`WorldTargetError`.
+
+    Allowed: a folder that does not exist, an empty folder, or (with ``replace``) a folder
+    holding only a world this generator wrote (its ``world.json`` marker and ``rgbd-dataset``).
+    Nothing else is ever deleted.
+    """
+    given = Path(out)
+    out = given.expanduser().resolve()
+    if not out.name or out == Path.home() or out == Path.cwd():
+        raise WorldTargetError(f"{given}: refusing to write a world over {'the current folder' if out == Path.cwd() else out}; "
+                               "name a new or empty folder")
+    if out.is_symlink() or (out.exists() and not out.is_dir()):
+        raise WorldTargetError(f"{given}: exists and is not a folder; name a new or empty folder")
+    if not out.exists():
+        return out
+    entries = sorted(p.name for p in out.iterdir())
+    if not entries:
+        return out
+    try:
+        manifest = read_versioned_json(out / MANIFEST, MANIFEST_FORMAT, {1})
+    except FormatError:
+        manifest = None
+    foreign = [e for e in entries if e not in (MANIFEST, DATASET_FOLDER)]
+    if manifest is None or foreign:
+        shown = ", ".join(foreign[:3] or entries[:3]) + (" ..." if len(foreign or entries) > 3 else "")
+        raise WorldTargetError(f"{given}: the folder holds files this generator did not write ({shown}); "
+                               "name a new or empty folder (nothing was changed)")
+    if not replace:
+        what = f"seed {manifest.get('seed')}, {len(manifest.get('categories') or [])} categories"
+        raise WorldTargetError(f"{given}: holds another generated world ({what}); --force replaces it")
+    return out
+
+
+def _remove_world_leftovers(out: Path) -> list[Path]:
+    """Temporary and stale folders of killed generations of ``out`` (call with its lock held:
+    every live writer of ``out`` holds that lock, so whatever it finds is a leftover)."""
+    gone = []
+    for entry in out.parent.glob(f".{glob_escape(out.name)}.*"):
+        if entry.name == f".{out.name}.lock" or not entry.is_dir() or entry.is_symlink():
+            continue
+        shutil.rmtree(entry, ignore_errors=True)
+        gone.append(entry)
+    return gone
+
+
+def glob_escape(name: str) -> str:
+    import glob
+
+    return glob.escape(name)
+
+
 def generate_world(out: str | Path, spec: WorldSpec = WorldSpec(), workers: int | None = None,
-                   show_progress: bool | None = None) -> Path:
+                   show_progress: bool | None = None, *, replace: bool = False, reuse: bool = False,
+                   wait: bool = True) -> Path:
     """Write the world under ``out`` (``out/rgbd-dataset/...`` and ``out/world.json``).
 
-    Files go to a temporary sibling folder that replaces ``out`` only when complete,
-    so an interrupted run never leaves a half world that looks finished.
+    ``out`` must be new, empty, or (with ``replace``) hold only a world written here
+    (:func:`check_world_target`, checked before any work). ``reuse`` returns an
+    up-to-date world as it is. One generator per folder at a time (a lock beside it;
+    ``wait=False`` refuses at once, naming the holder). Files go to a temporary sibling
+    folder that replaces ``out`` only when complete, so an interrupted run never leaves a
+    half world that looks finished; the next run removes what a killed one left.
     """
-    out = Path(out)
+    from robotio.lock import StoreLock
+
+    out = check_world_target(out, spec, replace=True)  # the path; the real check is under the lock
     started = time.perf_counter()
     jobs, identity = _plan(spec)
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    tmp.chmod(0o755)  # mkdtemp makes it private; the world is shared data
-    try:
-        root = tmp / DATASET_FOLDER
-        tasks = [(root, spec.seed, c, s, n, spec.frames, spec.elevations) for c, s, n in jobs]
-        workers = workers or min(len(tasks), os.cpu_count() or 1)
-        views = 0
-        bar = progress(range(len(tasks)), total=len(tasks), desc="generating world", unit="object",
-                       enabled=show_progress)
-        if workers <= 1:
-            for task, _ in zip(tasks, bar, strict=False):
-                views += _write_instance(task)
-        else:
-            with ProcessPoolExecutor(workers) as pool:
-                for done, _ in zip(pool.map(_write_instance, tasks), bar, strict=False):
-                    views += done
-        write_versioned_json(tmp / MANIFEST, MANIFEST_FORMAT, 1, {**identity, "views": views, "seconds": round(time.perf_counter() - started, 1),
-                              "workers": workers})
-        if world_matches(out, spec):  # another process finished the same world first
-            shutil.rmtree(tmp)
+    with StoreLock(out.parent / f".{out.name}.lock", f"the world {out}", wait=wait):
+        _remove_world_leftovers(out)
+        if reuse and world_matches(out, spec):  # another process finished the same world first
             return out
-        if out.exists():
-            stale = out.with_name(f".{out.name}.stale-{os.getpid()}")
-            os.replace(out, stale)
-            shutil.rmtree(stale, ignore_errors=True)
-        os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+        check_world_target(out, spec, replace=replace)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.{os.getpid()}.", dir=out.parent))
+        tmp.chmod(file_mode(folder=True))  # mkdtemp makes it private; the world is shared data
+        try:
+            root = tmp / DATASET_FOLDER
+            tasks = [(root, spec.seed, c, s, n, spec.frames, spec.elevations) for c, s, n in jobs]
+            workers = workers or min(len(tasks), os.cpu_count() or 1)
+            views = 0
+            bar = progress(range(len(tasks)), total=len(tasks), desc="generating world", unit="object",
+                           enabled=show_progress)
+            if workers <= 1:
+                for task, _ in zip(tasks, bar, strict=False):
+                    views += _write_instance(task)
+            else:
+                with ProcessPoolExecutor(workers) as pool:
+                    for done, _ in zip(pool.map(_write_instance, tasks), bar, strict=False):
+                        views += done
+            write_versioned_json(tmp / MANIFEST, MANIFEST_FORMAT, 1, {
+                **identity, "views": views, "seconds": round(time.perf_counter() - started, 1),
+                "workers": workers})
+            if out.exists():
+                stale = out.with_name(f".{out.name}.stale-{os.getpid()}")
+                os.replace(out, stale)
+                shutil.rmtree(stale, ignore_errors=True)
+            os.replace(tmp, out)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
     return out
 
 
@@ -366,17 +431,16 @@ def world_folder_name(spec: WorldSpec) -> str:
 
 def ensure_world(data_dir: str | Path, spec: WorldSpec = WorldSpec(), workers: int | None = None,
                  show_progress: bool | None = None) -> Path:
-    """The world's dataset root (``.../rgbd-dataset``), generating it on first use."""
+    """The world's dataset root (``.../rgbd-dataset``), generating it on first use.
+
+    Several experiments may start at once: one generates, the others wait for it. A
+    stale world of an older generator in the data folder is this tool's own, so it is
+    replaced; a folder of anything else is refused.
+    """
     out = Path(data_dir) / world_folder_name(spec)
     if not world_matches(out, spec):
-        out.parent.mkdir(parents=True, exist_ok=True)
-        # Several experiments may start at once: one generates, the others wait for it.
-        with open(out.parent / f".{out.name}.lock", "w") as lock:
-            fcntl.flock(lock, fcntl.LOCK_EX)
-            if not world_matches(out, spec):
-                generate_world(out, spec, workers, show_progress)
+        generate_world(out, spec, workers, show_progress, replace=True, reuse=True, wait=True)
     return out / DATASET_FOLDER
-
 
 
 class OnDemandWorld:
