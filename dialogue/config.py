@@ -56,6 +56,11 @@ class ThresholdConfig(StrictModel):
         "RLT reward = rescaled Acc_loc x (1 - cost_weight x the bin's cost share), the cost share being "
         "the bin's tutoring cost over one inform per object, at most 1; 0 = the printed accuracy-only reward"))
 
+    state: tuple[str, ...] = Field(("curThreshold", "levelRel"), min_length=2, description=(
+        "the threshold MDP's state features: curThreshold and levelRel (the paper's), optionally followed by "
+        "known (classes the eyes know), step (the bin's index) or confidence (the last bin's mean object "
+        "confidence), each in a few buckets (dialogue.policies.threshold.SIGNALS)"))
+
     learning_rate_decay: float = Field(0.005, ge=0, description=(
         "SARSA learning-rate decay of the threshold MDP (alpha_t = sarsa.learning_rate / (1 + decay x episode)); "
         "its returns are noisy, and with a constant alpha the greedy action at 1.00|1 flipped between checkpoints"))
@@ -64,6 +69,11 @@ class ThresholdConfig(StrictModel):
     def _ordered(self) -> ThresholdConfig:
         if not (0.0 <= self.minimum <= self.initial <= self.maximum <= 1.0):
             raise ValueError("need 0 <= minimum <= initial <= maximum <= 1")
+        extra = ("known", "step", "confidence")
+        if tuple(self.state[:2]) != ("curThreshold", "levelRel") or any(f not in extra for f in self.state[2:]) \
+                or len(set(self.state)) != len(self.state):
+            raise ValueError(f"state must be curThreshold, levelRel, then any of {', '.join(extra)} once each; "
+                             f"got {list(self.state)}")
         return self
 
 

@@ -46,13 +46,7 @@ from dialogue.config import Config
 from dialogue.manager import DialogueManager
 from dialogue.perception import Perceiver
 from dialogue.policies.control import ACTIONS, action_mask, dialogue_state_keys, state_key
-from dialogue.policies.threshold import (
-    LEVELS,
-    THRESHOLD_ACTIONS,
-    threshold_key,
-    threshold_levels,
-    threshold_reward,
-)
+from dialogue.policies.threshold import THRESHOLD_ACTIONS, threshold_reward, threshold_state_keys
 from dialogue.robot import BinRecord, ObjectOutcome, Robot
 from dialogue.state import InformationState
 
@@ -270,8 +264,7 @@ class ThresholdEnv(gymnasium.Env):
         self.repeats = repeats or config.protocol.repeats
         self.play_dialogue = play_dialogue or self._policy_dialogue
         self.signatures = signatures
-        keys = [threshold_key(t, level) for t in threshold_levels(config.threshold) for level in LEVELS]
-        self._keys = _KeyedSpace(keys, _other_threshold_key)
+        self._keys = _KeyedSpace(threshold_state_keys(config.threshold), _other_threshold_key)
         self.observation_space = self._keys.space
         self.action_space = spaces.Discrete(len(THRESHOLD_ACTIONS))
         self.order: list[Any] = []

@@ -176,7 +176,7 @@ def train_phase(plan: Plan, out: Path, objects: Sequence[WorldObject], show_prog
     from dialogue.corpus import load_corpus
     from dialogue.policies import control
     from dialogue.policies.sarsa import save_q_table
-    from dialogue.policies.threshold import THRESHOLD_FEATURES, THRESHOLD_MDP
+    from dialogue.policies.threshold import THRESHOLD_MDP
     from dialogue.simulator import TutorSimulator
     from dialogue.training import train_policies
 
@@ -195,7 +195,7 @@ def train_phase(plan: Plan, out: Path, objects: Sequence[WorldObject], show_prog
     trained = {"episodes": config.protocol.episodes, "seed": config.seed, "instances": len(objects),
                "seconds_per_episode": round(seconds / config.protocol.episodes, 4), "experiment": digest}
     save_q_table(folder / "dialogue.json", result.dialogue, control.MDP_NAME, control.STATE_FEATURES, trained)
-    save_q_table(folder / "threshold.json", result.threshold, THRESHOLD_MDP, THRESHOLD_FEATURES, trained)
+    save_q_table(folder / "threshold.json", result.threshold, THRESHOLD_MDP, config.threshold.state, trained)
     rows = ["episode,cost,mean_acc_loc,final_threshold,trusted"]
     rows += [f"{e.episode},{e.cost:g},{e.accuracy:.4f},{e.final_threshold:.2f},{e.trusted}" for e in result.episodes]
     atomic_write_text(folder / "training.csv", "\n".join(rows) + "\n")

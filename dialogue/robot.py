@@ -46,7 +46,7 @@ from dialogue.acts import Act
 from dialogue.config import Config
 from dialogue.manager import DialogueManager, Event, TurnResult, TutorInput
 from dialogue.perception import Perceiver, Perception
-from dialogue.policies.threshold import level_rel, move_threshold, threshold_key
+from dialogue.policies.threshold import move_threshold, threshold_state
 from dialogue.state import InformationState, observe_learner, start_object
 
 __all__ = [
@@ -112,16 +112,18 @@ class BinRecord:
     trusted: int
     learned: int
     outcomes: tuple[ObjectOutcome, ...] = field(default=(), repr=False, compare=False)
+    confidence: float = 0.0  # the mean object confidence of the bin's initial predictions
 
     def as_dict(self) -> dict[str, float | int]:
         return {"bin": self.index, "threshold": round(self.threshold, 4), "acc_loc": self.accuracy,
                 "cost": self.cost, "cumulative_cost": self.cumulative_cost,
-                "trusted": self.trusted, "learned": self.learned}
+                "trusted": self.trusted, "learned": self.learned, "confidence": round(self.confidence, 6)}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> BinRecord:
         return cls(int(data["bin"]), float(data["threshold"]), float(data["acc_loc"]), float(data["cost"]),
-                   float(data["cumulative_cost"]), int(data["trusted"]), int(data["learned"]))
+                   float(data["cumulative_cost"]), int(data["trusted"]), int(data["learned"]),
+                   confidence=float(data.get("confidence", 0.0)))
 
 
 @dataclass
@@ -181,8 +183,12 @@ class Robot:
 
     @property
     def threshold_observation(self) -> str:
-        """The threshold MDP's state now: ``curThreshold|levelRel`` of the last finished bin."""
-        return threshold_key(self.threshold, level_rel(self.bins[-1].accuracy if self.bins else None))
+        """The threshold MDP's state now: ``curThreshold|levelRel`` of the last finished bin, and the
+        reliability signals ``threshold.state`` adds (:func:`dialogue.policies.threshold.threshold_state`)."""
+        last = self.bins[-1] if self.bins else None
+        known = len(getattr(self.perceiver, "classes_", ()) or ()) if self.perceiver is not None else 0
+        return threshold_state(self.config.threshold, self.threshold, last.accuracy if last else None,
+                               known=known, step=len(self.bins), confidence=last.confidence if last else None)
 
     # -- the object session
 
@@ -259,7 +265,8 @@ class Robot:
         previous = self.bins[-1].cumulative_cost if self.bins else 0.0
         record = BinRecord(len(self.bins), outcomes[0].threshold, sum(o.correct for o in outcomes) / len(outcomes),
                            cost, previous + cost, sum(o.trusted for o in outcomes),
-                           sum(o.learned is not None for o in outcomes), outcomes)
+                           sum(o.learned is not None for o in outcomes), outcomes,
+                           confidence=sum(o.confidence for o in outcomes) / len(outcomes))
         self.bins.append(record)
         self.pending = []
         self.bin_opened = False

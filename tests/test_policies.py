@@ -407,3 +407,22 @@ def test_train_command_checkpoints_so_a_killed_run_keeps_its_work(tmp_path, monk
     assert (tmp_path / "training.csv").read_text().count("\n") == 1 + 4
     load_dialogue_policy(tmp_path / "dialogue.json", RULES)
     threshold_policy("RLT", ThresholdConfig(), tmp_path / "threshold.json")
+
+
+def test_reliability_signals_extend_the_threshold_state_and_a_table_must_match_them(tmp_path):
+    from dialogue.policies.threshold import threshold_state, threshold_state_keys
+
+    printed = ThresholdConfig()
+    assert threshold_state(printed, 0.96, 0.75, known=7) == threshold_key(0.96, 1)  # the paper's state, unchanged
+    richer = ThresholdConfig(state=("curThreshold", "levelRel", "known", "step", "confidence"))
+    assert threshold_state(richer, 1.0, None) == "1.00|0|k0|s0|c0"
+    assert threshold_state(richer, 0.94, 0.2, known=12, step=3, confidence=0.97) == "0.94|-1|k4|s1|c3"
+    keys = threshold_state_keys(richer)
+    assert len(keys) == len(set(keys)) == 6 * 3 * 5 * 5 * 5 and "0.94|-1|k4|s1|c3" in keys
+    with pytest.raises(ValueError, match="state must be"):
+        ThresholdConfig(state=("levelRel", "curThreshold"))
+    path = tmp_path / "rlt.json"
+    save_q_table(path, QTable(THRESHOLD_ACTIONS), THRESHOLD_MDP, printed.state, {})
+    threshold_policy("RLT", printed, path)
+    with pytest.raises(ValueError, match="trained on the state"):
+        threshold_policy("RLT", richer, path)

@@ -62,7 +62,7 @@ def run(args: argparse.Namespace, config) -> int:
     from dialogue.corpus import load_corpus
     from dialogue.policies import control
     from dialogue.policies.sarsa import save_q_table
-    from dialogue.policies.threshold import THRESHOLD_FEATURES, THRESHOLD_MDP
+    from dialogue.policies.threshold import THRESHOLD_MDP
     from dialogue.simulator import TutorSimulator
     from dialogue.training import fresh_eyes, train_policies
     from robotio.atomic import atomic_write_text
@@ -100,7 +100,7 @@ def run(args: argparse.Namespace, config) -> int:
             "last_episodes_mean_acc_loc": round(sum(e.accuracy for e in last) / len(last), 4),
         }
         save_q_table(out / "dialogue.json", result.dialogue, control.MDP_NAME, control.STATE_FEATURES, trained)
-        save_q_table(out / "threshold.json", result.threshold, THRESHOLD_MDP, THRESHOLD_FEATURES, trained)
+        save_q_table(out / "threshold.json", result.threshold, THRESHOLD_MDP, config.threshold.state, trained)
         rows = ["episode,cost,mean_acc_loc,final_threshold,trusted"]
         rows += [f"{e.episode},{e.cost:g},{e.accuracy:.4f},{e.final_threshold:.2f},{e.trusted}"
                  for e in result.episodes]

@@ -32,8 +32,8 @@ from dialogue.policies.sarsa import QTable, load_q_table
 
 __all__ = [
     "THRESHOLD_ACTIONS", "THRESHOLD_FEATURES", "THRESHOLD_MDP", "FixedThreshold", "LearnedThreshold",
-    "RuleThreshold", "level_rel", "load_threshold_policy", "move_threshold", "threshold_key",
-    "threshold_levels", "threshold_policy", "threshold_reward",
+    "RuleThreshold", "SIGNALS", "level_rel", "load_threshold_policy", "move_threshold", "threshold_key",
+    "threshold_levels", "threshold_policy", "threshold_reward", "threshold_state", "threshold_state_keys",
 ]
 
 THRESHOLD_ACTIONS: tuple[str, ...] = ("lower", "keep", "raise")
@@ -61,6 +61,45 @@ def threshold_key(threshold: float, level: int) -> str:
     '0.96|1'
     """
     return f"{threshold:.2f}|{level}"
+
+
+#: The optional reliability signals of the threshold state: name -> (upper bounds of the buckets, key prefix).
+#: A value falls in the first bucket whose bound it does not exceed; the last bucket is open.
+SIGNALS: dict[str, tuple[tuple[float, ...], str]] = {
+    "known": ((0, 2, 5, 10), "k"),  # classes the eyes know: 0, 1-2, 3-5, 6-10, more
+    "step": ((1, 4, 9, 19), "s"),  # bins played so far: 0-1, 2-4, 5-9, 10-19, more
+    "confidence": ((0.5, 0.8, 0.95, 0.999), "c"),  # the last bin's mean object confidence
+}
+
+
+def _bucket(name: str, value: float) -> str:
+    bounds, prefix = SIGNALS[name]
+    return f"{prefix}{next((i for i, b in enumerate(bounds) if value <= b), len(bounds))}"
+
+
+def threshold_state(config: ThresholdConfig, threshold: float, accuracy: float | None, *, known: int = 0,
+                    step: int = 0, confidence: float | None = None) -> str:
+    """The threshold MDP's state key for ``config.state``: ``curThreshold|levelRel[|signal...]``.
+
+    With the paper's two features this is :func:`threshold_key` exactly.
+
+    >>> cfg = ThresholdConfig(state=("curThreshold", "levelRel", "known", "confidence"))
+    >>> threshold_state(cfg, 0.96, 0.75, known=4, confidence=1.0)
+    '0.96|1|k2|c4'
+    """
+    parts = [threshold_key(threshold, level_rel(accuracy))]
+    values = {"known": known, "step": step, "confidence": 0.0 if confidence is None else confidence}
+    parts += [_bucket(name, values[name]) for name in config.state[2:]]
+    return "|".join(parts)
+
+
+def threshold_state_keys(config: ThresholdConfig) -> list[str]:
+    """Every key :func:`threshold_state` can give under ``config``."""
+    keys = [threshold_key(t, level) for t in threshold_levels(config) for level in LEVELS]
+    for name in config.state[2:]:
+        bounds, prefix = SIGNALS[name]
+        keys = [f"{k}|{prefix}{i}" for k in keys for i in range(len(bounds) + 1)]
+    return keys
 
 
 def threshold_levels(config: ThresholdConfig) -> tuple[float, ...]:
@@ -152,8 +191,13 @@ class LearnedThreshold:
         return THRESHOLD_ACTIONS[self.table.greedy(observation)]
 
 
-def load_threshold_policy(path: str | Path) -> LearnedThreshold:
-    table, _ = load_q_table(path, THRESHOLD_MDP)
+def load_threshold_policy(path: str | Path, state: tuple[str, ...] | None = None) -> LearnedThreshold:
+    """A trained RLT table; with ``state``, refuse one trained on other state features."""
+    table, meta = load_q_table(path, THRESHOLD_MDP)
+    saved = tuple(meta.get("state_features") or THRESHOLD_FEATURES)
+    if state is not None and saved != tuple(state):
+        raise ValueError(f"{path}: an RLT trained on the state {list(saved)}, but threshold.state is "
+                         f"{list(state)}: retrain it, or set threshold.state to match")
     return LearnedThreshold(table)
 
 
@@ -166,5 +210,5 @@ def threshold_policy(setting: str, config: ThresholdConfig, rlt_path: str | Path
     if setting == "RLT":
         if rlt_path is None:
             raise ValueError("the RLT setting needs a trained threshold Q-table")
-        return load_threshold_policy(rlt_path)
+        return load_threshold_policy(rlt_path, config.state)
     raise ValueError(f"unknown threshold setting {setting!r}; settings: FT, RT, RLT")
