@@ -61,6 +61,10 @@ QUICK = {
 }
 
 
+def variant_name(variant: tuple[str, ...]) -> str:
+    return "RLT+" + "+".join(variant)
+
+
 def quick_config(config: Config) -> Config:
     """``config`` with the quick preset's protocol and sampling."""
     return config.model_copy(update={
@@ -78,14 +82,20 @@ class Plan:
     dataset: str | None = None  # a Washington RGB-D folder; None: the embedded world
     policies: str | None = None  # given tables instead of training
     dialogues: int = 2000  # simulated dialogues per dialogue policy
+    variants: tuple[tuple[str, ...], ...] = ()  # extra RLTs: reliability signals added to the threshold state
 
     @property
     def settings(self) -> tuple[str, ...]:
-        return SETTINGS
+        """FT, RT, RLT and one ``RLT+signal`` setting per variant."""
+        return SETTINGS + tuple(variant_name(v) for v in self.variants)
+
+    def variant_config(self, variant: tuple[str, ...]) -> Config:
+        threshold = self.config.threshold.model_copy(update={"state": ("curThreshold", "levelRel", *variant)})
+        return self.config.model_copy(update={"threshold": threshold})
 
     def as_dict(self) -> dict:
         return {"quick": self.quick, "dataset": self.dataset, "policies": self.policies,
-                "dialogues": self.dialogues, "seed": self.config.seed,
+                "dialogues": self.dialogues, "seed": self.config.seed, "variants": [list(v) for v in self.variants],
                 "protocol": self.config.protocol.model_dump(), "dataset_sampling": self.config.dataset.model_dump(),
                 "threshold": self.config.threshold.model_dump(), "sarsa": self.config.sarsa.model_dump(),
                 "costs": self.config.costs.model_dump(), "soinn": self.config.soinn.model_dump(),
@@ -98,6 +108,7 @@ class Plan:
         body = self.as_dict()
         body["protocol"] = {k: v for k, v in body["protocol"].items() if k != "folds"}
         body["dialogues"] = None
+        body["variants"] = None  # each variant's own training and play are keyed by its name
         return hashlib.sha256(json.dumps([body, *parts], sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
@@ -171,8 +182,10 @@ def _fresh_eyes(config: Config) -> Callable[[int], Any]:
     return partial(fresh_eyes, config)
 
 
-def train_phase(plan: Plan, out: Path, objects: Sequence[WorldObject], show_progress: bool | None) -> Path:
-    """Train both policies into ``out/policies`` unless a finished training for this plan is there."""
+def train_phase(plan: Plan, out: Path, objects: Sequence[WorldObject], show_progress: bool | None,
+                variant: tuple[str, ...] = ()) -> Path:
+    """Train both policies into ``out/policies`` (a variant: ``out/policies-<signals>``) unless a
+    finished training for this plan is there."""
     from dialogue.corpus import load_corpus
     from dialogue.policies import control
     from dialogue.policies.sarsa import save_q_table
@@ -180,10 +193,10 @@ def train_phase(plan: Plan, out: Path, objects: Sequence[WorldObject], show_prog
     from dialogue.simulator import TutorSimulator
     from dialogue.training import train_policies
 
-    config = plan.config
-    folder = out / "policies"
+    config = plan.variant_config(variant) if variant else plan.config
+    folder = out / ("policies-" + "-".join(variant) if variant else "policies")
     done = folder / "done.json"
-    digest = plan.digest("training")
+    digest = plan.digest("training", *variant)
     if done.exists() and read_versioned_json(done, FORMAT + "/training", {VERSION}).get("digest") == digest:
         return folder
     corpus = load_corpus(config.paths.resolve("corpora"))
@@ -214,18 +227,26 @@ def _policies(config: Config, folder: Path):
     return dialogue, rules, {s: threshold_policy(s, config.threshold, folder / "threshold.json") for s in SETTINGS}
 
 
-def play_fold(config: Config, policies: Path, objects: Sequence[WorldObject], fold: int) -> dict:
-    """Every setting on one fold's instances, in the same reshuffled order (the env's seed)."""
+def play_fold(config: Config, policies: Path, objects: Sequence[WorldObject], fold: int,
+              variants: Sequence[tuple[str, Config, Path]] = ()) -> dict:
+    """Every setting on one fold's instances, in the same reshuffled order (the env's seed).
+
+    ``variants``: extra RLT settings ``(name, their config, their policies folder)``.
+    """
     from dialogue.corpus import load_corpus
     from dialogue.simulator import TutorSimulator
 
     tutor = TutorSimulator.from_config(config, load_corpus(config.paths.resolve("corpora")), with_text=False)
     dialogue, _, settings = _policies(config, policies)
+    plays = [(name, config, dialogue, policy) for name, policy in settings.items()]
+    for name, variant_config, folder in variants:
+        variant_dialogue, _, variant_settings = _policies(variant_config, folder)
+        plays.append((name, variant_config, variant_dialogue, variant_settings["RLT"]))
     out = {}
     seed = config.seed * 1000 + fold + 1
-    for name, policy in settings.items():
-        env = ThresholdEnv(objects, _fresh_eyes(config), tutor, DialogueManager(dialogue, config), config,
-                           bin_size=config.protocol.test_bin_size)
+    for name, cfg, dialogue_policy, policy in plays:
+        env = ThresholdEnv(objects, _fresh_eyes(cfg), tutor, DialogueManager(dialogue_policy, cfg), cfg,
+                           bin_size=cfg.protocol.test_bin_size)
         bins = run_threshold_episode(env, policy, seed=seed)
         out[name] = [b.as_dict() for b in bins]
     return {"fold": fold, "seed": seed, "instances": [o.object_id for o in objects], "settings": out}
@@ -243,9 +264,11 @@ def _fold_task(task: tuple) -> dict:
 
 
 def folds_phase(plan: Plan, out: Path, objects_per_fold: Sequence[Sequence[WorldObject]], policies: Path,
-                jobs: int, backend: str, show_progress: bool | None) -> list[dict]:
+                jobs: int, backend: str, show_progress: bool | None,
+                variants: Sequence[tuple[str, Config, Path]] = ()) -> list[dict]:
     folder = out / "folds"
-    digest = plan.digest("folds", _policies_digest(policies))
+    digest = plan.digest("folds", _policies_digest(policies),
+                         *(f"{name}:{_policies_digest(path)}" for name, _, path in variants))
     results: dict[int, dict] = {}
     todo = []
     for fold in range(len(objects_per_fold)):
@@ -264,12 +287,12 @@ def folds_phase(plan: Plan, out: Path, objects_per_fold: Sequence[Sequence[World
 
     config = plan.config
     if backend == "ray":
-        _ray_folds(config, policies, objects_per_fold, todo, keep, show_progress)
+        _ray_folds(config, policies, objects_per_fold, todo, keep, show_progress, variants)
     elif jobs > 1 and len(todo) > 1:
         import multiprocessing
 
         # spawned, not forked: the parent's compute threads (torch, numba) make fork unsafe
-        tasks = [(config, policies, objects_per_fold[f], f) for f in todo]
+        tasks = [(config, policies, objects_per_fold[f], f, variants) for f in todo]
         with ProcessPoolExecutor(max_workers=min(jobs, len(todo)), mp_context=multiprocessing.get_context("spawn"),
                                  initializer=_worker_init) as pool:
             for result in progress(pool.map(_fold_task, tasks), total=len(todo), desc="test folds",
@@ -277,11 +300,11 @@ def folds_phase(plan: Plan, out: Path, objects_per_fold: Sequence[Sequence[World
                 keep(result)
     else:
         for fold in progress(todo, total=len(todo), desc="test folds", unit="fold", enabled=show_progress):
-            keep(play_fold(config, policies, objects_per_fold[fold], fold))
+            keep(play_fold(config, policies, objects_per_fold[fold], fold, variants))
     return [results[f] for f in range(len(objects_per_fold))]
 
 
-def _ray_folds(config, policies, objects_per_fold, todo, keep, show_progress) -> None:
+def _ray_folds(config, policies, objects_per_fold, todo, keep, show_progress, variants=()) -> None:
     try:
         import ray
     except ImportError:
@@ -289,7 +312,7 @@ def _ray_folds(config, policies, objects_per_fold, todo, keep, show_progress) ->
     if not ray.is_initialized():
         ray.init(ignore_reinit_error=True, include_dashboard=False, log_to_driver=False)
     remote = ray.remote(play_fold)
-    handles = [remote.remote(config, policies, objects_per_fold[f], f) for f in todo]
+    handles = [remote.remote(config, policies, objects_per_fold[f], f, variants) for f in todo]
     for handle in progress(handles, total=len(handles), desc="test folds (ray)", unit="fold", enabled=show_progress):
         keep(ray.get(handle))
 
@@ -353,11 +376,16 @@ def dialogue_phase(plan: Plan, out: Path, policies: Path) -> dict:
 
 
 def summarise(folds: Sequence[dict], dialogues: dict) -> dict:
-    """Per setting the per-bin curves (mean, CI), per fold totals, and the tests between settings."""
+    """Per setting the per-bin curves (mean, CI), per fold totals, and the tests between settings.
+
+    The ANOVA and post-hoc tests are over FT, RT and RLT (the paper's); every extra RLT
+    variant is tested the same way in place of RLT, with its own claim.
+    """
+    names = list(folds[0]["settings"])
     settings: dict[str, dict] = {}
     fold_acc: dict[str, list[float]] = {}
     fold_cost: dict[str, list[float]] = {}
-    for name in SETTINGS:
+    for name in names:
         acc_curves = [[b["acc_loc"] for b in f["settings"][name]] for f in folds]
         cost_curves = [[b["cumulative_cost"] for b in f["settings"][name]] for f in folds]
         thresholds = [[b["threshold"] for b in f["settings"][name]] for f in folds]
@@ -375,15 +403,25 @@ def summarise(folds: Sequence[dict], dialogues: dict) -> dict:
             "total_cost": dict(zip(("mean", "ci95"), mean_ci(fold_cost[name]), strict=True)),
         }
     paired = len(folds) >= 2
-    stats = {"local_accuracy": compare(fold_acc) if paired else None,
-             "cumulative_cost": compare(fold_cost) if paired else None}
+
+    def tests(rlt: str) -> dict:
+        chosen = ("FT", "RT", rlt)
+        groups = [{k: v[k] for k in chosen} for v in (fold_acc, fold_cost)]
+        if rlt != "RLT":  # name the variant RLT in the pairs, so one claim test reads both
+            groups = [{("RLT" if k == rlt else k): v for k, v in g.items()} for g in groups]
+        return {"local_accuracy": compare(groups[0]) if paired else None,
+                "cumulative_cost": compare(groups[1]) if paired else None}
+
+    stats = tests("RLT")
+    variants = {name: tests(name) for name in names if name not in SETTINGS}
     policy_stats = {}
     for metric in ("r_glob", "cost", "penalty"):
         groups = {name: values[metric] for name, values in dialogues.items()}
         policy_stats[metric] = {"means": {n: dict(zip(("mean", "ci95"), mean_ci(v), strict=True))
                                           for n, v in groups.items()},
                                 "tests": compare(groups) if all(np.ptp(v) > 0 for v in groups.values()) else None}
-    return {"settings": settings, "stats": stats, "dialogue_policies": policy_stats, "claim": _claim(stats)}
+    return {"settings": settings, "stats": stats, "dialogue_policies": policy_stats, "claim": _claim(stats),
+            "variants": {name: {"stats": v, "claim": _claim(v)} for name, v in variants.items()}}
 
 
 def _claim(stats: dict) -> dict | None:
@@ -422,11 +460,12 @@ def write_outputs(out: Path, results: dict) -> None:
     """results.json, acc_loc.csv, cumulative_cost.csv, figure5.png, report.md."""
     write_versioned_json(out / "results.json", FORMAT, VERSION, results)
     settings = results["settings"]
+    names = list(settings)
     for metric, name in (("local_accuracy", "acc_loc"), ("cumulative_cost", "cumulative_cost")):
-        header = ["bin", *(f"{s}_{k}" for s in SETTINGS for k in ("mean", "ci95"))]
+        header = ["bin", *(f"{s}_{k}" for s in names for k in ("mean", "ci95"))]
         rows = [",".join(header)]
-        for i in range(len(settings[SETTINGS[0]][metric]["mean"])):
-            cells = [str(i)] + [f"{settings[s][metric][k][i]:.6g}" for s in SETTINGS for k in ("mean", "ci95")]
+        for i in range(len(settings[names[0]][metric]["mean"])):
+            cells = [str(i)] + [f"{settings[s][metric][k][i]:.6g}" for s in names for k in ("mean", "ci95")]
             rows.append(",".join(cells))
         atomic_write_text(out / f"{name}.csv", "\n".join(rows) + "\n")
     _figure(out / "figure5.png", settings, results["plan"])
@@ -434,6 +473,7 @@ def write_outputs(out: Path, results: dict) -> None:
 
 
 COLOURS = {"FT": "#1f77b4", "RT": "#ff7f0e", "RLT": "#2ca02c"}
+EXTRA_COLOURS = ("#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf")
 
 
 def _figure(path: Path, settings: dict, plan: dict) -> None:
@@ -449,12 +489,15 @@ def _figure(path: Path, settings: dict, plan: dict) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     for ax, metric, title, ylabel in ((axes[0], "local_accuracy", "(a) local accuracy per bin", "Acc_loc"),
                                       (axes[1], "cumulative_cost", "(b) cumulative tutoring cost", "cost")):
-        for name in SETTINGS:
+        for i, name in enumerate(settings):
             mean = np.asarray(settings[name][metric]["mean"])
             ci = np.asarray(settings[name][metric]["ci95"])
             x = np.arange(1, len(mean) + 1)
-            ax.plot(x, mean, label=name, color=COLOURS[name], linewidth=1.8)
-            ax.fill_between(x, mean - ci, mean + ci, color=COLOURS[name], alpha=0.18, linewidth=0)
+            colour = COLOURS.get(name, EXTRA_COLOURS[i % len(EXTRA_COLOURS)])
+            style = "-" if name in SETTINGS else "--"
+            ax.plot(x, mean, style, label=name, color=colour, linewidth=1.8)
+            ax.fill_between(x, mean - ci, mean + ci, color=colour, alpha=0.18 if name in SETTINGS else 0.08,
+                            linewidth=0)
         ax.set_title(title)
         ax.set_xlabel("learning step (bin)")
         ax.set_ylabel(ylabel)
@@ -497,7 +540,7 @@ def _report(results: dict) -> str:
         "## Totals (mean over folds, 95% CI)", "",
         "| setting | cumulative cost | mean Acc_loc | final threshold |", "|---|---|---|---|",
     ]
-    for name in SETTINGS:
+    for name in settings:
         s = settings[name]
         lines.append(f"| {name} | {s['total_cost']['mean']:.1f} ± {s['total_cost']['ci95']:.1f} | "
                      f"{s['mean_acc_loc']['mean']:.3f} ± {s['mean_acc_loc']['ci95']:.3f} | "
@@ -533,6 +576,20 @@ def _report(results: dict) -> str:
                                           claim["acc_not_significantly_below_FT"])) if not ok]
         lines.append("This run agrees with the paper." if claim["met"] else
                      "This run does not reproduce the whole claim: " + "; ".join(missing) + ".")
+    if results.get("variants"):
+        lines += ["", "## The RLT with reliability signals in its state", "",
+                  "Each variant is trained and played like RLT, on the same folds; its tests replace RLT by it.", "",
+                  "| setting | cost vs FT (Holm p) | cost vs RT (Holm p) | Acc_loc vs FT (Holm p) | claim met |",
+                  "|---|---|---|---|---|"]
+        for name, variant in results["variants"].items():
+            if variant["stats"]["cumulative_cost"] is None:
+                continue
+            cost, acc = variant["stats"]["cumulative_cost"]["pairs"], variant["stats"]["local_accuracy"]["pairs"]
+            cells = [f"{-cost['FT vs RLT']['mean_difference']:+.1f} ({_p(cost['FT vs RLT']['p_holm'])})",
+                     f"{-cost['RT vs RLT']['mean_difference']:+.1f} ({_p(cost['RT vs RLT']['p_holm'])})",
+                     f"{-acc['FT vs RLT']['mean_difference']:+.3f} ({_p(acc['FT vs RLT']['p_holm'])})",
+                     "yes" if variant["claim"]["met"] else "no"]
+            lines.append(f"| {name} | " + " | ".join(cells) + " |")
     lines += ["", "## Dialogue policies (simulated tutor, same dialogues)", "",
               "| policy | R_glob | cost | penalty |", "|---|---|---|---|"]
     dp = results["dialogue_policies"]
@@ -569,7 +626,7 @@ def run_experiment(plan: Plan, out: str | Path, jobs: int = 1, backend: str = "l
 
     t0 = time.perf_counter()
     world, train, tests = open_world(plan, show_progress)
-    needed = sorted({i for t in tests for i in t} | (set() if plan.policies else set(train)))
+    needed = sorted({i for t in tests for i in t} | (set() if plan.policies and not plan.variants else set(train)))
     world.compute_features(needed, show_progress=show_progress)  # training instances only when training
     train_objects = [] if plan.policies else world_objects(world, train)
     fold_objects = [world_objects(world, t) for t in tests]
@@ -577,10 +634,14 @@ def run_experiment(plan: Plan, out: str | Path, jobs: int = 1, backend: str = "l
 
     t0 = time.perf_counter()
     policies = Path(plan.policies) if plan.policies else train_phase(plan, out, train_objects, show_progress)
+    if plan.variants and not train_objects:
+        train_objects = world_objects(world, train)  # the variants are trained here even with given tables
+    variants = [(variant_name(v), plan.variant_config(v), train_phase(plan, out, train_objects, show_progress, v))
+                for v in plan.variants]
     phase("training_seconds", t0)
 
     t0 = time.perf_counter()
-    folds = folds_phase(plan, out, fold_objects, policies, jobs, backend, show_progress)
+    folds = folds_phase(plan, out, fold_objects, policies, jobs, backend, show_progress, variants)
     phase("folds_seconds", t0)
 
     t0 = time.perf_counter()

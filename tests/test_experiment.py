@@ -109,6 +109,37 @@ def test_outputs_hold_the_curves_the_tests_and_figure5(tmp_path, small_plan):
     assert "## The paper's claim" in report and "ANOVA" in report and "figure5.png" in report
 
 
+def test_an_rlt_with_reliability_signals_is_played_and_tested_beside_the_printed_one(tmp_path, small_plan):
+    import shutil
+
+    from dialogue.policies.sarsa import QTable, save_q_table
+    from dialogue.policies.threshold import THRESHOLD_ACTIONS, THRESHOLD_MDP, threshold_state_keys
+
+    plan, fold_objects = small_plan
+    plan = Plan(plan.config, dialogues=40, variants=(("known",),))
+    variant_config = plan.variant_config(("known",))
+    folder = tmp_path / "policies-known"
+    folder.mkdir()
+    shutil.copy(SHIPPED / "dialogue.json", folder / "dialogue.json")
+    table = QTable(THRESHOLD_ACTIONS)  # lowers once it knows three or more classes, keeps before
+    for key in threshold_state_keys(variant_config.threshold):
+        table.add(key, THRESHOLD_ACTIONS.index("lower" if key.endswith(("k2", "k3", "k4")) else "keep"), 1.0)
+    save_q_table(folder / "threshold.json", table, THRESHOLD_MDP, variant_config.threshold.state, {})
+    folds = folds_phase(plan, tmp_path, fold_objects, SHIPPED, jobs=1, backend="local", show_progress=False,
+                        variants=[("RLT+known", variant_config, folder)])
+    assert all(list(f["settings"]) == ["FT", "RT", "RLT", "RLT+known"] for f in folds)
+    thresholds = [b["threshold"] for b in folds[0]["settings"]["RLT+known"]]
+    assert thresholds[0] == 1.0 and min(thresholds) < 1.0  # it kept while it knew little, then lowered
+    results = summarise(folds, experiment.dialogue_phase(plan, tmp_path, SHIPPED))
+    variant = results["variants"]["RLT+known"]
+    assert set(variant["stats"]["cumulative_cost"]["pairs"]) == {"FT vs RT", "FT vs RLT", "RT vs RLT"}
+    assert variant["claim"] is not None and results["claim"] is not None
+    results.update({"plan": plan.as_dict(), "timing": {"total_seconds": 1.0}, "machine": {"cpu": "test", "cores": 2}})
+    write_outputs(tmp_path, results)
+    assert "RLT+known" in (tmp_path / "report.md").read_text()
+    assert "RLT+known_mean" in (tmp_path / "acc_loc.csv").read_text().splitlines()[0]
+
+
 def test_ray_backend_runs_the_folds_as_tasks(tmp_path, small_plan):
     ray = pytest.importorskip("ray")
     plan, fold_objects = small_plan

@@ -33,6 +33,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "('shipped': the policies/ folder)")
     parser.add_argument("--dialogues", type=int, default=None,
                         help="simulated dialogues per dialogue policy (default 2000; quick 400)")
+    parser.add_argument("--rlt-states", default=None, metavar="SIGNALS",
+                        help="extra RLTs trained and tested beside the printed one, each adding reliability signals "
+                             "to the threshold state: ';'-separated lists of known, step, confidence "
+                             "(e.g. 'known;confidence;known,confidence')")
     parser.add_argument("--jobs", type=int, default=None, help="folds in parallel processes (default: the cores)")
     parser.add_argument("--backend", choices=("local", "ray"), default="local",
                         help="run the folds here or as Ray tasks (the 'ray' extra)")
@@ -66,7 +70,16 @@ def run(args: argparse.Namespace, config) -> int:
     if args.dataset is not None and not Path(args.dataset).is_dir():
         raise ValueError(f"{args.dataset}: no such folder")
     dialogues = args.dialogues or (QUICK["dialogues"] if args.quick else 2000)
-    plan = Plan(config, quick=args.quick, dataset=args.dataset, policies=policies, dialogues=dialogues)
+    variants = tuple(tuple(x.strip() for x in group.split(",") if x.strip())
+                     for group in (args.rlt_states or "").split(";") if group.strip())
+    for variant in variants:  # a clear error for an unknown signal, before any work
+        try:
+            type(config.threshold).model_validate({**config.threshold.model_dump(),
+                                                   "state": ("curThreshold", "levelRel", *variant)})
+        except ValueError:
+            raise ValueError(f"--rlt-states: {','.join(variant)!r} is not a list of known, step, confidence") from None
+    plan = Plan(config, quick=args.quick, dataset=args.dataset, policies=policies, dialogues=dialogues,
+                variants=variants)
     p = config.protocol
     print(f"evaluate: {'training ' + str(p.episodes) + ' episodes, ' if policies is None else ''}"
           f"{p.folds} folds of {p.test_instances} instances, into {args.out}", file=sys.stderr)
@@ -80,5 +93,8 @@ def run(args: argparse.Namespace, config) -> int:
     if claim is not None:
         print(f"paper's claim (RLT cheaper than FT and RT, Acc_loc not significantly below FT): "
               f"{'met' if claim['met'] else 'not met'}")
+    for name, variant in results["variants"].items():
+        if variant["claim"] is not None:
+            print(f"  with {name}: {'met' if variant['claim']['met'] else 'not met'}")
     print(f"wrote {args.out}/results.json, acc_loc.csv, cumulative_cost.csv, figure5.png, report.md")
     return 0
