@@ -29,6 +29,9 @@ from robotio.progress import progress
 __all__ = ["EpisodeSummary", "TrainingResult", "fresh_eyes", "sarsa_episode", "train_dialogue_policy",
            "train_policies"]
 
+#: What :meth:`TrainingResult.state` holds, and :func:`train_policies` resumes from.
+STATE_VERSION = 1
+
 
 def fresh_eyes(config: Config, seed: int):
     """The robot's eyes with an empty memory, for one episode over cached features.
@@ -85,19 +88,38 @@ class TrainingResult:
     dialogue: QTable
     threshold: QTable
     episodes: list[EpisodeSummary] = field(default_factory=list)
+    #: everything a resumed run needs (tables, learners, random streams, curve), as JSON
+    state: Callable[[], dict] | None = None
+
+
+def _learner_state(learner: Sarsa) -> dict:
+    return {"rng": learner.rng.bit_generator.state, "episodes": learner.episodes, "epsilon": learner.epsilon}
+
+
+def _restore_learner(learner: Sarsa, state: Mapping[str, Any]) -> None:
+    learner.rng.bit_generator.state = state["rng"]
+    learner.episodes = int(state["episodes"])
+    learner.epsilon = float(state["epsilon"])
+
+
+def _generator_state(rng: np.random.Generator) -> dict:
+    return rng.bit_generator.state
 
 
 def train_policies(objects: Sequence[WorldObject], make_perceiver: Callable[[int], Perceiver], tutor,
                    config: Config, episodes: int, seed: int = 0,
                    on_episode: Callable[[EpisodeSummary, TrainingResult], None] | None = None,
-                   show_progress: bool | None = False) -> TrainingResult:
+                   show_progress: bool | None = False, resume: Mapping[str, Any] | None = None) -> TrainingResult:
     """Learn the dialogue and threshold Q-tables together; reproducible for a given seed.
 
     The threshold learner is a SARSA loop over the :class:`ThresholdEnv`; inside each
     of its steps, every object's dialogue is a SARSA episode of the dialogue learner
     over the :class:`DialogueEnv` on the same robot. ``on_episode(summary, result)``
     is called after every episode with the tables so far (the ``train`` verb writes
-    checkpoints from it).
+    checkpoints from it); ``result.state()`` is then the whole training state as JSON
+    (both tables, both learners' random streams, decays and episode counts, the world's
+    stream, the curve so far). ``resume`` (such a state) continues that run: the episodes
+    after it are exactly those of an uninterrupted run with the same seed.
     """
     if episodes < 1:
         raise ValueError(f"need at least one training episode, got {episodes}")
@@ -113,7 +135,32 @@ def train_policies(objects: Sequence[WorldObject], make_perceiver: Callable[[int
                          play_dialogue=lambda env: sarsa_episode(env, dialogue_learner, {"current": True}),
                          seed=int(seeds[2].generate_state(1)[0]))
     result = TrainingResult(dialogue_table, threshold_table)
-    for episode in progress(range(episodes), total=episodes, desc="training", unit="episode",
+    first = 0
+    if resume is not None:
+        if resume.get("version") != STATE_VERSION:
+            raise ValueError(f"training state version {resume.get('version')!r} is not supported ({STATE_VERSION})")
+        result.dialogue = dialogue_learner.table = dialogue_table = QTable.from_json(resume["dialogue"], "dialogue table")
+        result.threshold = threshold_learner.table = threshold_table = QTable.from_json(resume["threshold"],
+                                                                                         "threshold table")
+        _restore_learner(dialogue_learner, resume["learners"]["dialogue"])
+        _restore_learner(threshold_learner, resume["learners"]["threshold"])
+        world.np_random.bit_generator.state = resume["world_rng"]
+        result.episodes = [EpisodeSummary(int(e[0]), float(e[1]), float(e[2]), float(e[3]), int(e[4]))
+                           for e in resume["curve"]]
+        first = len(result.episodes)
+        if first > episodes:
+            raise ValueError(f"the saved run has {first} episodes already, more than the {episodes} asked for")
+
+    def state() -> dict:
+        return {"version": STATE_VERSION, "episodes": len(result.episodes),
+                "dialogue": result.dialogue.to_json(), "threshold": result.threshold.to_json(),
+                "learners": {"dialogue": _learner_state(dialogue_learner),
+                             "threshold": _learner_state(threshold_learner)},
+                "world_rng": _generator_state(world.np_random),
+                "curve": [[e.episode, e.cost, e.accuracy, e.final_threshold, e.trusted] for e in result.episodes]}
+
+    result.state = state
+    for episode in progress(range(first, episodes), total=episodes - first, desc="training", unit="episode",
                             enabled=show_progress):
         sarsa_episode(world, threshold_learner, {"threshold": config.threshold.initial}, masked=False)
         bins = world.bins
