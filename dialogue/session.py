@@ -38,7 +38,6 @@ folder written by another format version is refused too.
 
 from __future__ import annotations
 
-import fcntl
 import hashlib
 import json
 import os
@@ -52,7 +51,14 @@ from dialogue.manager import TurnResult, TutorInput
 from dialogue.perception import Perception
 from dialogue.robot import BinRecord, CurrentObject, ObjectOutcome, Robot
 from dialogue.state import state_from_json, state_to_json
-from robotio.atomic import FormatError, _fsync_dir, read_versioned_json, write_versioned_json
+from robotio.atomic import (
+    FormatError,
+    _fsync_dir,
+    read_versioned_json,
+    remove_leftovers,
+    write_versioned_json,
+)
+from robotio.lock import try_lock
 
 __all__ = ["FORMAT", "VERSION", "RobotSession", "SessionError", "SessionLocked", "policy_identity"]
 
@@ -346,19 +352,11 @@ class RobotSession:
     # -- the lock
 
     def _acquire_lock(self):
-        fh = open(self.folder / LOCK_FILE, "a+")  # noqa: SIM115 - held for the session's life
-        try:
-            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            fh.seek(0)
-            holder = fh.read().strip() or "another process"
-            fh.close()
+        fh, holder = try_lock(self.folder / LOCK_FILE)
+        if fh is None:
             raise SessionLocked(f"{self.folder}: this robot session is in use by {holder}; "
                                 "close that program first, or open another folder") from None
-        fh.seek(0)
-        fh.truncate()
-        fh.write(f"process {os.getpid()}\n")
-        fh.flush()
+        remove_leftovers(self.folder)  # temporary files of killed saves (their writers are gone)
         return fh
 
     def release(self) -> None:
