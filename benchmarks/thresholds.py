@@ -23,7 +23,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import numpy as np  # noqa: E402
 
-from dialogue.training import fresh_eyes  # noqa: E402
 from dialogue.config import load_config  # noqa: E402
 from dialogue.corpus import load_corpus  # noqa: E402
 from dialogue.envs import ThresholdEnv, WorldObject, run_threshold_episode  # noqa: E402
@@ -32,6 +31,7 @@ from dialogue.policies.control import load_dialogue_policy  # noqa: E402
 from dialogue.policies.rules import load_rules  # noqa: E402
 from dialogue.policies.threshold import threshold_policy  # noqa: E402
 from dialogue.simulator import TutorSimulator  # noqa: E402
+from dialogue.training import fresh_eyes  # noqa: E402
 from vision.datasets import default_world, protocol_instances  # noqa: E402
 
 
