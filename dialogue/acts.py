@@ -67,7 +67,7 @@ ACT_SLOT_RULES: Mapping[str, str] = {
     "reject": "values",  # no / it's not a shampoo
     "ask": "attr",  # WH-question: "what is this?", "what colour is it?"
     "dont_know": "attr",  # "I don't know (its colour)"
-    "repeat": "none",  # "say that again?"
+    "repeat": "attr",  # "say that again?", "try the shape again"
     "listen": "none",  # learner says nothing and lets the tutor speak
     "greet": "none",
     "bye": "none",

@@ -353,18 +353,23 @@ intents:
       - i (could not|can not) (hear|understand) (you|that|it)
       - (what|sorry) (did you|was that)
       - again please
-  # Inviting another go: "once more?", "try the shape again" (repeat has no slots).
+  # Inviting another go: "once more?"; with the attribute named, "try the shape again".
   - acts: repeat()
     family: repeat_requests
     patterns:
       - (try|guess|go) (again|once more|one more time)
       - (have|give it|take|make) (another|a second) (try|go|guess|shot)
       - another (try|go|guess|shot)
+      - (do|would) you (want|like) to (try|guess|have another go|have another try|go) [(again|once more|one more time)]
+      - (want|like) to (try|guess) (again|once more|one more time)
+      - (could|can|would) you (try|guess) again
+  - acts: repeat(attr={attr})
+    family: repeat_requests
+    patterns:
       - (try|guess|have another go at|have a go at|give) (the|its) {attr} (again|once more|one more time|another try|another go|another guess)
       - (have another go|have a go|another go|another try|another guess) at (the|its) {attr}
-      - (do|would) you (want|like) to (try|guess|have another go|have another try|go) [(again|once more|one more time)]
-      - (want|like) to (try|guess) [(the|its) {attr}] (again|once more|one more time)
-      - (could|can|would) you (try|guess) again
+      - (do|would) you (want|like) to (try|guess|have another go at|have another try at|have a go at) (the|its) {attr} [(again|once more|one more time)]
+      - (want|like) to (try|guess) (the|its) {attr} (again|once more|one more time)
   - acts: repeat()
     whole: true
     family: repeat_requests

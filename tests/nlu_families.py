@@ -13,8 +13,8 @@ Conventions where the issue leaves a choice:
   shape; the colour is green" after a red square guess is
   ``ack(shape=square); reject(color=red); inform(color=green)``); "close" or
   "nearly" with no attribute named is a plain correction, ``reject(); inform(...)``;
-* ``repeat`` has no slots in the act contract (DESIGN.md), so "try the shape
-  again" is ``repeat()``;
+* ``repeat`` names the attribute when the tutor does ("try the shape again" is
+  ``repeat(attr=shape)``), as ``ask`` does;
 * an act has each slot once, so "a red and white mug" is
   ``inform(color=red); inform(obj=coffee_mug, color=white)`` (the object goes with the
   colour next to it; chosen after the first run, see the row);
@@ -178,8 +178,8 @@ FAMILIES: dict[str, list[tuple[str, str, str]]] = {
         ("", "one more time please", "repeat()"),
         ("", "can you have another try?", "repeat()"),
         ("", "try once more", "repeat()"),
-        ("polar(shape=square)", "have another go at the shape", "repeat()"),
-        ("polar(color=red)", "try the colour again", "repeat()"),
+        ("polar(shape=square)", "have another go at the shape", "repeat(attr=shape)"),
+        ("polar(color=red)", "try the colour again", "repeat(attr=color)"),
         ("polar(obj=apple)", "do you want to guess again?", "repeat()"),
         ("", "again please", "repeat()"),
         ("", "could you say it once more?", "repeat()"),
@@ -187,8 +187,8 @@ FAMILIES: dict[str, list[tuple[str, str, str]]] = {
         ("", "sorry, what?", "repeat()"),
         ("", "huh?", "repeat()"),
         ("", "I didn't hear you", "repeat()"),
-        ("polar(color=red)", "want to try the colour one more time?", "repeat()"),
-        ("polar(shape=round)", "give the shape another try", "repeat()"),
+        ("polar(color=red)", "want to try the colour one more time?", "repeat(attr=color)"),
+        ("polar(shape=round)", "give the shape another try", "repeat(attr=shape)"),
         ("", "say it again", "repeat()"),
         ("", "another guess?", "repeat()"),
         ("", "could you repeat the question?", "repeat()"),
