@@ -120,7 +120,7 @@ class StoreLock:
         return self._fh is not None
 
     def __enter__(self) -> StoreLock:
-        return self.acquire()
+        return self if self.held else self.acquire()
 
     def __exit__(self, *exc: object) -> None:
         self.release()

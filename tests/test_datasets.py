@@ -162,7 +162,10 @@ def test_missing_depth_is_named(tiny_world, tmp_path):
     victim = root / "rgbd-dataset/apple/apple_1/apple_1_1_2_depthcrop.png"
     victim.unlink()
     with pytest.raises(LayoutError, match=r"apple_1_1_2_depthcrop\.png: missing depth image"):
-        RGBDDataset(root).views("apple_1")
+        RGBDDataset(root, strict=True).views("apple_1")
+    lenient = RGBDDataset(root)  # the default (issue 16): the view is skipped and counted
+    assert len(lenient.views("apple_1")) == len(RGBDDataset(tiny_world).views("apple_1")) - 1
+    assert [why for _, why in lenient.skipped] == [lenient.skipped[0][1]] and "missing depth" in lenient.skipped[0][1]
 
 
 def test_corrupt_image_in_a_dataset_is_named(tiny_world, tmp_path):

@@ -190,7 +190,7 @@ class Eyes:
     def __init__(self, soinn: SoinnConfig | None = None, features: FeatureConfig | None = None, *,
                  seed: int = 0, cache: str | Path | None = None, extractor: Any = None,
                  view_limit: int | None = None, camera: Intrinsics = KINECT, keep_lessons: bool = True,
-                 lesson_dtype: str = "float16", memory: ObjectClassifier | None = None):
+                 lesson_dtype: str = "float16", memory: ObjectClassifier | None = None, strict: bool = False):
         if lesson_dtype not in LESSON_DTYPES:
             raise ValueError(f"lesson_dtype must be one of {', '.join(LESSON_DTYPES)}, got {lesson_dtype!r}")
         if view_limit is not None and (not isinstance(view_limit, int) or view_limit < 1):
@@ -204,6 +204,9 @@ class Eyes:
         self.keep_lessons = keep_lessons
         self.lesson_dtype = lesson_dtype
         self._extractor = extractor
+        #: an unreadable view on disk fails the call (True) or is skipped and listed in ``skipped``
+        self.strict = strict
+        self.skipped: list[tuple[Path, str]] = []
         self._feature_cache: Any = None
         self._digests: Any = None
         self.memory = memory if memory is not None else ObjectClassifier(self.soinn, seed)
@@ -331,7 +334,32 @@ class Eyes:
         items = self._items(views)
         if isinstance(items, Features):
             return items if items.identity else Features(items.rows, self._identity(items))
+        items = self._readable(items)
         return Features(self._embed(items), self._identity(items))
+
+    def _readable(self, items: list[RGBDView | _FileView]) -> list[RGBDView | _FileView]:
+        """The views on disk that exist and decode (a broken one is skipped and recorded in
+        ``skipped``, or fails the call when ``strict``); views in memory pass as they are."""
+        if len(items) < 2 or self.strict:
+            return items  # a single view fails with its own message; strict fails on the first
+        from vision.preprocess import ImageError
+
+        good = []
+        for item in items:
+            if isinstance(item, _FileView):
+                try:
+                    for file in item.files():
+                        if file is not None and not file.is_file():
+                            raise ImageError(f"{file}: missing")
+                    if self.cache is None or self._view_key(item) not in self._cache_store():
+                        item.read(self.camera)  # decodes: a corrupt file shows here, not in the batch
+                except (ImageError, OSError) as exc:
+                    self.skipped.append((item.rgb, str(exc)))
+                    continue
+            good.append(item)
+        if not good:
+            raise ValueError(f"none of the {len(items)} views could be read (first: {self.skipped[-1][1]})")
+        return good
 
     def _cache_store(self) -> Any:
         if self._feature_cache is None:
@@ -376,13 +404,16 @@ class Eyes:
     def classify(self, views: Any) -> ObjectPrediction:
         """The object's label by its views' vote: ``label`` (None while the memory is
         empty), ``confidence`` (the label's vote share) and ``shares`` per voted class."""
-        return self.memory.classify(self._features(self._items(views)))
+        items = self._items(views)
+        return self.memory.classify(self._features(items if isinstance(items, Features) else self._readable(items)))
 
     def learn(self, views: Any, label: str) -> int:
         """Learn the object's views under ``label``; returns the lesson's id."""
         if not isinstance(label, str) or not label:
             raise ValueError(f"label must be a non-empty string, got {label!r}")
         items = self._items(views)
+        if not isinstance(items, Features):
+            items = self._readable(items)
         rows = self._features(items)
         # the identity is recorded with a kept lesson; a lesson not kept needs none (no hashing)
         identity = self._identity(items) if self.keep_lessons else None

@@ -7,7 +7,27 @@ from pathlib import Path
 
 from vision.config import FeatureConfig
 
-__all__ = ["add_feature_options", "feature_config"]
+__all__ = ["add_feature_options", "add_wait_option", "feature_config", "memory_lock"]
+
+
+def add_wait_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--wait", action="store_true",
+                        help="wait for another program writing the same memory (default: refuse at once)")
+
+
+def memory_lock(memory: Path, wait: bool = False):
+    """The memory file's writer lock (``.<name>.lock`` beside it), held from load to save, so
+    two writers never lose each other's lessons: the second is refused, naming the first."""
+    from robotio.atomic import remove_leftovers
+    from robotio.lock import StoreLock
+
+    target = memory / "eyes.npz" if memory.is_dir() else memory
+    if not target.parent.is_dir():
+        raise ValueError(f"{memory}: folder {target.parent} does not exist")
+    lock = StoreLock(target.parent / f".{target.name}.lock", f"the memory {memory}", wait=wait)
+    lock.acquire()
+    remove_leftovers(target.parent)  # temporary files of killed saves
+    return lock
 
 
 def add_feature_options(parser: argparse.ArgumentParser) -> None:

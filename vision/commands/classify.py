@@ -18,6 +18,8 @@ def add_source_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--mask", type=Path, help="object mask for a single image")
     parser.add_argument("--limit", type=int, default=30, help="at most this many views (default 30)")
     parser.add_argument("--cache", type=Path, help="feature cache folder: images seen before skip the CNN")
+    parser.add_argument("--strict", action="store_true",
+                        help="fail on an unreadable view of a folder (default: skip it with a warning)")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -36,10 +38,65 @@ def source(args: argparse.Namespace) -> Any:
     return args.source
 
 
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff")  # vision.sources' (not imported: cv2)
+
+
+def check_source(args: argparse.Namespace) -> None:
+    """The views named on the command line exist and can be read: checked before torch loads,
+    in the user's terms (a missing path, a file that is neither an image nor a video)."""
+    if args.limit < 1:
+        raise ValueError("--limit must be at least 1")
+    spec = args.source
+    for flag, path in (("--depth", args.depth), ("--mask", args.mask)):
+        if path is None:
+            continue
+        if not path.is_file():
+            raise ValueError(f"{flag} {path}: no such file")
+        if Path(spec).suffix.lower() not in IMAGE_SUFFIXES:
+            raise ValueError(f"{flag} goes with a single image, not with {spec}")
+    if spec.startswith("camera:"):
+        if not spec[len("camera:"):]:
+            raise ValueError(f"{spec}: name the camera, e.g. camera:0")
+        return
+    path = Path(spec)
+    if not path.exists():
+        raise ValueError(f"{spec}: no such file or folder")
+    if path.is_dir():
+        if not any(p.suffix.lower() in IMAGE_SUFFIXES for p in path.rglob("*")):
+            raise ValueError(f"{spec}: the folder holds no images ({', '.join(IMAGE_SUFFIXES)})")
+        return
+    if path.suffix.lower() in IMAGE_SUFFIXES:
+        try:
+            with path.open("rb"):
+                pass
+        except OSError as exc:
+            raise ValueError(f"{spec}: cannot read the image ({exc.strerror})") from None
+        return
+    import cv2
+
+    capture = cv2.VideoCapture(str(path))
+    try:
+        readable = capture.isOpened() and capture.read()[0]
+    finally:
+        capture.release()
+    if not readable:
+        raise ValueError(f"{spec}: neither an image ({', '.join(IMAGE_SUFFIXES)}) nor a video file OpenCV can read")
+
+
 def eye_options(args: argparse.Namespace) -> dict[str, Any]:
     if args.limit < 1:
         raise ValueError("--limit must be at least 1")
-    return {"view_limit": args.limit, "cache": args.cache}
+    return {"view_limit": args.limit, "cache": args.cache, "strict": args.strict}
+
+
+def report_skipped(skipped, prog: str = "python -m vision") -> None:
+    """One warning line on stderr: how many views were skipped, and the first few."""
+    import sys
+
+    if skipped:
+        first = "; ".join(str(msg) for _, msg in skipped[:3])
+        print(f"{prog}: warning: skipped {len(skipped)} unreadable view(s) (--strict fails instead): {first}"
+              + (" ..." if len(skipped) > 3 else ""), file=sys.stderr)
 
 
 def open_eyes(args: argparse.Namespace, create: bool = False):
@@ -54,8 +111,12 @@ def open_eyes(args: argparse.Namespace, create: bool = False):
 
 
 def run(args: argparse.Namespace) -> int:
+    if not (args.memory.is_dir() or args.memory.is_file()):
+        raise ValueError(f"{args.memory}: no such memory file")
+    check_source(args)
     eyes = open_eyes(args)
     seen = eyes.see(source(args))
+    report_skipped(eyes.skipped)
     prediction = eyes.classify(seen)
     shares = {str(k): round(float(v), 4) for k, v in sorted(prediction.shares.items(), key=lambda kv: -kv[1])}
     if args.json:

@@ -6,6 +6,8 @@ import argparse
 import json
 from pathlib import Path
 
+from vision.commands._common import add_wait_option, memory_lock
+
 HELP = "forget a label (the class and its lessons) or one lesson (--lesson N, as teach printed it)"
 
 
@@ -15,6 +17,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     what.add_argument("label", nargs="?", help="the label to forget, e.g. coffee_mug")
     what.add_argument("--lesson", type=int, help="the id of the lesson to undo exactly (the others are replayed)")
     parser.add_argument("--list", action="store_true", help="also print the lessons left")
+    add_wait_option(parser)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -22,13 +25,14 @@ def run(args: argparse.Namespace) -> int:
 
     if not (args.memory.is_file() or args.memory.is_dir()):
         raise ValueError(f"{args.memory}: no such memory file")
-    eyes = Eyes.load(args.memory)
-    target = args.lesson if args.lesson is not None else args.label.strip().lower().replace(" ", "_")
-    try:
-        gone = eyes.forget(target)
-    except KeyError as exc:
-        raise ValueError(f"{args.memory}: {exc.args[0]}") from None
-    written = eyes.save(args.memory)
+    with memory_lock(args.memory, args.wait):
+        eyes = Eyes.load(args.memory)
+        target = args.lesson if args.lesson is not None else args.label.strip().lower().replace(" ", "_")
+        try:
+            gone = eyes.forget(target)
+        except KeyError as exc:
+            raise ValueError(f"{args.memory}: {exc.args[0]}") from None
+        written = eyes.save(args.memory)
     out = {"memory": str(written), "forgot": target, "lessons": list(gone.lessons), "nodes_removed": gone.nodes,
            "classes": [str(c) for c in eyes.classes_]}
     if args.list:

@@ -6,8 +6,14 @@ import argparse
 import json
 from pathlib import Path
 
-from vision.commands._common import add_feature_options
-from vision.commands.classify import add_source_arguments, open_eyes, source
+from vision.commands._common import add_feature_options, add_wait_option, memory_lock
+from vision.commands.classify import (
+    add_source_arguments,
+    check_source,
+    open_eyes,
+    report_skipped,
+    source,
+)
 
 HELP = "teach the memory an object: learn its views (image, folder or camera) under a label"
 
@@ -17,14 +23,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("label", help="the object's name, e.g. coffee_mug")
     add_source_arguments(parser)
     add_feature_options(parser)
+    add_wait_option(parser)
 
 
 def run(args: argparse.Namespace) -> int:
     label = args.label.strip().lower().replace(" ", "_")
-    eyes = open_eyes(args, create=True)
-    seen = eyes.see(source(args))
-    lesson = eyes.learn(seen, label)
-    written = eyes.save(args.memory)
+    if not label or label.startswith("-"):
+        raise ValueError(f"{args.label!r} is not a label: give the object's name, e.g. coffee_mug")
+    check_source(args)
+    with memory_lock(args.memory, args.wait):  # load, learn and save as one step: no lesson is lost
+        eyes = open_eyes(args, create=True)
+        seen = eyes.see(source(args))
+        report_skipped(eyes.skipped)
+        lesson = eyes.learn(seen, label)
+        written = eyes.save(args.memory)
     print(json.dumps({"memory": str(written), "label": label, "lesson": lesson, "views": len(seen),
                       "identity": seen.identity, "classes": [str(c) for c in eyes.classes_]}))
     return 0

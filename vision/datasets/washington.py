@@ -86,7 +86,7 @@ class RGBDDataset:
 
     def __init__(self, root: str | Path, config: DatasetConfig | None = None,
                  features: FeatureConfig | None = None, cache: str | Path | None = None,
-                 camera: Intrinsics = KINECT, extractor: FeatureExtractor | None = None):
+                 camera: Intrinsics = KINECT, extractor: FeatureExtractor | None = None, strict: bool = False):
         root = Path(root)
         if (root / DATASET_FOLDER).is_dir():
             root = root / DATASET_FOLDER
@@ -98,6 +98,10 @@ class RGBDDataset:
         self.camera = camera
         self.cache_dir = Path(cache) if cache is not None else _default_cache()
         self._extractor = extractor
+        #: an incomplete view (RGB without depth, depth without RGB) fails (True) or is skipped
+        #: and listed here as ``(path, why)`` (the real dataset has such gaps)
+        self.strict = strict
+        self.skipped: list[tuple[Path, str]] = []
         self._views: dict[str, tuple[ViewFiles, ...]] = {}
         self._instances = self._scan_instances()
 
@@ -164,13 +168,20 @@ class RGBDDataset:
             views = []
             for (video, frame), files in sorted(found.items()):
                 stem = folder / f"{instance}_{video}_{frame}"
+                problem = None
                 if "crop" not in files:
-                    if "depthcrop" in files:
-                        raise LayoutError(f"{stem}_{SUFFIXES['rgb']}: missing (its depth image exists)")
-                    continue  # a stray mask or loc file alone is not a view
-                if "depthcrop" not in files:
-                    raise LayoutError(f"{stem}_{SUFFIXES['depth']}: missing depth image for "
-                                      f"{stem.name}_{SUFFIXES['rgb']}")
+                    if "depthcrop" not in files:
+                        continue  # a stray mask or loc file alone is not a view
+                    problem = (Path(f"{stem}_{SUFFIXES['rgb']}"), f"{stem}_{SUFFIXES['rgb']}: missing "
+                                                                  "(its depth image exists)")
+                elif "depthcrop" not in files:
+                    problem = (files["crop"], f"{stem}_{SUFFIXES['depth']}: missing depth image for "
+                                              f"{stem.name}_{SUFFIXES['rgb']}")
+                if problem is not None:
+                    if self.strict:
+                        raise LayoutError(problem[1])
+                    self.skipped.append(problem)
+                    continue
                 views.append(ViewFiles(instance, video, frame, files["crop"], files["depthcrop"],
                                        files.get("maskcrop"), files.get("loc")))
             if not views:
