@@ -92,8 +92,10 @@ class StoreLock:
     ``wait=True`` waits for the holder instead (saying so once on stderr).
     """
 
-    def __init__(self, path: str | Path, what: str, *, wait: bool = False, hint: str = "--wait waits for it"):
+    def __init__(self, path: str | Path, what: str, *, wait: bool = False, hint: str = "--wait waits for it",
+                 quiet: bool = False):
         self.path = Path(path)
+        self.quiet = quiet
         self.what = what
         self.wait = wait
         self.hint = hint
@@ -102,7 +104,8 @@ class StoreLock:
     def acquire(self) -> StoreLock:
         fh, holder = try_lock(self.path)
         if fh is None and self.wait:
-            print(f"waiting for {holder}, which is writing {self.what}", file=sys.stderr)
+            if not self.quiet:
+                print(f"waiting for {holder}, which is writing {self.what}", file=sys.stderr)
             fh, holder = try_lock(self.path, wait=True)
         if fh is None:
             hint = f"; {self.hint}" if self.hint else ""

@@ -82,6 +82,7 @@ class FeatureCache:
         self._index: dict[str, tuple[str, int]] | None = None
         self._seen: set[str] = set()
         self._arrays: dict[str, np.ndarray] = {}
+        self._cleaned = False
 
     # -- index ------------------------------------------------------------------------------
 
@@ -151,14 +152,23 @@ class FeatureCache:
             raise ValueError("refusing to cache non-finite features")
         if not keys:
             return
+        from robotio.atomic import remove_leftovers
+        from robotio.lock import StoreLock
+
         shard = hashlib.sha256("".join(keys).encode()).hexdigest()[:24]
         buf = io.BytesIO()
         np.save(buf, features, allow_pickle=False)
         raw = buf.getvalue()
-        atomic_write_bytes(self.folder / f"{shard}.npy", raw)
-        write_versioned_json(self.folder / f"{shard}.json", SHARD_FORMAT, 1, {
-            "namespace": self.namespace, "dim": int(features.shape[1]),
-            "sha256": hashlib.sha256(raw).hexdigest(), "keys": list(keys)})
+        self.folder.mkdir(parents=True, exist_ok=True)
+        # one writer at a time (a shard is written in two files); others wait their turn: short
+        with StoreLock(self.folder / ".lock", f"the feature cache {self.folder}", wait=True, quiet=True):
+            if not self._cleaned:
+                remove_leftovers(self.folder)  # temporary files of killed writers
+                self._cleaned = True
+            atomic_write_bytes(self.folder / f"{shard}.npy", raw)
+            write_versioned_json(self.folder / f"{shard}.json", SHARD_FORMAT, 1, {
+                "namespace": self.namespace, "dim": int(features.shape[1]),
+                "sha256": hashlib.sha256(raw).hexdigest(), "keys": list(keys)})
         self._arrays[shard] = features
         index = self._load_index()
         self._seen.add(shard)
