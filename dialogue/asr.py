@@ -1,0 +1,420 @@
+"""The robot's offline speech recogniser: pocketsphinx over a grammar made from the NLU's own files.
+
+The recogniser only has to hear what the NLU can understand, so its grammar is
+generated, never written by hand: :func:`build_jsgf` turns every pattern line of
+``grammars/intents.yml`` into a JSGF expansion (the pattern syntax is JSGF's:
+``(a|b)``, ``[a]``), ``{value}`` / ``{obj}`` / ``{color}`` / ``{shape}`` into rules
+over the vocabulary's forms (with their determiners: "a", "my", "a kind of"), and
+``{attr}`` into the attributes' names. Where the cleaned pattern says ``it is``, the
+spoken contraction ``it's`` is accepted too (``language.yml``'s contractions, read
+backwards), and the NLU expands it again. A turn is one or more sentences ("no. it's
+a lime"). Words the acoustic model's dictionary cannot pronounce are left out (with
+the forms or patterns that need them), and :attr:`GrammarReport.unpronounceable`
+lists them.
+
+:class:`Recogniser` decodes 16 kHz mono 16-bit WAV (other rates and stereo are
+converted) into an n-best list ``[(transcript, confidence)]``, best first, the
+form :meth:`dialogue.robot.Robot.hear` takes. Confidences are the hypotheses'
+posterior shares: the path scores of the n-best list, softmaxed in the decoder's
+log domain, so they sum to at most 1. Each utterance gets a fresh search (the
+decoder's live cepstral mean is reset), so a file's result never depends on what
+was heard before it.
+
+>>> report = build_jsgf()
+>>> report.jsgf.startswith("#JSGF V1.0;")
+True
+>>> "<obj>" in report.jsgf and "coffee mug" in report.jsgf
+True
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import re
+import threading
+import wave
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["AsrError", "GrammarReport", "Recogniser", "build_jsgf", "read_wav", "transcribe"]
+
+RATE = 16000
+#: The longest utterance decoded (seconds); longer audio is refused.
+MAX_SECONDS = 30.0
+#: How many hypotheses an n-best list holds at most.
+NBEST = 5
+
+_TOKEN = re.compile(r"\(|\)|\[|\]|\||\{[^{}]*\}|[^\s()\[\]|{}]+")
+
+
+class AsrError(ValueError):
+    """Audio the recogniser cannot take (not a WAV, too long, empty), or no recogniser installed."""
+
+
+# ----------------------------------------------------------------------------- the grammar
+
+
+@dataclass(frozen=True)
+class GrammarReport:
+    jsgf: str
+    patterns: int  # pattern lines turned into expansions
+    dropped_patterns: tuple[str, ...] = ()  # left out: a word cannot be pronounced
+    unpronounceable: tuple[str, ...] = ()  # words without a pronunciation
+    words: frozenset[str] = field(default_factory=frozenset)  # every word the grammar can say
+
+
+def _default_grammars() -> Path:
+    from dialogue.config import PROJECT_ROOT
+
+    return PROJECT_ROOT / "grammars"
+
+
+def _model_dictionary() -> Path:
+    from pocketsphinx import get_model_path
+
+    return Path(get_model_path()) / "en-us" / "cmudict-en-us.dict"
+
+
+def _dictionary_words(path: Path) -> frozenset[str]:
+    words = set()
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        for line in fh:
+            head = line.split(" ", 1)[0]
+            words.add(head.split("(", 1)[0])
+    return frozenset(words)
+
+
+def _jsgf_word(word: str) -> str:
+    return word if re.fullmatch(r"[a-z0-9']+", word) else f'"{word}"'
+
+
+class _Converter:
+    """Pattern lines (the NLU's syntax) to JSGF expansions; None when a word cannot be said."""
+
+    def __init__(self, can_say, contractions: dict[str, list[str]], attributes: Sequence[str]):
+        self.can_say = can_say
+        self.contractions = contractions  # "it is" -> ["it's"]
+        self.attributes = set(attributes)
+        self.missing: set[str] = set()
+
+    def convert(self, text: str) -> str | None:
+        tokens = _TOKEN.findall(text)
+        self.pos, self.tokens = 0, tokens
+        out = self._sequence(())
+        return out if out else None
+
+    def _sequence(self, closers: tuple[str, ...]) -> str | None:
+        parts: list[str] = []
+        words: list[str] = []
+        ok = True
+
+        def flush() -> None:
+            if words:
+                parts.append(self._words(words))
+                words.clear()
+
+        while self.pos < len(self.tokens) and self.tokens[self.pos] not in closers + ("|",):
+            token = self.tokens[self.pos]
+            self.pos += 1
+            if token in ("(", "["):
+                flush()
+                inner = self._alternatives(")" if token == "(" else "]")
+                if inner is None:
+                    ok = False
+                    continue
+                body, nullable = inner
+                parts.append(f"[{body}]" if token == "[" or nullable else f"({body})")
+            elif token.startswith("{"):
+                flush()
+                name = token[1:-1]
+                parts.append("[<any>]" if name == "any" else f"<{name}>")
+            else:
+                if not self.can_say(token):
+                    self.missing.add(token)
+                    ok = False
+                words.append(token)
+        flush()
+        return " ".join(parts) if ok else None
+
+    def _words(self, words: list[str]) -> str:
+        """A run of fixed words, with spoken contractions of any two-word phrase in it."""
+        out: list[str] = []
+        i = 0
+        while i < len(words):
+            pair = " ".join(words[i:i + 2])
+            spoken = [c for c in self.contractions.get(pair, ()) if self.can_say(c)] if i + 1 < len(words) else []
+            if spoken:
+                out.append("(" + " | ".join([pair] + [_jsgf_word(c) for c in spoken]) + ")")
+                i += 2
+            else:
+                out.append(_jsgf_word(words[i]))
+                i += 1
+        return " ".join(out)
+
+    def _alternatives(self, closer: str) -> tuple[str, bool] | None:
+        options: list[str] = []
+        nullable = False
+        while True:
+            seq = self._sequence((closer,))
+            if self.pos >= len(self.tokens):
+                return None
+            token = self.tokens[self.pos]
+            self.pos += 1
+            if seq is None:
+                pass  # an alternative that cannot be said is left out
+            elif seq == "":
+                nullable = True
+            else:
+                options.append(seq)
+            if token == closer:
+                if not options:
+                    return None
+                return " | ".join(options), nullable
+
+
+def build_jsgf(grammars: str | Path | None = None, dictionary: str | Path | None = None) -> GrammarReport:
+    """A JSGF grammar of every tutor turn the NLU's patterns describe (module docstring)."""
+    from dialogue.nlu.grammar import load_grammar
+
+    grammar = load_grammar(grammars or _default_grammars())
+    known = _dictionary_words(Path(dictionary) if dictionary else _model_dictionary())
+
+    def can_say(word: str) -> bool:
+        return word in known
+
+    language = grammar.language
+    contractions: dict[str, list[str]] = {}
+    for short, long in language.contractions.items():
+        if len(long.split()) == 2 and "'" in short:
+            contractions.setdefault(long, []).append(short)
+    conv = _Converter(can_say, contractions, list(grammar.attributes))
+    rules: list[str] = []
+    said: set[str] = set()
+
+    def phrase_ok(phrase: str) -> bool:
+        words = phrase.split()
+        bad = [w for w in words if not can_say(w)]
+        conv.missing.update(bad)
+        if not bad:
+            said.update(words)
+        return not bad
+
+    def alternatives(phrases) -> str:
+        seen: list[str] = []
+        for p in phrases:
+            if p not in seen and phrase_ok(p):
+                seen.append(p)
+        return " | ".join(" ".join(_jsgf_word(w) for w in p.split()) for p in seen) or "<VOID>"
+
+    determiners = [d for d in language.determiners]
+    rules.append(f"<det> = {alternatives(determiners)};")
+    forms_rules = []
+    for name, attribute in grammar.attributes.items():
+        forms = [f for forms in attribute.values.values() for f in forms]
+        rules.append(f"<{name}_form> = {alternatives(forms)};")
+        rules.append(f"<{name}> = [<det>] <{name}_form>;")
+        forms_rules.append(f"<{name}_form>")
+    names = [n for attribute in grammar.attributes.values() for n in attribute.names]
+    rules.append(f"<attr> = {alternatives(names)};")
+    rules.append(f"<form> = {' | '.join(forms_rules)};")
+    rules.append("<value> = [<det>] [<form>] <form> [and [<det>] <form>];")
+    rules.append(f"<any> = [<det>] (<{grammar.default_attribute}_form> | one | thing | object | item);")
+    # A pattern "PREFIX {value} SUFFIX" joins one shared "<pre> <value> [<post>]": the value's
+    # forms are copied into the search graph once, not once per pattern (pocketsphinx copies a
+    # rule at every reference; per-pattern copies made the decoder take a minute to build).
+    fixed: list[str] = []
+    pre: list[str] = []
+    post: list[str] = []
+    dropped: list[str] = []
+    count = 0
+    for intent in grammar.intents:
+        for text, _line in intent.patterns:
+            tokens = _TOKEN.findall(text)
+            depth, slots = 0, []
+            for i, token in enumerate(tokens):
+                depth += token in ("(", "[") and 1 or token in (")", "]") and -1 or 0
+                if depth == 0 and token == "{value}":
+                    slots.append(i)
+            if len(slots) == 1:
+                i = slots[0]
+                parts = [conv.convert(" ".join(tokens[:i])) if i else "",
+                         conv.convert(" ".join(tokens[i + 1:])) if i + 1 < len(tokens) else ""]
+                if None in parts:
+                    dropped.append(text)
+                    continue
+                pre.append(parts[0] or "<NULL>")
+                post.append(parts[1] or "<NULL>")
+            else:
+                converted = conv.convert(text)
+                if converted is None:
+                    dropped.append(text)
+                    continue
+                fixed.append(converted)
+            said.update(t for t in tokens if re.fullmatch(r"[a-z0-9']+", t))
+            count += 1
+    rules.append("<pre> = " + "\n    | ".join(dict.fromkeys(pre)) + ";")
+    rules.append("<post> = " + "\n    | ".join(dict.fromkeys(post)) + ";")
+    body = "\n    | ".join(list(dict.fromkeys(fixed)) + ["<pre> <value> <post>"])
+    rules.append(f"<sentence> = {body};")
+    header = ["#JSGF V1.0;", "grammar tutor;", "public <turn> = <sentence>+;"]
+    said |= {c for cs in contractions.values() for c in cs if can_say(c)}
+    return GrammarReport("\n".join(header + rules) + "\n", count, tuple(dropped), tuple(sorted(conv.missing)),
+                         frozenset(said))
+
+
+# ----------------------------------------------------------------------------- audio
+
+
+def read_wav(source: str | Path | bytes) -> np.ndarray:
+    """A WAV file (path or bytes) as 16 kHz mono int16 samples; raises :class:`AsrError` if it is not one."""
+    name = "audio" if isinstance(source, (bytes, bytearray)) else str(source)
+    try:
+        fh = wave.open(io.BytesIO(source) if isinstance(source, (bytes, bytearray)) else str(source), "rb")
+    except FileNotFoundError:
+        raise AsrError(f"{name}: no such file") from None
+    except (wave.Error, EOFError) as exc:
+        raise AsrError(f"{name}: not a PCM WAV file ({exc})") from None
+    with fh:
+        channels, width, rate = fh.getnchannels(), fh.getsampwidth(), fh.getframerate()
+        frames = fh.getnframes()
+        if width != 2:
+            raise AsrError(f"{name}: {8 * width}-bit samples; send 16-bit PCM (16 kHz mono)")
+        if rate < 8000 or rate > 96000:
+            raise AsrError(f"{name}: sample rate {rate} Hz; send 16 kHz mono")
+        limit = int(MAX_SECONDS * rate)
+        data = fh.readframes(min(frames, limit + 1))  # a streamed WAV may claim any length: read what is there
+        if len(data) // (2 * channels) > limit:
+            raise AsrError(f"{name}: more than {MAX_SECONDS:g} s of audio")
+    samples = np.frombuffer(data[: len(data) // (2 * channels) * 2 * channels], dtype="<i2")
+    if channels > 1:
+        samples = samples.reshape(-1, channels).mean(axis=1)
+    if rate != RATE:
+        from scipy.signal import resample_poly
+
+        g = math.gcd(RATE, rate)
+        samples = resample_poly(samples.astype(np.float64), RATE // g, rate // g)
+    return np.clip(np.asarray(samples), -32768, 32767).astype(np.int16)
+
+
+# ----------------------------------------------------------------------------- the recogniser
+
+
+class Recogniser:
+    """pocketsphinx with the generated grammar (or ``jsgf``); one utterance at a time (thread-safe)."""
+
+    def __init__(self, jsgf: str | None = None, *, grammars: str | Path | None = None, nbest: int = NBEST):
+        try:
+            from pocketsphinx import Decoder
+        except ImportError:  # pragma: no cover - the asr extra is part of the install
+            raise AsrError("pocketsphinx is not installed: pip install 'robot-tutor[asr]'") from None
+        self.report = None if jsgf is not None else build_jsgf(grammars)
+        self.jsgf = jsgf if jsgf is not None else self.report.jsgf
+        self.nbest = nbest
+        self._decoder = Decoder(samprate=RATE, loglevel="FATAL", bestpath=True)
+        self._decoder.add_jsgf_string("tutor", self.jsgf)
+        self._decoder.activate_search("tutor")
+        self._initial_cmn = self._decoder.get_cmn(False)
+        self._lock = threading.Lock()
+
+    def transcribe(self, audio: str | Path | bytes | np.ndarray) -> list[tuple[str, float]]:
+        """The n-best hypotheses of one utterance, ``[(transcript, confidence)]``, best first ([] for silence)."""
+        samples = audio if isinstance(audio, np.ndarray) else read_wav(audio)
+        if samples.dtype != np.int16:
+            raise AsrError("samples must be 16 kHz mono int16")
+        if len(samples) == 0:
+            return []
+        with self._lock:
+            d = self._decoder
+            d.set_cmn(self._initial_cmn)  # every utterance from the same start: no order effects
+            d.start_utt()
+            d.process_raw(samples.tobytes(), full_utt=True)
+            d.end_utt()
+            best = d.hyp()
+            if best is None or not best.hypstr.strip():
+                return []
+            scored: list[tuple[str, int]] = []
+            try:
+                for hyp in d.nbest():
+                    text = " ".join(hyp.hypstr.split())
+                    if text and text not in (t for t, _ in scored):
+                        scored.append((text, hyp.score))
+                    if len(scored) >= self.nbest:
+                        break
+            except (RuntimeError, ValueError):
+                scored = []
+            top = " ".join(best.hypstr.split())
+            if not scored or scored[0][0] != top:
+                scored = [(top, best.score)] + [s for s in scored if s[0] != top]
+                scored = scored[: self.nbest]
+            prob = d.get_prob()
+            logmath = d.get_logmath()
+        # Path scores are log-domain integers of the decoder's base; their softmax is the share of each path.
+        base = math.log(logmath.get_base()) if hasattr(logmath, "get_base") else math.log(1.0001)
+        logs = np.array([s for _, s in scored], dtype=np.float64) * base
+        shares = np.exp(logs - logs.max())
+        shares /= shares.sum()
+        top_conf = prob if 0.0 < prob <= 1.0 else float(shares[0])
+        scale = top_conf / shares[0]
+        return [(text, round(float(min(1.0, share * scale)), 4)) for (text, _), share in zip(scored, shares, strict=True)]
+
+
+_shared: Recogniser | None = None
+_shared_lock = threading.Lock()
+
+
+def recogniser() -> Recogniser:
+    """The process's recogniser over the shipped grammars (built on first use, about a second)."""
+    global _shared
+    with _shared_lock:
+        if _shared is None:
+            _shared = Recogniser()
+        return _shared
+
+
+def transcribe(path: str | Path | bytes) -> list[tuple[str, float]]:
+    """``[(transcript, confidence)]``, best first, of one 16 kHz mono WAV (a path or its bytes).
+
+    What the chat's ``/say FILE.wav`` and the server's ``POST /v1/audio`` call; the
+    list goes straight to ``robot.hear``.
+    """
+    return recogniser().transcribe(path)
+
+
+# ----------------------------------------------------------------------------- test speech
+
+
+def speak(text: str, voice: str = "en-us", wpm: int = 150, *, pad: float = 0.3, seed: int = 0) -> np.ndarray:
+    """``text`` spoken by espeak-ng (Debian's ``espeak-ng``), as 16 kHz mono int16 samples.
+
+    Padded with ``pad`` seconds of quiet at both ends and given a faint, seeded noise
+    floor (exact digital silence confuses the decoder's endpointing and makes it
+    worse, not better), so the same call always gives the same samples.
+    """
+    import shutil
+    import subprocess
+
+    exe = shutil.which("espeak-ng")
+    if exe is None:
+        raise AsrError("espeak-ng is not installed (apt-get install espeak-ng; .ci/run does)")
+    raw = subprocess.run([exe, "-v", voice, "-s", str(wpm), "--stdout", text], capture_output=True,
+                         check=True, timeout=30).stdout
+    samples = read_wav(raw).astype(np.float64)
+    quiet = np.zeros(int(pad * RATE))
+    samples = np.concatenate([quiet, samples, quiet])
+    samples += np.random.default_rng(seed).normal(0.0, 4.0, len(samples))
+    return np.clip(samples, -32768, 32767).astype(np.int16)
+
+
+def write_wav(path: str | Path, samples: np.ndarray, rate: int = RATE) -> Path:
+    """Write 16-bit mono ``samples`` as a WAV file."""
+    path = Path(path)
+    with wave.open(str(path), "wb") as fh:
+        fh.setnchannels(1)
+        fh.setsampwidth(2)
+        fh.setframerate(rate)
+        fh.writeframes(np.asarray(samples, dtype="<i2").tobytes())
+    return path

@@ -1,0 +1,797 @@
+"""The robot's server: the tablet (or any client) talks to one saved robot session over HTTP and WebSocket.
+
+``python -m dialogue serve`` runs it (FastAPI on uvicorn). The API is versioned
+under ``/v1``; its OpenAPI schema is at ``/openapi.json`` (``/docs`` shows it):
+
+========================  ==========================================================
+``POST /v1/turn``         a tutor turn: ``{"text": ...}`` or ASR n-best
+                          ``{"hypotheses": [{"transcript", "confidence"}]}``; the answer
+                          is the robot's utterance and acts, what it understood (and how
+                          confidently) and the state a client shows
+``POST /v1/audio``        a tutor turn as a 16 kHz mono WAV body: the offline recogniser
+                          (:mod:`dialogue.asr`) makes the n-best list, then as ``/v1/turn``
+``POST /v1/next``         the next object (the current one is closed first)
+``GET /v1/state``         what a client shows: the object, its image URLs, confidence,
+                          threshold, cost so far, known labels
+``GET /v1/log``           the dialogue log lines after a mark (``?since=``)
+``GET /v1/objects/{name}/views/{i}.png``  the session's own images, nothing else
+``WS /v1/ws``             live: every committed log line, turn and object change is
+                          pushed to every connected client; a client may send turns too
+``GET /healthz``          liveness, the session's id
+``GET /``                 the tablet page (``dialogue/web/``)
+========================  ==========================================================
+
+One session, one worker. Every step that touches the session (a turn, the next
+object, a read of its log) runs on the hub's single worker thread, in arrival
+order, so turns are serialised and each is saved (:class:`~dialogue.session.RobotSession`)
+before its answer leaves; what the log gained is pushed to the WebSocket clients in
+commit order, each line tagged with the log mark after it (``seq``), so a client
+that reconnects with ``?since=<seq>`` gets exactly the lines it missed, across
+server restarts too (the mark is the log's committed length).
+
+Security (:class:`Guard`, plain ASGI middleware in front of everything): on a
+loopback address no token is needed unless one is given; on any other address a
+token is required on every request and WebSocket (``Authorization: Bearer``,
+``X-Robot-Token``, or ``?token=`` for the page and its WebSocket), compared in
+constant time; missing or wrong: 401. Request bodies are capped (JSON 64 KiB, audio
+2 MiB: 413), requests are rate limited per client address and WebSocket messages
+per connection (429), and every error is JSON that names the problem:
+``{"error": "...", "detail": "..."}``.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import hmac
+import json
+import math
+import secrets
+import threading
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from ipaddress import ip_address
+from pathlib import Path
+from typing import Any, Literal
+
+from fastapi import FastAPI, Query, Request, WebSocket, WebSocketDisconnect
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import FileResponse, JSONResponse, Response
+from fastapi.staticfiles import StaticFiles
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+from dialogue.acts import acts_to_json
+
+__all__ = ["API_VERSION", "Guard", "Hub", "Limits", "create_app", "is_loopback", "serve"]
+
+API_VERSION = "v1"
+WEB = Path(__file__).with_name("web")
+#: Views of the current object a client is given URLs for (evenly spread over the 30).
+SHOWN_VIEWS = 6
+
+
+# ----------------------------------------------------------------------------- the API's shapes
+
+
+class Hypothesis(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    transcript: str = Field(max_length=500, description="what the recogniser heard")
+    confidence: float | None = Field(None, ge=-1.0, le=1.0, description=(
+        "0..1; -1 or null when the recogniser gives no score (Android's SpeechRecognizer)"))
+
+    @field_validator("confidence")
+    @classmethod
+    def _unknown(cls, value: float | None) -> float | None:
+        if value is not None and not math.isfinite(value):
+            raise ValueError("confidence must be a finite number")
+        return None if value is None or value < 0 else value
+
+
+class TurnRequest(BaseModel):
+    """A tutor turn: plain ``text`` or the recogniser's ``hypotheses`` (best first), not both."""
+
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"hypotheses": [{"transcript": "this is an apple", "confidence": 0.9},
+                        {"transcript": "this is a nappel", "confidence": 0.05}]},
+        {"text": "no, it's a lime"}]})
+    text: str | None = Field(None, max_length=500)
+    hypotheses: list[Hypothesis] | None = Field(None, min_length=1, max_length=10)
+    session: str | None = Field(None, max_length=64, description="the session id this client is in (optional)")
+
+    @model_validator(mode="after")
+    def _one_input(self) -> TurnRequest:
+        if (self.text is None) == (self.hypotheses is None):
+            raise ValueError("give either 'text' or 'hypotheses' (one of them)")
+        return self
+
+
+class NextRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    session: str | None = Field(None, max_length=64)
+
+
+class ObjectView(BaseModel):
+    id: str
+    number: int = Field(description="1-based: the n-th object the robot met")
+    total: int
+    images: list[str]
+    label: str | None = Field(description="the robot's classification")
+    confidence: float
+    threshold: float
+    trusted: bool
+    finished: bool
+    taught: str | None
+
+
+class State(BaseModel):
+    session: str
+    seq: int = Field(description="the log mark: committed log bytes (give it back as ?since=)")
+    object: ObjectView | None
+    threshold: float
+    cost: float
+    labels: list[str]
+    objects_met: int
+    remaining: int
+    done: bool = Field(description="every object of the tour has been met")
+    robot_said: str | None = Field(description="the robot's last words about the current object")
+
+
+class Spoken(BaseModel):
+    text: str
+    acts: list[dict[str, Any]]
+    action: str | None = None
+
+
+class Understood(BaseModel):
+    acts: list[dict[str, Any]]
+    confidence: float | None
+    transcript: str | None = Field(description="the hypothesis the robot went by (n-best input)")
+
+
+class TurnResponse(BaseModel):
+    session: str
+    seq: int
+    robot: Spoken
+    understood: Understood | None
+    events: list[dict[str, Any]]
+    state: State
+    hypotheses: list[Hypothesis] | None = Field(None, description="what the recogniser heard (audio turns)")
+
+
+class Health(BaseModel):
+    status: Literal["ok"]
+    session: str
+    api: str
+    uptime_s: float
+
+
+class ErrorBody(BaseModel):
+    error: str
+    detail: str
+
+
+# ----------------------------------------------------------------------------- security
+
+
+def is_loopback(host: str) -> bool:
+    """True for 127.0.0.0/8, ::1 and ``localhost``: the only addresses served without a token by default."""
+    if host in ("localhost", ""):
+        return True
+    try:
+        return ip_address(host.strip("[]")).is_loopback
+    except ValueError:
+        return False
+
+
+@dataclass(frozen=True)
+class Limits:
+    json_body: int = 64 * 1024
+    audio_body: int = 2 * 1024 * 1024
+    rate: float = 50.0  # requests per second per client address (token bucket) ...
+    burst: int = 100  # ... with this burst
+    ws_rate: float = 50.0  # messages per second per WebSocket connection
+    ws_burst: int = 100
+    ws_message: int = 64 * 1024
+
+
+class _Bucket:
+    __slots__ = ("rate", "burst", "tokens", "stamp")
+
+    def __init__(self, rate: float, burst: int):
+        self.rate, self.burst, self.tokens, self.stamp = rate, burst, float(burst), time.monotonic()
+
+    def take(self) -> bool:
+        now = time.monotonic()
+        self.tokens = min(self.burst, self.tokens + (now - self.stamp) * self.rate)
+        self.stamp = now
+        if self.tokens >= 1.0:
+            self.tokens -= 1.0
+            return True
+        return False
+
+
+def _error(status: int, error: str, detail: str, headers: dict[str, str] | None = None) -> JSONResponse:
+    return JSONResponse({"error": error, "detail": detail}, status_code=status, headers=headers)
+
+
+class Guard:
+    """ASGI middleware: the token, body limits and per-address rate limits, before any route runs."""
+
+    def __init__(self, app, token: str | None, limits: Limits):
+        self.app = app
+        self.token = token.encode() if token else None
+        self.limits = limits
+        self.buckets: dict[str, _Bucket] = {}
+
+    def _token_ok(self, scope) -> bool:
+        if self.token is None:
+            return True
+        given = b""
+        for name, value in scope.get("headers", ()):
+            if name == b"authorization" and value[:7].lower() == b"bearer ":
+                given = value[7:].strip()
+            elif name == b"x-robot-token":
+                given = value.strip()
+        if not given:
+            from urllib.parse import parse_qs
+
+            query = parse_qs(scope.get("query_string", b"").decode("latin-1"))
+            given = (query.get("token") or [""])[0].encode("latin-1", "replace")
+        # constant time whatever is given (compare_digest of bytes does not stop at the first difference)
+        return hmac.compare_digest(given, self.token)
+
+    def _rate_ok(self, scope) -> bool:
+        client = (scope.get("client") or ("?", 0))[0]
+        bucket = self.buckets.get(client)
+        if bucket is None:
+            if len(self.buckets) > 10000:
+                self.buckets.clear()
+            bucket = self.buckets[client] = _Bucket(self.limits.rate, self.limits.burst)
+        return bucket.take()
+
+    async def __call__(self, scope, receive, send):
+        kind = scope["type"]
+        if kind not in ("http", "websocket"):
+            return await self.app(scope, receive, send)
+        if not self._token_ok(scope):
+            if kind == "websocket":
+                return await self._refuse_ws(scope, receive, send)
+            return await _error(401, "unauthorized", "a valid access token is required: send "
+                                "'Authorization: Bearer <token>' (or ?token=<token>)",
+                                {"WWW-Authenticate": "Bearer"})(scope, receive, send)
+        if kind == "websocket":
+            return await self.app(scope, receive, send)
+        if not self._rate_ok(scope):
+            return await _error(429, "too many requests", f"at most {self.limits.rate:g} requests/s "
+                                f"(burst {self.limits.burst}) per client", {"Retry-After": "1"})(scope, receive, send)
+        cap = self.limits.audio_body if scope["path"].endswith("/audio") else self.limits.json_body
+        length = dict(scope.get("headers", ())).get(b"content-length")
+        if length is not None:
+            try:
+                declared = int(length)
+            except ValueError:
+                return await _error(400, "bad request", "Content-Length is not a number")(scope, receive, send)
+            if declared > cap:
+                return await _error(413, "body too large", f"{declared} bytes; at most {cap}")(scope, receive, send)
+        seen = 0
+
+        async def capped():
+            nonlocal seen
+            message = await receive()
+            if message["type"] == "http.request":
+                seen += len(message.get("body", b""))
+                if seen > cap:
+                    raise _TooLarge(cap)
+            return message
+
+        try:
+            return await self.app(scope, capped, send)
+        except _TooLarge as exc:
+            return await _error(413, "body too large", f"at most {exc.cap} bytes")(scope, receive, send)
+
+    async def _refuse_ws(self, scope, receive, send):
+        await receive()  # websocket.connect
+        if "websocket.http.response" in scope.get("extensions", {}):
+            body = json.dumps({"error": "unauthorized", "detail": "a valid access token is required "
+                               "(?token=<token> or Authorization: Bearer <token>)"}).encode()
+            await send({"type": "websocket.http.response.start", "status": 401,
+                        "headers": [(b"content-type", b"application/json"), (b"www-authenticate", b"Bearer")]})
+            await send({"type": "websocket.http.response.body", "body": body})
+        else:
+            await send({"type": "websocket.close", "code": 1008, "reason": "unauthorized"})
+
+
+class _TooLarge(Exception):
+    def __init__(self, cap: int):
+        self.cap = cap
+
+
+# ----------------------------------------------------------------------------- the hub: one session, one worker
+
+
+class ClientError(Exception):
+    """A request the session cannot take as it stands (409/404/422), with a message that says why."""
+
+    def __init__(self, status: int, error: str, detail: str):
+        super().__init__(detail)
+        self.status, self.error, self.detail = status, error, detail
+
+
+@dataclass(eq=False)
+class _Client:
+    ws: WebSocket
+    queue: asyncio.Queue
+    bucket: _Bucket
+    name: str
+    task: asyncio.Task | None = None
+
+
+@dataclass
+class _Images:
+    name: str
+    arrays: list = field(default_factory=list)
+    png: dict[int, bytes] = field(default_factory=dict)
+
+
+class Hub:
+    """The tour's session behind one worker thread, and the WebSocket clients it pushes to."""
+
+    def __init__(self, tour, *, recognise: Callable[[bytes], list[tuple[str, float]]] | None = None,
+                 auto_meet: bool = True):
+        self.tour = tour
+        self.session = tour.session
+        self.recognise = recognise
+        self.started = time.time()
+        self._worker = ThreadPoolExecutor(1, thread_name_prefix="robot-session")
+        self._asr = ThreadPoolExecutor(1, thread_name_prefix="robot-asr")
+        self.clients: set[_Client] = set()
+        self._images: _Images | None = None
+        self._images_lock = threading.Lock()
+        first = self.session.log_since(0)[:1] if self.session.log_bytes else []
+        import hashlib
+
+        stamp = f"{tour.folder.resolve()}|{first[0].get('time') if first else ''}"
+        self.id = hashlib.sha256(stamp.encode()).hexdigest()[:12]
+        self._state = None
+        self.mark = self.session.log_bytes
+        if auto_meet and self.session.robot.current is None and tour.next_name() is not None:
+            self._meet()
+        self._state = self._snapshot()
+        self.mark = self.session.log_bytes
+
+    # -- reading (worker thread)
+
+    def _snapshot(self) -> dict:
+        robot = self.session.robot
+        state = robot.state
+        obj = None
+        said = None
+        if state is not None:
+            name = state.object_id
+            count = len(self._image_arrays(name)) if name in self.tour.order else 0
+            picks = _spread(count, SHOWN_VIEWS)
+            obj = {"id": name, "number": robot.objects, "total": len(self.tour.order),
+                   "images": [f"/v1/objects/{name}/views/{i}.png" for i in picks],
+                   "label": state.label, "confidence": round(float(state.confidence), 4),
+                   "threshold": round(float(state.threshold), 4), "trusted": bool(state.trusted),
+                   "finished": bool(state.finished), "taught": state.taught}
+            for turn in reversed(state.history):
+                if getattr(turn, "speaker", None) == "L" and getattr(turn, "text", None):
+                    said = turn.text
+                    break
+        labels = list(getattr(robot.perceiver, "classes_", []) or [])
+        return {"session": self.id, "seq": self.session.log_bytes, "object": obj,
+                "threshold": round(float(robot.threshold), 4), "cost": float(robot.cost), "labels": labels,
+                "objects_met": robot.objects, "remaining": self.tour.remaining,
+                "done": state is None and self.tour.next_name() is None, "robot_said": said}
+
+    def _image_arrays(self, name: str) -> list:
+        with self._images_lock:
+            if self._images is None or self._images.name != name:
+                arrays = []
+                current = self.session.robot.current
+                views = current.views if current is not None and current.state.object_id == name else None
+                if isinstance(views, (list, tuple)) and views and hasattr(views[0], "rgb"):
+                    arrays = [v.rgb for v in views]
+                elif hasattr(self.tour.world, "images"):
+                    arrays = list(self.tour.world.images(name))
+                elif views is None:
+                    arrays = [v.rgb for v in self.tour.world.views(name)]
+                self._images = _Images(name, arrays)
+            return self._images.arrays
+
+    def png(self, name: str, index: int) -> bytes:
+        """View ``index`` of ``name`` as PNG; only the session's own objects (met or current)."""
+        robot = self.session.robot
+        met = set(self.tour.order[: robot.objects])
+        if name not in met:
+            raise ClientError(404, "not found", f"no object {name!r} in this session")
+        arrays = self._image_arrays(name)
+        if not 0 <= index < len(arrays):
+            raise ClientError(404, "not found", f"object {name!r} has views 0..{len(arrays) - 1}")
+        with self._images_lock:
+            cached = self._images.png.get(index) if self._images and self._images.name == name else None
+        if cached is not None:
+            return cached
+        import cv2
+
+        ok, data = cv2.imencode(".png", arrays[index][:, :, ::-1])
+        if not ok:  # pragma: no cover
+            raise ClientError(500, "internal error", "could not encode the image")
+        with self._images_lock:
+            if self._images is not None and self._images.name == name:
+                self._images.png[index] = data.tobytes()
+        return data.tobytes()
+
+    # -- steps (worker thread)
+
+    def _meet(self):
+        name = self.tour.next_name()
+        if name is None:
+            if self.session.robot.current is not None:
+                self.session.close()
+            return None
+        views = self.tour.world.views(name)
+        result = self.session.meet(views, name, views_id=self.tour.world.identity(name))
+        return result
+
+    def _check_session(self, session: str | None) -> None:
+        if session is not None and session != self.id:
+            raise ClientError(409, "session mismatch", f"this server runs session {self.id!r}, not {session!r}: "
+                              "reload the state (GET /v1/state)")
+
+    def _turn(self, text: str | None, hypotheses: list[tuple[str, float | None]] | None, session: str | None):
+        self._check_session(session)
+        robot = self.session.robot
+        tutor_input: Any = text if text is not None else hypotheses
+        words = text if text is not None else _joined(hypotheses)
+        context = robot.state.learner_acts if robot.state is not None else ()
+        if robot.current is None:
+            result = self.session.farewell(tutor_input, text=words)
+            if result is None:
+                raise ClientError(409, "no object", "the robot has met every object of its tour; "
+                                  "nothing is under discussion")
+        else:
+            result = self.session.answer(tutor_input, text=words)
+        chosen = None
+        if hypotheses:
+            nlu = robot.manager.nlu
+            chosen = next((t for t, _ in hypotheses if nlu.parse(t, context) == tuple(result.understood)),
+                          hypotheses[0][0])
+        return self._reply(result, chosen)
+
+    def _next(self, session: str | None):
+        self._check_session(session)
+        result = self._meet()
+        if result is None:
+            self._state = self._snapshot()
+            return {"session": self.id, "seq": self.session.log_bytes,
+                    "robot": {"text": "", "acts": [], "action": None}, "understood": None,
+                    "events": [], "state": self._state}
+        return self._reply(result, None, tutor=False)
+
+    def _reply(self, result, chosen: str | None, tutor: bool = True) -> dict:
+        self._state = self._snapshot()
+        events = [{k: v for k, v in (("kind", e.kind), ("label", e.label), ("value", e.value)) if v is not None}
+                  for e in result.events]
+        return {"session": self.id, "seq": self.session.log_bytes,
+                "robot": {"text": result.text, "acts": acts_to_json(result.acts), "action": result.action},
+                "understood": {"acts": acts_to_json(result.understood), "confidence": result.confidence,
+                               "transcript": chosen} if tutor else None,
+                "events": events, "state": self._state}
+
+    def _pushed(self) -> tuple[int, list[dict]]:
+        """The mark of the last push and the log lines committed since (worker thread)."""
+        since = self.mark
+        if self.session.log_bytes == since:
+            return since, []
+        lines = self.session.log_since(since)
+        self.mark = self.session.log_bytes
+        return since, lines
+
+    # -- the event loop's side
+
+    async def run(self, step: Callable, *args) -> dict:
+        """Run a step on the session's worker; push what the log gained; return the step's answer."""
+        loop = asyncio.get_running_loop()
+
+        def job():
+            try:
+                out = step(*args)
+            finally:
+                since, lines = self._pushed()
+                state = self._state
+            return out, since, lines, state
+
+        out, since, lines, state = await loop.run_in_executor(self._worker, job)
+        if lines:
+            self.broadcast({"type": "log", "since": since, "seq": state["seq"], "lines": lines, "state": state})
+        return out
+
+    async def turn(self, text=None, hypotheses=None, session=None) -> dict:
+        return await self.run(self._turn, text, hypotheses, session)
+
+    async def next(self, session=None) -> dict:
+        return await self.run(self._next, session)
+
+    async def log(self, since: int) -> dict:
+        def read():
+            if since > self.session.log_bytes:
+                raise ClientError(416, "bad mark", f"the log has {self.session.log_bytes} bytes; since={since}")
+            return {"session": self.id, "seq": self.session.log_bytes, "lines": self.session.log_since(since)}
+
+        try:
+            return await asyncio.get_running_loop().run_in_executor(self._worker, read)
+        except ValueError as exc:  # a mark in the middle of a line
+            raise ClientError(416, "bad mark", f"since={since} is not a mark the server gave ({exc})") from None
+
+    async def audio(self, body: bytes, session: str | None) -> dict:
+        if self.recognise is None:
+            raise ClientError(503, "no recogniser", "this server has no speech recogniser (pip install "
+                              "'robot-tutor[asr]')")
+        from dialogue.asr import AsrError
+
+        try:
+            hyps = await asyncio.get_running_loop().run_in_executor(self._asr, self.recognise, body)
+        except AsrError as exc:
+            raise ClientError(400, "bad audio", str(exc)) from None
+        if not hyps:
+            raise ClientError(422, "nothing heard", "the recogniser heard no words in the audio")
+        out = await self.turn(None, [(t, c) for t, c in hyps], session)
+        out["hypotheses"] = [{"transcript": t, "confidence": c} for t, c in hyps]
+        return out
+
+    @property
+    def state(self) -> dict:
+        return self._state
+
+    def broadcast(self, message: dict) -> None:
+        data = json.dumps(message, ensure_ascii=False, allow_nan=False)
+        for client in list(self.clients):
+            try:
+                client.queue.put_nowait(data)
+            except asyncio.QueueFull:  # a client that does not read: let it go, it can reconnect
+                self.clients.discard(client)
+                if client.task is not None:
+                    client.task.cancel()
+
+    def close(self) -> None:
+        self._worker.shutdown(wait=True)
+        self._asr.shutdown(wait=True)
+        self.session.release()
+
+
+def _spread(count: int, k: int) -> list[int]:
+    if count <= 0:
+        return []
+    if count <= k:
+        return list(range(count))
+    return sorted({round(i * (count - 1) / (k - 1)) for i in range(k)})
+
+
+def _joined(hypotheses) -> str | None:
+    return " | ".join(t for t, _ in hypotheses) if hypotheses else None
+
+
+# ----------------------------------------------------------------------------- the app
+
+
+def _validation_detail(exc: RequestValidationError | ValidationError) -> tuple[int, str, str]:
+    errors = exc.errors()
+    for e in errors:
+        if e.get("type") == "json_invalid":
+            ctx = e.get("ctx", {}).get("error", "")
+            return 400, "malformed JSON", f"the body is not valid JSON ({ctx})" if ctx else "the body is not valid JSON"
+    parts = []
+    for e in errors[:5]:
+        where = ".".join(str(p) for p in e.get("loc", ()) if p != "body") or "body"
+        parts.append(f"{where}: {e.get('msg', 'invalid')}")
+    return 422, "invalid request", "; ".join(parts)
+
+
+def create_app(hub: Hub, *, token: str | None = None, limits: Limits = Limits()) -> Guard:
+    """The ASGI app: the API over ``hub``, behind the :class:`Guard` (``token``: required on every request)."""
+    app = FastAPI(title="robot-tutor", version="1.0",
+                  description="The robot learner's session, for the tablet and other clients (API v1).",
+                  openapi_url="/openapi.json")
+    app.state.hub = hub
+
+    @app.exception_handler(RequestValidationError)
+    async def _invalid(request: Request, exc: RequestValidationError):
+        status, error, detail = _validation_detail(exc)
+        return _error(status, error, detail)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(request: Request, exc: StarletteHTTPException):
+        names = {404: "not found", 405: "method not allowed"}
+        return _error(exc.status_code, names.get(exc.status_code, "error"), str(exc.detail))
+
+    @app.exception_handler(ClientError)
+    async def _client(request: Request, exc: ClientError):
+        return _error(exc.status, exc.error, exc.detail)
+
+    @app.exception_handler(Exception)
+    async def _internal(request: Request, exc: Exception):  # the session stays as it was saved
+        return _error(500, "internal error", f"{type(exc).__name__}: {exc}")
+
+    errors = {400: {"model": ErrorBody}, 401: {"model": ErrorBody}, 409: {"model": ErrorBody},
+              413: {"model": ErrorBody}, 422: {"model": ErrorBody}, 429: {"model": ErrorBody}}
+
+    @app.get("/healthz", response_model=Health, tags=["service"])
+    async def healthz() -> dict:
+        return {"status": "ok", "session": hub.id, "api": API_VERSION, "uptime_s": round(time.time() - hub.started, 3)}
+
+    @app.get("/v1/state", response_model=State, responses=errors, tags=["session"])
+    async def get_state() -> dict:
+        return hub.state
+
+    @app.post("/v1/turn", response_model=TurnResponse, responses=errors, tags=["session"])
+    async def post_turn(turn: TurnRequest) -> dict:
+        hyps = [(h.transcript, h.confidence) for h in turn.hypotheses] if turn.hypotheses else None
+        return await hub.turn(turn.text, hyps, turn.session)
+
+    @app.post("/v1/next", response_model=TurnResponse, responses=errors, tags=["session"])
+    async def post_next(body: NextRequest | None = None) -> dict:
+        return await hub.next(body.session if body else None)
+
+    @app.post("/v1/audio", response_model=TurnResponse, responses=errors, tags=["session"],
+              openapi_extra={"requestBody": {"required": True, "content": {"audio/wav": {
+                  "schema": {"type": "string", "format": "binary"}}}}})
+    async def post_audio(request: Request, session: str | None = Query(None, max_length=64)) -> dict:
+        body = await request.body()
+        if not body:
+            raise ClientError(400, "bad audio", "the body is empty: send a 16 kHz mono 16-bit WAV file")
+        return await hub.audio(body, session)
+
+    @app.get("/v1/log", responses=errors, tags=["session"])
+    async def get_log(since: int = Query(0, ge=0)) -> dict:
+        return await hub.log(since)
+
+    @app.get("/v1/objects/{name}/views/{index}.png", responses={404: {"model": ErrorBody}}, tags=["session"],
+             response_class=Response)
+    async def get_view(name: str, index: int) -> Response:
+        loop = asyncio.get_running_loop()
+        data = await loop.run_in_executor(None, hub.png, name, index)
+        return Response(data, media_type="image/png", headers={"Cache-Control": "max-age=3600"})
+
+    @app.websocket("/v1/ws")
+    async def ws(websocket: WebSocket, since: int | None = None):
+        await websocket.accept()
+        client = _Client(websocket, asyncio.Queue(maxsize=2000), _Bucket(limits.ws_rate, limits.ws_burst),
+                         secrets.token_hex(4))
+        try:
+            hello: dict[str, Any] = {"type": "hello", "client": client.name, "session": hub.id, "state": hub.state}
+            hub.clients.add(client)  # from here on nothing committed is missed: queued behind the hello
+            if since is not None:
+                try:
+                    hello.update(await hub.log(min(since, hub.state["seq"])))
+                except ClientError as exc:
+                    hello["error"] = exc.detail
+                hello["type"] = "hello"
+            await websocket.send_text(json.dumps(hello, ensure_ascii=False))
+            client.task = asyncio.create_task(_sender(client))
+            while True:
+                raw = await websocket.receive_text()
+                await _on_message(hub, client, raw, limits)
+        except (WebSocketDisconnect, RuntimeError):
+            pass
+        finally:
+            hub.clients.discard(client)
+            if client.task is not None:
+                client.task.cancel()
+
+    @app.get("/", include_in_schema=False)
+    async def index():
+        return FileResponse(WEB / "index.html", headers={"Cache-Control": "no-cache"})
+
+    app.mount("/static", StaticFiles(directory=WEB), name="static")
+    return Guard(app, token, limits)
+
+
+async def _sender(client: _Client) -> None:
+    try:
+        while True:
+            data = await client.queue.get()
+            await client.ws.send_text(data)
+    except (WebSocketDisconnect, RuntimeError, asyncio.CancelledError):
+        pass
+    except Exception:  # noqa: BLE001 - a broken connection ends this client only
+        pass
+
+
+async def _on_message(hub: Hub, client: _Client, raw: str, limits: Limits) -> None:
+    def reply(message: dict) -> None:
+        try:
+            client.queue.put_nowait(json.dumps(message, ensure_ascii=False))
+        except asyncio.QueueFull:
+            pass
+
+    if len(raw) > limits.ws_message:
+        return reply({"type": "error", "status": 413, "error": "message too large",
+                      "detail": f"at most {limits.ws_message} bytes"})
+    if not client.bucket.take():
+        return reply({"type": "error", "status": 429, "error": "too many messages",
+                      "detail": f"at most {limits.ws_rate:g} messages/s"})
+    try:
+        message = json.loads(raw)
+    except ValueError as exc:
+        return reply({"type": "error", "status": 400, "error": "malformed JSON", "detail": str(exc)})
+    if not isinstance(message, dict):
+        return reply({"type": "error", "status": 400, "error": "bad message", "detail": "send a JSON object"})
+    kind, ident = message.get("type"), message.get("id")
+    try:
+        if kind == "turn":
+            body = {k: v for k, v in message.items() if k not in ("type", "id")}
+            turn = TurnRequest.model_validate(body)
+            hyps = [(h.transcript, h.confidence) for h in turn.hypotheses] if turn.hypotheses else None
+            out = await hub.turn(turn.text, hyps, turn.session)
+        elif kind == "next":
+            out = await hub.next(NextRequest.model_validate({k: v for k, v in message.items()
+                                                             if k not in ("type", "id")}).session)
+        elif kind == "state":
+            out = {"state": hub.state}
+        elif kind == "ping":
+            out = {}
+        else:
+            return reply({"type": "error", "id": ident, "status": 400, "error": "bad message",
+                          "detail": "type must be one of turn, next, state, ping"})
+    except ValidationError as exc:
+        status, error, detail = _validation_detail(exc)
+        return reply({"type": "error", "id": ident, "status": status, "error": error, "detail": detail})
+    except ClientError as exc:
+        return reply({"type": "error", "id": ident, "status": exc.status, "error": exc.error, "detail": exc.detail})
+    reply({"type": "reply", "id": ident, **out})
+
+
+# ----------------------------------------------------------------------------- running it
+
+
+def resolve_token(host: str, token: str | None = None, environ=None) -> tuple[str | None, bool]:
+    """The token to require: given, else ``DIALOGUE_TOKEN``, else (off loopback only) a new one.
+
+    Returns ``(token, generated)``; None on loopback with no token set.
+    """
+    import os
+
+    environ = os.environ if environ is None else environ
+    token = token or environ.get("DIALOGUE_TOKEN") or None
+    if token is None and not is_loopback(host):
+        return secrets.token_urlsafe(24), True
+    return token, False
+
+
+def serve(config=None, *, host: str = "127.0.0.1", port: int = 8000, folder: str | Path | None = None,
+          new: bool = False, objects: str | Sequence[str] | None = None, views: int = 30,
+          setting: str | None = None, token: str | None = None, asr: bool = True, limits: Limits = Limits(),
+          log_level: str = "warning", print_fn=print) -> int:
+    """Run the server until interrupted: the session in ``folder`` over the embedded world (:func:`open_tour`)."""
+    import uvicorn
+
+    from dialogue.frontends import open_tour
+
+    token, generated = resolve_token(host, token)
+    tour = open_tour(config, folder, new=new, objects=objects, views=views, setting=setting)
+    recognise = None
+    if asr:
+        try:
+            from dialogue.asr import transcribe
+
+            recognise = transcribe
+        except ImportError:  # pragma: no cover
+            recognise = None
+    hub = Hub(tour, recognise=recognise)
+    shown = "localhost" if is_loopback(host) else host
+    url = f"http://{shown}:{port}/"
+    if token is not None:
+        if generated:
+            print_fn(f"access token (printed once; set DIALOGUE_TOKEN to choose it): {token}")
+        url += f"?token={token}"
+    print_fn(f"robot-tutor server: session {hub.id} in {tour.folder}; open {url}", flush=True)
+    try:
+        uvicorn.run(create_app(hub, token=token, limits=limits), host=host, port=port, log_level=log_level,
+                    ws_max_size=limits.ws_message)
+    finally:
+        hub.close()
+    return 0
