@@ -118,7 +118,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         output = JsonlOutput() if args.jsonl else PlainOutput()
 
     def fail(message: str) -> int:
-        print(f"chat: {message}", file=sys.stderr)
+        print(f"chat: error: {message}", file=sys.stderr)
         return 2
 
     from dialogue.config import load_config
@@ -131,6 +131,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.seed is not None:
         config = config.model_copy(update={"seed": args.seed})
     folder = Path(args.memory).expanduser() if args.memory else config.paths.resolve("memory")
+    if folder.exists() and not folder.is_dir():
+        return fail(f"--memory {folder}: not a folder (the robot's memory is a folder; name a new one)")
     say = output.info if not interactive else (lambda text: print(f"[{text}]", flush=True))
     try:
         if args.fresh and not _fresh(folder, interactive, say):

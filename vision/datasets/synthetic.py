@@ -413,7 +413,7 @@ def world_matches(out: str | Path, spec: WorldSpec = WorldSpec()) -> bool:
     """True when ``out`` holds a complete world generated from exactly ``spec``."""
     try:
         manifest = read_versioned_json(Path(out) / MANIFEST, MANIFEST_FORMAT, {1})
-    except FormatError:
+    except (FormatError, OSError):
         return False
     _, identity = _plan(spec)
     return all(manifest.get(k) == v for k, v in identity.items())
