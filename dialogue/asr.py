@@ -266,6 +266,93 @@ def build_jsgf(grammars: str | Path | None = None, dictionary: str | Path | None
                          frozenset(said))
 
 
+def grammar_sentences(grammars: str | Path | None = None, per_pattern: int = 3, seed: int = 0,
+                      dictionary: str | Path | None = None) -> list[str]:
+    """Sentences of the same language as :func:`build_jsgf`'s grammar, drawn from the pattern lines.
+
+    Every pattern line gives ``per_pattern`` sentences (its alternatives and optional
+    parts drawn at random, seeded); every vocabulary form is said at least once in
+    each pattern with a ``{value}`` of its attribute, round robin, so the model knows
+    all of them; spoken contractions replace their expansions half of the time.
+    """
+    import random
+
+    from dialogue.nlu.grammar import load_grammar
+
+    grammar = load_grammar(grammars or _default_grammars())
+    known = _dictionary_words(Path(dictionary) if dictionary else _model_dictionary())
+    rng = random.Random(seed)
+    language = grammar.language
+    spoken = {long: short for short, long in language.contractions.items()
+              if len(long.split()) == 2 and "'" in short and short in known}
+    ok = lambda phrase: all(w in known for w in phrase.split())  # noqa: E731
+    forms = {a: [f for fs in at.values.values() for f in fs if ok(f)] for a, at in grammar.attributes.items()}
+    every = [f for fs in forms.values() for f in fs]
+    names = [n for at in grammar.attributes.values() for n in at.names if ok(n)]
+    dets = [d for d in language.determiners if ok(d)]
+    turn = {"n": 0}
+
+    def draw(pool: list[str]) -> list[str]:
+        turn["n"] += 1
+        phrase = pool[turn["n"] % len(pool)]
+        return ([] if rng.random() < 0.4 else rng.choice(dets).split()) + phrase.split()
+
+    def expand(tokens: list[str], pos: int, closers: tuple[str, ...]) -> tuple[list[str], int]:
+        out: list[str] = []
+        while pos < len(tokens) and tokens[pos] not in closers + ("|",):
+            token = tokens[pos]
+            pos += 1
+            if token in ("(", "["):
+                close = ")" if token == "(" else "]"
+                options = []
+                while True:
+                    seq, pos = expand(tokens, pos, (close,))
+                    options.append(seq)
+                    end = tokens[pos]
+                    pos += 1
+                    if end == close:
+                        break
+                if token == "[":
+                    options.append([])
+                out += rng.choice(options)
+            elif token.startswith("{"):
+                name = token[1:-1]
+                if name == "attr":
+                    out += rng.choice(names).split()
+                elif name == "any":
+                    out += rng.choice(["it", "the object", "this thing", "this"]).split()
+                else:
+                    out += draw(every if name == "value" else forms[name])
+            else:
+                out.append(token)
+        return out, pos
+
+    sentences = []
+    for intent in grammar.intents:
+        for text, _ in intent.patterns:
+            tokens = _TOKEN.findall(text)
+            for _ in range(per_pattern):
+                words, _ = expand(tokens, 0, ())
+                sentence = " ".join(words)
+                for long, short in spoken.items():
+                    if rng.random() < 0.5:
+                        sentence = re.sub(rf"\b{long}\b", short, sentence)
+                if ok(sentence):
+                    sentences.append(sentence)
+    return sentences
+
+
+def build_lm(grammars: str | Path | None = None, per_pattern: int = 3, seed: int = 0) -> str:
+    """An ARPA trigram model of :func:`grammar_sentences` (pocketsphinx's ``ArpaBoLM``)."""
+    from pocketsphinx.lm import ArpaBoLM
+
+    lm = ArpaBoLM(text="\n".join(grammar_sentences(grammars, per_pattern, seed)), add_start=True)
+    lm.compute()
+    buf = io.StringIO()
+    lm.write(buf)
+    return buf.getvalue()
+
+
 # ----------------------------------------------------------------------------- audio
 
 
@@ -304,18 +391,40 @@ def read_wav(source: str | Path | bytes) -> np.ndarray:
 
 
 class Recogniser:
-    """pocketsphinx with the generated grammar (or ``jsgf``); one utterance at a time (thread-safe)."""
+    """pocketsphinx over the language of the NLU's patterns; one utterance at a time (thread-safe).
 
-    def __init__(self, jsgf: str | None = None, *, grammars: str | Path | None = None, nbest: int = NBEST):
+    ``mode="lm"`` (default) decodes with a trigram model of sentences drawn from the
+    grammar (:func:`build_lm`): pocketsphinx's grammar (FSG) search does not scale to the
+    full vocabulary (hundreds of forms: seconds per utterance and most words lost), its
+    n-gram search does (tens of milliseconds). ``mode="jsgf"`` decodes with the JSGF
+    grammar itself (:func:`build_jsgf`, or ``jsgf``), for small grammars.
+    """
+
+    def __init__(self, jsgf: str | None = None, *, grammars: str | Path | None = None, nbest: int = NBEST,
+                 mode: str = "lm"):
         try:
             from pocketsphinx import Decoder
         except ImportError:  # pragma: no cover - the asr extra is part of the install
             raise AsrError("pocketsphinx is not installed: pip install 'robot-tutor[asr]'") from None
-        self.report = None if jsgf is not None else build_jsgf(grammars)
-        self.jsgf = jsgf if jsgf is not None else self.report.jsgf
+        if mode not in ("lm", "jsgf"):
+            raise ValueError(f"mode must be 'lm' or 'jsgf', got {mode!r}")
+        self.mode = "jsgf" if jsgf is not None else mode
         self.nbest = nbest
         self._decoder = Decoder(samprate=RATE, loglevel="FATAL", bestpath=True)
-        self._decoder.add_jsgf_string("tutor", self.jsgf)
+        if self.mode == "jsgf":
+            self.jsgf = jsgf if jsgf is not None else build_jsgf(grammars).jsgf
+            self._decoder.add_jsgf_string("tutor", self.jsgf)
+        else:
+            import os
+            import tempfile
+
+            fd, path = tempfile.mkstemp(suffix=".arpa")
+            try:
+                with os.fdopen(fd, "w") as fh:
+                    fh.write(build_lm(grammars))
+                self._decoder.add_lm_file("tutor", path)
+            finally:
+                os.unlink(path)
         self._decoder.activate_search("tutor")
         self._initial_cmn = self._decoder.get_cmn(False)
         self._lock = threading.Lock()
@@ -339,12 +448,14 @@ class Recogniser:
             scored: list[tuple[str, int]] = []
             try:
                 for hyp in d.nbest():
+                    if hyp is None or not getattr(hyp, "hypstr", None):
+                        continue
                     text = " ".join(hyp.hypstr.split())
                     if text and text not in (t for t, _ in scored):
                         scored.append((text, hyp.score))
                     if len(scored) >= self.nbest:
                         break
-            except (RuntimeError, ValueError):
+            except (RuntimeError, ValueError, AttributeError):
                 scored = []
             top = " ".join(best.hypstr.split())
             if not scored or scored[0][0] != top:

@@ -32,7 +32,7 @@ server restarts too (the mark is the log's committed length).
 Security (:class:`Guard`, plain ASGI middleware in front of everything): on a
 loopback address no token is needed unless one is given; on any other address a
 token is required on every request and WebSocket (``Authorization: Bearer``,
-``X-Robot-Token``, or ``?token=`` for the page and its WebSocket), compared in
+``X-Robot-Token``, ``?token=``, or the cookie the page gets when opened with ``?token=``), compared in
 constant time; missing or wrong: 401. Request bodies are capped (JSON 64 KiB, audio
 2 MiB: 413), requests are rate limited per client address and WebSocket messages
 per connection (429), and every error is JSON that names the problem:
@@ -45,6 +45,7 @@ import asyncio
 import hmac
 import json
 import math
+import queue
 import secrets
 import threading
 import time
@@ -68,8 +69,12 @@ __all__ = ["API_VERSION", "Guard", "Hub", "Limits", "create_app", "is_loopback",
 
 API_VERSION = "v1"
 WEB = Path(__file__).with_name("web")
+#: The cookie the page's own requests carry the token in (set when the page is opened with ?token=).
+COOKIE = "robot_token"
 #: Views of the current object a client is given URLs for (evenly spread over the 30).
 SHOWN_VIEWS = 6
+#: At most this many queued steps share one commit.
+MAX_BATCH = 64
 
 
 # ----------------------------------------------------------------------------- the API's shapes
@@ -234,6 +239,11 @@ class Guard:
                 given = value[7:].strip()
             elif name == b"x-robot-token":
                 given = value.strip()
+            elif name == b"cookie" and not given:
+                for part in value.split(b";"):
+                    key, _, val = part.strip().partition(b"=")
+                    if key == COOKIE.encode():
+                        given = val.strip()
         if not given:
             from urllib.parse import parse_qs
 
@@ -311,6 +321,47 @@ class _TooLarge(Exception):
 # ----------------------------------------------------------------------------- the hub: one session, one worker
 
 
+def batching(session):
+    """Let ``session`` (a :class:`~dialogue.session.RobotSession`) commit several steps at once.
+
+    Group commit: inside ``with batch(session):`` every step's log lines are held
+    and, at the end, written with one fsync and one ``session.json`` commit. Nothing
+    of the batch is answered before that commit, so a crash loses only unanswered
+    steps (the session's own guarantee, per batch instead of per step).
+    """
+    cls = type(session)
+    if getattr(cls, "_batching", False):
+        return session
+
+    class Batching(cls):
+        _batching = True
+        _held: list | None = None
+
+        def _save(self, lines):
+            if self._held is not None:
+                self._held.extend(lines)
+                return
+            super()._save(lines)
+
+    session.__class__ = Batching
+    return session
+
+
+class batch:
+    def __init__(self, session):
+        self.session = session
+
+    def __enter__(self):
+        self.session._held = []
+        return self.session
+
+    def __exit__(self, *exc):
+        held, self.session._held = self.session._held, None
+        if held or self.session.robot.memory_version != self.session._saved_memory_version:
+            self.session._save(held)
+
+
+
 class ClientError(Exception):
     """A request the session cannot take as it stands (409/404/422), with a message that says why."""
 
@@ -344,7 +395,9 @@ class Hub:
         self.session = tour.session
         self.recognise = recognise
         self.started = time.time()
-        self._worker = ThreadPoolExecutor(1, thread_name_prefix="robot-session")
+        self._jobs: queue.SimpleQueue = queue.SimpleQueue()
+        self._worker = threading.Thread(target=self._work, name="robot-session", daemon=True)
+        self.batches = 0
         self._asr = ThreadPoolExecutor(1, thread_name_prefix="robot-asr")
         self.clients: set[_Client] = set()
         self._images: _Images | None = None
@@ -360,6 +413,8 @@ class Hub:
             self._meet()
         self._state = self._snapshot()
         self.mark = self.session.log_bytes
+        batching(self.session)
+        self._worker.start()
 
     # -- reading (worker thread)
 
@@ -493,22 +548,61 @@ class Hub:
 
     # -- the event loop's side
 
-    async def run(self, step: Callable, *args) -> dict:
-        """Run a step on the session's worker; push what the log gained; return the step's answer."""
-        loop = asyncio.get_running_loop()
-
-        def job():
+    def _work(self) -> None:
+        """The session's one worker: every job queued meanwhile runs in one batch, one commit."""
+        while True:
+            first = self._jobs.get()
+            if first is None:
+                return
+            jobs = [first]
+            while len(jobs) < MAX_BATCH:
+                try:
+                    job = self._jobs.get_nowait()
+                except queue.Empty:
+                    break
+                if job is None:
+                    self._jobs.put(None)
+                    break
+                jobs.append(job)
+            outcomes = []
             try:
-                out = step(*args)
-            finally:
+                with batch(self.session):
+                    for step, args, _, _ in jobs:
+                        try:
+                            outcomes.append((True, step(*args)))
+                        except BaseException as exc:  # noqa: BLE001 - answered to its caller
+                            outcomes.append((False, exc))
                 since, lines = self._pushed()
-                state = self._state
-            return out, since, lines, state
+                if lines:
+                    self._state = self._snapshot()
+            except BaseException as exc:  # noqa: BLE001 - the commit failed: nobody is told it happened
+                outcomes = [(False, exc)] * len(jobs)
+                since, lines = self.mark, []
+            self.batches += 1
+            state = self._state
+            loop = jobs[0][3]
+            message = {"type": "log", "since": since, "seq": state["seq"], "lines": lines, "state": state} \
+                if lines else None
+            loop.call_soon_threadsafe(self._deliver, message, [(job[2], o) for job, o in zip(jobs, outcomes,
+                                                                                           strict=True)])
 
-        out, since, lines, state = await loop.run_in_executor(self._worker, job)
-        if lines:
-            self.broadcast({"type": "log", "since": since, "seq": state["seq"], "lines": lines, "state": state})
-        return out
+    def _deliver(self, message, answers) -> None:
+        if message is not None:
+            self.broadcast(message)
+        for future, (ok, value) in answers:
+            if future.cancelled():
+                continue
+            if ok:
+                future.set_result(value)
+            else:
+                future.set_exception(value)
+
+    async def run(self, step: Callable, *args) -> dict:
+        """Queue a step for the session's worker; its answer comes once its batch is committed and pushed."""
+        loop = asyncio.get_running_loop()
+        future = loop.create_future()
+        self._jobs.put((step, args, future, loop))
+        return await future
 
     async def turn(self, text=None, hypotheses=None, session=None) -> dict:
         return await self.run(self._turn, text, hypotheses, session)
@@ -523,7 +617,7 @@ class Hub:
             return {"session": self.id, "seq": self.session.log_bytes, "lines": self.session.log_since(since)}
 
         try:
-            return await asyncio.get_running_loop().run_in_executor(self._worker, read)
+            return await self.run(read)
         except ValueError as exc:  # a mark in the middle of a line
             raise ClientError(416, "bad mark", f"since={since} is not a mark the server gave ({exc})") from None
 
@@ -558,7 +652,8 @@ class Hub:
                     client.task.cancel()
 
     def close(self) -> None:
-        self._worker.shutdown(wait=True)
+        self._jobs.put(None)
+        self._worker.join(timeout=30)
         self._asr.shutdown(wait=True)
         self.session.release()
 
@@ -683,8 +778,12 @@ def create_app(hub: Hub, *, token: str | None = None, limits: Limits = Limits())
                 client.task.cancel()
 
     @app.get("/", include_in_schema=False)
-    async def index():
-        return FileResponse(WEB / "index.html", headers={"Cache-Control": "no-cache"})
+    async def index(request: Request):
+        page = FileResponse(WEB / "index.html", headers={"Cache-Control": "no-cache"})
+        if token and request.query_params.get("token"):
+            # the page's own files, images and WebSocket then carry the (already checked) token
+            page.set_cookie(COOKIE, request.query_params["token"], httponly=True, samesite="strict")
+        return page
 
     app.mount("/static", StaticFiles(directory=WEB), name="static")
     return Guard(app, token, limits)

@@ -1,0 +1,74 @@
+"""The offline recogniser (dialogue/asr.py): its grammar comes from grammars/, it hears espeak-ng speech."""
+
+from __future__ import annotations
+
+import io
+import json
+import shutil
+import subprocess
+import sys
+import wave
+
+import numpy as np
+import pytest
+
+from dialogue.asr import AsrError, build_jsgf, read_wav, write_wav
+
+needs_espeak = pytest.mark.skipif(shutil.which("espeak-ng") is None and "CI" not in __import__("os").environ,
+                                  reason="espeak-ng is not installed (.ci/run installs it)")
+
+
+def test_the_grammar_holds_every_value_the_nlu_knows_that_can_be_pronounced():
+    from dialogue.nlu.grammar import load_grammar
+
+    report = build_jsgf()
+    grammar = load_grammar("grammars")
+    for attribute in grammar.attributes.values():
+        for value, forms in attribute.values.items():
+            sayable = [f for f in forms if not set(f.split()) & set(report.unpronounceable)]
+            assert sayable, f"{value}: no form can be said"
+            assert any(f" {f} " in f" {report.jsgf} ".replace("|", " ") for f in sayable), value
+    assert report.patterns > 100 and "it's" in report.words
+    assert not report.dropped_patterns
+
+
+def test_wav_input_is_checked():
+    with pytest.raises(AsrError, match="not a PCM WAV"):
+        read_wav(b"hello there")
+    with pytest.raises(AsrError, match="no such file"):
+        read_wav("/nonexistent.wav")
+    buf = io.BytesIO()
+    with wave.open(buf, "wb") as fh:  # 8 kHz stereo is converted, not refused
+        fh.setnchannels(2)
+        fh.setsampwidth(2)
+        fh.setframerate(8000)
+        fh.writeframes(np.zeros((800, 2), "<i2").tobytes())
+    assert read_wav(buf.getvalue()).shape == (1600,)
+
+
+@needs_espeak
+def test_the_recogniser_hears_a_tutor_and_the_cli_prints_json(tmp_path):
+    from dialogue.asr import speak, transcribe
+
+    path = write_wav(tmp_path / "yes.wav", speak("this is an apple"))
+    hyps = transcribe(path)
+    assert hyps and all(0.0 <= c <= 1.0 for _, c in hyps)
+    assert "apple" in hyps[0][0]
+    out = subprocess.run([sys.executable, "-m", "dialogue", "transcribe", "--json", str(path), str(path)],
+                         capture_output=True, text=True, timeout=120)
+    rows = [json.loads(line) for line in out.stdout.splitlines()]
+    assert out.returncode == 0 and len(rows) == 2 and rows[0][0]["transcript"] == hyps[0][0]
+
+
+@pytest.mark.slow
+@needs_espeak
+def test_synthesised_tutor_utterances_are_understood():
+    sys.path.insert(0, "benchmarks")
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("bench_asr", "benchmarks/asr.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    figures = bench.evaluate(voices=("en-us",))
+    assert figures["utterances"] >= 40
+    assert figures["act_accuracy"] >= 0.5  # measured and reported by benchmarks/asr.py

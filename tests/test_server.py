@@ -1,0 +1,200 @@
+"""The robot's server (dialogue/server.py): the API, the WebSocket push, sessions that survive, security."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from fastapi.testclient import TestClient
+from server_world import tour
+
+from dialogue.server import Hub, Limits, create_app, is_loopback, resolve_token
+
+
+@pytest.fixture
+def made(tmp_path):
+    hubs = []
+
+    def make(token=None, limits=None, folder=None, recognise=None):
+        hub = Hub(tour(folder or tmp_path / "session"), recognise=recognise)
+        hubs.append(hub)
+        return hub, TestClient(create_app(hub, token=token, limits=limits or Limits()))
+
+    yield make
+    for hub in hubs:
+        hub.close()
+
+
+def test_a_text_turn_an_nbest_turn_and_the_next_object(made):
+    hub, c = made()
+    assert c.get("/healthz").json()["status"] == "ok"
+    state = c.get("/v1/state").json()
+    assert state["object"]["id"] == "apple_1" and state["object"]["number"] == 1 and not state["done"]
+    r = c.post("/v1/turn", json={"text": "this is an apple"}).json()
+    assert r["understood"]["acts"] == [{"act": "inform", "slots": {"obj": "apple"}}]
+    assert r["robot"]["text"] and r["state"]["object"]["finished"] and r["state"]["cost"] == 5.0
+    n = c.post("/v1/next", json={}).json()
+    assert n["state"]["object"]["id"] == "lime_1" and n["state"]["labels"] == ["apple"]
+    assert n["robot"]["acts"]  # the robot speaks first about the new object
+    # Android: scores of -1 mean "no score"; the second hypothesis is the one the NLU understands
+    r = c.post("/v1/turn", json={"hypotheses": [{"transcript": "mmm", "confidence": -1},
+                                                {"transcript": "no it's a lime", "confidence": -1}]}).json()
+    assert r["understood"]["transcript"] == "no it's a lime"
+    assert {"act": "inform", "slots": {"obj": "lime"}} in r["understood"]["acts"]
+    assert 0 < r["understood"]["confidence"] <= 1
+    lines = c.get("/v1/log", params={"since": 0}).json()["lines"]
+    assert [line["text"] for line in lines if line.get("speaker") == "T"] == ["this is an apple", "mmm | no it's a lime"]
+
+
+def test_the_openapi_schema_and_the_page(made):
+    _, c = made()
+    schema = c.get("/openapi.json").json()
+    assert {"/v1/turn", "/v1/next", "/v1/state", "/v1/audio", "/healthz"} <= set(schema["paths"])
+    assert "TurnRequest" in schema["components"]["schemas"]
+    page = c.get("/")
+    assert page.status_code == 200 and "speechSynthesis" in c.get("/static/app.js").text
+
+
+def test_images_are_the_sessions_own_and_nothing_else(made):
+    _, c = made()
+    url = c.get("/v1/state").json()["object"]["images"][0]
+    r = c.get(url)
+    assert r.status_code == 200 and r.content[:8] == b"\x89PNG\r\n\x1a\n"
+    for bad in ("/v1/objects/banana_2/views/0.png", "/v1/objects/apple_1/views/99.png",
+                "/v1/objects/..%2F..%2Fsession.json/views/0.png", "/v1/objects/apple_1/views/-1.png",
+                "/static/../server.py", "/static/%2e%2e/server.py"):
+        r = c.get(bad)
+        assert r.status_code == 404, bad
+        assert "session" not in r.text or "no object" in r.text
+
+
+@pytest.mark.parametrize("body, status, says", [
+    (b"{not json", 400, "not valid JSON"),
+    (b'{"text": 3}', 422, "text"),
+    (b'{"hypotheses": [{"transcript": "yes", "confidence": "high"}]}', 422, "confidence"),
+    (b'{"hypotheses": [{"transcript": "yes", "confidence": 7}]}', 422, "confidence"),
+    (b'{"text": "a", "hypotheses": [{"transcript": "b"}]}', 422, "either"),
+    (b"{}", 422, "either"),
+    (b'{"text": "yes", "colour": 1}', 422, "colour"),
+    (b"[1, 2]", 422, "body"),
+])
+def test_malformed_requests_get_a_4xx_that_names_the_problem(made, body, status, says):
+    hub, c = made()
+    before = hub.session.log_bytes
+    r = c.post("/v1/turn", content=body, headers={"Content-Type": "application/json"})
+    assert r.status_code == status and says in r.json()["detail"], r.text
+    assert hub.session.log_bytes == before  # nothing reached the session
+    assert c.post("/v1/turn", json={"text": "yes"}).status_code == 200
+
+
+def test_bodies_and_rates_are_limited(made):
+    _, c = made(limits=Limits(json_body=1000, rate=5, burst=5))
+    r = c.post("/v1/turn", content=json.dumps({"text": "x" * 2000}), headers={"Content-Type": "application/json"})
+    assert r.status_code == 413 and "at most 1000" in r.json()["detail"]
+    codes = [c.get("/v1/state").status_code for _ in range(10)]
+    assert 429 in codes and codes[0] == 200
+
+
+def test_a_token_is_required_on_every_request_and_websocket(made):
+    _, c = made(token="s3cret-token")
+    for method, url in (("get", "/healthz"), ("get", "/v1/state"), ("post", "/v1/next"), ("get", "/"),
+                        ("get", "/openapi.json"), ("get", "/static/app.js")):
+        assert getattr(c, method)(url).status_code == 401, url
+        assert getattr(c, method)(url, headers={"Authorization": "Bearer wrong"}).status_code == 401, url
+        assert getattr(c, method)(url, headers={"Authorization": "Bearer s3cret-token"}).status_code < 400, url
+    assert c.get("/v1/state?token=s3cret-token").status_code == 200
+    assert c.get("/v1/state", headers={"X-Robot-Token": "s3cret-token"}).status_code == 200
+    r = c.post("/v1/turn", json={"text": "yes"})
+    assert r.status_code == 401 and "token" in r.json()["detail"] and r.headers["www-authenticate"] == "Bearer"
+    from starlette.websockets import WebSocketDisconnect
+
+    with pytest.raises(WebSocketDisconnect), c.websocket_connect("/v1/ws") as ws:
+        ws.receive_json()
+    with c.websocket_connect("/v1/ws?token=s3cret-token") as ws:
+        assert ws.receive_json()["type"] == "hello"
+
+
+def test_off_loopback_a_token_is_always_there():
+    assert is_loopback("127.0.0.1") and is_loopback("::1") and is_loopback("localhost") and is_loopback("127.3.4.5")
+    assert not is_loopback("0.0.0.0") and not is_loopback("192.168.1.4") and not is_loopback("::")
+    assert resolve_token("127.0.0.1", environ={}) == (None, False)
+    token, generated = resolve_token("0.0.0.0", environ={})
+    assert generated and len(token) >= 24
+    assert resolve_token("0.0.0.0", environ={"DIALOGUE_TOKEN": "abc"}) == ("abc", False)
+
+
+def test_every_client_gets_every_committed_line_and_a_reconnect_catches_up(made):
+    hub, c = made()
+    with c.websocket_connect("/v1/ws") as a, c.websocket_connect("/v1/ws") as b:
+        ha, hb = a.receive_json(), b.receive_json()
+        assert ha["type"] == hb["type"] == "hello" and ha["session"] == hub.id
+        seq = ha["state"]["seq"]
+        a.send_text(json.dumps({"type": "turn", "id": 1, "text": "it's an apple"}))
+        got = [a.receive_json(), a.receive_json()]
+        push = next(m for m in got if m["type"] == "log")
+        reply = next(m for m in got if m["type"] == "reply")
+        assert reply["id"] == 1 and reply["robot"]["text"]
+        assert push["since"] == seq and [line["speaker"] for line in push["lines"]] == ["T", "L"]
+        assert b.receive_json() == push  # the other client sees the same turn
+        a.send_text("{oops")
+        assert a.receive_json()["status"] == 400
+        a.send_text(json.dumps({"type": "turn", "id": 2, "text": 5}))
+        assert a.receive_json()["status"] == 422
+        seq = push["seq"]
+    c.post("/v1/turn", json={"text": "good job"})
+    c.post("/v1/next")
+    with c.websocket_connect(f"/v1/ws?since={seq}") as again:
+        hello = again.receive_json()
+        assert [line.get("speaker") for line in hello["lines"]][:1] == ["T"]
+        assert hello["seq"] == hub.session.log_bytes == hello["state"]["seq"]
+
+
+def test_the_session_survives_a_server_restart(made, tmp_path):
+    hub, c = made(folder=tmp_path / "s")
+    c.post("/v1/turn", json={"text": "this is an apple"})
+    c.post("/v1/next")
+    before = c.get("/v1/state").json()
+    hub.close()
+    hub2, c2 = made(folder=tmp_path / "s")
+    after = c2.get("/v1/state").json()
+    assert after["session"] == before["session"] and after["object"]["id"] == "lime_1"
+    assert after["labels"] == ["apple"] and after["cost"] == before["cost"]
+    r = c2.post("/v1/turn", json={"text": "this is a lime", "session": before["session"]})
+    assert r.status_code == 200
+    r = c2.post("/v1/turn", json={"text": "yes", "session": "someone-else"})
+    assert r.status_code == 409 and "session" in r.json()["detail"]
+    lines = c2.get("/v1/log").json()["lines"]
+    assert [x["text"] for x in lines if x.get("speaker") == "T"] == ["this is an apple", "this is a lime"]
+
+
+def test_concurrent_turns_are_serialised_and_none_is_lost(made):
+    import asyncio
+
+    hub, _ = made()
+
+    async def many():
+        return await asyncio.gather(*(hub.turn(f"this is a lime {i}") for i in range(40)), hub.next(),
+                                    *(hub.turn("yes") for _ in range(20)))
+
+    answers = asyncio.run(many())
+    assert len(answers) == 61 and hub.batches < 61  # group commit: fewer commits than steps
+    lines = hub.session.log_since(0)
+    assert sum(1 for line in lines if line.get("speaker") == "T") == 60
+    assert len({a["seq"] for a in answers}) <= hub.batches
+
+
+def test_audio_turns_go_through_the_recogniser(made):
+    heard = []
+
+    def recognise(body):
+        heard.append(body)
+        return [("this is an apple", 0.8), ("this is a nappel", 0.1)]
+
+    _, c = made(recognise=recognise)
+    r = c.post("/v1/audio", content=b"RIFF....", headers={"Content-Type": "audio/wav"})
+    assert r.status_code == 200 and heard == [b"RIFF...."]
+    assert r.json()["hypotheses"][0] == {"transcript": "this is an apple", "confidence": 0.8}
+    assert r.json()["understood"]["acts"] == [{"act": "inform", "slots": {"obj": "apple"}}]
+    assert c.post("/v1/audio", content=b"").status_code == 400
+    big = c.post("/v1/audio", content=b"0" * (3 * 1024 * 1024))
+    assert big.status_code == 413
