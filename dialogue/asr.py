@@ -51,6 +51,11 @@ NBEST = 5
 _TOKEN = re.compile(r"\(|\)|\[|\]|\||\{[^{}]*\}|[^\s()\[\]|{}]+")
 
 
+def _spoken(pattern: str) -> str:
+    """A pattern line without its commas (a pause is not a word)."""
+    return re.sub(r"\[\s*,\s*\]|,", " ", pattern)
+
+
 class AsrError(ValueError):
     """Audio the recogniser cannot take (not a WAV, too long, empty), or no recogniser installed."""
 
@@ -102,7 +107,7 @@ class _Converter:
         self.missing: set[str] = set()
 
     def convert(self, text: str) -> str | None:
-        tokens = _TOKEN.findall(text)
+        tokens = _TOKEN.findall(_spoken(text))
         self.pos, self.tokens = 0, tokens
         out = self._sequence(())
         return out if out else None
@@ -233,7 +238,7 @@ def build_jsgf(grammars: str | Path | None = None, dictionary: str | Path | None
     count = 0
     for intent in grammar.intents:
         for text, _line in intent.patterns:
-            tokens = _TOKEN.findall(text)
+            tokens = _TOKEN.findall(_spoken(text))
             depth, slots = 0, []
             for i, token in enumerate(tokens):
                 depth += token in ("(", "[") and 1 or token in (")", "]") and -1 or 0
@@ -330,7 +335,7 @@ def grammar_sentences(grammars: str | Path | None = None, per_pattern: int = 3, 
     sentences = []
     for intent in grammar.intents:
         for text, _ in intent.patterns:
-            tokens = _TOKEN.findall(text)
+            tokens = _TOKEN.findall(_spoken(text))
             for _ in range(per_pattern):
                 words, _ = expand(tokens, 0, ())
                 sentence = " ".join(words)
