@@ -32,6 +32,7 @@ class SoinnConfig(StrictModel):
     distance_floor: float = Field(1e-12, gt=0, description="eq. (1): D is floored at this before its inverse (D <= 0 happens; ours)")
     batch_size: int = Field(256, ge=1, description="inputs per learning mini-batch; speed only, the result is the same")
     decision: Literal["confidence", "nearest"] = Field("confidence", description="how one image is labelled: eq. (1)'s most confident class (the paper; its vote shares are safer to trust) or the nearest node's label (4 points more accurate on digits; see vision.soinn)")
+    unknown_beyond: float | None = Field(None, ge=0, description="a view farther from every node than this many times the memory's own scale (its two most distant nodes' eq. (3) distance) votes for no class, and an object at least half of whose views are that far is unknown (label None, confidence 0: the robot asks 'what is this?'); None or 0: off (the paper)")
 
     model_config = {"extra": "forbid", "frozen": True, "populate_by_name": True}
 

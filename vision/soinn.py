@@ -80,6 +80,19 @@ Q11 bootstrap
     needs two nodes to exist.
 Q12 LB-SOINN's own denoising
     Not described anywhere we could read; we keep ESOINN's rule with the class guard.
+Q13 what the memory does not know (ours; off by default, the paper has no such rule)
+    Eq. (1)-(2) normalise over the known classes, so an input far from every node still
+    gets a confident, often unanimous, vote (random noise: one class at 1.00). With
+    ``unknown_beyond`` = k, a view whose eq. (3) distance to its nearest node exceeds k
+    times the memory's own scale votes for no class; an object at least half of whose
+    views are that far is unknown (label None, confidence 0). The scale,
+    :attr:`LBSOINN.distance_scale_`, is the largest eq. (3) distance between two nodes,
+    ``a (EU_max - EU_min) + b (CO_max - CO_min)``: it comes free with the bounds (Q2), and
+    of the scales measured on the embedded world (the largest, the median and the mean
+    nearest-node distance, the distance at which lessons of known classes arrive) the
+    5% cut of unseen instances of taught classes was the steadiest multiple of it as the
+    memory grew (0.25 to 0.42 from 2 to 30 classes taught). Cost: one dot product per view
+    with its nearest node, which prediction already found.
 
 Speed: learning works on mini-batches ("chunks", never crossing a period boundary).
 A chunk's dot products with every node come from one matrix product (oneDNN's inner
@@ -182,9 +195,10 @@ def _not_fitted(what: str = "This LBSOINN instance") -> NotFittedError:
 class ObjectVote:
     """An object's classification from its views (paper section 3.2, last paragraph)."""
 
-    label: Any  # winning class, None when the memory is empty
+    label: Any  # winning class, None when the memory is empty or the object is unknown (Q13)
     confidence: float  # vote share of ``label``: the object confidence the dialogue thresholds
-    shares: dict[Any, float]  # vote share of every class that got a vote (sums to 1 unless empty)
+    shares: dict[Any, float]  # vote share of every class that got a vote (of all views: sums to 1
+    #                           less the share of views too far to vote, Q13; empty when None)
 
 
 @dataclass
@@ -331,6 +345,12 @@ class LBSOINN:
         and never learns them (48 training instances, a "lower while Acc_loc > 0.5" policy:
         4.0 wrongly trusted objects per pass against 0.2, Acc_loc 0.844 against 0.867). The
         robot's default is therefore the paper's rule; use nearest for plain classification.
+    unknown_beyond : float or None, None
+        Q13: a view farther from its nearest node than ``unknown_beyond`` x
+        :attr:`distance_scale_` votes for no class in :meth:`classify_object`, and an object
+        at least half of whose views are that far is unknown (label None, confidence 0).
+        None or 0: off (the paper). :meth:`predict` and :meth:`predict_proba` are unchanged;
+        :meth:`novelty` gives the distances in that unit.
     Learned attributes: ``classes_`` (the column order of :meth:`predict_proba`: sorted by
     :meth:`fit`, in order of first sight by :meth:`partial_fit`), ``n_nodes_``,
     ``n_features_in_``, ``n_inputs_`` (inputs learned), ``bounds_``, ``nodes_``,
@@ -368,6 +388,7 @@ class LBSOINN:
         distance_floor: float = 1e-12,
         batch_size: int = 256,
         decision: str = "confidence",
+        unknown_beyond: float | None = None,
     ):
         self.lambda_ = lambda_
         self.age_max = age_max
@@ -381,6 +402,7 @@ class LBSOINN:
         self.distance_floor = distance_floor
         self.batch_size = batch_size
         self.decision = decision
+        self.unknown_beyond = unknown_beyond
         self._check_params()
         self._reset()
 
@@ -394,7 +416,7 @@ class LBSOINN:
     @staticmethod
     def _param_names() -> tuple[str, ...]:
         return ("lambda_", "age_max", "c1", "c2", "eta", "load_ratio", "denoise", "load_balance",
-                "min_class_nodes", "distance_floor", "batch_size", "decision")
+                "min_class_nodes", "distance_floor", "batch_size", "decision", "unknown_beyond")
 
     def get_params(self, deep: bool = True) -> dict[str, Any]:
         """The constructor's parameters (scikit-learn's convention; ``deep`` changes
@@ -468,6 +490,8 @@ class LBSOINN:
         for name in ("denoise", "load_balance"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 problems.append(f"{name} must be True or False")
+        if self.unknown_beyond is not None and (not real(self.unknown_beyond) or self.unknown_beyond < 0):
+            problems.append("unknown_beyond must be None or a number >= 0")
         if not isinstance(self.decision, str) or self.decision not in DECISIONS:
             problems.append(f"decision must be one of {', '.join(DECISIONS)}, got {self.decision!r}")
         if problems:
@@ -910,17 +934,54 @@ class LBSOINN:
         (all zero in the corner case of a network whose every node was denoised away)."""
         return self._judge(X)[0]
 
-    def _judge(self, X: Any) -> tuple[np.ndarray, np.ndarray | None]:
-        """Eq. (1)-(2) confidences and each sample's label by ``decision`` (class indices;
-        None when no node is left: only denoising with ``min_class_nodes=0`` does that)."""
+    def _judge(self, X: Any) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+        """Eq. (1)-(2) confidences, each sample's label by ``decision`` (class indices;
+        None when no node is left: only denoising with ``min_class_nodes=0`` does that)
+        and each sample's nearest node (None likewise)."""
         self._require_fitted()
         X = self._check_X(X)
         if self._n == 0:
-            return np.zeros((len(X), len(self._classes))), None
+            return np.zeros((len(X), len(self._classes))), None, None
         proba, nearest = self._confidences(X)
         if self.decision == "nearest":
-            return proba, self._label[nearest].astype(np.int64)
-        return proba, proba.argmax(axis=1)
+            return proba, self._label[nearest].astype(np.int64), nearest
+        return proba, proba.argmax(axis=1), nearest
+
+    @property
+    def distance_scale_(self) -> float:
+        """The memory's own scale of distances: the largest eq. (3) distance between two
+        nodes, ``a (EU_max - EU_min) + b (CO_max - CO_min)`` under the current bounds (0
+        before two nodes exist). :meth:`novelty` is measured in this unit."""
+        self._require_fitted()
+        if not self._bounds.known:
+            return 0.0
+        a, b, _ = self._bounds.mix(self.alpha_)
+        v = self._bounds.values
+        return float(a * (v[1] - v[0]) + b * (v[3] - v[2]))
+
+    def novelty(self, X: Any) -> np.ndarray:
+        """Each sample's eq. (3) distance to its nearest node, in units of
+        :attr:`distance_scale_` (1: as far as the two most distant nodes are from each other;
+        at or below 0: closer than any two nodes). With a scale of 0 (one node) any sample
+        not on the node is infinitely novel. NaN where no node is left."""
+        self._require_fitted()
+        X = self._check_X(X)
+        if self._n == 0:
+            return np.full(len(X), np.nan)
+        return self._novelty(X, self._confidences(X)[1])
+
+    def _novelty(self, X: np.ndarray, nearest: np.ndarray) -> np.ndarray:
+        W = self._W[nearest]
+        dots = np.einsum("ij,ij->i", X, W, dtype=np.float64)
+        sq_x = np.einsum("ij,ij->i", X, X, dtype=np.float64)
+        eu, co = _eu_co(dots, sq_x, self._sq[nearest].astype(np.float64))
+        a, b, c = self._bounds.mix(self.alpha_)
+        d = a * eu + b * co + c
+        scale = self.distance_scale_
+        if scale > 0:
+            return d / scale
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(d > 1e-9, np.inf, 0.0)
 
     def _confidences(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         cache = self._prediction_cache(min(len(X), self.batch_size))
@@ -940,7 +1001,7 @@ class LBSOINN:
 
     def predict(self, X: Any) -> np.ndarray:
         """Each sample's class by ``decision`` (None where no node is left, see :meth:`predict_proba`)."""
-        proba, labels = self._judge(X)
+        proba, labels, _ = self._judge(X)
         if labels is None:
             return np.full(len(proba), None, dtype=object)
         return self.classes_[labels]
@@ -954,14 +1015,26 @@ class LBSOINN:
     def classify_object(self, views: Any) -> ObjectVote:
         """Label an object from its views by voting (see Q10 in the module docstring).
 
-        No views, or no node left, answer label None with confidence 0."""
-        proba, labels = self._judge(views)
-        if labels is None or len(proba) == 0:
+        No views, or no node left, answer label None with confidence 0. With
+        ``unknown_beyond`` set, a view whose :meth:`novelty` exceeds it votes for no class,
+        and an object at least half of whose views are that far is unknown: label None, confidence
+        0 (Q13)."""
+        proba, labels, nearest = self._judge(views)
+        if labels is None or nearest is None or len(proba) == 0:
             return ObjectVote(None, 0.0, {})
+        if self.unknown_beyond:
+            near = self._novelty(self._check_X(views), nearest) <= self.unknown_beyond
+            if 2 * int(near.sum()) <= len(proba):
+                return ObjectVote(None, 0.0, {})
+            if not near.all():
+                labels, support = labels[near], proba[near].sum(axis=0)
+            else:
+                support = proba.sum(axis=0)
+        else:
+            support = proba.sum(axis=0)
         votes = np.bincount(labels, minlength=proba.shape[1])
-        support = proba.sum(axis=0)
         winner = int(np.lexsort((-np.arange(len(votes)), support, votes))[-1])
-        shares = votes / len(proba)
+        shares = votes / len(proba)  # of all views: a view too far to vote lowers every share
         return ObjectVote(self._classes[winner], float(shares[winner]),
                           {self._classes[k]: float(shares[k]) for k in np.flatnonzero(votes).tolist()})
 
