@@ -35,15 +35,14 @@ def test_mean_ci_is_students_t_interval():
 def test_compare_finds_a_real_difference_and_not_a_made_up_one():
     rng = np.random.default_rng(0)
     base = rng.normal(100, 5, 10)
-    result = compare({"FT": base + 30, "RT": base + 10, "RLT": base + rng.normal(0, 1, 10)})
+    ft, rt, rlt = (base + shift + rng.normal(0, 1, 10) for shift in (30, 10, 0))
+    result = compare({"FT": ft, "RT": rt, "RLT": rlt})
     assert result["anova"]["p"] < 1e-6 and 0 < result["anova"]["eta_squared"] <= 1
     pair = result["pairs"]["FT vs RLT"]
     assert pair["mean_difference"] == pytest.approx(30, abs=1.5) and pair["p_holm"] < 1e-6 and pair["cohens_d"] > 5
-    # Holm never lowers a p-value, and the paired test is the paired test
-    for p in result["pairs"].values():
+    for p in result["pairs"].values():  # Holm never lowers a p-value
         assert p["p_holm"] >= p["p"]
-    x, y = base + 30, base + 10
-    assert result["pairs"]["FT vs RT"]["p"] == pytest.approx(stats.ttest_rel(x, y).pvalue)
+    assert result["pairs"]["FT vs RT"]["p"] == pytest.approx(stats.ttest_rel(ft, rt).pvalue)  # paired
     same = compare({"A": base + rng.normal(0, 1, 10), "B": base + rng.normal(0, 1, 10)})
     assert same["pairs"]["A vs B"]["p_holm"] > 0.05
 
