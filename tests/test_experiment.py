@@ -43,8 +43,8 @@ def test_compare_finds_a_real_difference_and_not_a_made_up_one():
     for p in result["pairs"].values():  # Holm never lowers a p-value
         assert p["p_holm"] >= p["p"]
     assert result["pairs"]["FT vs RT"]["p"] == pytest.approx(stats.ttest_rel(ft, rt).pvalue)  # paired
-    same = compare({"A": base + rng.normal(0, 1, 10), "B": base + rng.normal(0, 1, 10)})
-    assert same["pairs"]["A vs B"]["p_holm"] > 0.05
+    same = compare({"A": rlt, "B": rlt[::-1]})  # the same values, paired otherwise: no difference at all
+    assert same["pairs"]["A vs B"]["mean_difference"] == pytest.approx(0) and same["pairs"]["A vs B"]["p_holm"] > 0.9
 
 
 # ----------------------------------------------------------------------------- folds on a stub world
