@@ -34,8 +34,8 @@ DEMO_OBJECTS = 4
 def build_parser() -> argparse.ArgumentParser:
     """The chat's options (another front end may add its own to this parser)."""
     parser = argparse.ArgumentParser(prog="python chat.py", description=__doc__.splitlines()[0],
-                                     epilog="commands in the chat: /help /next /show PATH [DEPTH] /state /undo "
-                                            "/save /quit; \"bye\" ends politely")
+                                     epilog="commands in the chat: /help /next /show PATH [DEPTH] /say FILE.wav /state "
+                                            "/undo /save /quit; \"bye\" ends politely")
     parser.add_argument("--memory", "--session", dest="memory", metavar="DIR",
                         help="the robot's memory folder (default: the config's paths.memory, memory/)")
     parser.add_argument("--fresh", "--new", dest="fresh", action="store_true",
@@ -52,6 +52,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--seed", type=int, help="seed of the tour's order and of the robot (default: the config's)")
     parser.add_argument("--jsonl", action="store_true", help="print one JSON object per turn instead of text")
     parser.add_argument("--demo", action="store_true", help="the simulated tutor teaches a few objects")
+    parser.add_argument("--serve", action="store_true",
+                        help="serve the robot to the tablet page and clients instead (python -m dialogue serve)")
+    parser.add_argument("--host", default="127.0.0.1", help="with --serve: the address (off loopback a token is needed)")
+    parser.add_argument("--port", type=int, default=8000, help="with --serve: the port (default 8000)")
     return parser
 
 
@@ -104,6 +108,12 @@ def _order(world, args, seed: int) -> list[str]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    if args.serve:  # the same saved robot, served over HTTP and WebSocket (dialogue/server.py)
+        from dialogue.config import load_config
+        from dialogue.server import serve
+
+        return serve(load_config(args.config), host=args.host, port=args.port, folder=args.memory, new=args.fresh,
+                     objects=args.objects, views=args.views, setting=args.setting)
     started = time.perf_counter()
     stdin_open = sys.stdin is not None and not sys.stdin.closed
     interactive = stdin_open and sys.stdin.isatty() and sys.stdout.isatty() and not args.jsonl and not args.demo

@@ -32,6 +32,7 @@ Answer in your own words: "it's a coffee mug", "yes", "no, that's a lime", "I do
   (empty line)      move on to the next object once the robot is done with this one
   /next             move on now
   /show PATH [DEPTH] teach it your own photo (a depth image beside it, optional)
+  /say FILE.wav     say your turn out loud: a 16 kHz mono recording, heard by the offline recogniser
   /state            threshold, labels, memory nodes, tutoring cost, objects met, Acc_loc
   /undo             forget the last lesson
   /save             save now (every turn is saved anyway)
@@ -363,6 +364,8 @@ class Chat:
             self.show_photo(args)
         elif name == "/state":
             self.state()
+        elif name == "/say":
+            return self.say(args)
         elif name == "/undo":
             undone = self.step("forgetting", self.session.undo)
             if undone is None:
@@ -376,6 +379,32 @@ class Chat:
         else:
             self.note(f"unknown command {name}: /help lists them")
         return True
+
+    def say(self, args: list[str]) -> bool:
+        """A tutor turn from a recording: the recogniser's n-best list goes to the robot as it is."""
+        if len(args) != 1 or not Path(args[0]).expanduser().is_file():
+            self.note("usage: /say FILE.wav  (a recording of your turn, 16 kHz mono WAV)")
+            return True
+        from dialogue.asr import transcribe
+
+        try:
+            hypotheses = self.step("listening", lambda: transcribe(Path(args[0]).expanduser()))
+        except (ValueError, OSError, RuntimeError) as exc:
+            self.note(f"{args[0]}: {exc}")
+            return True
+        if not hypotheses:
+            self.note(f"{args[0]}: I heard nothing I could make out")
+            return True
+        self.note("heard: " + " | ".join(f"{t} ({c:.2f})" if c is not None else t for t, c in hypotheses[:3]))
+        if self.robot.current is None:
+            self.note("no object in front of me: /next, /show PATH, or /quit")
+            return True
+        best = hypotheses[0][0]
+        result = self.step("thinking", lambda: self.session.answer(hypotheses))
+        self.transcript.append(("T", best))
+        self.out.tutor(self, best, result)
+        self._said(result)
+        return result.event("bye") is None
 
     def show_photo(self, args: list[str]) -> None:
         if not args or len(args) > 2:

@@ -170,14 +170,25 @@ class RobotSession:
         """A tutor turn and the learner's answer. ``text`` is what to log as the tutor's words."""
         before = self.robot.state
         result = self.robot.hear(tutor_input, spoken=spoken)
-        words = text if text is not None else tutor_input if isinstance(tutor_input, str) else \
-            " | ".join(h[0] for h in tutor_input if isinstance(h, tuple)) or None
-        lines = [self._line("T", words, result.understood, confidence=result.confidence,
-                            cost=result.state.cost - (before.cost if before is not None else 0.0),
-                            events=[e for e in result.events if e.kind == "cost"])]
-        lines.append(self._learner_line(result, skip_cost=True))
-        self._save([line for line in lines if line is not None])
+        self._save(self._turn_lines(before, tutor_input, text, result))
         return result
+
+    def _turn_lines(self, before, tutor_input: TutorInput, text: str | None, result: TurnResult) -> list[dict]:
+        """The log lines of one tutor turn and the learner's answer.
+
+        The tutor's words are ``text``, the text input, or an ASR n-best list's best
+        hypothesis (the whole list is logged beside it).
+        """
+        nbest = None
+        if not isinstance(tutor_input, str) and tutor_input and all(isinstance(h, tuple) for h in tutor_input):
+            nbest = [[h[0], h[1]] for h in tutor_input]
+        words = text if text is not None else tutor_input if isinstance(tutor_input, str) else \
+            (nbest[0][0] if nbest else None)
+        lines = [self._line("T", words, result.understood, confidence=result.confidence, hypotheses=nbest,
+                            cost=result.state.cost - (before.cost if before is not None else 0.0),
+                            events=[e for e in result.events if e.kind == "cost"]),
+                 self._learner_line(result, skip_cost=True)]
+        return [line for line in lines if line is not None]
 
     def close(self) -> ObjectOutcome:
         """End the current object; its outcome (and the bin's, when the bin closed) goes to the log."""
@@ -390,12 +401,7 @@ class RobotSession:
         (:meth:`dialogue.robot.Robot.answer`); logged and saved the same way."""
         before = self.robot.state
         result = self.robot.answer(tutor_input, spoken=spoken)
-        words = text if text is not None else tutor_input if isinstance(tutor_input, str) else None
-        lines = [self._line("T", words, result.understood, confidence=result.confidence,
-                            cost=result.state.cost - (before.cost if before is not None else 0.0),
-                            events=[e for e in result.events if e.kind == "cost"]),
-                 self._learner_line(result, skip_cost=True)]
-        self._save([line for line in lines if line is not None])
+        self._save(self._turn_lines(before, tutor_input, text, result))
         return result
 
     def farewell(self, tutor_input: TutorInput, *, text: str | None = None) -> TurnResult | None:

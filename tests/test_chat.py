@@ -263,3 +263,49 @@ def test_the_screen_draws_labels_map_legend_dialogue_and_thumbnails():
     plain.print(render(scene, colour=False))
     text = plain.export_text()
     assert "▀" not in text and "crop.png" in text  # no colour: the path alone
+
+
+def test_say_sends_a_recording_through_the_offline_recogniser(root, tmp_path):
+    """/say FILE.wav: real speech (espeak-ng) through pocketsphinx, its n-best list to the robot."""
+    import shutil
+
+    if shutil.which("espeak-ng") is None and not os.environ.get("CI"):
+        pytest.skip("espeak-ng is not installed (.ci/run installs it)")
+    from dialogue.asr import speak, write_wav
+
+    wav = write_wav(tmp_path / "yes.wav", speak("yes"))
+    out = subprocess.run(chat_command(root, tmp_path / "memory", "--objects", "apple_1", "--views", "4"),
+                         input=f"/say {wav}\n/say {tmp_path / 'missing.wav'}\n/quit\n", capture_output=True,
+                         text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert "[heard: " in out.stdout  # the recogniser's hypotheses, shown before the robot answers
+    assert "usage: /say FILE.wav" in out.stdout  # a missing recording is a clear word, not a crash
+    heard = [line for line in log(tmp_path / "memory") if line["speaker"] == "T"]
+    assert len(heard) == 1 and heard[0]["text"]  # one tutor turn, from the recording
+
+
+def test_serve_starts_the_robot_s_server(root, tmp_path):
+    import socket
+    import urllib.request
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    server = subprocess.Popen([sys.executable, str(root / "chat.py"), "--serve", "--port", str(port), "--memory",
+                               str(tmp_path / "memory"), "--objects", "apple_1", "--views", "4"],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while True:
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/healthz", timeout=2) as reply:
+                    assert reply.status == 200
+                    break
+            except OSError:
+                assert server.poll() is None, server.stderr.read()
+                assert time.monotonic() < deadline, "the server did not come up"
+                time.sleep(0.3)
+    finally:
+        server.send_signal(signal.SIGINT)
+        server.wait(timeout=60)
+    assert (tmp_path / "memory" / "session.json").exists()  # the same saved session the chat holds
