@@ -10,6 +10,14 @@ per category. After the last round, the taught instances' own test views give
 the accuracy on *seen* instances (the paper's setting, where the robot meets
 objects again). A 1-nearest-neighbour vote on the same views is the reference.
 
+Unknown objects (``soinn.unknown_beyond``, vision.soinn Q13): per fold, half the
+categories are taught, one instance of each per round; after each round every
+instance not yet taught of a taught category (unseen instances of known classes)
+and every instance of the other half (classes never taught) is classified by its
+test views: the share flagged unknown of each, and how many objects of untaught
+classes get a unanimous vote (trusted at the RLT's threshold 0.98) with and without
+the rule.
+
 Prints a table and, last, a JSON object. Uses the cached features of the
 default world (generated and computed on first use: several minutes).
 """
@@ -29,6 +37,10 @@ import numpy as np  # noqa: E402
 from robotio.atomic import read_versioned_json  # noqa: E402
 from vision.classifier import ObjectClassifier  # noqa: E402
 from vision.datasets import default_world  # noqa: E402
+
+#: The rule's setting measured here: unseen instances of taught classes are flagged at most 5%
+#: of the time in every round (see the README's table of departures).
+UNKNOWN_BEYOND = 0.4
 
 
 def nearest_neighbour_vote(train_x, train_y, views) -> str:
@@ -86,12 +98,46 @@ def run_fold(world, features, fold: int, rounds: int, seed: int) -> dict:
             "nodes": memory.network.n_nodes_, "views_learned": len(taught_y), "learn_seconds": learn_seconds}
 
 
+def unknown_fold(world, features, fold: int, rounds: int, seed: int, beyond: float) -> dict:
+    """Flag rates of :func:`main`'s unknown-objects section for one fold."""
+    from vision.config import SoinnConfig
+
+    rng = np.random.default_rng([seed, fold, 7])
+    categories = [world.categories[j] for j in rng.permutation(len(world.categories))]
+    taught, untaught = categories[: len(categories) // 2], categories[len(categories) // 2:]
+    order = {c: [world.instances_of(c)[j] for j in rng.permutation(len(world.instances_of(c)))] for c in taught}
+    memory = ObjectClassifier(SoinnConfig(unknown_beyond=beyond), seed=seed + fold)
+    plain = ObjectClassifier(seed=seed + fold)
+    out: dict[str, list] = {"known": [], "untaught": [], "trusted_untaught_off": [], "trusted_untaught_on": [],
+                            "accuracy_off": [], "accuracy_on": [], "classify_ms": []}
+    for k in range(rounds):
+        for category in taught:
+            memory.learn(features[order[category][k]].learn, category)
+            plain.learn(features[order[category][k]].learn, category)
+        unseen = [(c, i) for c in taught for i in order[c][k + 1:]]
+        strangers = [i for c in untaught for i in world.instances_of(c)]
+        start = time.perf_counter()
+        on_unseen = [memory.classify(features[i].test) for _, i in unseen]
+        on_strangers = [memory.classify(features[i].test) for i in strangers]
+        out["classify_ms"].append(1000 * (time.perf_counter() - start) / (len(unseen) + len(strangers)))
+        off_strangers = [plain.classify(features[i].test) for i in strangers]
+        out["known"].append(np.mean([v.label is None for v in on_unseen]))
+        out["untaught"].append(np.mean([v.label is None for v in on_strangers]))
+        out["trusted_untaught_off"].append(np.mean([v.confidence > 0.98 for v in off_strangers]))
+        out["trusted_untaught_on"].append(np.mean([v.confidence > 0.98 for v in on_strangers]))
+        out["accuracy_off"].append(np.mean([plain.classify(features[i].test).label == c for c, i in unseen]))
+        out["accuracy_on"].append(np.mean([v.label == c for v, (c, _) in zip(on_unseen, unseen, strict=True)]))
+    return out
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--folds", type=int, default=3, help="held-out instance per category, rotated")
     parser.add_argument("--rounds", type=int, default=5, help="instances taught per category, at most")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--workers", type=int, default=2, help="processes for the generation sample")
+    parser.add_argument("--unknown-beyond", type=float, default=UNKNOWN_BEYOND,
+                        help=f"soinn.unknown_beyond for the unknown-objects section (default {UNKNOWN_BEYOND}; 0: skip it)")
     args = parser.parse_args()
 
     rate, workers = generation_rate(args.workers)
@@ -105,6 +151,9 @@ def main() -> int:
     rounds = min(args.rounds, min(len(world.instances_of(c)) for c in world.categories) - 1)
 
     folds = [run_fold(world, features, f, rounds, args.seed) for f in range(args.folds)]
+    beyond = args.unknown_beyond
+    unknown = ([unknown_fold(world, features, f, rounds, args.seed, beyond) for f in range(args.folds)]
+               if beyond > 0 else [])
     unseen = np.array([f["unseen"] for f in folds])
     unseen_nn = np.array([f["unseen_nn"] for f in folds])
     chance = 1 / len(world.categories)
@@ -123,6 +172,28 @@ def main() -> int:
     print(f"seen instances (taught views' siblings): LB-SOINN {seen:.3f}, 1-NN {seen_nn:.3f}")
     print(f"LB-SOINN nodes after {folds[0]['views_learned']} views: {folds[0]['nodes']}; "
           f"learning {np.mean([f['learn_seconds'] for f in folds]):.1f} s per fold")
+    report = {}
+    if unknown:
+        mean = {key: np.mean([f[key] for f in unknown], axis=0) for key in unknown[0]}
+        print(f"unknown objects (unknown_beyond {beyond}; {len(world.categories) // 2} categories taught, "
+              f"the other {len(world.categories) - len(world.categories) // 2} never; mean over {args.folds} folds)")
+        print(" taught/category   flagged: unseen of taught  never taught   unanimous never-taught: off    on"
+              "   unseen accuracy: off    on")
+        for k in range(len(mean["known"])):
+            print(f" {k + 1:>14d}   {mean['known'][k]:>24.3f}  {mean['untaught'][k]:>12.3f}   "
+                  f"{mean['trusted_untaught_off'][k]:>27.3f} {mean['trusted_untaught_on'][k]:>5.3f}   "
+                  f"{mean['accuracy_off'][k]:>20.3f} {mean['accuracy_on'][k]:>5.3f}")
+        print(f"flagged unknown, all rounds: unseen instances of taught classes {mean['known'].mean():.3f} "
+              f"(at most {max(mean['known']):.3f} in a round), classes never taught {mean['untaught'].mean():.3f}; "
+              f"{mean['classify_ms'].mean():.2f} ms per 30-view object with the rule")
+        report = {"unknown_beyond": beyond,
+                  "unknown_flagged_known_by_taught": {str(k + 1): round(float(v), 4) for k, v in enumerate(mean["known"])},
+                  "unknown_flagged_untaught_by_taught": {str(k + 1): round(float(v), 4)
+                                                         for k, v in enumerate(mean["untaught"])},
+                  "unknown_flagged_known": round(float(mean["known"].mean()), 4),
+                  "unknown_flagged_untaught": round(float(mean["untaught"].mean()), 4),
+                  "unanimous_untaught_off": round(float(mean["trusted_untaught_off"].mean()), 4),
+                  "unanimous_untaught_on": round(float(mean["trusted_untaught_on"].mean()), 4)}
     print(json.dumps({
         "categories": len(world.categories), "instances": len(world),
         "generation_views_per_s": round(rate, 1), "generation_estimate_s": round(total_views / rate),
@@ -131,7 +202,7 @@ def main() -> int:
         "unseen_accuracy_1nn_by_taught": {str(k + 1): round(float(unseen_nn[:, k].mean()), 4)
                                           for k in range(rounds)},
         "seen_accuracy": round(float(seen), 4), "seen_accuracy_1nn": round(float(seen_nn), 4),
-        "folds": args.folds, "nodes": folds[0]["nodes"],
+        "folds": args.folds, "nodes": folds[0]["nodes"], **report,
     }))
     return 0
 

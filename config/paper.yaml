@@ -62,6 +62,7 @@ soinn:          # LB-SOINN (section 3.2; shared/research/soinn.md)
   distance_floor: 1.0e-12
   batch_size: 256
   decision: confidence  # one image: eq. (1)'s most confident class (the paper); 'nearest' classifies better, trusts worse (vision/soinn.py)
+  unknown_beyond: null  # off (the paper); k: a view farther than k x the memory's largest node distance votes for nothing, an object half that far is unknown (vision/soinn.py, Q13)
 features:       # CNN features (section 3.1)
   backbone: efficientnet-lite0
   image_size: 224
