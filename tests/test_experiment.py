@@ -139,14 +139,15 @@ def test_an_rlt_with_reliability_signals_is_played_and_tested_beside_the_printed
     assert "RLT+known_mean" in (tmp_path / "acc_loc.csv").read_text().splitlines()[0]
 
 
+@pytest.mark.slow  # a Ray worker's first fold takes ~35 s here (a fresh process: imports, kernels); local: 3 s
 def test_ray_backend_runs_the_folds_as_tasks(tmp_path, small_plan):
     ray = pytest.importorskip("ray")
     plan, fold_objects = small_plan
-    local = folds_phase(plan, tmp_path / "local", fold_objects[:2], SHIPPED, jobs=1, backend="local",
+    local = folds_phase(plan, tmp_path / "local", fold_objects[:1], SHIPPED, jobs=1, backend="local",
                         show_progress=False)
     ray.init(num_cpus=1, include_dashboard=False, log_to_driver=False)
     try:
-        remote = folds_phase(plan, tmp_path / "ray", fold_objects[:2], SHIPPED, jobs=1, backend="ray",
+        remote = folds_phase(plan, tmp_path / "ray", fold_objects[:1], SHIPPED, jobs=1, backend="ray",
                              show_progress=False)
     finally:
         ray.shutdown()
