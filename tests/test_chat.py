@@ -191,12 +191,15 @@ def test_the_terminal_chat_shows_the_map_a_thumbnail_and_leaves_on_ctrl_c(root, 
     try:
         child.expect("not yet discovered")  # the map's legend
         child.expect("apple_1_1_1_crop.png")  # the image's path, under the thumbnails
-        child.expect("T:")  # the prompt
+        # the prompt, once prompt_toolkit reads keys (bracketed paste on): typing earlier could be lost
+        child.expect_exact("\x1b[?2004h")
+        child.expect("T:")
         screen = seen.getvalue()
         assert "▀" in screen and "\x1b[38;2;" in screen  # a truecolor half-block thumbnail
         assert "labels I know" in screen and "what is this?" in screen
         child.sendline("it's an apple")
         child.expect("okay")
+        child.expect_exact("\x1b[?2004h")
         child.expect("T:")
         child.sendintr()  # Ctrl-C at the prompt
         child.expect("the robot is saved in")
