@@ -51,6 +51,14 @@ def _spread(items: Sequence[Any], count: int) -> list[Any]:
     return [items[i] for i in keep]
 
 
+def _shown(path: Path) -> str:
+    """A path as the user reads it best: relative to the current folder when it lies below it."""
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
 class EmbeddedWorld:
     """The embedded synthetic world, each instance rendered when it is needed (about 1 s)."""
 
@@ -81,7 +89,7 @@ class EmbeddedWorld:
     def look(self, name: str) -> tuple[Any, Any, str]:
         views = self.world.views(name)
         category = self.world.category_of(name)
-        return views, views[0], f"{self.root / category / name / views[0].name} (rendered on demand)"
+        return views, views[0], f"{_shown(self.root / category / name / views[0].name)} (rendered on demand)"
 
 
 class WashingtonWorld:
