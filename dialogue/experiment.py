@@ -152,12 +152,12 @@ def open_world(plan: Plan, show_progress: bool | None = None):
         train, tests = protocol_draws(world, config)
         return world, train, tests
     frames = QUICK["frames"] if plan.quick else WorldSpec().frames
-    full = WorldSpec(seed=config.dataset.world_seed, frames=frames)
-    train, tests = protocol_draws(_Catalogue(OnDemandWorld(full)), config)
+    catalogue = OnDemandWorld(WorldSpec(seed=config.dataset.world_seed, frames=frames))
+    train, tests = protocol_draws(_Catalogue(catalogue), config)
     categories = None
     if plan.quick:  # only the categories the draws use
         drawn = [*(train if plan.policies is None else []), *(i for t in tests for i in t)]
-        needed = {OnDemandWorld(full).category_of(n) for n in drawn}
+        needed = {catalogue.category_of(n) for n in drawn}
         categories = tuple(sorted(needed))
     spec = WorldSpec(seed=config.dataset.world_seed, categories=categories, frames=frames)
     root = ensure_world(config.paths.resolve("data"), spec, workers=config.dataset.world_workers or None,

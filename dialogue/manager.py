@@ -156,7 +156,10 @@ class DialogueManager:
     def turn(self, state: InformationState, tutor_input: TutorInput,
              spoken: Sequence[Act] | None = None) -> TurnResult:
         """The tutor spoke: update the state, choose and realise the learner's answer."""
-        heard = self.hear(state, tutor_input, spoken)
+        return self.reply(self.hear(state, tutor_input, spoken))
+
+    def reply(self, heard: TurnResult) -> TurnResult:
+        """The learner's answer to a tutor turn already heard (:meth:`hear`): none once the dialogue is over."""
         if heard.state.finished:
             # Nothing left to say: e.g. the tutor's "good job" after the learner's "okay, an apple".
             return heard

@@ -300,10 +300,7 @@ class Robot:
             state = observe_learner(heard.state, acts)
             return self._apply(TurnResult(acts, text, state, heard.events + (Event("bye"),), heard.understood,
                                           heard.confidence))
-        if heard.state.finished:
-            return self._apply(heard)
-        return self._apply(self.manager.respond(heard.state, events=heard.events, understood=heard.understood,
-                                                confidence=heard.confidence))
+        return self._apply(self.manager.reply(heard))
 
     def farewell(self, tutor_input: TutorInput) -> TurnResult | None:
         """With no object under discussion: the learner's goodbye when the tutor's turn is a
@@ -372,9 +369,10 @@ class Robot:
     def _learn(self, label: str) -> None:
         """Learn the current object's views under ``label`` (once; a changed label replaces the lesson)."""
         current = self._current()
-        if current.learned == label or self.perceiver is None or current.learn_views is None:
-            if self.perceiver is None or current.learn_views is None:
-                current.learned = label
+        if current.learned == label:
+            return
+        if self.perceiver is None or current.learn_views is None:  # nothing to learn with, or from
+            current.learned = label
             return
         if current.learned is not None and current.lesson is not None and hasattr(self.perceiver, "forget"):
             self.perceiver.forget(current.lesson)  # the tutor took the first label back
