@@ -87,10 +87,15 @@ def duplicate_keys(node: yaml.Node | None) -> list[tuple[int, str]]:
     return sorted(problems)
 
 
+# libyaml's parser (in every PyYAML wheel) is about 8x faster than the pure-Python one and keeps
+# the same node marks; every process reads the grammars, corpora and catalogue at start.
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
 def _compose(text: str, path: str | Path) -> tuple[Any, yaml.Node | None]:
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
+        node = yaml.compose(text, Loader=_LOADER)
+        data = yaml.load(text, Loader=_LOADER)  # noqa: S506 - a safe loader
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark else None
