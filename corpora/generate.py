@@ -26,6 +26,7 @@ if str(ROOT) not in sys.path:  # runnable as a plain script from a checkout
     sys.path.insert(0, str(ROOT))
 
 from dialogue.acts import format_acts, parse_acts  # noqa: E402
+from dialogue.commands.validate import same_acts  # noqa: E402
 from dialogue.corpus import Corpus, corpus_files, load_corpus  # noqa: E402
 from dialogue.nlg import load_nlg  # noqa: E402
 from dialogue.nlu import load_nlu  # noqa: E402
@@ -34,6 +35,7 @@ from robotio import atomic_write_text  # noqa: E402
 from robotio.yamlfile import StrictModel, YamlError, validation_error_lines  # noqa: E402
 
 OUTPUT = ROOT / "corpora" / "generated.yml"
+SAME = "@same"  # a choice list that starts with this takes the choice of the list before it
 FLOWS = ROOT / "corpora" / "generator" / "flows.yml"
 
 
@@ -48,9 +50,15 @@ class _Flow(StrictModel):
     @field_validator("turns")
     @classmethod
     def _speaker_keys(cls, turns):
+        sizes = []
         for turn in turns:
             if len(turn) != 1 or next(iter(turn)) not in ("T", "L"):
                 raise ValueError("each turn is one 'T: acts' or 'L: acts'")
+            acts = next(iter(turn.values()))
+            if isinstance(acts, list):
+                if acts[:1] == [SAME] and (not sizes or sizes[-1] != len(acts) - 1):
+                    raise ValueError(f"{SAME!r} needs an earlier choice of as many options ({len(acts) - 1})")
+                sizes.append(len(acts) - (acts[:1] == [SAME]))
         return turns
 
 
@@ -123,10 +131,15 @@ def generate(spec: _FlowsFile) -> str:
             turns = []
             if rng.random() < spec.greet_probability:
                 turns += [("T", "greet()"), ("L", "greet()")]
+            chosen = 0  # the index of the flow's last choice (for "@same")
             for turn in flow.turns:
                 speaker, acts = next(iter(turn.items()))
                 if isinstance(acts, list):
-                    acts = acts[int(rng.integers(len(acts)))]
+                    same = acts[0] == SAME
+                    options = acts[1:] if same else acts
+                    drawn = int(rng.integers(len(options)))  # drawn even for "@same": one stream for all flows
+                    chosen = chosen if same else drawn
+                    acts = options[chosen]
                 if acts is None:
                     continue
                 for name in sorted(variables, key=len, reverse=True):
@@ -140,14 +153,30 @@ def generate(spec: _FlowsFile) -> str:
                       f"    learner_confidence: {flow.confidence or 'null'}",
                       "    turns:"]
             heard: dict[str, tuple] = {"L": (), "T": ()}  # each speaker's last turn, as the other heard it
+            before: tuple = ((), ())  # the acts of the two turns before: the validator's context
             for speaker, acts_text in turns:
                 acts = parse_acts(acts_text)
                 other = heard["T" if speaker == "L" else "L"]
-                text = "" if format_acts(acts) == "listen()" else speakers[speaker].realise(acts, rng, other)
+                text = "" if format_acts(acts) == "listen()" else \
+                    _understood_words(speakers[speaker], nlu, acts, rng, other, before[0] + before[1])
                 heard[speaker] = acts
+                before = (before[1], acts)
                 lines += [f"      - {speaker}: {json.dumps(text, ensure_ascii=False)}",
                           f"        acts: {format_acts(acts)}"]
     return "\n".join(lines) + "\n"
+
+
+def _understood_words(nlg, nlu, acts, rng, after, context, tries: int = 20) -> str:
+    """Words for ``acts`` that the NLU reads back as ``acts`` in ``context`` (as ``validate`` reads them).
+
+    A template may be ambiguous in one dialogue only ("is it orange?" about a bell pepper is a
+    guess at the colour, but the NLU hears the fruit): such a draw is drawn again.
+    """
+    for _ in range(tries):
+        text = nlg.realise(acts, rng, after)
+        if same_acts(nlu.parse(text, context), acts):
+            return text
+    return text  # none understood: validate names the turn
 
 
 def main(argv: list[str] | None = None) -> int:

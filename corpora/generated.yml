@@ -219,7 +219,7 @@ dialogues:
         acts: ask()
       - L: "I have no idea."
         acts: dont_know()
-      - T: "it is a banana"
+      - T: "that's a banana"
         acts: inform(obj=banana)
       - L: "okay, banana. got it."
         acts: ack(obj=banana)
@@ -631,7 +631,7 @@ dialogues:
     turns:
       - L: "what do you call this?"
         acts: ask()
-      - T: "it is a calculator"
+      - T: "that's a calculator"
         acts: inform(obj=calculator)
       - L: "okay, calculator."
         acts: ack(obj=calculator)
@@ -1026,8 +1026,8 @@ dialogues:
         acts: ack()
       - L: "is it grey?"
         acts: polar(color=grey)
-      - T: "yes, it's black"
-        acts: ack(color=black)
+      - T: "no, it's black"
+        acts: reject(); inform(color=black)
       - L: "okay, black."
         acts: ack(color=black)
   - id: gen-learner-polar-right-coffee_mug-3
@@ -1377,8 +1377,8 @@ dialogues:
         acts: ack()
       - L: "is it brown?"
         acts: polar(color=brown)
-      - T: "yes, it's blue"
-        acts: ack(color=blue)
+      - T: "no, it's blue"
+        acts: reject(); inform(color=blue)
       - L: "okay, got it."
         acts: ack()
   - id: gen-learner-polar-wrong-corrected-food_bag-2
@@ -1461,8 +1461,8 @@ dialogues:
         acts: ack()
       - L: "is it purple?"
         acts: polar(color=purple)
-      - T: "yes, it's yellow"
-        acts: ack(color=yellow)
+      - T: "no, it's yellow"
+        acts: reject(); inform(color=yellow)
       - L: "okay, yellow."
         acts: ack(color=yellow)
   - id: gen-learner-polar-wrong-corrected-food_box-1
@@ -1618,7 +1618,7 @@ dialogues:
     initiative: tutor
     learner_confidence: null
     turns:
-      - T: "it is a food can"
+      - T: "that's a food can"
         acts: inform(obj=food_can)
       - L: "okay, food can."
         acts: ack(obj=food_can)
@@ -1635,8 +1635,8 @@ dialogues:
         acts: ack()
       - L: "is it pink?"
         acts: polar(color=pink)
-      - T: "no, it's pink"
-        acts: reject(); inform(color=pink)
+      - T: "yes, it's pink"
+        acts: ack(color=pink)
       - L: "okay, pink."
         acts: ack(color=pink)
   - id: gen-tutor-quiz-yes-food_cup-1
@@ -1772,7 +1772,7 @@ dialogues:
     turns:
       - L: "is it a tube of toothpaste?"
         acts: polar(obj=toothpaste)
-      - T: "no, it's a food jar"
+      - T: "no, that's a food jar"
         acts: reject(); inform(obj=food_jar)
       - L: "okay, got it."
         acts: ack()
@@ -2047,8 +2047,8 @@ dialogues:
         acts: ack()
       - L: "is it green?"
         acts: polar(color=green)
-      - T: "no, it's green"
-        acts: reject(); inform(color=green)
+      - T: "yes, it's green"
+        acts: ack(color=green)
       - L: "okay, got it."
         acts: ack()
   - id: gen-learner-polar-wrong-corrected-greens-5
@@ -2253,8 +2253,8 @@ dialogues:
         acts: ack()
       - L: "is it red?"
         acts: polar(color=red)
-      - T: "no, it's red"
-        acts: reject(); inform(color=red)
+      - T: "yes, it's red"
+        acts: ack(color=red)
       - L: "great."
         acts: ack()
   - id: gen-tutor-asks-learner-wrong-keyboard-0
@@ -2283,7 +2283,7 @@ dialogues:
         acts: ask()
       - L: "sorry, I don't know."
         acts: dont_know()
-      - T: "this is a keyboard"
+      - T: "a keyboard"
         acts: inform(obj=keyboard)
       - L: "okay, keyboard."
         acts: ack(obj=keyboard)
@@ -2333,7 +2333,7 @@ dialogues:
     turns:
       - L: "what is this?"
         acts: ask()
-      - T: "that's a keyboard"
+      - T: "this one is a keyboard"
         acts: inform(obj=keyboard)
       - L: "okay, keyboard."
         acts: ack(obj=keyboard)
@@ -2610,7 +2610,7 @@ dialogues:
     turns:
       - L: "what is this object?"
         acts: ask()
-      - T: "it's a lightbulb"
+      - T: "it is a lightbulb"
         acts: inform(obj=lightbulb)
       - L: "okay, lightbulb."
         acts: ack(obj=lightbulb)
@@ -2901,8 +2901,8 @@ dialogues:
         acts: ack()
       - L: "is it green?"
         acts: polar(color=green)
-      - T: "no, it's green"
-        acts: reject(); inform(color=green)
+      - T: "yes, it's green"
+        acts: ack(color=green)
       - L: "okay, green."
         acts: ack(color=green)
   - id: gen-learner-listens-notebook-1
@@ -2938,8 +2938,8 @@ dialogues:
         acts: ack()
       - L: "is it blue?"
         acts: polar(color=blue)
-      - T: "no, it's blue"
-        acts: reject(); inform(color=blue)
+      - T: "yes, it's blue"
+        acts: ack(color=blue)
       - L: "okay, blue."
         acts: ack(color=blue)
   - id: gen-learner-polar-wrong-then-ask-notebook-4
@@ -2964,7 +2964,7 @@ dialogues:
     turns:
       - L: "this is a binder, right?"
         acts: polar(obj=binder)
-      - T: "no, it is a notebook"
+      - T: "no its a notebook"
         acts: reject(); inform(obj=notebook)
       - L: "okay, notebook."
         acts: ack(obj=notebook)
@@ -2990,7 +2990,7 @@ dialogues:
     turns:
       - L: "what is this?"
         acts: ask()
-      - T: "this one is an onion"
+      - T: "an onion."
         acts: inform(obj=onion)
       - L: "okay, got it."
         acts: ack()
@@ -3345,7 +3345,7 @@ dialogues:
         acts: reject()
       - L: "then what is it?"
         acts: ask()
-      - T: "this one is a pitcher"
+      - T: "a pitcher."
         acts: inform(obj=pitcher)
       - L: "okay, got it."
         acts: ack()
@@ -3507,8 +3507,8 @@ dialogues:
         acts: ack()
       - L: "is it green?"
         acts: polar(color=green)
-      - T: "yes, it's blue"
-        acts: ack(color=blue)
+      - T: "no, it's blue"
+        acts: reject(); inform(color=blue)
       - L: "okay, got it."
         acts: ack()
   - id: gen-learner-wh-pliers-0
@@ -4171,7 +4171,7 @@ dialogues:
     turns:
       - L: "what is this?"
         acts: ask()
-      - T: "it is a stapler"
+      - T: "that's a stapler"
         acts: inform(obj=stapler)
       - L: "okay, stapler."
         acts: ack(obj=stapler)
@@ -4645,8 +4645,8 @@ dialogues:
         acts: ack()
       - L: "is it green?"
         acts: polar(color=green)
-      - T: "yes, it's white"
-        acts: ack(color=white)
+      - T: "no, it's white"
+        acts: reject(); inform(color=white)
       - L: "okay, white."
         acts: ack(color=white)
   - id: gen-tutor-asks-learner-unsure-kettle-4
@@ -5005,7 +5005,7 @@ dialogues:
     turns:
       - L: "I have no idea."
         acts: dont_know()
-      - T: "that's a wallet"
+      - T: "this one is a wallet"
         acts: inform(obj=wallet)
       - L: "yes, it is a wallet."
         acts: ack(obj=wallet)

@@ -82,8 +82,8 @@ dialogues:
         acts: polar(obj=lemon)
       - L: no, it is not.
         acts: reject()
-      - T: no, it's a lime
-        acts: reject(); inform(obj=lime)
+      - T: that's right, it's a lime
+        acts: ack(obj=lime)
       - L: okay, lime.
         acts: ack(obj=lime)
 

@@ -297,8 +297,8 @@ dialogues:
     turns:
       - L: I don't know what this is.
         acts: dont_know()
-      - T: no problem, it's a water bottle
-        acts: ack(); inform(obj=water_bottle)
+      - T: oh, that's a water bottle
+        acts: inform(obj=water_bottle)
       - L: okay, a water bottle.
         acts: ack(obj=water_bottle)
 

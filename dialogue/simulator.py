@@ -17,6 +17,14 @@ opens). A dialogue the tutor opens is read as if the learner first listened,
 which is how the learner lets the tutor take the initiative in the MDP. After a
 dialogue's last learner turn the tutor "says" ``</s>`` (nothing more).
 
+The tutor stays coherent with the dialogue so far (issue 18): the rules of
+``corpora/coherence/tutor.yml`` (:mod:`dialogue.tutor_rules`: confirm only a
+standing right guess, reject only a standing wrong one, no question once the
+learner closed, ...) give an incoherent continuation probability 0, and the
+model's probabilities are renormalised over the coherent ones. Nothing is
+rewritten after sampling. ``coherent=False`` keeps only the older filter that
+the tutor never lies (for measuring what the table changes).
+
 Probabilities are interpolated Witten-Bell estimates that back off from the
 last ``order - 1`` tokens to fewer, then drop the initiative, then an add-one
 unigram over the tutor's tokens (plus one unseen token, so held-out
@@ -44,6 +52,7 @@ from functools import lru_cache
 import numpy as np
 
 from dialogue.acts import ACT_SLOT_RULES, Act
+from dialogue.tutor_rules import MarkedAct, TutorRules, TutorState, load_tutor_rules, rules_path
 
 __all__ = [
     "END",
@@ -51,8 +60,10 @@ __all__ = [
     "NgramTutor",
     "TutorSimulator",
     "asr_corrupt",
+    "coherence_state",
     "delexicalise",
     "held_out_split",
+    "incoherent_turns",
 ]
 
 END = "T:</s>"
@@ -98,22 +109,57 @@ def delexicalise(history: Sequence, truth: Mapping[str, str]) -> list[str]:
     return [_turn_token(s, acts, truth) for s, acts in merged]
 
 
+def incoherent_turns(dialogue, rules: TutorRules, default_attribute: str = "obj") -> list[tuple[object, list[str]]]:
+    """The tutor turns of a dialogue (``.turns``, ``.truth``) that break ``rules``: ``[(turn, rule ids)]``.
+
+    Consecutive turns of one speaker are read as one (as the model reads them); a broken
+    group is reported at its first turn.
+    """
+    groups: list[list] = []
+    for turn in dialogue.turns:
+        if groups and groups[-1][0].speaker == turn.speaker:
+            groups[-1].append(turn)
+        else:
+            groups.append([turn])
+    state = rules.tracker(default_attribute)
+    out = []
+    for group in groups:
+        acts = _parse_token(_turn_token(group[0].speaker, [a for t in group for a in t.acts], dialogue.truth))
+        if group[0].speaker == "T":
+            broken = rules.broken(state, acts)
+            if broken:
+                out.append((group[0], broken))
+            state.tutor(acts)
+        else:
+            state.learner(acts)
+    return out
+
+
 def initiative_of(tokens: Sequence[str]) -> str:
     """``tutor`` when the learner opened by listening, else ``learner``."""
     return "tutor" if tokens and tokens[0] == LISTEN_TOKEN else "learner"
 
 
-def _parse_token(token: str) -> list[tuple[str, list[tuple[str, str]]]]:
-    """A tutor token back to ``[(act name, [(slot, mark or attribute)])]``."""
+@lru_cache(maxsize=1024)
+def _parse_token(token: str) -> tuple[MarkedAct, ...]:
+    """A turn token back to ``((act name, ((slot, mark or attribute), ...)), ...)``."""
     body = token.split(":", 1)[1]
-    if body in ("", "</s>"):
-        return []
+    if body in ("", "</s>", "<unseen>"):
+        return ()
     acts = []
     for part in body.split("; "):
         name, inner = part[:-1].split("(", 1)
-        slots = [tuple(s.split("=", 1)) for s in inner.split(", ") if s]
+        slots = tuple(tuple(s.split("=", 1)) for s in inner.split(", ") if s)
         acts.append((name, slots))
-    return acts
+    return tuple(acts)
+
+
+def coherence_state(tokens: Sequence[str], rules: TutorRules, default_attribute: str = "obj") -> TutorState:
+    """What the coherence rules read after the dialogue ``tokens``."""
+    state = rules.tracker(default_attribute)
+    for token in tokens:
+        (state.tutor if token.startswith("T:") else state.learner)(_parse_token(token))
+    return state
 
 
 def _truthful(token: str, learner_token: str | None) -> bool:
@@ -157,19 +203,24 @@ class FitReport:
     turns: int
     turn_match: float  # share of tutor turns whose most likely token is the real one
     perplexity: float  # exp of the mean negative log-probability of the real tokens
+    incoherent: int = 0  # real tutor turns the coherence rules forbid (scored as unseen)
 
     def as_dict(self) -> dict[str, float | int]:
         return {"dialogues": self.dialogues, "turns": self.turns,
-                "turn_match": round(self.turn_match, 4), "perplexity": round(self.perplexity, 4)}
+                "turn_match": round(self.turn_match, 4), "perplexity": round(self.perplexity, 4),
+                "incoherent_real_turns": self.incoherent}
 
 
 class NgramTutor:
     """Predicts the tutor's next turn token from the last ``order - 1`` tokens and the initiative."""
 
-    def __init__(self, order: int = 3):
+    def __init__(self, order: int = 3, rules: TutorRules | None = None, default_attribute: str = "obj"):
         if order < 1:
             raise ValueError(f"the n-gram order must be at least 1, got {order}")
         self.order = order
+        self.rules = rules  # None: no coherence rules, only the tutor's truthfulness
+        self.default_attribute = default_attribute
+        self._allowed: dict[tuple, frozenset[str]] = {}  # coherence state -> the tokens it allows
         # counts[context][token]; a context is (initiative or None, *last tokens)
         self._counts: dict[tuple[str | None, ...], Counter[str]] = defaultdict(Counter)
         self._unigram: Counter[str] = Counter()
@@ -180,9 +231,17 @@ class NgramTutor:
     # -- training
 
     @classmethod
-    def fit(cls, dialogues: Iterable, order: int = 3, attributes: Iterable[str] | None = None) -> NgramTutor:
-        """Count the corpus; with ``attributes``, keep only dialogues about those attributes."""
-        model = cls(order)
+    def fit(cls, dialogues: Iterable, order: int = 3, attributes: Iterable[str] | None = None, *,
+            coherent: bool = True, rules: TutorRules | None = None) -> NgramTutor:
+        """Count the corpus; with ``attributes``, keep only dialogues about those attributes.
+
+        ``rules`` are the coherence rules (default: the project's table); ``coherent=False``
+        leaves them out.
+        """
+        attributes = None if attributes is None else list(attributes)
+        if coherent and rules is None:
+            rules = load_tutor_rules()
+        model = cls(order, rules if coherent else None, attributes[0] if attributes else "obj")
         keep = None if attributes is None else frozenset(attributes)
         values: dict[str, set[str]] = defaultdict(set)
         used = 0
@@ -244,8 +303,13 @@ class NgramTutor:
         return tuple(zip(vocab, probs.tolist(), strict=True))
 
     def evaluate(self, dialogues: Iterable) -> FitReport:
-        """Turn match and perplexity on (held-out) dialogues' tutor turns."""
-        matched = turns = used = 0
+        """Turn match and perplexity on (held-out) dialogues' tutor turns, by the tutor's own choices.
+
+        The probabilities are those the tutor samples from (coherent turns, renormalised),
+        plus the smoothing's unseen share; a real turn the rules forbid is scored as unseen
+        and counted in ``incoherent``.
+        """
+        matched = turns = used = incoherent = 0
         log_prob = 0.0
         for d in dialogues:
             tokens = delexicalise(d.turns, d.truth)
@@ -255,28 +319,49 @@ class NgramTutor:
             for i, token in enumerate(tokens):
                 if not token.startswith("T:"):
                     continue
-                dist = self.distribution(tokens[:i])
+                words, p = self._choices(tokens[:i], with_unseen=True)
+                dist = dict(zip(words, (p / p.sum()).tolist(), strict=True))
                 predicted = max((w for w in dist if w != UNSEEN), key=lambda w: dist[w])
                 matched += predicted == token
+                if token not in dist and token in self.vocabulary:
+                    incoherent += 1
                 log_prob += math.log(dist.get(token, dist[UNSEEN]))
                 turns += 1
         if not turns:
             raise ValueError("no tutor turns to evaluate the simulator on")
-        return FitReport(used, turns, matched / turns, math.exp(-log_prob / turns))
+        return FitReport(used, turns, matched / turns, math.exp(-log_prob / turns), incoherent)
 
     # -- acting
 
-    def _choices(self, tokens: Sequence[str]) -> tuple[list[str], np.ndarray]:
+    def _choices(self, tokens: Sequence[str], with_unseen: bool = False) -> tuple[list[str], np.ndarray]:
         """The tutor tokens it may say next and their probabilities (unnormalised).
 
-        The tutor knows the truth and never lies: smoothing gives every token some
-        mass, so without this filter a back-off could confirm a wrong guess.
+        With coherence rules, the tokens the rules allow after ``tokens``; without, the
+        truthful ones (smoothing gives every token some mass, so without a filter a
+        back-off could confirm a wrong guess). Silence (``</s>``) is always allowed.
         """
+        tokens = list(tokens) or [LISTEN_TOKEN]
         dist = self.distribution(tokens)
-        learner = next((t for t in reversed(tokens) if t.startswith("L:")), None)
-        words = [w for w in dist if w != UNSEEN and _truthful(w, learner)]
-        words = words or [w for w in dist if w != UNSEEN]
+        if self.rules is not None:
+            allowed = self.allowed_tokens(tokens)
+            words = [w for w in dist if w in allowed]
+        else:
+            learner = next((t for t in reversed(tokens) if t.startswith("L:")), None)
+            words = [w for w in dist if w != UNSEEN and _truthful(w, learner)]
+        words = words or [END]
+        if with_unseen:
+            words.append(UNSEEN)
         return words, np.array([dist[w] for w in words])
+
+    def allowed_tokens(self, tokens: Sequence[str]) -> frozenset[str]:
+        """The vocabulary's tutor tokens that the coherence rules allow after ``tokens``."""
+        state = coherence_state(tokens, self.rules, self.default_attribute)
+        key = state.key()
+        allowed = self._allowed.get(key)
+        if allowed is None:
+            allowed = frozenset(w for w in self.vocabulary if self.rules.allows(state, _parse_token(w)))
+            self._allowed[key] = allowed
+        return allowed
 
     def sample_token(self, tokens: Sequence[str], rng: np.random.Generator) -> str:
         words, p = self._choices(tokens)
@@ -320,6 +405,12 @@ class NgramTutor:
     def most_likely(self, history: Sequence, truth: Mapping[str, str]) -> tuple[Act, ...]:
         words, p = self._choices(delexicalise(history, truth))
         return self.realise_token(words[int(p.argmax())], history, truth)
+
+
+def load_corpus_rules(corpora) -> TutorRules:
+    """The coherence table beside a corpus folder, else the project's."""
+    path = rules_path(corpora)
+    return load_tutor_rules(path if path.exists() else None)
 
 
 # ----------------------------------------------------------------------------- text and ASR noise
@@ -371,8 +462,10 @@ class TutorSimulator:
         """Train on the configured corpus; load tutor templates (and the NLU for ASR noise)."""
         from dialogue.corpus import load_corpus
 
-        corpus = corpus if corpus is not None else load_corpus(config.paths.resolve("corpora"))
-        model = NgramTutor.fit(corpus.dialogues, config.simulator.order, config.dialogue.attributes)
+        folder = config.paths.resolve("corpora")
+        corpus = corpus if corpus is not None else load_corpus(folder)
+        model = NgramTutor.fit(corpus.dialogues, config.simulator.order, config.dialogue.attributes,
+                               rules=load_corpus_rules(folder))
         nlg = nlu = None
         if with_text or config.simulator.asr_noise:
             from dialogue.nlg import load_nlg

@@ -13,7 +13,9 @@ bye_probability: 0.06
 
 # Variables in flows: $obj (the truth), $wrong (another category), $color and $shape (the
 # truth's), $wrong_color, $wrong_shape. A turn is `T: acts` or `L: acts`; a turn given as a
-# list is a choice, one drawn per dialogue (`~` = skip the turn).
+# list is a choice, one drawn per dialogue (`~` = skip the turn); a list that starts with
+# `"@same"` takes the same choice as the list before it in the flow (an answer that must fit
+# the question: a right guess confirmed, a wrong one corrected).
 flows:
   # -------- learner initiative, unconfident: WH-question (Table 2a)
   - name: learner-wh
@@ -153,7 +155,7 @@ flows:
       - L: polar(obj=$obj)
       - T: ack()
       - L: [polar(color=$color), polar(color=$wrong_color)]
-      - T: [ack(color=$color), "reject(); inform(color=$color)"]
+      - T: ["@same", ack(color=$color), "reject(); inform(color=$color)"]
       - L: [ack(color=$color), ack()]
   - name: shape-asked
     initiative: learner

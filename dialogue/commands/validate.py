@@ -6,7 +6,9 @@ template slot the act does not have; a learner act (one the policy may choose,
 or one the corpus shows) without templates, and tutor acts of the corpus the
 simulator could not say; a template whose words the NLU does not understand as
 its act; a corpus utterance the NLU does not parse to its annotated acts
-(read with the acts of the two turns before it as context, as in a live dialogue).
+(read with the acts of the two turns before it as context, as in a live dialogue);
+the simulated tutor's coherence table (``corpora/coherence/tutor.yml``, issue 18) and
+every corpus tutor turn that breaks it.
 Exit status 0 when all is clean, 1 when there are problems.
 
 The summary also reports each intent ``family`` of the grammar (issue 14): how
@@ -137,6 +139,10 @@ def validate_all(grammars: Path, templates: Path, corpora: Path) -> Report:
                         + (f" (after {format_acts(context)!r})" if context else "")))
             earlier, previous = previous, turn.acts
 
+    # The simulated tutor's coherence table, and every tutor turn of the corpus against it.
+    report.problems.extend(_coherence_problems(corpora, dialogues, nlu.default_attribute))
+    report.files += 1
+
     # Templates: schema, slots, coverage, and that each one says what it means.
     sample = {a: nlu.values(a)[0] for a in nlu.attributes}
     for speaker, code in SPEAKER_CODES.items():
@@ -173,6 +179,26 @@ def validate_all(grammars: Path, templates: Path, corpora: Path) -> Report:
     return _sorted(report)
 
 
+def _coherence_problems(corpora: Path, dialogues, default_attribute: str) -> list[tuple[str, int | None, str]]:
+    """Schema problems of ``coherence/tutor.yml`` beside the corpus (or the project's), and corpus
+    tutor turns it forbids: a corpus that breaks the table teaches the simulator turns it may not say."""
+    from dialogue.simulator import incoherent_turns
+    from dialogue.tutor_rules import load_tutor_rules, rules_path
+    from robotio.yamlfile import YamlError
+
+    path = rules_path(corpora) if corpora.exists() else None
+    try:
+        rules = load_tutor_rules(path if path is not None and path.exists() else None)
+    except YamlError as exc:
+        return [(exc.path, line, msg) for line, msg in exc.problems]
+    problems = []
+    for dialogue in dialogues:
+        for turn, broken in incoherent_turns(dialogue, rules, default_attribute):
+            problems.append((dialogue.source, turn.line, f"{dialogue.id}: tutor turn {turn.text!r} breaks the "
+                             f"coherence rule(s) {', '.join(broken)} of {_relative(rules.source)}"))
+    return problems
+
+
 def _rejected_differ(acts: tuple, nlu) -> tuple:
     """A sample correction rejects another value than it teaches ("not a pear, it's an apple"):
     rejecting the value a turn teaches is only a choice of words, which the NLU drops."""
@@ -194,6 +220,11 @@ def _rejected_differ(acts: tuple, nlu) -> tuple:
 def _unordered(acts: Sequence) -> list:
     """Acts compared without regard to slot order: authors need not sort slots."""
     return [(a.name, frozenset(a.slots)) for a in acts]
+
+
+def same_acts(a: Sequence, b: Sequence) -> bool:
+    """The same acts in the same order, whatever the order of their slots."""
+    return _unordered(a) == _unordered(b)
 
 
 def _sorted(report: Report) -> Report:
