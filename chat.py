@@ -143,6 +143,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     folder = Path(args.memory).expanduser() if args.memory else config.paths.resolve("memory")
     if folder.exists() and not folder.is_dir():
         return fail(f"--memory {folder}: not a folder (the robot's memory is a folder; name a new one)")
+    holder = _holder(folder) if folder.is_dir() else None
+    if holder is not None:  # refused at once, before the eyes and the CNN load (the session locks it again)
+        return fail(f"{folder}: this robot session is in use by {holder}; close that program first, "
+                    "or open another folder")
     say = output.info if not interactive else (lambda text: print(f"[{text}]", flush=True))
     try:
         if args.fresh and not _fresh(folder, interactive, say):

@@ -113,7 +113,7 @@ def test_a_program_drives_the_chat_line_by_line_and_the_robot_learns(root, tmp_p
     assert [line["label"] for line in lines if line.get("event") == "undo"] == ["apple"]
 
 
-def test_a_restart_keeps_what_was_learned_and_jsonl_and_your_own_photos(root, tmp_path):
+def test_a_restart_keeps_what_was_learned_and_jsonl_and_your_own_photos(root, tmp_path, monkeypatch):
     """The second chat, a new process, knows the apple; it is shown your own photo of one, and a
     folder of photos is a world. --jsonl prints one JSON object per turn. A third chat on the
     same folder while it is held is refused."""
@@ -121,9 +121,12 @@ def test_a_restart_keeps_what_was_learned_and_jsonl_and_your_own_photos(root, tm
 
     from vision.datasets.synthetic import OnDemandWorld
 
-    first = subprocess.run(chat_command(root, tmp_path), input="it's an apple\n/quit\n", capture_output=True,
-                           text=True, timeout=120, cwd=root)
-    assert first.returncode == 0, first.stderr
+    import chat as chat_program
+
+    monkeypatch.chdir(root)  # the first chat runs in this process (a process of its own costs seconds)
+    monkeypatch.setattr(sys, "stdin", io.StringIO("it's an apple\n/quit\n"))
+    monkeypatch.setattr(signal, "signal", lambda *a: None)  # keep pytest's own SIGTERM handler
+    assert chat_program.main(chat_command(root, tmp_path)[2:]) == 0
     photos = tmp_path / "photos"
     photos.mkdir()
     view = OnDemandWorld(per_object=8).views("apple_3")[3]
