@@ -77,6 +77,16 @@ class Driver:
         return "\n".join(rest)
 
 
+def run_in_process(command: list[str], typed: str, root: Path, monkeypatch) -> int:
+    """The chat's own ``main`` with ``typed`` on its standard input, in this process."""
+    import chat as chat_program
+
+    monkeypatch.chdir(root)
+    monkeypatch.setattr(sys, "stdin", io.StringIO(typed))
+    monkeypatch.setattr(signal, "signal", lambda *a: None)  # keep pytest's own SIGTERM handler
+    return chat_program.main(command[2:])
+
+
 def log(folder: Path) -> list[dict]:
     return [json.loads(line) for line in (folder / "log.jsonl").read_text().splitlines()]
 
@@ -121,12 +131,8 @@ def test_a_restart_keeps_what_was_learned_and_jsonl_and_your_own_photos(root, tm
 
     from vision.datasets.synthetic import OnDemandWorld
 
-    import chat as chat_program
-
-    monkeypatch.chdir(root)  # the first chat runs in this process (a process of its own costs seconds)
-    monkeypatch.setattr(sys, "stdin", io.StringIO("it's an apple\n/quit\n"))
-    monkeypatch.setattr(signal, "signal", lambda *a: None)  # keep pytest's own SIGTERM handler
-    assert chat_program.main(chat_command(root, tmp_path)[2:]) == 0
+    # the first chat runs in this process (a process of its own costs seconds); the second is a new one
+    assert run_in_process(chat_command(root, tmp_path), "it's an apple\n/quit\n", root, monkeypatch) == 0
     photos = tmp_path / "photos"
     photos.mkdir()
     view = OnDemandWorld(per_object=8).views("apple_3")[3]
@@ -271,7 +277,7 @@ def test_the_screen_draws_labels_map_legend_dialogue_and_thumbnails():
     assert "▀" not in text and "crop.png" in text  # no colour: the path alone
 
 
-def test_say_sends_a_recording_through_the_offline_recogniser(root, tmp_path):
+def test_say_sends_a_recording_through_the_offline_recogniser(root, tmp_path, monkeypatch, capsys):
     """/say FILE.wav: real speech (espeak-ng) through pocketsphinx, its n-best list to the robot."""
     import shutil
 
@@ -280,12 +286,12 @@ def test_say_sends_a_recording_through_the_offline_recogniser(root, tmp_path):
     from dialogue.asr import speak, write_wav
 
     wav = write_wav(tmp_path / "yes.wav", speak("yes"))
-    out = subprocess.run(chat_command(root, tmp_path / "memory", "--objects", "apple_1", "--views", "4"),
-                         input=f"/say {wav}\n/say {tmp_path / 'missing.wav'}\n/quit\n", capture_output=True,
-                         text=True, timeout=300)
-    assert out.returncode == 0, out.stderr
-    assert "[heard: " in out.stdout  # the recogniser's hypotheses, shown before the robot answers
-    assert "usage: /say FILE.wav" in out.stdout  # a missing recording is a clear word, not a crash
+    code = run_in_process(chat_command(root, tmp_path / "memory", "--objects", "apple_1", "--views", "4"),
+                          f"/say {wav}\n/say {tmp_path / 'missing.wav'}\n/quit\n", root, monkeypatch)
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "[heard: " in out  # the recogniser's hypotheses, shown before the robot answers
+    assert "usage: /say FILE.wav" in out  # a missing recording is a clear word, not a crash
     heard = [line for line in log(tmp_path / "memory") if line["speaker"] == "T"]
     assert len(heard) == 1 and heard[0]["text"]  # one tutor turn, from the recording
 
