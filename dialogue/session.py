@@ -20,6 +20,22 @@ lost. A folder is held by one process at a time (an advisory lock the kernel
 drops when the process dies); a second one is refused with a clear message. A
 folder written by another format version is refused too.
 
+Group commit (:meth:`RobotSession.batch`): inside ``with session.batch():`` the
+steps' lines are held and written together at the end, with one fsync and one
+``session.json``; a caller that answers nobody before the block ends keeps the
+same guarantee per batch (a server answers a turn only once it is on disk).
+
+A memory that may lag (``lessons_behind=k``): writing the whole memory file for
+every lesson costs more the more the robot knows, so a session may leave up to
+``k`` lessons out of it. Each is recorded in ``session.json`` instead (its views'
+identity and its label: the ``relearn`` list) and learned again from those views
+when the folder is loaded; :meth:`RobotSession.checkpoint` writes the memory and
+empties the list (a clean :meth:`~RobotSession.release` does). Only a plain lesson
+is deferred (the current object's first, from the views it was classified by);
+a forgotten or replaced lesson rewrites the memory at once. A ``session.json``
+with a ``relearn`` list is version 2; without one it is version 1, as before, so
+older readers refuse exactly the folders they would misread.
+
 >>> import tempfile
 >>> from dialogue.acts import parse_acts
 >>> from dialogue.manager import DialogueManager
@@ -42,7 +58,9 @@ import hashlib
 import json
 import os
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -60,10 +78,12 @@ from robotio.atomic import (
 )
 from robotio.lock import try_lock
 
-__all__ = ["FORMAT", "VERSION", "RobotSession", "SessionError", "SessionLocked", "policy_identity"]
+__all__ = ["FORMAT", "VERSION", "Commit", "RobotSession", "SessionError", "SessionLocked", "policy_identity"]
 
 FORMAT = "robot-tutor/session"
 VERSION = 1
+#: The version of a session.json that lists lessons to learn again (``relearn``).
+VERSION_RELEARN = 2
 STATE_FILE = "session.json"
 LOG_FILE = "log.jsonl"
 LOCK_FILE = "lock"
@@ -111,6 +131,20 @@ def _jsonable(value: Any) -> Any:
         return None
 
 
+@dataclass
+class Commit:
+    """What a :meth:`RobotSession.batch` committed: the log lines and the log marks around them.
+
+    Filled in when the batch's block ends: ``lines`` are the log's new lines (the
+    dicts written, in order), ``since`` the log's committed length before them and
+    ``mark`` after them (a :attr:`RobotSession.log_bytes`).
+    """
+
+    since: int
+    mark: int | None = None
+    lines: list[dict] = field(default_factory=list)
+
+
 class RobotSession:
     """``robot`` bound to ``folder``: every step is logged and saved before it returns.
 
@@ -119,19 +153,30 @@ class RobotSession:
     object cannot be learned and a restart says so in the log.
     ``load_perceiver(path)`` reads a saved memory (default: the perceiver's class's
     ``load``). The perceiver must have ``save(path)`` for its memory to be kept.
+    ``lessons_behind``: how many plain lessons the memory file may lag behind (kept
+    in ``session.json`` and learned again on load; module docstring); 0, the
+    default, writes the memory at every step that changed it. It needs ``views_of``.
     """
 
     def __init__(self, folder: str | Path, robot: Robot, *, views_of: Callable[[str], Any] | None = None,
-                 load_perceiver: Callable[[Path], Any] | None = None):
+                 load_perceiver: Callable[[Path], Any] | None = None, lessons_behind: int = 0):
+        if lessons_behind < 0:
+            raise ValueError(f"lessons_behind must be >= 0, got {lessons_behind}")
         self.folder = Path(folder)
         self.robot = robot
         self.views_of = views_of
         self.load_perceiver = load_perceiver
+        if lessons_behind and views_of is None:
+            raise ValueError("lessons_behind needs views_of: a lesson left out of the memory file is learned "
+                             "again from its views")
+        self.lessons_behind = lessons_behind
         self.folder.mkdir(parents=True, exist_ok=True)
         self._lock = self._acquire_lock()
         self._log = None
+        self._held: list[dict] | None = None  # a batch's lines, until it commits
         self.memory_file: str | None = None
-        self._saved_memory_version = robot.memory_version
+        self._file_version = robot.memory_version  # the memory version the memory file holds ...
+        self._relearn: list[dict] = []  # ... and the lessons after it, one version each
         self.policies = {"dialogue": policy_identity(robot.manager.policy),
                          "threshold": policy_identity(robot.threshold_policy)}
         self.policies_changed: dict[str, tuple[str | None, str | None]] = {}
@@ -153,7 +198,8 @@ class RobotSession:
              truth: str | None = None, learn_views: Any = None) -> TurnResult:
         """A new object (the one before is closed and logged first)."""
         lines = self._close_lines() if self.robot.current is not None else []
-        result = self.robot.meet(views, object_id, truth=truth, learn_views=learn_views, views_id=views_id)
+        with self._noting_lessons():
+            result = self.robot.meet(views, object_id, truth=truth, learn_views=learn_views, views_id=views_id)
         self._save(lines + self._arrival_lines(result))
         return result
 
@@ -161,7 +207,8 @@ class RobotSession:
               views_id: str | None = None, truth: str | None = None) -> TurnResult:
         """A new object already classified (a robot without eyes)."""
         lines = self._close_lines() if self.robot.current is not None else []
-        result = self.robot.begin(perception, object_id, truth=truth, views=views, views_id=views_id)
+        with self._noting_lessons():
+            result = self.robot.begin(perception, object_id, truth=truth, views=views, views_id=views_id)
         self._save(lines + self._arrival_lines(result))
         return result
 
@@ -169,7 +216,8 @@ class RobotSession:
              ) -> TurnResult:
         """A tutor turn and the learner's answer. ``text`` is what to log as the tutor's words."""
         before = self.robot.state
-        result = self.robot.hear(tutor_input, spoken=spoken)
+        with self._noting_lessons():
+            result = self.robot.hear(tutor_input, spoken=spoken)
         self._save(self._turn_lines(before, tutor_input, text, result))
         return result
 
@@ -242,30 +290,98 @@ class RobotSession:
 
     # -- saving
 
+    @contextmanager
+    def batch(self) -> Iterator[Commit]:
+        """Group commit: the steps taken inside the block are written together when it ends.
+
+        Their log lines go to ``log.jsonl`` with one fsync, the memory (if it changed)
+        and ``session.json`` once, in the usual order, so the folder holds the state
+        after the whole block or, after a crash, the state before it. Until the block
+        ends nothing of it is on disk: answer no one about its steps before then. The
+        block commits even when it raises (its steps did change the robot). The
+        :class:`Commit` yielded is filled in then. A batch inside a batch is part of
+        the outer one.
+        """
+        if self._held is not None:
+            yield Commit(self._log_bytes)
+            return
+        commit = Commit(self._log_bytes)
+        self._held = []
+        try:
+            yield commit
+        finally:
+            lines, self._held = self._held, None
+            self._commit(lines)
+            commit.lines, commit.mark = lines, self._log_bytes
+
     def _save(self, lines: Sequence[dict]) -> None:
+        """A step's save: at once, or with its batch."""
+        if self._held is not None:
+            self._held.extend(lines)
+            return
+        self._commit(lines)
+
+    def _commit(self, lines: Sequence[dict], *, checkpoint: bool = False) -> None:
         if lines:
             data = "".join(json.dumps(line, ensure_ascii=False, allow_nan=False) + "\n" for line in lines)
-            self._log.write(data.encode("utf-8"))
+            encoded = data.encode("utf-8")
+            self._log.write(encoded)
             self._log.flush()
             os.fsync(self._log.fileno())
-            self._log_bytes += len(data.encode("utf-8"))
+            self._log_bytes += len(encoded)
         old_memory = self.memory_file
-        if self.robot.memory_version != self._saved_memory_version:
+        version = self.robot.memory_version
+        covered = self._file_version + len(self._relearn) == version and len(self._relearn) <= self.lessons_behind
+        if version != self._file_version and (checkpoint or not covered):
             if self._can_save_memory():  # a new file: session.json still names the old one until step 3
-                name = f"memory-{self.robot.memory_version:06d}.npz"
+                name = f"memory-{version:06d}.npz"
                 self.robot.perceiver.save(self.folder / name)
                 self.memory_file = name
-            self._saved_memory_version = self.robot.memory_version
-        write_versioned_json(self.folder / STATE_FILE, FORMAT, VERSION, self._document())
+            self._file_version = version
+            self._relearn = []
+        write_versioned_json(self.folder / STATE_FILE, FORMAT, VERSION_RELEARN if self._relearn else VERSION,
+                             self._document())
         if old_memory is not None and old_memory != self.memory_file:
             (self.folder / old_memory).unlink(missing_ok=True)
 
     def _can_save_memory(self) -> bool:
         return self.robot.perceiver is not None and hasattr(self.robot.perceiver, "save")
 
+    @contextmanager
+    def _noting_lessons(self) -> Iterator[None]:
+        """Record the step's lesson for ``relearn`` when it is a plain one (module docstring)."""
+        robot = self.robot
+        version, before = robot.memory_version, robot.current
+        learned = before.learned if before is not None else None
+        yield
+        current = robot.current
+        plain = (self.lessons_behind and robot.memory_version == version + 1 and current is before
+                 and current is not None and learned is None and current.learned is not None
+                 and current.views_id is not None and current.learn_views is current.views
+                 and version == self._file_version + len(self._relearn))
+        if plain:
+            self._relearn.append({"views": current.views_id, "label": current.learned,
+                                  "lesson": _jsonable(current.lesson)})
+
     def save(self) -> None:
         """Save now (every step already did; for a caller that changed the robot directly)."""
         self._save(())
+
+    def checkpoint(self) -> bool:
+        """Write the memory the ``relearn`` list stands in for, now (False: it had nothing to write).
+
+        For a caller with time to spare (a server between turns): the next load then has
+        nothing to learn again. Inside a batch it waits for the batch's end.
+        """
+        if not self._relearn or self._held is not None:
+            return False
+        self._commit((), checkpoint=True)
+        return True
+
+    @property
+    def pending_lessons(self) -> int:
+        """Lessons learned but not yet in the memory file (each listed in ``session.json``)."""
+        return len(self._relearn)
 
     def _document(self) -> dict:
         robot = self.robot
@@ -275,6 +391,7 @@ class RobotSession:
             "policies": self.policies,
             "memory": self.memory_file,
             "memory_version": robot.memory_version,
+            **({"relearn": self._relearn} if self._relearn else {}),
             "log": {"file": LOG_FILE, "bytes": self._log_bytes},
             "robot": {
                 "threshold": robot.threshold, "bin_size": robot.bin_size, "objects": robot.objects,
@@ -293,7 +410,7 @@ class RobotSession:
     def _restore(self) -> None:
         path = self.folder / STATE_FILE
         try:
-            document = read_versioned_json(path, FORMAT, {VERSION})
+            document = read_versioned_json(path, FORMAT, {VERSION, VERSION_RELEARN})
         except FormatError as exc:
             raise SessionError(f"{exc}; this folder was written by another version of robot-tutor "
                                "(or is damaged): open another folder, or move this one away") from None
@@ -324,8 +441,12 @@ class RobotSession:
         if self.memory_file is not None:
             loader = self.load_perceiver or type(robot.perceiver).load
             robot.perceiver = loader(self.folder / self.memory_file)
+        relearn = document.get("relearn", [])
+        self._relearn_lessons(relearn)
         robot.memory_version = int(document["memory_version"])
-        self._saved_memory_version = robot.memory_version
+        # the memory file lags by the lessons just learned again: the resume commit writes it
+        self._file_version = robot.memory_version - len(relearn)
+        self._relearn = []
         robot.threshold = float(saved["threshold"])
         robot.objects = int(saved["objects"])
         robot.cost = float(saved["cost"])
@@ -356,6 +477,26 @@ class RobotSession:
         self._save([{"time": round(time.time(), 3), "speaker": "robot", "event": "resume", **n} for n in notes]
                    or [{"time": round(time.time(), 3), "speaker": "robot", "event": "resume"}])
 
+    def _relearn_lessons(self, relearn: list) -> None:
+        """Learn again the lessons the memory file does not hold yet, from their views, in order."""
+        if not relearn:
+            return
+        where = self.folder / STATE_FILE
+        if self.views_of is None or self.robot.perceiver is None:
+            raise SessionError(f"{where}: {len(relearn)} lessons are not in the memory file yet and must be "
+                               "learned again from their views: open the session with its world (views_of)")
+        for entry in relearn:
+            views_id, label = entry["views"], entry["label"]
+            try:
+                views = self.views_of(views_id)
+            except KeyError:
+                raise SessionError(f"{where}: the views {views_id!r} of a lesson to learn again are not in "
+                                   "this world") from None
+            lesson = self.robot.perceiver.learn(views, label)
+            if entry.get("lesson") is not None and _jsonable(lesson) != entry["lesson"]:
+                raise SessionError(f"{where}: lesson {entry['lesson']!r} ({label}) learned again as {lesson!r}: "
+                                   "the memory file and the session disagree")
+
     def _open_log(self, truncate: bool) -> None:
         self._log = open(self.folder / LOG_FILE, "wb" if truncate else "ab")  # noqa: SIM115 - held open
         _fsync_dir(self.folder)
@@ -371,13 +512,17 @@ class RobotSession:
         return fh
 
     def release(self) -> None:
-        """Let go of the folder (the saved state stays)."""
-        if self._log is not None:
-            self._log.close()
-            self._log = None
-        if self._lock is not None:
-            self._lock.close()
-            self._lock = None
+        """Let go of the folder (the saved state stays; lessons still to write go into the memory file)."""
+        try:
+            if self._log is not None and self._lock is not None and self._relearn:
+                self.checkpoint()
+        finally:
+            if self._log is not None:
+                self._log.close()
+                self._log = None
+            if self._lock is not None:
+                self._lock.close()
+                self._lock = None
 
     def __enter__(self) -> RobotSession:
         return self
@@ -400,7 +545,8 @@ class RobotSession:
         """A tutor turn as :meth:`hear`, with a farewell answered by the learner's goodbye
         (:meth:`dialogue.robot.Robot.answer`); logged and saved the same way."""
         before = self.robot.state
-        result = self.robot.answer(tutor_input, spoken=spoken)
+        with self._noting_lessons():
+            result = self.robot.answer(tutor_input, spoken=spoken)
         self._save(self._turn_lines(before, tutor_input, text, result))
         return result
 

@@ -192,3 +192,106 @@ def test_a_goodbye_with_no_object_in_front_of_the_robot(tmp_path):
         assert [a.name for a in result.acts] == ["bye"] and result.text
         assert [(line["speaker"], line["acts"]) for line in session.log_since(mark)] == \
             [("T", [{"act": "bye", "slots": {}}]), ("L", [{"act": "bye", "slots": {}}])]
+
+
+# -- group commit and a memory that may lag (what the server uses)
+
+def test_a_batch_commits_its_steps_with_one_fsync_and_nothing_before(tmp_path, monkeypatch):
+    import os
+
+    import dialogue.session as session_module
+
+    session = session_driver.open_session(tmp_path)
+    objects = session_driver.ORDER[:3]
+    synced = []
+    real = os.fsync
+    monkeypatch.setattr(session_module.os, "fsync", lambda fd: (synced.append(fd), real(fd))[1])
+    start = session.log_bytes
+    with session.batch() as commit:
+        for obj in objects:
+            session.meet(obj.test_views, obj.object_id, views_id=obj.object_id)
+            with session.batch():  # a batch in a batch is part of it
+                session.hear(parse_acts(f"inform(obj={obj.label})"))
+        assert session.log_bytes == start and session.log_since(start) == []  # nothing on disk yet
+    assert synced.count(session._log.fileno()) == 1  # every step's lines: one fsync
+    assert commit.since == start and commit.mark == session.log_bytes > start
+    assert commit.lines == session.log_since(start)
+    assert [line["object"] for line in commit.lines if line["speaker"] == "T"] == [o.object_id for o in objects]
+    session.release()
+    with session_driver.open_session(tmp_path) as again:
+        assert again.robot.objects == 3 and again.robot.perceiver.learned == [o.label for o in objects]
+
+
+def _lagging(folder, behind=3):
+    from dialogue.session import RobotSession
+
+    return RobotSession(folder, session_driver.make_robot(), lessons_behind=behind,
+                        views_of=lambda views_id: session_driver.BY_ID[views_id].test_views)
+
+
+def test_a_lagging_memory_lists_its_lessons_and_a_clean_release_writes_them(tmp_path):
+    session = _lagging(tmp_path)
+    robot = session.robot
+    for obj in session_driver.ORDER[:2]:
+        session.meet(obj.test_views, obj.object_id, views_id=obj.object_id)
+        while not robot.state.finished:
+            session.hear(session_driver.tutor_turn(robot.state.history, obj.label))
+    document = json.loads((tmp_path / "session.json").read_text())
+    assert session.memory_file is None and session.pending_lessons == 2  # no memory file written yet
+    assert document["version"] == 2 and [e["views"] for e in document["relearn"]] == \
+        [o.object_id for o in session_driver.ORDER[:2]]
+    assert session.checkpoint() and session.pending_lessons == 0 and session.memory_file is not None
+    assert json.loads((tmp_path / "session.json").read_text())["version"] == 1  # as an older build writes it
+    session.meet(session_driver.ORDER[2].test_views, session_driver.ORDER[2].object_id,
+                 views_id=session_driver.ORDER[2].object_id)
+    session.hear(parse_acts(f"inform(obj={session_driver.ORDER[2].label})"))
+    assert session.pending_lessons == 1
+    session.release()
+    document = json.loads((tmp_path / "session.json").read_text())
+    assert document["version"] == 1 and "relearn" not in document
+    with pytest.raises(SessionError, match="learned again from their views"):
+        (tmp_path / "session.json").write_text(json.dumps({**document, "version": 2, "relearn": [
+            {"views": "o1", "label": "x", "lesson": None}]}))
+        from dialogue.session import RobotSession
+
+        RobotSession(tmp_path, session_driver.make_robot())  # no world: the lessons cannot be learned again
+
+
+def test_a_lagging_memory_learns_its_lessons_again_and_ends_as_a_plain_session(tmp_path, reference):
+    session = _lagging(tmp_path)
+    session_driver.drive(session)
+    assert summary(session) == reference[0] and comparable(session.log()) == reference[1]
+
+
+LAGGING_DRIVER = """
+import os, signal, sys
+sys.path.insert(0, {tests!r})
+import session_driver
+import dialogue.session as session_module
+from dialogue.session import RobotSession
+point, n = {point!r}, {n}
+owner, name = (RobotSession, "_commit") if point == "step" else (session_module, "write_versioned_json")
+real, calls = getattr(owner, name), [0]
+def killing(*args, **kwargs):
+    calls[0] += 1
+    if calls[0] == n:
+        os.kill(os.getpid(), signal.SIGKILL)
+    return real(*args, **kwargs)
+setattr(owner, name, killing)
+session = RobotSession({folder!r}, session_driver.make_robot(), lessons_behind=3,
+                       views_of=lambda views_id: session_driver.BY_ID[views_id].test_views)
+session_driver.drive(session)
+"""
+
+
+@pytest.mark.parametrize("point, n", [("step", 9), ("step", 16), ("commit", 9), ("commit", 14)])
+def test_a_lagging_session_killed_loads_its_lessons_from_their_views(tmp_path, reference, point, n):
+    code = LAGGING_DRIVER.format(tests=str(DRIVER.parent), point=point, n=n, folder=str(tmp_path))
+    killed = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert killed.returncode == -9, killed.stderr
+    assert "relearn" in json.loads((tmp_path / "session.json").read_text())  # killed with lessons to learn again
+    with _lagging(tmp_path) as session:
+        log = comparable(session.log())
+        assert log == reference[1][:len(log)]
+        session_driver.drive(session)
+        assert summary(session) == reference[0] and comparable(session.log()) == reference[1]
