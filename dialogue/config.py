@@ -19,12 +19,14 @@ from vision.config import DatasetConfig, FeatureConfig, SoinnConfig
 
 __all__ = [
     "PROJECT_ROOT",
+    "AsrConfig",
     "Config",
     "CostConfig",
     "DialogueConfig",
     "PathsConfig",
     "ProtocolConfig",
     "SarsaConfig",
+    "ServerConfig",
     "SimulatorConfig",
     "ThresholdConfig",
     "load_config",
@@ -125,6 +127,23 @@ class ProtocolConfig(StrictModel):
     repeats: int = Field(2, ge=1, description="every instance is met this many times, reshuffled")
 
 
+class AsrConfig(StrictModel):
+    """Speech input: the n-best lists of a recogniser (the tablet's, or the offline one of dialogue/asr.py)."""
+
+    min_confidence: float = Field(0.3, ge=0, le=1, description=(
+        "an n-best understanding less confident than this is not understood (it teaches nothing; "
+        "the learner answers as to words it could not parse); 0 accepts any"))
+
+
+class ServerConfig(StrictModel):
+    """The robot's server (python -m dialogue serve)."""
+
+    lessons_behind: int = Field(64, ge=0, description=(
+        "lessons the memory file may lag behind, listed in session.json and learned again on load "
+        "(0: the whole memory is rewritten at every lesson)"))
+    checkpoint_idle_s: float = Field(1.0, gt=0, description="idle seconds after which those lessons are written")
+
+
 class PathsConfig(StrictModel):
     """Where data lives; relative paths are taken from the project root."""
 
@@ -155,6 +174,8 @@ class Config(StrictModel):
     soinn: SoinnConfig = SoinnConfig()
     features: FeatureConfig = FeatureConfig()
     dataset: DatasetConfig = DatasetConfig()
+    asr: AsrConfig = AsrConfig()
+    server: ServerConfig = ServerConfig()
     paths: PathsConfig = PathsConfig()
 
 
