@@ -88,13 +88,15 @@ class Tour:
 
 def open_tour(config=None, folder: str | Path | None = None, *, new: bool = False,
               objects: str | Sequence[str] | None = None, views: int = 30, setting: str | None = None,
-              world=None, eyes=None, seed: int | None = None) -> Tour:
+              world=None, eyes=None, seed: int | None = None, lessons_behind: int = 0) -> Tour:
     """The shipped robot's session in ``folder`` (default ``paths.memory``) over the embedded world.
 
     ``new``: keep the old folder aside (renamed with a time stamp) and start afresh.
     ``objects``: instance names (a list or ``"apple_1,lime_2"``) to meet in that order
     (default: every instance of the world, shuffled by the config's seed). ``world`` and
     ``eyes`` replace the embedded world and fresh eyes (tests, benchmarks).
+    ``lessons_behind``: the lessons the memory file may lag (:class:`~dialogue.session.RobotSession`;
+    the server's ``server.lessons_behind``).
     """
     import numpy as np
 
@@ -127,5 +129,5 @@ def open_tour(config=None, folder: str | Path | None = None, *, new: bool = Fals
     robot = load_robot(eyes if eyes is not None else Eyes(config.soinn, config.features, seed=config.seed),
                        config, setting, seed=seed)
     session = RobotSession(folder, robot, views_of=lambda views_id: world.views(by_identity[views_id]),
-                           load_perceiver=load_eyes)
+                           load_perceiver=load_eyes, lessons_behind=lessons_behind)
     return Tour(session, world, order, folder)

@@ -104,6 +104,9 @@ class TurnRequest(BaseModel):
     text: str | None = Field(None, max_length=500)
     hypotheses: list[Hypothesis] | None = Field(None, min_length=1, max_length=10)
     session: str | None = Field(None, max_length=64, description="the session id this client is in (optional)")
+    object: str | None = Field(None, max_length=200, description=(
+        "the object this turn is about, as the state named it (optional): if another client has moved the "
+        "robot on meanwhile, the turn is refused (409) instead of teaching the new object the old one's label"))
 
     @model_validator(mode="after")
     def _one_input(self) -> TurnRequest:
@@ -115,6 +118,8 @@ class TurnRequest(BaseModel):
 class NextRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     session: str | None = Field(None, max_length=64)
+    object: str | None = Field(None, max_length=200, description=(
+        "the object this client is done with (optional): if the robot has already moved on, 409"))
 
 
 class ObjectView(BaseModel):
@@ -321,47 +326,6 @@ class _TooLarge(Exception):
 # ----------------------------------------------------------------------------- the hub: one session, one worker
 
 
-def batching(session):
-    """Let ``session`` (a :class:`~dialogue.session.RobotSession`) commit several steps at once.
-
-    Group commit: inside ``with batch(session):`` every step's log lines are held
-    and, at the end, written with one fsync and one ``session.json`` commit. Nothing
-    of the batch is answered before that commit, so a crash loses only unanswered
-    steps (the session's own guarantee, per batch instead of per step).
-    """
-    cls = type(session)
-    if getattr(cls, "_batching", False):
-        return session
-
-    class Batching(cls):
-        _batching = True
-        _held: list | None = None
-
-        def _save(self, lines):
-            if self._held is not None:
-                self._held.extend(lines)
-                return
-            super()._save(lines)
-
-    session.__class__ = Batching
-    return session
-
-
-class batch:
-    def __init__(self, session):
-        self.session = session
-
-    def __enter__(self):
-        self.session._held = []
-        return self.session
-
-    def __exit__(self, *exc):
-        held, self.session._held = self.session._held, None
-        if held or self.session.robot.memory_version != self.session._saved_memory_version:
-            self.session._save(held)
-
-
-
 class ClientError(Exception):
     """A request the session cannot take as it stands (409/404/422), with a message that says why."""
 
@@ -379,6 +343,13 @@ class _Client:
     task: asyncio.Task | None = None
 
 
+@dataclass(frozen=True)
+class _Answer:
+    """A step's answer before its batch is committed (the worker adds ``seq`` and ``state``)."""
+
+    body: dict
+
+
 @dataclass
 class _Images:
     name: str
@@ -387,17 +358,25 @@ class _Images:
 
 
 class Hub:
-    """The tour's session behind one worker thread, and the WebSocket clients it pushes to."""
+    """The tour's session behind one worker thread, and the WebSocket clients it pushes to.
+
+    ``checkpoint_idle_s``: after this long without a request, the worker writes the
+    memory lessons the session still lists to learn again (:meth:`RobotSession.checkpoint`),
+    so that turns never wait for the whole memory file to be written while they keep coming.
+    """
 
     def __init__(self, tour, *, recognise: Callable[[bytes], list[tuple[str, float]]] | None = None,
-                 auto_meet: bool = True):
+                 auto_meet: bool = True, checkpoint_idle_s: float = 1.0, max_batch: int = MAX_BATCH):
         self.tour = tour
         self.session = tour.session
         self.recognise = recognise
+        self.checkpoint_idle_s = checkpoint_idle_s
+        self.max_batch = max_batch
         self.started = time.time()
         self._jobs: queue.SimpleQueue = queue.SimpleQueue()
         self._worker = threading.Thread(target=self._work, name="robot-session", daemon=True)
         self.batches = 0
+        self.checkpoints = 0
         self._asr = ThreadPoolExecutor(1, thread_name_prefix="robot-asr")
         self.clients: set[_Client] = set()
         self._images: _Images | None = None
@@ -408,12 +387,10 @@ class Hub:
         stamp = f"{tour.folder.resolve()}|{first[0].get('time') if first else ''}"
         self.id = hashlib.sha256(stamp.encode()).hexdigest()[:12]
         self._state = None
-        self.mark = self.session.log_bytes
         if auto_meet and self.session.robot.current is None and tour.next_name() is not None:
             self._meet()
         self._state = self._snapshot()
         self.mark = self.session.log_bytes
-        batching(self.session)
         self._worker.start()
 
     # -- reading (worker thread)
@@ -492,13 +469,21 @@ class Hub:
         result = self.session.meet(views, name, views_id=self.tour.world.identity(name))
         return result
 
-    def _check_session(self, session: str | None) -> None:
+    def _check(self, session: str | None, obj: str | None) -> None:
+        """A request about another session, or about an object the robot has moved on from: 409."""
         if session is not None and session != self.id:
             raise ClientError(409, "session mismatch", f"this server runs session {self.id!r}, not {session!r}: "
                               "reload the state (GET /v1/state)")
+        state = self.session.robot.state
+        current = state.object_id if state is not None else None
+        if obj is not None and obj != current:
+            # another client moved the robot on: this turn's words were about what it saw before
+            raise ClientError(409, "object changed", f"this request is about {obj!r}, but the robot is now "
+                              f"looking at {current!r}: nothing was done (reload the state and say it again)")
 
-    def _turn(self, text: str | None, hypotheses: list[tuple[str, float | None]] | None, session: str | None):
-        self._check_session(session)
+    def _turn(self, text: str | None, hypotheses: list[tuple[str, float | None]] | None, session: str | None,
+              obj: str | None = None):
+        self._check(session, obj)
         robot = self.session.robot
         tutor_input: Any = text if text is not None else hypotheses
         words = text if text is not None else _joined(hypotheses)
@@ -517,45 +502,42 @@ class Hub:
                           hypotheses[0][0])
         return self._reply(result, chosen)
 
-    def _next(self, session: str | None):
-        self._check_session(session)
+    def _next(self, session: str | None, obj: str | None = None):
+        self._check(session, obj)
         result = self._meet()
         if result is None:
-            self._state = self._snapshot()
-            return {"session": self.id, "seq": self.session.log_bytes,
-                    "robot": {"text": "", "acts": [], "action": None}, "understood": None,
-                    "events": [], "state": self._state}
+            return _Answer({"session": self.id, "robot": {"text": "", "acts": [], "action": None},
+                            "understood": None, "events": []})
         return self._reply(result, None, tutor=False)
 
-    def _reply(self, result, chosen: str | None, tutor: bool = True) -> dict:
-        self._state = self._snapshot()
+    def _reply(self, result, chosen: str | None, tutor: bool = True) -> _Answer:
+        """A step's answer; its ``seq`` and ``state`` are the batch's, filled in once it is committed."""
         events = [{k: v for k, v in (("kind", e.kind), ("label", e.label), ("value", e.value)) if v is not None}
                   for e in result.events]
-        return {"session": self.id, "seq": self.session.log_bytes,
-                "robot": {"text": result.text, "acts": acts_to_json(result.acts), "action": result.action},
-                "understood": {"acts": acts_to_json(result.understood), "confidence": result.confidence,
-                               "transcript": chosen} if tutor else None,
-                "events": events, "state": self._state}
-
-    def _pushed(self) -> tuple[int, list[dict]]:
-        """The mark of the last push and the log lines committed since (worker thread)."""
-        since = self.mark
-        if self.session.log_bytes == since:
-            return since, []
-        lines = self.session.log_since(since)
-        self.mark = self.session.log_bytes
-        return since, lines
+        return _Answer({"session": self.id,
+                        "robot": {"text": result.text, "acts": acts_to_json(result.acts), "action": result.action},
+                        "understood": {"acts": acts_to_json(result.understood), "confidence": result.confidence,
+                                       "transcript": chosen} if tutor else None,
+                        "events": events})
 
     # -- the event loop's side
 
     def _work(self) -> None:
         """The session's one worker: every job queued meanwhile runs in one batch, one commit."""
         while True:
-            first = self._jobs.get()
+            try:
+                idle = self.checkpoint_idle_s if self.session.pending_lessons else None
+                first = self._jobs.get(timeout=idle)
+            except queue.Empty:  # nobody is waiting: a good time to write the memory file
+                try:
+                    self.checkpoints += self.session.checkpoint()
+                except Exception:  # noqa: BLE001 - the lessons stay listed; the next commit tries again
+                    pass
+                continue
             if first is None:
                 return
             jobs = [first]
-            while len(jobs) < MAX_BATCH:
+            while len(jobs) < self.max_batch:
                 try:
                     job = self._jobs.get_nowait()
                 except queue.Empty:
@@ -564,29 +546,36 @@ class Hub:
                     self._jobs.put(None)
                     break
                 jobs.append(job)
-            outcomes = []
-            try:
-                with batch(self.session):
-                    for step, args, _, _ in jobs:
-                        try:
-                            outcomes.append((True, step(*args)))
-                        except BaseException as exc:  # noqa: BLE001 - answered to its caller
-                            outcomes.append((False, exc))
-                since, lines = self._pushed()
-                if lines:
-                    self._state = self._snapshot()
-            except BaseException as exc:  # noqa: BLE001 - the commit failed: nobody is told it happened
-                outcomes = [(False, exc)] * len(jobs)
-                since, lines = self.mark, []
-            self.batches += 1
-            state = self._state
-            loop = jobs[0][3]
-            message = {"type": "log", "since": since, "seq": state["seq"], "lines": lines, "state": state} \
-                if lines else None
-            loop.call_soon_threadsafe(self._deliver, message, [(job[2], o) for job, o in zip(jobs, outcomes,
-                                                                                           strict=True)])
+            self._batch(jobs)
+
+    def _batch(self, jobs: list) -> None:
+        outcomes = []
+        message = None
+        try:
+            with self.session.batch() as commit:
+                for step, args, _, _ in jobs:
+                    try:
+                        outcomes.append((True, step(*args)))
+                    except BaseException as exc:  # noqa: BLE001 - answered to its caller
+                        outcomes.append((False, exc))
+            if commit.lines:
+                self._state = self._snapshot()
+                message = {"type": "log", "since": commit.since, "seq": commit.mark, "lines": commit.lines,
+                           "state": self._state}
+            self.mark = commit.mark
+        except BaseException as exc:  # noqa: BLE001 - the commit failed: nobody is told it happened
+            outcomes = [(False, exc)] * len(jobs)
+        self.batches += 1
+        state = self._state
+        answers = []
+        for job, (ok, value) in zip(jobs, outcomes, strict=True):
+            if ok and isinstance(value, _Answer):
+                value = {**value.body, "seq": state["seq"], "state": state}
+            answers.append((job[2], (ok, value)))
+        jobs[0][3].call_soon_threadsafe(self._deliver, message, answers)
 
     def _deliver(self, message, answers) -> None:
+        """On the event loop: the batch's push first, then its answers (a client sees its line before its reply)."""
         if message is not None:
             self.broadcast(message)
         for future, (ok, value) in answers:
@@ -604,11 +593,11 @@ class Hub:
         self._jobs.put((step, args, future, loop))
         return await future
 
-    async def turn(self, text=None, hypotheses=None, session=None) -> dict:
-        return await self.run(self._turn, text, hypotheses, session)
+    async def turn(self, text=None, hypotheses=None, session=None, obj=None) -> dict:
+        return await self.run(self._turn, text, hypotheses, session, obj)
 
-    async def next(self, session=None) -> dict:
-        return await self.run(self._next, session)
+    async def next(self, session=None, obj=None) -> dict:
+        return await self.run(self._next, session, obj)
 
     async def log(self, since: int) -> dict:
         def read():
@@ -621,7 +610,7 @@ class Hub:
         except ValueError as exc:  # a mark in the middle of a line
             raise ClientError(416, "bad mark", f"since={since} is not a mark the server gave ({exc})") from None
 
-    async def audio(self, body: bytes, session: str | None) -> dict:
+    async def audio(self, body: bytes, session: str | None, obj: str | None = None) -> dict:
         if self.recognise is None:
             raise ClientError(503, "no recogniser", "this server has no speech recogniser (pip install "
                               "'robot-tutor[asr]')")
@@ -633,7 +622,7 @@ class Hub:
             raise ClientError(400, "bad audio", str(exc)) from None
         if not hyps:
             raise ClientError(422, "nothing heard", "the recogniser heard no words in the audio")
-        out = await self.turn(None, [(t, c) for t, c in hyps], session)
+        out = await self.turn(None, [(t, c) for t, c in hyps], session, obj)
         out["hypotheses"] = [{"transcript": t, "confidence": c} for t, c in hyps]
         return out
 
@@ -725,20 +714,21 @@ def create_app(hub: Hub, *, token: str | None = None, limits: Limits = Limits())
     @app.post("/v1/turn", response_model=TurnResponse, responses=errors, tags=["session"])
     async def post_turn(turn: TurnRequest) -> dict:
         hyps = [(h.transcript, h.confidence) for h in turn.hypotheses] if turn.hypotheses else None
-        return await hub.turn(turn.text, hyps, turn.session)
+        return await hub.turn(turn.text, hyps, turn.session, turn.object)
 
     @app.post("/v1/next", response_model=TurnResponse, responses=errors, tags=["session"])
     async def post_next(body: NextRequest | None = None) -> dict:
-        return await hub.next(body.session if body else None)
+        return await hub.next(body.session if body else None, body.object if body else None)
 
     @app.post("/v1/audio", response_model=TurnResponse, responses=errors, tags=["session"],
               openapi_extra={"requestBody": {"required": True, "content": {"audio/wav": {
                   "schema": {"type": "string", "format": "binary"}}}}})
-    async def post_audio(request: Request, session: str | None = Query(None, max_length=64)) -> dict:
+    async def post_audio(request: Request, session: str | None = Query(None, max_length=64),
+                         object: str | None = Query(None, max_length=200)) -> dict:  # noqa: A002 - the API's name
         body = await request.body()
         if not body:
             raise ClientError(400, "bad audio", "the body is empty: send a 16 kHz mono 16-bit WAV file")
-        return await hub.audio(body, session)
+        return await hub.audio(body, session, object)
 
     @app.get("/v1/log", responses=errors, tags=["session"])
     async def get_log(since: int = Query(0, ge=0)) -> dict:
@@ -825,10 +815,10 @@ async def _on_message(hub: Hub, client: _Client, raw: str, limits: Limits) -> No
             body = {k: v for k, v in message.items() if k not in ("type", "id")}
             turn = TurnRequest.model_validate(body)
             hyps = [(h.transcript, h.confidence) for h in turn.hypotheses] if turn.hypotheses else None
-            out = await hub.turn(turn.text, hyps, turn.session)
+            out = await hub.turn(turn.text, hyps, turn.session, turn.object)
         elif kind == "next":
-            out = await hub.next(NextRequest.model_validate({k: v for k, v in message.items()
-                                                             if k not in ("type", "id")}).session)
+            step = NextRequest.model_validate({k: v for k, v in message.items() if k not in ("type", "id")})
+            out = await hub.next(step.session, step.object)
         elif kind == "state":
             out = {"state": hub.state}
         elif kind == "ping":
@@ -868,10 +858,13 @@ def serve(config=None, *, host: str = "127.0.0.1", port: int = 8000, folder: str
     """Run the server until interrupted: the session in ``folder`` over the embedded world (:func:`open_tour`)."""
     import uvicorn
 
+    from dialogue.config import Config
     from dialogue.frontends import open_tour
 
+    config = config or Config()
     token, generated = resolve_token(host, token)
-    tour = open_tour(config, folder, new=new, objects=objects, views=views, setting=setting)
+    tour = open_tour(config, folder, new=new, objects=objects, views=views, setting=setting,
+                     lessons_behind=config.server.lessons_behind)
     recognise = None
     if asr:
         try:
@@ -880,7 +873,7 @@ def serve(config=None, *, host: str = "127.0.0.1", port: int = 8000, folder: str
             recognise = transcribe
         except ImportError:  # pragma: no cover
             recognise = None
-    hub = Hub(tour, recognise=recognise)
+    hub = Hub(tour, recognise=recognise, checkpoint_idle_s=config.server.checkpoint_idle_s)
     shown = "localhost" if is_loopback(host) else host
     url = f"http://{shown}:{port}/"
     if token is not None:

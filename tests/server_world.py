@@ -28,6 +28,7 @@ def feature_world(instances: int = 2, views: int = 8, dim: int = 16, seed: int =
     return FeatureWorld(rows, categories, images, tag="test-world")
 
 
-def tour(folder, order=None, **world):
+def tour(folder, order=None, lessons_behind=0, **world):
     w = feature_world(**world)
-    return open_tour(Config(), folder, objects=order or list(w.instances), world=w, eyes=Eyes(seed=0))
+    return open_tour(Config(), folder, objects=order or list(w.instances), world=w, eyes=Eyes(seed=0),
+                     lessons_behind=lessons_behind)

@@ -15,8 +15,9 @@ from dialogue.server import Hub, Limits, create_app, is_loopback, resolve_token
 def made(tmp_path):
     hubs = []
 
-    def make(token=None, limits=None, folder=None, recognise=None):
-        hub = Hub(tour(folder or tmp_path / "session"), recognise=recognise)
+    def make(token=None, limits=None, folder=None, recognise=None, **hub_options):
+        behind = hub_options.pop("lessons_behind", 0)
+        hub = Hub(tour(folder or tmp_path / "session", lessons_behind=behind), recognise=recognise, **hub_options)
         hubs.append(hub)
         return hub, TestClient(create_app(hub, token=token, limits=limits or Limits()))
 
@@ -198,3 +199,36 @@ def test_audio_turns_go_through_the_recogniser(made):
     assert c.post("/v1/audio", content=b"").status_code == 400
     big = c.post("/v1/audio", content=b"0" * (3 * 1024 * 1024))
     assert big.status_code == 413
+
+
+def test_a_turn_about_an_object_the_robot_has_left_is_refused_and_changes_nothing(made):
+    hub, c = made()
+    first = c.get("/v1/state").json()["object"]["id"]
+    assert c.post("/v1/next", json={"object": first}).status_code == 200  # one client moves on ...
+    before = hub.session.log_bytes
+    r = c.post("/v1/turn", json={"text": "this is an apple", "object": first})  # ... another still talks of it
+    assert r.status_code == 409 and first in r.json()["detail"] and "now looking at 'lime_1'" in r.json()["detail"]
+    assert c.post("/v1/next", json={"object": first}).status_code == 409  # nor skips the new one unseen
+    assert hub.session.log_bytes == before and hub.session.robot.perceiver.classes_ == []
+    r = c.post("/v1/turn", json={"text": "this is a lime", "object": "lime_1"})
+    assert r.status_code == 200 and r.json()["seq"] == hub.session.log_bytes == r.json()["state"]["seq"]
+
+
+def test_lessons_wait_for_an_idle_moment_to_reach_the_memory_file(made, tmp_path):
+    import time
+
+    folder = tmp_path / "lagging"
+    hub, c = made(folder=folder, lessons_behind=8, checkpoint_idle_s=0.3)
+    for text in ("this is an apple", "this is a lime"):
+        c.post("/v1/turn", json={"text": text})
+        c.post("/v1/next")
+    assert hub.session.pending_lessons == 2 and not list(folder.glob("memory-*.npz"))  # turns did not wait for it
+    deadline = time.time() + 10
+    while not hub.checkpoints and time.time() < deadline:
+        time.sleep(0.05)
+    assert hub.session.pending_lessons == 0 and hub.checkpoints == 1 and list(folder.glob("memory-*.npz"))
+    c.post("/v1/turn", json={"text": "this is a coffee mug"})
+    assert hub.session.pending_lessons == 1
+    hub.close()  # and a restart learns nothing twice, loses nothing
+    hub2, c2 = made(folder=folder, lessons_behind=8)
+    assert c2.get("/v1/state").json()["labels"] == ["apple", "lime", "coffee_mug"]

@@ -130,6 +130,9 @@
     };
   }
 
+  // The object on the screen: a turn about it is refused (409) if another client has moved the robot on.
+  function shownObject() { return page.state && page.state.object ? page.state.object.id : undefined; }
+
   async function post(path, body) {
     showError("");
     try {
@@ -149,9 +152,9 @@
     const text = $("text").value.trim();
     if (!text) return;
     $("text").value = "";
-    await post("/v1/turn", { text, session: page.session });
+    await post("/v1/turn", { text, session: page.session, object: shownObject() });
   });
-  $("next").addEventListener("click", () => post("/v1/next", { session: page.session }));
+  $("next").addEventListener("click", () => post("/v1/next", { session: page.session, object: shownObject() }));
 
   // The microphone: the browser's recogniser (Google's on Android's Chrome, as on the paper's robot)
   const Recognition = window.SpeechRecognition || window.webkitSpeechRecognition;
@@ -175,7 +178,7 @@
           hypotheses.push({ transcript: result[i].transcript.trim(),
                             confidence: typeof c === "number" && c > 0 ? Math.min(1, c) : null });
         }
-        if (hypotheses.length) post("/v1/turn", { hypotheses, session: page.session });
+        if (hypotheses.length) post("/v1/turn", { hypotheses, session: page.session, object: shownObject() });
       };
       rec.onerror = (ev) => showError("speech recognition: " + (ev.error || "failed") + " — type instead");
       rec.onend = () => { $("mic").classList.remove("listening"); rec = null; };
