@@ -66,7 +66,8 @@ def _turn_parts(turn) -> tuple[str, tuple[Act, ...], tuple[Act, ...]]:
         understood = tuple(turn[2]) if len(turn) > 2 and turn[2] is not None else acts
     else:
         speaker, acts = turn.speaker, tuple(turn.acts)
-        understood = tuple(getattr(turn, "understood", None) or acts) if speaker == "T" else acts
+        # a tutor turn heard as nothing was understood as nothing (an empty tuple, not "as said")
+        understood = tuple(turn.understood) if speaker == "T" and hasattr(turn, "understood") else acts
     return speaker, acts, understood
 
 

@@ -191,7 +191,8 @@ class DialogueEnv(gymnasium.Env):
         if name not in ACTIONS:
             raise ValueError(f"unknown dialogue action {name!r}; actions: {', '.join(ACTIONS)}")
         if not action_mask(state)[ACTIONS.index(name)]:
-            raise ValueError(f"action {name!r} is not possible now (the classifier has no label to offer)")
+            raise ValueError(f"action {name!r} is not possible now (see dialogue.policies.control.action_mask: "
+                             "no label to offer, the same acknowledgement again, or a third listen in a row)")
         robot = self.robot
         before = robot.state
         learner = robot.act(name)

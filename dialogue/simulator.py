@@ -62,6 +62,7 @@ __all__ = [
     "asr_corrupt",
     "coherence_state",
     "delexicalise",
+    "fit_report",
     "held_out_split",
     "incoherent_turns",
 ]
@@ -190,6 +191,37 @@ def held_out_split(dialogues: Sequence, share: float) -> tuple[list, list]:
     for d in dialogues:
         (test if zlib.crc32(d.id.encode()) % 1000 < share * 1000 else train).append(d)
     return train, test
+
+
+def fit_report(dialogues: Sequence, order: int, attributes: Sequence[str], held_out: float, folds: int = 5,
+               rules: TutorRules | None = None, coherent: bool = True) -> dict:
+    """The simulator's fit on corpus dialogues it was not trained on (issue 18's anchor: BURCHAK's n-gram
+    simulator matched 78% of human tutor turns).
+
+    ``held_out``: the share split off by id hash (the configured split); ``folds``: the same
+    by ``folds``-fold cross-validation over every dialogue about ``attributes`` only, which
+    depends far less on which dialogues happen to be held out.
+    """
+    keep = set(attributes)
+    about = [d for d in dialogues if all(set(a.attributes) <= keep for t in d.turns for a in t.acts)]
+    train, test = held_out_split(about, held_out)
+    model = NgramTutor.fit(train, order, attributes, coherent=coherent, rules=rules)
+    report = {"order": order, "coherent": coherent, "train_dialogues": model.dialogues, **model.evaluate(test).as_dict()}
+    matched = turns = 0
+    log_perplexity = []
+    for k in range(folds):
+        fold_test = [d for d in about if zlib.crc32(d.id.encode()) % folds == k]
+        fold_train = [d for d in about if zlib.crc32(d.id.encode()) % folds != k]
+        if not fold_test or not fold_train:
+            continue
+        fit = NgramTutor.fit(fold_train, order, attributes, coherent=coherent, rules=rules).evaluate(fold_test)
+        matched += fit.turn_match * fit.turns
+        turns += fit.turns
+        log_perplexity.append(math.log(fit.perplexity) * fit.turns)
+    if turns:
+        report["cross_validated"] = {"folds": folds, "turns": turns, "turn_match": round(matched / turns, 4),
+                                     "perplexity": round(math.exp(sum(log_perplexity) / turns), 4)}
+    return report
 
 
 # ----------------------------------------------------------------------------- the model

@@ -172,12 +172,28 @@ def train_policies(objects: Sequence[WorldObject], make_perceiver: Callable[[int
     return result
 
 
-def train_dialogue_policy(env: DialogueEnv, dialogues: int, config: Config, seed: int = 0) -> QTable:
-    """Learn the dialogue Q-table alone, on objects drawn by ``env``'s own source (for tests and studies)."""
+def train_dialogue_policy(env: DialogueEnv, dialogues: int, config: Config, seed: int = 0, *,
+                          tutors: Sequence | None = None, returns: list[float] | None = None,
+                          show_progress: bool | None = False) -> QTable:
+    """Learn the dialogue Q-table alone, on objects drawn by ``env``'s own source.
+
+    With ``tutors``, each dialogue is played against one of them drawn at random (the
+    simulated tutor at several ASR word error rates, say), so one table learns to talk to
+    all of them. ``returns``, when given, receives every dialogue's return (R_glob). The
+    learner (``config.sarsa``) and the tutor draw from streams of ``seed``: a run repeats.
+    """
     if env.objects is None:
         raise ValueError("train_dialogue_policy needs a DialogueEnv with an objects source")
+    if dialogues < 1:
+        raise ValueError(f"need at least one training dialogue, got {dialogues}")
+    learner_seed, tutor_seed = np.random.SeedSequence(seed).spawn(2)
     table = QTable(ACTIONS, config.sarsa.initial_q)
-    learner = Sarsa(table, config.sarsa, seed)
-    for _ in range(dialogues):
-        sarsa_episode(env, learner)
+    learner = Sarsa(table, config.sarsa, np.random.default_rng(learner_seed))
+    pick = np.random.default_rng(tutor_seed)
+    for _ in progress(range(dialogues), total=dialogues, desc="training", unit="dialogue", enabled=show_progress):
+        if tutors:
+            env.tutor = tutors[int(pick.integers(len(tutors)))]
+        total = sarsa_episode(env, learner)
+        if returns is not None:
+            returns.append(total)
     return table

@@ -2,6 +2,9 @@
 # It is the baseline for the learned policy and its fallback in states training never saw.
 version: 1
 rules:
+  - when: {taught: true, tutor: [ask]}
+    do: inform
+    why: asked "what is this?" after being taught; answer with the taught label ("a lime")
   - when: {taught: true}
     do: ack
     why: the tutor taught or confirmed the label; say "okay, an apple. got it."

@@ -91,11 +91,11 @@ def test_a_guess_needs_a_label():
 
 
 def test_dithering_is_truncated_without_the_success_reward():
-    config = Config(dialogue=DialogueConfig(max_turns=3))
+    config = Config(dialogue=DialogueConfig(max_turns=2))
     env = DialogueEnv(ScriptedTutor(opening="greet()"), config)
     env.reset(options=options())
     total = 0.0
-    for _ in range(3):
+    for _ in range(2):
         _, r, term, trunc, _ = env.step("listen")
         total += r
     assert trunc and not term and total == 0.0  # no cost, but no 10 either

@@ -16,6 +16,7 @@ from dialogue.policies.control import (
     MDP_NAME,
     STATE_FEATURES,
     LearnedDialoguePolicy,
+    action_mask,
     load_dialogue_policy,
     state_key,
 )
@@ -426,3 +427,41 @@ def test_reliability_signals_extend_the_threshold_state_and_a_table_must_match_t
     threshold_policy("RLT", printed, path)
     with pytest.raises(ValueError, match="trained on the state"):
         threshold_policy("RLT", richer, path)
+
+
+# ----------------------------------------------------------------------------- the learner's coherence (issue 18)
+
+
+def test_after_being_taught_the_learner_answers_what_is_this_with_the_taught_label():
+    manager = DialogueManager(RULES, CONFIG)
+    for label in ("lemon", None):  # also when its memory is empty: it answers with what it was told
+        opened = manager.open(start_object("o", Perception(label, 0.7 if label else 0.0), 0.95)).state
+        done = manager.turn(opened, parse_acts("reject(); inform(obj=lime)" if label else "inform(obj=lime)")).state
+        assert done.finished and done.taught == "lime"
+        quiz = manager.turn(done, parse_acts("ask()"))
+        assert quiz.acts == parse_acts("inform(obj=lime)"), quiz.acts
+        assert quiz.event("penalty") is None
+
+
+def mask_of(s):
+    return dict(zip(ACTIONS, action_mask(s), strict=True))
+
+
+def test_the_learner_never_says_the_same_acknowledgement_twice_in_a_row():
+    s = state(0.7, learner="polar(obj=lemon)", tutor="")
+    assert mask_of(s)["ack"]
+    s = observe_tutor(observe_learner(s, parse_acts("ack()")), (), CostConfig())  # "okay" to a silent tutor
+    assert not mask_of(s)["ack"]  # "okay" again: no
+    quizzed = observe_tutor(s, parse_acts("polar(obj=lime)"), CostConfig())
+    assert mask_of(quizzed)["ack"]  # "yes, a lime" is another acknowledgement
+    assert RULES.choose(s) != "ack"
+
+
+def test_the_learner_never_listens_a_third_time_in_a_row():
+    s = state(0.3)
+    for _ in range(2):
+        assert mask_of(s)["listen"]
+        s = observe_tutor(observe_learner(s, parse_acts("listen()")), (), CostConfig())
+    assert not mask_of(s)["listen"] and mask_of(s)["wh"]
+    s = observe_tutor(observe_learner(s, parse_acts("ask()")), (), CostConfig())
+    assert mask_of(s)["listen"]  # it spoke in between

@@ -130,3 +130,29 @@ def test_stats_shows_act_and_template_frequencies(capsys):
     assert main(["stats", "--speaker", "tutor"]) == 0
     out = capsys.readouterr().out
     assert "== tutor" in out and "templates (corpus count, selection probability):" in out
+
+
+def test_corpus_tutor_turn_that_breaks_the_coherence_table(copy, capsys):
+    path = copy / "corpora" / "paper_tables.yml"
+    # "good job" to a learner whose guess the tutor has just rejected, and that only listened since
+    edit(path, "      - L: so what is it?\n        acts: ask()\n      - T: an apple.\n        acts: inform(obj=apple)",
+         '      - L: ""\n        acts: listen()\n      - T: good job.\n        acts: ack()')
+    code, out, _ = validate(copy, capsys)
+    assert code == 1
+    lines = path.read_text().splitlines()
+    start = line_number(path, "id: table1b")
+    line = next(n for n, text in enumerate(lines, start=1) if n > start and "T: good job." in text)
+    assert (f"paper_tables.yml:{line}: table1b-learner-initiative-apple: tutor turn 'good job.' breaks the "
+            "coherence rule(s) confirm-only-a-right-guess") in out, out
+
+
+def test_a_broken_coherence_table_is_named_with_its_line(copy, capsys, root):
+    (copy / "corpora" / "coherence").mkdir()
+    table = copy / "corpora" / "coherence" / "tutor.yml"
+    shutil.copy(root / "corpora" / "coherence" / "tutor.yml", table)
+    code, out, _ = validate(copy, capsys)
+    assert code == 0, out
+    edit(table, "    acts: [greet]\n", "    acts: [greeting]\n")
+    code, out, _ = validate(copy, capsys)
+    assert code == 1
+    assert f"tutor.yml:{line_number(table, 'acts: [greeting]')}: rules.6.acts: Value error, unknown tutor act 'greeting'" in out

@@ -7,9 +7,15 @@ must not depend on which class it is), ``none`` before the tutor has spoken and
 
 Actions: the paper's five, WH-question, POLAR-question, DoNotKnow,
 ACKNOWLEDGEMENT and LISTENING, plus INFORM: answering a tutor's "what is
-this?" with the predicted label (DESIGN.md lists ``inform`` among the learner's
-acts). POLAR and INFORM need a prediction, so they are masked out while the
-classifier's memory is empty.
+this?" with the predicted label, or with the taught one once the tutor has
+given it (DESIGN.md lists ``inform`` among the learner's acts). POLAR and
+INFORM need a label, so they are masked out while the classifier's memory is
+empty and nothing was taught.
+
+The learner stays coherent by mask (issue 18): it never says the same
+acknowledgement twice in a row ("okay, got it." "okay, got it."), and never
+listens a third time in a row. (It says nothing after its own closing
+acknowledgement: that ends the dialogue, :func:`dialogue.state.observe_learner`.)
 
 Penalties (the *Penal* of R_glob = 10 - Cost - Penal), sizes in
 :class:`dialogue.config.DialogueConfig`:
@@ -17,8 +23,8 @@ Penalties (the *Penal* of R_glob = 10 - Cost - Penal), sizes in
 * unanswered: the tutor asked and the learner listened or asked back (or just
   said "okay" to a WH-question);
 * incoherent: acknowledging when nothing was taught, saying "I don't know" or
-  informing when nobody asked, or asking / guessing / informing again once the
-  label was taught;
+  informing when nobody asked, or asking / guessing / not knowing once the
+  label was taught (answering a question with the taught label is fine);
 * wild guess: offering a label (polar, inform, or "yes" to the tutor's "is this
   an X?") with cStatus 0, i.e. confidence under 0.5. The paper's learner asks a WH-question then and guesses only
   otherwise (section 3.3.2); as in Yu et al. (2016), who price corrections high
@@ -83,9 +89,23 @@ def state_key(state: InformationState) -> str:
     return f"{state.c_status}|{tutor_signature(state.tutor_acts)}|{state.pre_context}"
 
 
+#: The most listens in a row (the learner lets the tutor speak, but not forever).
+MAX_LISTENS = 2
+
+
 def action_mask(state: InformationState) -> np.ndarray:
-    """Which actions are possible: a guess or an answer needs a predicted label."""
-    return np.array([not (a in _NEEDS_LABEL and state.label is None) for a in ACTIONS], dtype=bool)
+    """Which actions are possible and coherent now.
+
+    A guess or an answer needs a label (predicted or taught); an acknowledgement is not said
+    twice in a row in the same words; a third listen in a row is not an option.
+    """
+    no_label = state.label is None and state.taught is None
+    learner_turns = [t.acts for t in state.history if t.speaker == "L"]
+    listened_out = len(learner_turns) >= MAX_LISTENS and all(
+        acts == (Act("listen"),) for acts in learner_turns[-MAX_LISTENS:])
+    same_ack = bool(learner_turns) and learner_turns[-1] == realise_action(state, "ack")
+    return np.array([not ((a in _NEEDS_LABEL and no_label) or (a == "listen" and listened_out)
+                          or (a == "ack" and same_ack)) for a in ACTIONS], dtype=bool)
 
 
 def realise_action(state: InformationState, action: str) -> tuple[Act, ...]:
@@ -106,9 +126,11 @@ def realise_action(state: InformationState, action: str) -> tuple[Act, ...]:
         quizzed = _polar_value(state)
         return (Act.of("ack", **{attr: quizzed}),) if quizzed else (Act.of("ack"),)
     if action in _NEEDS_LABEL:
-        if state.label is None:
-            raise ValueError(f"{action} needs a predicted label, and the classifier has none")
-        return (Act.of(action, **{attr: state.label}),)
+        # Once taught, the learner says what it was told ("what is this?" "a lime"), not what it saw.
+        label = state.taught if state.taught is not None else state.label
+        if label is None:
+            raise ValueError(f"{action} needs a label, and the classifier has none and nothing was taught")
+        return (Act.of(action, **{attr: label}),)
     raise ValueError(f"unknown dialogue action {action!r}; actions: {', '.join(ACTIONS)}")
 
 
@@ -122,7 +144,8 @@ def penalty(state: InformationState, action: str, config: DialogueConfig) -> flo
         if action in ("listen", "wh") or (action == "ack" and wh_only):
             total += config.penalty_unanswered
     if state.taught is not None:
-        if action in ("wh", "polar", "inform", "dont_know"):
+        # asking, guessing or not knowing what was just taught; informing is fine as an answer
+        if action in ("wh", "polar", "dont_know") or (action == "inform" and not asked):
             total += config.penalty_incoherent
     elif action == "ack" and "polar" not in names:
         total += config.penalty_incoherent
@@ -130,7 +153,8 @@ def penalty(state: InformationState, action: str, config: DialogueConfig) -> flo
         total += config.penalty_incoherent  # "I don't know" answers a question; unasked it asks nothing
     elif action == "inform" and not asked:
         total += config.penalty_incoherent  # the learner informs only to answer (DESIGN.md)
-    if state.c_status == 0 and (action in _NEEDS_LABEL or (action == "ack" and _polar_value(state))):
+    if state.taught is None and state.c_status == 0 and (
+            action in _NEEDS_LABEL or (action == "ack" and _polar_value(state))):
         total += config.penalty_wild_guess  # also "yes" to "is this a lime?" when it cannot tell
     return total
 
@@ -167,18 +191,24 @@ class LearnedDialoguePolicy:
         self.min_advantage = min_advantage
 
     def choose(self, state: InformationState) -> str:
+        return self.decide(state)[0]
+
+    def decide(self, state: InformationState) -> tuple[str, str]:
+        """``(action, who decided)``: ``learned`` (the Q-table), ``rules`` (the fallback) or
+        ``untrained`` (no fallback, and training never tried a legal action here)."""
         key = state_key(state)
         mask = action_mask(state)
         tried = mask & (self.table.visit_counts(key) > 0)
         if self.fallback is None:
-            return ACTIONS[self.table.greedy(key, tried if tried.any() else mask)]
+            return ACTIONS[self.table.greedy(key, tried if tried.any() else mask)], \
+                "learned" if tried.any() else "untrained"
         if self.table.visits(key) < self.min_visits or not tried.any():
-            return self.fallback.choose(state)
+            return self.fallback.choose(state), "rules"
         best = self.table.greedy(key, tried)
         ruled = ACTIONS.index(self.fallback.choose(state))
         if tried[ruled] and self.table.value(key, best) - self.table.value(key, ruled) < self.min_advantage:
-            return ACTIONS[ruled]
-        return ACTIONS[best]
+            return ACTIONS[ruled], "rules" if ruled != best else "learned"
+        return ACTIONS[best], "learned"
 
 
 def load_dialogue_policy(path, fallback=None, min_visits: int = 10,
