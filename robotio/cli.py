@@ -7,13 +7,16 @@ scanning a ``commands`` package, so adding a verb is adding one file.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import os
 import pkgutil
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
 from types import ModuleType
 
-__all__ = ["build_parser", "discover_verbs", "run_cli"]
+__all__ = ["build_parser", "discover_verbs", "quiet_stderr", "run_cli", "warn_skipped"]
 
 
 def discover_verbs(package: str) -> dict[str, ModuleType]:
@@ -58,3 +61,27 @@ def run_cli(prog: str, description: str, package: str, argv: Sequence[str] | Non
         return 2
     except KeyboardInterrupt:
         return 130
+
+
+def warn_skipped(prog: str, skipped: Sequence[tuple[Path, str]], shown: int = 3,
+                 hint: str = "--strict fails instead") -> None:
+    """One warning line on stderr: how many views were skipped, and why for the first few."""
+    if skipped:
+        first = "; ".join(str(why) for _, why in skipped[:shown])
+        print(f"{prog}: warning: skipped {len(skipped)} unreadable view(s) ({hint}): {first}"
+              + (" ..." if len(skipped) > shown else ""), file=sys.stderr)
+
+
+@contextlib.contextmanager
+def quiet_stderr() -> Iterator[None]:
+    """Native libraries' own lines on file descriptor 2 (FFmpeg's, libpng's) are dropped
+    inside the block: the caller reports the problem in the user's terms instead."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)

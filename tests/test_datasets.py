@@ -23,7 +23,7 @@ from vision.datasets import (
     protocol_instances,
 )
 from vision.datasets.catalogue import load_catalogue
-from vision.preprocess import ImageError, read_depth, read_mask
+from vision.preprocess import read_depth, read_mask
 
 TINY = WorldSpec(seed=3, categories=("apple", "coffee_mug"), instances=2, frames=4)
 SAMPLING = DatasetConfig(images_per_object=8)  # 12 views per instance: 8 kept, 4 learn, 2 test
@@ -168,14 +168,45 @@ def test_missing_depth_is_named(tiny_world, tmp_path):
     assert [why for _, why in lenient.skipped] == [lenient.skipped[0][1]] and "missing depth" in lenient.skipped[0][1]
 
 
-def test_corrupt_image_in_a_dataset_is_named(tiny_world, tmp_path):
+class _RowsOfPixels:
+    """A stand-in CNN: a view's row is its mean colour, NaN for views named in ``broken``."""
+
+    key = "mean-colour"
+
+    def __init__(self, broken=()):
+        self.broken, self.seen = set(broken), []
+
+    def features(self, views):
+        self.seen += [v.name for v in views]
+        return np.array([[np.nan] * 3 if v.name in self.broken else v.rgb.reshape(-1, 3).mean(0) for v in views],
+                        np.float32)
+
+
+def test_unreadable_views_are_skipped_and_counted_or_fail_when_strict(tiny_world, tmp_path):
     root = tmp_path / "copy"
     shutil.copytree(tiny_world, root)
-    dataset = RGBDDataset(root, SAMPLING, cache=tmp_path / "cache")
-    view = dataset.split("apple_1").learn[0]
-    view.rgb.write_bytes(b"\x89PNG\r\n\x1a\ntruncated")
-    with pytest.raises(ImageError, match=f"{view.rgb.name}: not a readable image"):
-        dataset.features("apple_1")
+    learn = RGBDDataset(root, SAMPLING).split("apple_1").learn
+    learn[0].rgb.write_bytes(learn[0].rgb.read_bytes()[:300])  # a truncated file
+    cv2.imwrite(str(learn[1].depth), np.zeros_like(read_depth(learn[1].depth)))  # depth without a reading
+    cnn = _RowsOfPixels(broken=[str(learn[2].rgb)])  # features that come out NaN
+    with pytest.raises(LayoutError, match=f"{learn[0].rgb.name}: not a readable image"):
+        RGBDDataset(root, SAMPLING, cache=tmp_path / "cache", extractor=cnn, strict=True).features("apple_1")
+    dataset = RGBDDataset(root, SAMPLING, cache=tmp_path / "cache", extractor=cnn)
+    assert dataset.compute_features(["apple_1"]) == 3  # 6 sampled, 3 unreadable
+    rows = dataset.features("apple_1")
+    assert rows.learn.shape == (1, 3) and rows.test.shape == (2, 3) and np.isfinite(rows.learn).all()
+    assert [path for path, _ in dataset.skipped] == [v.rgb for v in learn[:3]]  # each once, though read twice
+    whys = [why for _, why in dataset.skipped]
+    assert "not a readable image" in whys[0] and "no valid pixel" in whys[1] and "not finite" in whys[2]
+    assert str(learn[1].depth) in whys[1] and str(learn[2].rgb) in whys[2]
+    # only the readable views were cached: the broken ones are tried again (and skipped again) next time
+    again = _RowsOfPixels(broken=cnn.broken)
+    assert RGBDDataset(root, SAMPLING, cache=tmp_path / "cache", extractor=again).features("apple_1").learn.shape[0] == 1
+    assert again.seen == [str(learn[2].rgb)]  # the truncated and the depth-less views never reach the CNN
+    for view in learn[1:]:  # the whole learn half unreadable: the instance itself is refused, in words
+        view.rgb.write_bytes(b"")
+    with pytest.raises(LayoutError, match="apple_1: none of its learn views could be read"):
+        RGBDDataset(root, SAMPLING, cache=tmp_path / "other", extractor=cnn).features("apple_1")
 
 
 # --- cache -------------------------------------------------------------------------------------

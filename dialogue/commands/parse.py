@@ -77,12 +77,11 @@ def run(args: argparse.Namespace, config) -> int:
     from dialogue.acts import ActError, acts_to_json, format_acts
     from dialogue.nlu import NluError, load_nlu
 
-    nlu = load_nlu(config.paths.resolve("grammars"))
     try:
         context = read_context(args.context)
-    except (ValueError, ActError) as exc:
-        print(f"parse: --context: {exc}", file=sys.stderr)
-        return 2
+    except (ValueError, ActError) as exc:  # one line: the message's first (its caret lines are for a terminal)
+        raise ValueError(f"--context: {str(exc).splitlines()[0]}") from None
+    nlu = load_nlu(config.paths.resolve("grammars"))
     status = 0
 
     def show(text: str) -> None:

@@ -26,19 +26,40 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rate", type=float, default=50.0, help="requests/s per client address (default 50)")
 
 
-def run(args: argparse.Namespace, config) -> int:
-    import sys
+def check_arguments(args: argparse.Namespace, config) -> None:
+    """Every argument, before the world, the eyes and torch load (seconds): in words."""
+    from pathlib import Path
 
+    if not 0 < args.port < 65536:
+        raise ValueError(f"--port must be 1..65535, got {args.port}")
+    if args.views < 1:
+        raise ValueError(f"--views must be at least 1, got {args.views}")
+    if not args.rate > 0:
+        raise ValueError(f"--rate must be above 0 requests/s, got {args.rate:g}")
+    folder = Path(args.session) if args.session else config.paths.resolve("memory")
+    if folder.exists() and not folder.is_dir():
+        raise ValueError(f"--session {folder}: not a folder (a session is a folder; name a new one)")
+    if args.objects is not None:
+        from vision.datasets.synthetic import OnDemandWorld, WorldSpec
+
+        names = [n.strip() for n in args.objects.split(",") if n.strip()]
+        if not names:
+            raise ValueError("--objects: name at least one object, e.g. apple_1,coffee_mug_2")
+        world = OnDemandWorld(WorldSpec(seed=config.dataset.world_seed))
+        unknown = [n for n in names if n not in world.instances]
+        if unknown:
+            raise ValueError(f"--objects: no {', '.join(unknown[:5])} in the embedded world "
+                             f"(e.g. {', '.join(world.instances[:3])})")
+
+
+def run(args: argparse.Namespace, config) -> int:
+    check_arguments(args, config)
     from dialogue.server import Limits, serve
     from dialogue.session import SessionError
 
-    if not 0 < args.port < 65536:
-        print(f"serve: --port must be 1..65535, got {args.port}", file=sys.stderr)
-        return 2
     try:
         return serve(config, host=args.host, port=args.port, folder=args.session, new=args.new,
                      objects=args.objects, views=args.views, setting=args.setting, token=args.token,
                      asr=not args.no_asr, limits=Limits(rate=args.rate, burst=max(1, int(2 * args.rate))))
-    except (SessionError, KeyError, ValueError) as exc:
-        print(f"serve: {exc}", file=sys.stderr)
-        return 2
+    except (SessionError, KeyError) as exc:
+        raise ValueError(exc.args[0] if exc.args else str(exc)) from None

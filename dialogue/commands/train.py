@@ -54,8 +54,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def load_training_objects(config, dataset: str | None = None, show_progress: bool | None = None):
-    """The protocol's training objects with their learn and test view features."""
+    """The protocol's training objects with their learn and test view features (views that
+    cannot be read are left out, with one warning line)."""
     from dialogue.envs import WorldObject
+    from robotio.cli import warn_skipped
     from vision.datasets import RGBDDataset, default_world, protocol_instances
 
     if dataset is None:
@@ -71,6 +73,7 @@ def load_training_objects(config, dataset: str | None = None, show_progress: boo
     for instance in train:
         features = world.features(instance)
         objects.append(WorldObject(instance, world.category_of(instance), features.learn, features.test))
+    warn_skipped("python -m dialogue train", world.skipped, hint="python -m vision features --strict stops at the first")
     return objects, str(world.root)
 
 
@@ -108,7 +111,7 @@ def settings_digest(settings: dict) -> str:
 
 
 def run(args: argparse.Namespace, config) -> int:
-    from robotio.atomic import FormatError, read_versioned_json
+    from robotio.atomic import FormatError, read_versioned_json, remove_leftovers
     from robotio.lock import StoreLock
 
     episodes = config.protocol.episodes if args.episodes is None else args.episodes
@@ -121,6 +124,7 @@ def run(args: argparse.Namespace, config) -> int:
     check_out(out, args.resume, args.force)
     out.mkdir(parents=True, exist_ok=True)
     with StoreLock(out / LOCK, f"the policy folder {out}", wait=args.wait):
+        remove_leftovers(out)  # temporary files of killed writes (checkpoint or exports)
         found = check_out(out, args.resume, args.force)  # again, now that no other train can write there
         saved = None
         if args.resume:

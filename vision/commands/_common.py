@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from vision.commands._checks import check_feature_options
 from vision.config import FeatureConfig
 
-__all__ = ["add_feature_options", "add_wait_option", "feature_config", "memory_lock"]
+__all__ = ["add_feature_options", "add_wait_option", "feature_config", "memory_lock", "report_skipped"]
 
 
 def add_wait_option(parser: argparse.ArgumentParser) -> None:
@@ -43,8 +44,15 @@ def add_feature_options(parser: argparse.ArgumentParser) -> None:
 
 
 def feature_config(args: argparse.Namespace) -> FeatureConfig:
-    backbone = args.backbone
-    if backbone != FeatureConfig().backbone:
-        backbone = str(Path(backbone).resolve())
-    return FeatureConfig(backbone=backbone, image_size=args.image_size, batch_size=args.batch_size,
-                         threads=args.threads, precision=args.precision)
+    """The CNN options, checked (a bad one named by its flag); a backbone file by its full path."""
+    config = check_feature_options(args)
+    if config.backbone != FeatureConfig().backbone:
+        config = config.model_copy(update={"backbone": str(Path(config.backbone).resolve())})
+    return config
+
+
+def report_skipped(args: argparse.Namespace, skipped) -> None:
+    """The verb's one warning line for views skipped as unreadable (see robotio.cli.warn_skipped)."""
+    from robotio.cli import warn_skipped
+
+    warn_skipped(" ".join(["python -m vision", *([args.verb] if getattr(args, "verb", None) else [])]), skipped)

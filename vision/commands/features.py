@@ -7,7 +7,7 @@ import json
 import time
 from pathlib import Path
 
-from vision.commands._common import add_feature_options, feature_config
+from vision.commands._common import add_feature_options, feature_config, report_skipped
 
 HELP = "compute and cache the features of a dataset (default: the embedded world)"
 
@@ -28,14 +28,13 @@ def run(args: argparse.Namespace) -> int:
                          f"{args.dataset}: not a folder (a Washington RGB-D folder, e.g. rgbd-dataset/)")
     if args.instances is not None and not [i for i in args.instances.split(",") if i.strip()]:
         raise ValueError("--instances: name at least one instance, e.g. apple_1,apple_2")
-    from vision.commands.classify import report_skipped
+    features = feature_config(args)  # checked before torch loads
     from vision.config import DatasetConfig
     from vision.datasets import DEFAULT_CACHE, RGBDDataset, default_world
 
-    features = feature_config(args)
     cache = args.cache or DEFAULT_CACHE
     if args.dataset is None:
-        dataset = default_world(DatasetConfig(), features, cache=cache)
+        dataset = default_world(DatasetConfig(), features, cache=cache, strict=args.strict)
     else:
         dataset = RGBDDataset(args.dataset, DatasetConfig(), features, cache, strict=args.strict)
     chosen = [i.strip() for i in args.instances.split(",") if i.strip()] if args.instances else list(dataset.instances)
@@ -51,5 +50,5 @@ def run(args: argparse.Namespace) -> int:
                       "learn_views": len(learn), "test_views": len(test), "dim": int(learn.shape[1]),
                       "cache": str(dataset.cache_folder), "seconds": round(seconds, 1),
                       "skipped_views": len(dataset.skipped)}))
-    report_skipped(dataset.skipped)
+    report_skipped(args, dataset.skipped)
     return 0

@@ -6,6 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
+from vision.commands._checks import check_memory
 from vision.commands._common import add_wait_option, memory_lock
 
 HELP = "forget a label (the class and its lessons) or one lesson (--lesson N, as teach printed it)"
@@ -21,13 +22,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    header = check_memory(args.memory)  # the file, the label or the lesson: before torch loads
+    target = args.lesson if args.lesson is not None else args.label.strip().lower().replace(" ", "_")
+    if args.lesson is not None and args.lesson not in header.lessons:
+        raise ValueError(f"{args.memory}: no lesson {args.lesson} (lessons: {list(header.lessons)})")
+    if args.lesson is None and target not in header.labels:
+        raise ValueError(f"{args.memory}: no label {target!r} ("
+                         + (f"labels: {', '.join(header.labels)})" if header.labels else "the memory is empty)"))
     from vision.eyes import Eyes
 
-    if not (args.memory.is_file() or args.memory.is_dir()):
-        raise ValueError(f"{args.memory}: no such memory file")
     with memory_lock(args.memory, args.wait):
         eyes = Eyes.load(args.memory)
-        target = args.lesson if args.lesson is not None else args.label.strip().lower().replace(" ", "_")
         try:
             gone = eyes.forget(target)
         except KeyError as exc:

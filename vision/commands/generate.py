@@ -39,6 +39,8 @@ def run(args: argparse.Namespace) -> int:
     if args.workers < 0:
         raise ValueError("--workers must be 0 (one per CPU) or more")
     categories = tuple(c.strip() for c in args.categories.split(",") if c.strip()) if args.categories else None
+    if args.categories is not None and not categories:
+        raise ValueError("--categories: name at least one category, e.g. apple,coffee_mug")
     spec = WorldSpec(seed=args.seed, categories=categories, instances=args.instances,
                      frames=args.frames or FRAMES)
     out = args.out or DEFAULT_DATA / world_folder_name(spec)

@@ -6,14 +6,15 @@ import argparse
 import json
 from pathlib import Path
 
-from vision.commands._common import add_feature_options, add_wait_option, memory_lock
-from vision.commands.classify import (
-    add_source_arguments,
-    check_source,
-    open_eyes,
+from vision.commands._checks import MEMORY_FILE, check_memory, check_source
+from vision.commands._common import (
+    add_feature_options,
+    add_wait_option,
+    feature_config,
+    memory_lock,
     report_skipped,
-    source,
 )
+from vision.commands.classify import add_source_arguments, open_eyes, source
 
 HELP = "teach the memory an object: learn its views (image, folder or camera) under a label"
 
@@ -30,11 +31,14 @@ def run(args: argparse.Namespace) -> int:
     label = args.label.strip().lower().replace(" ", "_")
     if not label or label.startswith("-"):
         raise ValueError(f"{args.label!r} is not a label: give the object's name, e.g. coffee_mug")
-    check_source(args)
+    check_source(args)  # all before torch loads
+    feature_config(args)
+    if (args.memory / MEMORY_FILE if args.memory.is_dir() else args.memory).exists():
+        check_memory(args.memory)
     with memory_lock(args.memory, args.wait):  # load, learn and save as one step: no lesson is lost
         eyes = open_eyes(args, create=True)
         seen = eyes.see(source(args))
-        report_skipped(eyes.skipped)
+        report_skipped(args, eyes.skipped)
         lesson = eyes.learn(seen, label)
         written = eyes.save(args.memory)
     print(json.dumps({"memory": str(written), "label": label, "lesson": lesson, "views": len(seen),

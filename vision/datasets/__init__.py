@@ -44,9 +44,10 @@ DEFAULT_CACHE = _PROJECT / ".cache"
 
 def default_world(dataset: DatasetConfig | None = None, features: FeatureConfig | None = None,
                   data: str | Path | None = None, cache: str | Path | None = None,
-                  show_progress: bool | None = None) -> RGBDDataset:
-    """The embedded world as a dataset, generated under ``data`` on first use (a few minutes)."""
+                  show_progress: bool | None = None, strict: bool = False) -> RGBDDataset:
+    """The embedded world as a dataset, generated under ``data`` on first use (a few minutes);
+    ``strict``: an unreadable view fails instead of being skipped (:class:`RGBDDataset`)."""
     dataset = dataset or DatasetConfig()
     root = ensure_world(data if data is not None else DEFAULT_DATA, WorldSpec(seed=dataset.world_seed),
                         workers=dataset.world_workers or None, show_progress=show_progress)
-    return RGBDDataset(root, dataset, features, cache if cache is not None else DEFAULT_CACHE)
+    return RGBDDataset(root, dataset, features, cache if cache is not None else DEFAULT_CACHE, strict=strict)

@@ -28,7 +28,7 @@ from robotio.progress import progress
 from vision.cache import FeatureCache, FileDigests, view_key
 from vision.config import DatasetConfig, FeatureConfig
 from vision.datasets.layout import DATASET_FOLDER, SUFFIXES, parse_instance, parse_view_file
-from vision.preprocess import KINECT, Intrinsics, RGBDView, read_view
+from vision.preprocess import KINECT, ImageError, Intrinsics, RGBDView, read_view
 
 if TYPE_CHECKING:  # torch is imported only when features must be computed
     from vision.features import FeatureExtractor
@@ -91,7 +91,7 @@ class RGBDDataset:
         if (root / DATASET_FOLDER).is_dir():
             root = root / DATASET_FOLDER
         if not root.is_dir():
-            raise LayoutError(f"{root}: no such folder")
+            raise LayoutError(f"{root}: not a folder" if root.exists() else f"{root}: no such folder")
         self.root = root
         self.config = config or DatasetConfig()
         self.feature_config = features or FeatureConfig()
@@ -102,6 +102,7 @@ class RGBDDataset:
         #: and listed here as ``(path, why)`` (the real dataset has such gaps)
         self.strict = strict
         self.skipped: list[tuple[Path, str]] = []
+        self._skipped_paths: set[Path] = set()
         self._views: dict[str, tuple[ViewFiles, ...]] = {}
         self._instances = self._scan_instances()
 
@@ -236,23 +237,80 @@ class RGBDDataset:
         return [view_key(self._digests.digest(f) if f is not None else None for f in v.files()) for v in views]
 
     def view_features(self, views: Sequence[ViewFiles]) -> np.ndarray:
-        """Features (N, D) float32 of any views of this dataset, from the cache or computed."""
+        """Features (n, D) float32 of the views that read whole, in order, from the cache or
+        computed; the others are listed in :attr:`skipped` (or fail, when ``strict``)."""
+        rows, readable = self._rows(views)
+        return rows[readable]
+
+    def _rows(self, views: Sequence[ViewFiles]) -> tuple[np.ndarray, np.ndarray]:
+        """(N, D) rows of ``views`` and which of them are real: a view that cannot be read
+        (corrupt, truncated, a depth map without one valid pixel, features that are not
+        finite) keeps a row of NaNs, is never cached, and is skipped or fails (``strict``)."""
         keys = self.view_keys(views)
         cached, missing = self._cache.get(keys)
+        readable = np.ones(len(views), bool)
         if missing:
-            fresh = self.extractor.features([views[i].read(self.camera) for i in missing])
-            self._cache.put([keys[i] for i in missing], fresh)
+            read = {i: view for i in missing if (view := self._read(views[i])) is not None}
+            fresh = self._embed(views, read)
+            good = [i for i, row in fresh.items()
+                    if np.isfinite(row).all() or self._skip(views[i], f"{views[i].rgb}: its features are not finite")]
+            if good:
+                self._cache.put([keys[i] for i in good], np.stack([fresh[i] for i in good]))
+            dim = next(iter(fresh.values())).shape[0] if fresh else (cached.shape[1] if cached is not None else 0)
             if cached is None:
-                cached = np.empty((len(views), fresh.shape[1]), np.float32)
-            cached[missing] = fresh
+                cached = np.empty((len(views), dim), np.float32)
+            for i in missing:
+                cached[i] = fresh[i] if i in good else np.nan
+            readable[[i for i in missing if i not in good]] = False
         self._digests.save()
-        return cached if cached is not None else np.zeros((0, 0), np.float32)
+        return (cached if cached is not None else np.zeros((len(views), 0), np.float32)), readable
+
+    def _read(self, view: ViewFiles) -> RGBDView | None:
+        try:
+            rgbd = view.read(self.camera)
+            if rgbd.depth is not None and not (rgbd.depth > 0).any():
+                raise ImageError(f"{view.depth}: depth map has no valid pixel (all zero)")
+        except (ImageError, OSError) as exc:
+            self._skip(view, str(exc))
+            return None
+        return rgbd
+
+    def _embed(self, views: Sequence[ViewFiles], read: dict[int, RGBDView]) -> dict[int, np.ndarray]:
+        """The CNN's row for each view read; one at a time if the batch fails on one of them."""
+        if not read:
+            return {}
+        try:
+            return dict(zip(read, self.extractor.features(list(read.values())), strict=True))
+        except ImageError:
+            rows = {}
+            for i, rgbd in read.items():
+                try:
+                    rows[i] = self.extractor.features([rgbd])[0]
+                except ImageError as exc:
+                    self._skip(views[i], str(exc))
+            return rows
+
+    def _skip(self, view: ViewFiles, why: str) -> bool:
+        """Record an unreadable view (once), or fail with ``why`` when strict; always False."""
+        if self.strict:
+            raise LayoutError(why)
+        if view.rgb not in self._skipped_paths:
+            self._skipped_paths.add(view.rgb)
+            self.skipped.append((view.rgb, why))
+        return False
 
     def features(self, instance: str) -> ViewFeatures:
-        """The instance's learn and test features, e.g. (60, 1280) and (30, 1280) float32."""
+        """The instance's learn and test features, e.g. (60, 1280) and (30, 1280) float32
+        (fewer where views were skipped as unreadable)."""
         split = self.split(instance)
-        rows = self.view_features(split.learn + split.test)
-        return ViewFeatures(rows[: len(split.learn)], rows[len(split.learn):])
+        rows, readable = self._rows(split.learn + split.test)
+        n = len(split.learn)
+        learn, test = rows[:n][readable[:n]], rows[n:][readable[n:]]
+        if len(learn) == 0 or len(test) == 0:
+            raise LayoutError(f"{self.root / self.category_of(instance) / instance}: none of its "
+                              f"{'learn' if len(learn) == 0 else 'test'} views could be read "
+                              f"({len(split.learn) if len(learn) == 0 else len(split.test)} sampled)")
+        return ViewFeatures(learn, test)
 
     def compute_features(self, instances: Iterable[str] | None = None, show_progress: bool | None = None) -> int:
         """Fill the cache for ``instances`` (default: all); returns how many views were computed."""
@@ -264,8 +322,7 @@ class RGBDDataset:
             keys = self.view_keys(views)
             _, missing = self._cache.get(keys)
             if missing:
-                self.view_features(views)
-                computed += len(missing)
+                computed += int(self._rows(views)[1][missing].sum())
         self._digests.save()
         return computed
 
