@@ -1,17 +1,21 @@
 """The robot's server under load (issue 17). Prints its figures; the last line is JSON.
 
 50 WebSocket clients (``--clients``) each send 100 tutor turns (``--turns``) as fast
-as their answers come, all to the one shared robot session, on a server bound to
-127.0.0.1 (traffic to the loopback address only; bounded in count and in time,
-``--timeout``). The robot's views are cached features: real CNN features of a few
-embedded-world objects, computed once and kept in ``.cache/`` (``--synthetic``: random
-rows, no CNN). Every 25th turn of the run is ``next`` (a new object, classified
-by the LB-SOINN). Checks: no error; no lost log line (every client saw every line
-the server's log committed, in order, and the log has one tutor line per turn).
-Reports p50/p99 turn latency (send to answer) and turns/s, beside the CPU model.
-Target: p99 under 50 ms.
+as their answers come (``--think-ms``: a pause before each turn instead, drawn from an
+exponential of that mean, for a tutor's pace), all to the one shared robot session, on
+a server bound to 127.0.0.1 (traffic to the loopback address only). Bounded in count
+(at most 20000 turns) and in time (``--timeout``: the load is stopped there and the
+figures of what was done are printed, marked ``"complete": false``). The robot's views
+are cached features: real CNN features of a few embedded-world objects, computed once
+and kept in ``.cache/`` (``--synthetic``: random rows, no CNN). Every 25th turn of the run
+is ``next`` (a new object, classified by the LB-SOINN). A turn names the object its
+client last saw; one that another client's ``next`` overtook is refused (409) and said
+again about the new object, its latency counted from the first try ("retries").
+Checks: no error; no lost log line (every client saw every line the server's log
+committed, in order, and the log has one tutor line per turn). Reports p50/p99 turn
+latency (send to answer) and steps/s, beside the CPU model. Target: p99 under 50 ms.
 
-Run: .venv/bin/python benchmarks/server.py [--clients 50] [--turns 100]
+Run: .venv/bin/python benchmarks/server.py [--clients 50] [--turns 100] [--think-ms 0]
 """
 
 from __future__ import annotations
@@ -72,72 +76,100 @@ def run_server(port: int, folder: str, synthetic: bool, ready) -> None:
     rows, categories = cached_features(OBJECTS, synthetic)
     world = FeatureWorld(rows, categories, tag="bench-features")
     order = [OBJECTS[i % len(OBJECTS)] for i in range(len(OBJECTS))]
-    tour = open_tour(Config(), folder, objects=order * 40, world=world, eyes=Eyes(seed=0))
-    hub = Hub(tour)
+    config = Config()  # the shipped settings: server.lessons_behind, checkpoint_idle_s
+    tour = open_tour(config, folder, objects=order * 40, world=world, eyes=Eyes(seed=0),
+                     lessons_behind=config.server.lessons_behind)
+    hub = Hub(tour, checkpoint_idle_s=config.server.checkpoint_idle_s)
     limits = Limits(rate=1000.0, burst=2000, ws_rate=200.0, ws_burst=400)
     ready.set()
     uvicorn.run(create_app(hub, limits=limits), host="127.0.0.1", port=port, log_level="error",
                 ws_per_message_deflate=False)
 
 
-async def client(index: int, port: int, turns: int, every_next: int, counter: list, results: dict) -> None:
+async def client(index: int, port: int, turns: int, every_next: int, think_ms: float, shared: dict,
+                 record: dict) -> None:
+    """One tutor: ``turns`` steps, each answered before the next; what it saw goes into ``record`` as it goes."""
     import websockets
 
-    latencies: list[float] = []
-    nexts: list[float] = []
-    errors: list[str] = []
-    seq = None
-    lines = 0
-    gaps = 0
+    rng = np.random.default_rng(index)
     async with websockets.connect(f"ws://127.0.0.1:{port}/v1/ws", max_size=None, compression=None) as ws:
         hello = json.loads(await ws.recv())
-        seq = hello["state"]["seq"]
-        for t in range(turns):
-            n = counter[0]
-            counter[0] += 1
-            is_next = n % every_next == every_next - 1
-            obj = hello["state"]["object"]["id"].rsplit("_", 1)[0].replace("_", " ") if hello["state"]["object"] \
-                else "apple"
-            message = {"type": "next", "id": t} if is_next else \
-                {"type": "turn", "id": t, "text": TURNS[(index + t) % len(TURNS)].format("a " + obj)}
-            started = time.perf_counter()
+        record["seq"] = hello["state"]["seq"]
+        view = {"state": hello["state"]}
+
+        def seen(msg: dict) -> None:
+            if msg["since"] != record["seq"]:
+                record["gaps"] += 1
+            record["seq"] = msg["seq"]
+            record["lines"] += len(msg["lines"])
+            view["state"] = msg["state"]
+
+        async def answer(message: dict) -> dict:
             await ws.send(json.dumps(message))
             while True:
                 msg = json.loads(await ws.recv())
                 if msg["type"] == "log":
-                    if msg["since"] != seq:
-                        gaps += 1
-                    seq = msg["seq"]
-                    lines += len(msg["lines"])
-                    hello["state"] = msg["state"]
-                    continue
-                if msg.get("id") == t:
-                    break
-            (nexts if is_next else latencies).append(time.perf_counter() - started)
-            if msg["type"] == "error":
-                errors.append(f"{msg['status']} {msg['detail']}")
-        # read what is still in flight for a moment: the pushes of others' last turns
-        try:
+                    seen(msg)
+                elif msg.get("id") == message["id"]:
+                    return msg
+
+        for t in range(turns):
+            if think_ms > 0:
+                await asyncio.sleep(rng.exponential(think_ms / 1000.0))
+            n = shared["counter"]
+            shared["counter"] += 1
+            is_next = n % every_next == every_next - 1
+            started = time.perf_counter()
+            tries = 0
             while True:
-                msg = json.loads(await asyncio.wait_for(ws.recv(), timeout=1.0))
-                if msg["type"] == "log":
-                    if msg["since"] != seq:
-                        gaps += 1
-                    seq = msg["seq"]
-                    lines += len(msg["lines"])
-        except TimeoutError:
-            pass
-    results[index] = {"latencies": latencies, "nexts": nexts, "errors": errors, "seq": seq, "lines": lines,
-                      "gaps": gaps}
+                tries += 1
+                current = view["state"]["object"]
+                name = current["id"] if current else None
+                said = current["id"].rsplit("_", 1)[0].replace("_", " ") if current else "apple"
+                message = {"type": "next", "id": t, "object": name} if is_next else \
+                    {"type": "turn", "id": t, "object": name, "text": TURNS[(index + t) % len(TURNS)].format("a " + said)}
+                msg = await answer(message)
+                if msg["type"] == "error" and msg.get("error") == "object changed":
+                    if is_next:  # another client's next already moved the robot on: done
+                        msg = {"type": "reply", "seq": view["state"]["seq"]}
+                        break
+                    record["retries"] += 1  # the push that moved the robot on came before this answer
+                    continue
+                break
+            (record["nexts"] if is_next else record["latencies"]).append(time.perf_counter() - started)
+            if not is_next and tries == 1:
+                record["at_once"].append(record["latencies"][-1])
+            if msg["type"] == "error":
+                record["errors"].append(f"{msg['status']} {msg['detail']}")
+            else:
+                shared["final"] = max(shared["final"], msg["seq"])
+        record["done"] = True
+        # every client stays until the last turn of all is answered, then reads up to the log's final mark
+        shared["finished"] += 1
+        if shared["finished"] == shared["clients"]:
+            shared["all_done"].set()
+        await shared["all_done"].wait()
+        while record["seq"] < shared["final"]:
+            seen(json.loads(await asyncio.wait_for(ws.recv(), timeout=10.0)))
 
 
-async def load(port: int, clients: int, turns: int, every_next: int, timeout: float) -> tuple[dict, float]:
-    results: dict = {}
-    counter = [0]
+async def load(port: int, clients: int, turns: int, every_next: int, think_ms: float, timeout: float
+               ) -> tuple[dict, float, bool]:
+    """The clients' records (partial ones too), the wall time and whether the time bound stopped it."""
+    shared = {"counter": 0, "final": 0, "finished": 0, "clients": clients, "all_done": asyncio.Event()}
+    records = {i: {"latencies": [], "at_once": [], "nexts": [], "errors": [], "seq": None, "lines": 0, "gaps": 0,
+                   "retries": 0, "done": False} for i in range(clients)}
     started = time.perf_counter()
-    await asyncio.wait_for(asyncio.gather(*(client(i, port, turns, every_next, counter, results)
-                                            for i in range(clients))), timeout)
-    return results, time.perf_counter() - started
+    tasks = [asyncio.create_task(client(i, port, turns, every_next, think_ms, shared, records[i]))
+             for i in range(clients)]
+    done, pending = await asyncio.wait(tasks, timeout=timeout)
+    for task in pending:
+        task.cancel()
+    await asyncio.gather(*pending, return_exceptions=True)
+    for i, task in enumerate(tasks):
+        if task in done and task.exception() is not None:
+            records[i]["errors"].append(f"client failed: {type(task.exception()).__name__}: {task.exception()}")
+    return records, time.perf_counter() - started, bool(pending)
 
 
 def free_port() -> int:
@@ -146,16 +178,23 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def _ms(values, q):
+    return round(float(np.percentile(values, q)), 2) if len(values) else None
+
+
 def main() -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--clients", type=int, default=50)
     parser.add_argument("--turns", type=int, default=100)
     parser.add_argument("--next-every", type=int, default=25)
-    parser.add_argument("--timeout", type=float, default=300.0, help="the whole load's limit (s)")
+    parser.add_argument("--think-ms", type=float, default=0.0, help="mean pause before each turn (0: none)")
+    parser.add_argument("--timeout", type=float, default=300.0, help="the load's limit (s): partial figures then")
     parser.add_argument("--synthetic", action="store_true", help="random feature rows instead of CNN features")
     args = parser.parse_args()
     if args.clients * args.turns > 20000:
         parser.error("at most 20000 turns in all")
+    if args.clients < 1 or args.turns < 1 or args.next_every < 2 or args.timeout <= 0 or args.think_ms < 0:
+        parser.error("--clients and --turns at least 1, --next-every at least 2, --timeout above 0")
     import httpx
 
     cached_features(OBJECTS, args.synthetic)  # the CNN runs here, once, not under load
@@ -165,44 +204,68 @@ def main() -> dict:
     ready = ctx.Event()
     server = ctx.Process(target=run_server, args=(port, folder, args.synthetic, ready), daemon=True)
     server.start()
+    log = {"lines": [], "seq": None}
     try:
-        ready.wait(120)
+        if not ready.wait(120):
+            raise SystemExit("the server did not start within 120 s")
         for _ in range(200):
             try:
                 start = httpx.get(f"http://127.0.0.1:{port}/v1/state", timeout=2).json()
                 break
             except httpx.HTTPError:
                 time.sleep(0.1)
-        results, wall = asyncio.run(load(port, args.clients, args.turns, args.next_every, args.timeout))
-        log = httpx.get(f"http://127.0.0.1:{port}/v1/log", params={"since": start["seq"]}, timeout=30).json()
+        # warm-up, not timed: the first lesson and classification compile the memory's kernels
+        warm = time.perf_counter()
+        first = start["object"]["id"]
+        httpx.post(f"http://127.0.0.1:{port}/v1/turn", json={"text": "this is a " + first.rsplit("_", 1)[0]},
+                   timeout=60)
+        start = httpx.post(f"http://127.0.0.1:{port}/v1/next", json={}, timeout=60).json()["state"]
+        print(f"warm-up (a lesson and a classification, not timed): {time.perf_counter() - warm:.2f} s")
+        records, wall, stopped = asyncio.run(load(port, args.clients, args.turns, args.next_every, args.think_ms,
+                                                  args.timeout))
+        try:
+            log = httpx.get(f"http://127.0.0.1:{port}/v1/log", params={"since": start["seq"]}, timeout=30).json()
+        except httpx.HTTPError as exc:
+            print(f"could not read the log back: {exc}")
     finally:
         server.terminate()
         server.join(10)
-    lat = np.array([x for r in results.values() for x in r["latencies"]]) * 1000
-    nxt = np.array([x for r in results.values() for x in r["nexts"]]) * 1000
-    errors = [e for r in results.values() for e in r["errors"]]
+    return report(args, records, wall, stopped, log)
+
+
+def report(args, records: dict, wall: float, stopped: bool, log: dict) -> dict:
+    lat = np.array([x for r in records.values() for x in r["latencies"]]) * 1000
+    nxt = np.array([x for r in records.values() for x in r["nexts"]]) * 1000
+    once = np.array([x for r in records.values() for x in r["at_once"]]) * 1000
+    errors = [e for r in records.values() for e in r["errors"]]
     tutor_lines = sum(1 for line in log["lines"] if line.get("speaker") == "T")
-    expected_tutor = len(lat)
-    lost = [i for i, r in results.items() if r["seq"] != log["seq"] or r["gaps"] or r["lines"] != len(log["lines"])]
+    complete = not stopped and all(r["done"] for r in records.values())
+    # a client missed a line: a gap in its marks, or it did not reach the log's final mark with every line
+    missed = [i for i, r in records.items() if r["gaps"] or r["seq"] != log["seq"] or r["lines"] != len(log["lines"])]
     figures = {
-        "cpu": cpu_model(), "clients": args.clients, "turns_per_client": args.turns,
-        "turns": int(len(lat)), "nexts": int(len(nxt)), "wall_s": round(wall, 2),
-        "turns_per_s": round((len(lat) + len(nxt)) / wall, 1),
-        "turn_p50_ms": round(float(np.percentile(lat, 50)), 2), "turn_p99_ms": round(float(np.percentile(lat, 99)), 2),
-        "turn_max_ms": round(float(lat.max()), 2),
-        "next_p50_ms": round(float(np.percentile(nxt, 50)), 2) if len(nxt) else None,
-        "next_p99_ms": round(float(np.percentile(nxt, 99)), 2) if len(nxt) else None,
-        "errors": len(errors), "log_lines": len(log["lines"]), "tutor_lines": tutor_lines,
-        "lost_lines": int(expected_tutor - tutor_lines) + len(lost), "features": "synthetic" if args.synthetic else "cnn",
-        "target_p99_ms": 50.0,
+        "cpu": cpu_model(), "complete": complete, "clients": args.clients, "turns_per_client": args.turns,
+        "think_ms": args.think_ms, "turns": int(len(lat)), "nexts": int(len(nxt)), "wall_s": round(wall, 2),
+        "steps_per_s": round((len(lat) + len(nxt)) / wall, 1) if wall else None,
+        "turn_p50_ms": _ms(lat, 50), "turn_p99_ms": _ms(lat, 99), "turn_max_ms": round(float(lat.max()), 2)
+        if len(lat) else None, "next_p50_ms": _ms(nxt, 50), "next_p99_ms": _ms(nxt, 99),
+        "taken_at_once_p50_ms": _ms(once, 50), "taken_at_once_p99_ms": _ms(once, 99),
+        "retries": sum(r["retries"] for r in records.values()), "errors": len(errors),
+        "log_lines": len(log["lines"]), "tutor_lines": tutor_lines,
+        "lost_lines": max(0, int(len(lat)) - tutor_lines), "clients_missing_lines": len(missed),
+        "features": "synthetic" if args.synthetic else "cnn", "target_p99_ms": 50.0,
     }
     print(f"CPU: {figures['cpu']}")
-    print(f"{args.clients} WebSocket clients x {args.turns} turns on one shared session (127.0.0.1): "
-          f"{figures['turns']} turns + {figures['nexts']} next in {wall:.1f} s ({figures['turns_per_s']} steps/s)")
+    if not complete:
+        print(f"STOPPED at the {args.timeout:g} s bound: the figures below are of the steps done by then")
+    pace = f", {args.think_ms:g} ms mean pause before each turn" if args.think_ms else ", no pause between turns"
+    print(f"{args.clients} WebSocket clients x {args.turns} turns on one shared session (127.0.0.1{pace}): "
+          f"{figures['turns']} turns + {figures['nexts']} next in {wall:.1f} s ({figures['steps_per_s']} steps/s)")
     print(f"turn latency p50 {figures['turn_p50_ms']} ms, p99 {figures['turn_p99_ms']} ms (target < 50), "
-          f"max {figures['turn_max_ms']} ms; next p50 {figures['next_p50_ms']} ms, p99 {figures['next_p99_ms']} ms")
+          f"max {figures['turn_max_ms']} ms; next p50 {figures['next_p50_ms']} ms, p99 {figures['next_p99_ms']} ms; "
+          f"{figures['retries']} turns said again after another client's next (turns taken at once: "
+          f"p50 {figures['taken_at_once_p50_ms']} ms, p99 {figures['taken_at_once_p99_ms']} ms)")
     print(f"errors {len(errors)}{': ' + errors[0] if errors else ''}; log lines {len(log['lines'])}, "
-          f"tutor lines {tutor_lines} for {expected_tutor} turns; clients that missed a line: {len(lost)}")
+          f"tutor lines {tutor_lines} for {figures['turns']} turns; clients that missed a line: {len(missed)}")
     print(json.dumps(figures))
     return figures
 

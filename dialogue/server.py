@@ -23,7 +23,8 @@ under ``/v1``; its OpenAPI schema is at ``/openapi.json`` (``/docs`` shows it):
 
 One session, one worker. Every step that touches the session (a turn, the next
 object, a read of its log) runs on the hub's single worker thread, in arrival
-order, so turns are serialised and each is saved (:class:`~dialogue.session.RobotSession`)
+order (the steps queued together run as one batch, with one commit; a batch's
+``next`` requests come after its turns), so turns are serialised and each is saved (:class:`~dialogue.session.RobotSession`)
 before its answer leaves; what the log gained is pushed to the WebSocket clients in
 commit order, each line tagged with the log mark after it (``seq``), so a client
 that reconnects with ``?since=<seq>`` gets exactly the lines it missed, across
@@ -549,6 +550,10 @@ class Hub:
             self._batch(jobs)
 
     def _batch(self, jobs: list) -> None:
+        # The batch's requests were all sent before any of them was answered: the robot hears
+        # every turn among them before it moves on to the next object (a WebSocket client has
+        # one request in flight at a time, so no client's own order changes).
+        jobs.sort(key=lambda job: job[0] == self._next)
         outcomes = []
         message = None
         try:
