@@ -5,6 +5,13 @@ kills it with SIGKILL after a random delay, then loads the store: it must load, 
 exactly one state that was committed (never a mixture), and the next writer must clean
 up what the killed one left. The default run samples a few kills per writer; the slow
 variant (``-m slow``) makes 25 per writer. Each prints "N kills, 0 corrupt".
+
+The checkpoint is also killed the way a user's run dies: the real ``python -m dialogue
+train`` in its own process, SIGKILLed at start-up, inside the checkpoint's atomic write,
+between the checkpoint and the exports, inside an export and mid-episode, each run
+resuming the last one's checkpoint; every checkpoint left is one committed state (its
+curve the uninterrupted run's first episodes), and the last ``--resume`` ends on exactly
+the uninterrupted run's tables (slow: each process loads torch, 3-5 s).
 """
 
 from __future__ import annotations
@@ -12,6 +19,8 @@ from __future__ import annotations
 import json
 import os
 import signal
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -62,6 +71,9 @@ def _memory(folder):
     path = folder / "eyes.npz"
     rng = np.random.default_rng(0)
     rows = {label: (rng.normal(size=(6, 8)) + 5 * i).astype(np.float32) for i, label in enumerate("abcdef")}
+    # LB-SOINN's compiled kernels load on first use (about 1.5 s): load them here, once, so
+    # each forked writer starts saving at once instead of being killed while loading them
+    Eyes().learn(Features(rows["a"]), "a")
 
     def work():
         eyes = Eyes.load(path) if path.exists() else Eyes()
@@ -152,7 +164,7 @@ def _world(folder):
     return work, check
 
 
-WRITERS = {"checkpoint": (_checkpoint, 0.01, 0.15), "memory": (_memory, 0.2, 1.2),
+WRITERS = {"checkpoint": (_checkpoint, 0.01, 0.15), "memory": (_memory, 0.05, 0.4),
            "feature cache": (_cache, 0.01, 0.15), "session": (_session, 0.05, 0.4),
            "world": (_world, 0.05, 0.5)}
 
@@ -193,3 +205,150 @@ def test_sigkill_sweep_never_corrupts(tmp_path, name, capsys):
     with capsys.disabled():
         print(f"\n{name}: 25 kills, {corrupt} corrupt")
     assert corrupt == 0
+
+
+# --- the whole train process: SIGKILL at chosen points, then --resume ---------------------------
+
+TRAIN_CONFIG = """\
+protocol: {{train_classes: 3, train_instances: 6, train_bin_size: 4, test_classes: 3, test_instances: 6,
+           test_bin_size: 3, folds: 1, repeats: 2}}
+dataset: {{images_per_object: 8}}
+features: {{image_size: 32, threads: 1, batch_size: 16}}
+paths: {{cache: {cache}}}
+"""
+TRAIN_EPISODES = 40
+#: Where a run is killed: at start-up, inside the checkpoint's atomic write, between the
+#: checkpoint and the exports, inside an export's write, in the middle of an episode.
+KILL_POINTS = ("start-up", "checkpoint write", "after checkpoint", "export write", "mid-episode")
+
+
+@pytest.fixture(scope="module")
+def train_world(tmp_path_factory):
+    """A world of 3 categories x 2 instances (9 views each) and a config that trains on it in
+    about 0.1 s per episode; the reference run, uninterrupted, is made once."""
+    from vision.datasets.synthetic import WorldSpec, generate_world
+
+    root = tmp_path_factory.mktemp("train")
+    generate_world(root / "world", WorldSpec(seed=0, categories=("apple", "banana", "lime"), instances=2, frames=3),
+                   workers=1)
+    (root / "config.yaml").write_text(TRAIN_CONFIG.format(cache=root / "cache"))
+    reference = root / "reference"
+    done = subprocess.run(_train_command(root, reference), capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    return root
+
+
+def _train_command(root, out, resume=False):
+    return [sys.executable, "-m", "dialogue", "--config", str(root / "config.yaml"), "train",
+            "--dataset", str(root / "world"), "--episodes", str(TRAIN_EPISODES), "--seed", "3",
+            "--checkpoint-every", "1", "--no-progress", "--out", str(out), *(["--resume"] if resume else [])]
+
+
+def _inode(path):
+    try:
+        return os.stat(path).st_ino
+    except FileNotFoundError:
+        return None
+
+
+def _temporary(out, name):
+    return any(n.startswith(f".{name}.") and n.endswith(".tmp") for n in os.listdir(out)) if out.is_dir() else False
+
+
+def _kill_train_at(command, out, point, rng) -> bool:
+    """Run ``command`` and SIGKILL it at ``point``; False if it ended before getting there."""
+    proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    start, first = time.monotonic(), _inode(out / "checkpoint.json")
+    delay = float(rng.uniform(0.3, 2.5))  # start-up: importing, reading the cached features
+    trained = False  # this process has written a checkpoint
+    try:
+        while proc.poll() is None:
+            if time.monotonic() - start > 300:
+                raise AssertionError(f"train did not reach {point} in 300 s")
+            trained = trained or _inode(out / "checkpoint.json") != first
+            hit = {
+                "start-up": time.monotonic() - start > delay,
+                "checkpoint write": _temporary(out, "checkpoint.json"),
+                "after checkpoint": trained,
+                "export write": trained and any(_temporary(out, n) for n in ("dialogue.json", "training.csv")),
+                "mid-episode": trained,
+            }[point]
+            if hit:
+                if point == "mid-episode":
+                    time.sleep(float(rng.uniform(0.0, 0.08)))
+                proc.send_signal(signal.SIGKILL)
+                proc.wait()
+                return True
+            time.sleep(0.0003)
+        return False
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+
+
+def _run_state(out):
+    """(checkpoint document or None, training.csv lines or None): both must read whole."""
+    from dialogue.commands.train import CHECKPOINT_FORMAT
+
+    doc = read_versioned_json(out / "checkpoint.json", CHECKPOINT_FORMAT, {1}) if (out / "checkpoint.json").exists() \
+        else None
+    for name in ("dialogue.json", "threshold.json"):
+        if (out / name).exists():
+            json.loads((out / name).read_text())
+    csv = (out / "training.csv").read_text().splitlines() if (out / "training.csv").exists() else None
+    return doc, csv
+
+
+def _tables(folder):
+    return {name: {k: v for k, v in json.loads((folder / name).read_text()).items() if k != "trained"}
+            for name in ("dialogue.json", "threshold.json")} | {"csv": (folder / "training.csv").read_text()}
+
+
+def _train_kills(root, out, points, seed) -> tuple[int, int, int]:
+    """Kill a train run at each of ``points`` in turn (each run resuming the last one's
+    checkpoint), then let a last --resume finish; (kills made, of them inside an atomic
+    write (its temporary file left behind), corrupt states seen)."""
+    reference, reference_csv = _run_state(root / "reference")
+    curve = reference["state"]["curve"]
+    rng = np.random.default_rng(seed)
+    kills = in_write = corrupt = done_before = 0
+    for point in points:
+        resume = (out / "checkpoint.json").exists()
+        left = {n for n in os.listdir(out) if n.endswith(".tmp")} if out.is_dir() else set()
+        if not _kill_train_at(_train_command(root, out, resume), out, point, rng):
+            break  # it finished first: nothing left to kill
+        kills += 1
+        in_write += bool({n for n in os.listdir(out) if n.endswith(".tmp")} - left)
+        try:
+            doc, csv = _run_state(out)
+        except (FormatError, ValueError, OSError) as exc:
+            print(f"train, killed at {point}: {exc}")
+            corrupt += 1
+            continue
+        done = 0 if doc is None else doc["episodes"]
+        # one committed state: the tables' episode count, its curve and the uninterrupted run's
+        # first episodes agree; nothing committed is lost; the exports are whole (maybe one behind)
+        ok = done >= done_before and (doc is None or (doc["state"]["episodes"] == done
+                                                       and doc["state"]["curve"] == curve[:done]))
+        ok = ok and (csv is None or (csv == reference_csv[:len(csv)] and len(csv) - 1 <= done))
+        if not ok:
+            print(f"train, killed at {point}: checkpoint of {done} episodes does not match the uninterrupted run")
+        corrupt += not ok
+        done_before = done
+    finish = subprocess.run(_train_command(root, out, (out / "checkpoint.json").exists()),
+                            capture_output=True, text=True, timeout=300)
+    assert finish.returncode == 0, finish.stderr
+    assert _tables(out) == _tables(root / "reference"), "killed and resumed differs from the uninterrupted run"
+    assert _run_state(out)[0]["state"] == reference["state"]
+    assert not [n for n in os.listdir(out) if n.endswith(".tmp")], "leftovers of the killed runs remain"
+    return kills, in_write, corrupt
+
+
+@pytest.mark.slow
+def test_train_process_killed_at_every_point_resumes_to_the_uninterrupted_result(train_world, tmp_path, capsys):
+    points = [p for p in KILL_POINTS for _ in range(2)]
+    kills, in_write, corrupt = _train_kills(train_world, tmp_path / "run", points, seed=4)
+    with capsys.disabled():
+        print(f"\ntrain process: {kills} kills ({in_write} inside an atomic write), {corrupt} corrupt")
+    assert kills == len(points) and corrupt == 0 and in_write > 0
