@@ -90,6 +90,13 @@ BAD = [
     ("dialogue", ["serve", "--objects", "nosuch_1"], "no nosuch_1 in the embedded world"),
     ("dialogue", ["serve", "--session", "{tmp}/notes.txt"], "not a folder"),
     ("dialogue", ["stats", "--corpora", "{tmp}/nosuch"], "file not found"),
+    ("dialogue", ["validate", "--grammars", "{tmp}/nosuch"], "--grammars"),
+    ("dialogue", ["validate", "--templates", "{tmp}/notes.txt"], "not a folder"),
+    ("dialogue", ["validate", "--corpora", "{tmp}/nosuch"], "no such file or folder"),
+    ("dialogue", ["train-dialogue", "--dialogues", "0", "--out", "{tmp}/q.json"], "--dialogues"),
+    ("dialogue", ["train-dialogue", "--wer", "2", "--out", "{tmp}/q.json"], "must lie in [0, 1]"),
+    ("dialogue", ["train-dialogue", "--out", "{tmp}/user"], "must be a file"),
+    ("dialogue", ["train-dialogue", "--out", "{tmp}/notes.txt"], "--force replaces it"),
     ("dialogue", ["transcribe"], "give one or more WAV files"),
     ("dialogue", ["transcribe", "{tmp}/nosuch.wav"], "no such file"),
     ("dialogue", ["transcribe", "{tmp}/fake.wav"], "not a PCM WAV file"),
@@ -98,10 +105,6 @@ BAD = [
     ("chat", ["--world", "{tmp}/nosuch"], "nosuch"),
     ("chat", ["--world", "{tmp}/notes.txt"], "not a folder"),
 ]
-#: Verbs the table does not reach yet, each with the reason (the owner's file to change).
-NOT_YET = {
-    ("dialogue", "validate"): "a missing --grammars folder is reported as a problem (exit 1), not refused",
-}
 
 
 def _make_scratch(tmp: Path) -> Path:
@@ -185,7 +188,7 @@ def test_every_verb_of_both_programs_has_rows():
 
     covered = {(p, _verb(p, a)) for p, a, _ in BAD if p != "chat"}
     verbs = {(p, v) for p in ("vision", "dialogue") for v in discover_verbs(f"{p}.commands")}
-    missing = sorted(verbs - covered - set(NOT_YET))
+    missing = sorted(verbs - covered)
     assert not missing, f"verbs without a row of bad arguments in tests/test_bad_arguments.py BAD: {missing}"
 
 

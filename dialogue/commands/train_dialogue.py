@@ -23,12 +23,14 @@ HELP = "train the dialogue policy alone with SARSA against the coherent simulate
 
 def parse_rates(text: str) -> tuple[float, ...]:
     """``"0,0.1,0.2"`` -> ``(0.0, 0.1, 0.2)``; each a word error rate in [0, 1]."""
+    # ArgumentTypeError: argparse shows these words (a ValueError becomes "invalid parse_rates value")
     try:
         rates = tuple(float(x) for x in text.split(",") if x.strip())
     except ValueError:
-        raise ValueError(f"--wer takes word error rates separated by commas, e.g. 0,0.1,0.2; got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"word error rates separated by commas, e.g. 0,0.1,0.2; got {text!r}") \
+            from None
     if not rates or any(not 0.0 <= r <= 1.0 for r in rates):
-        raise ValueError(f"--wer: every word error rate must lie in [0, 1], got {text!r}")
+        raise argparse.ArgumentTypeError(f"every word error rate must lie in [0, 1], got {text!r}")
     return rates
 
 
@@ -59,10 +61,10 @@ def run(args: argparse.Namespace, config) -> int:
     if args.dialogues < 1:
         raise ValueError("--dialogues must be at least 1")
     out = Path(args.out) if args.out else config.paths.resolve("policies") / "dialogue.json"
-    if out.exists() and not args.force:
-        raise ValueError(f"{out} exists; --force replaces it")
     if out.is_dir() or not out.parent.is_dir():
         raise ValueError(f"--out must be a file in an existing folder, got {out}")
+    if out.exists() and not args.force:
+        raise ValueError(f"{out} exists; --force replaces it")
     if args.learning_rate_decay is not None:
         if args.learning_rate_decay < 0:
             raise ValueError("--learning-rate-decay must be at least 0")

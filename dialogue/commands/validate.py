@@ -9,7 +9,8 @@ its act; a corpus utterance the NLU does not parse to its annotated acts
 (read with the acts of the two turns before it as context, as in a live dialogue);
 the simulated tutor's coherence table (``corpora/coherence/tutor.yml``, issue 18) and
 every corpus tutor turn that breaks it.
-Exit status 0 when all is clean, 1 when there are problems.
+Exit status 0 when all is clean, 1 when there are problems, 2 when a folder named
+on the command line is not there.
 
 The summary also reports each intent ``family`` of the grammar (issue 14): how
 many patterns it has and how many corpus turns were understood through it, so a
@@ -40,6 +41,13 @@ def run(args: argparse.Namespace, config) -> int:
     grammars = Path(args.grammars) if args.grammars else config.paths.resolve("grammars")
     templates = Path(args.templates) if args.templates else config.paths.resolve("templates")
     corpora = Path(args.corpora) if args.corpora else config.paths.resolve("corpora")
+    for flag, path, folder in (("--grammars", grammars, True), ("--templates", templates, True),
+                               ("--corpora", corpora, False)):
+        # a path that is not there is a wrong argument (exit 2), not a problem of the files (exit 1)
+        if not path.exists():
+            raise ValueError(f"{flag} {path}: no such {'folder' if folder else 'file or folder'}")
+        if folder and not path.is_dir():
+            raise ValueError(f"{flag} {path}: not a folder")
     report = validate_all(grammars, templates, corpora)
     for path, line, message in report.problems:
         shown = _relative(path)
