@@ -109,3 +109,23 @@ def test_forget_a_lesson_then_a_label(taught, tmp_path, capsys):
     assert code == 2 and "no lesson 1" in error
     code, gone = forget("lime")
     assert code == 0 and gone["lessons"] == [0] and gone["classes"] == []
+
+
+def test_features_skip_an_unreadable_view_with_one_warning_or_fail_when_strict(world, tmp_path, capfd):
+    """In process (the error comes before the CNN; the skip runs a small one)."""
+    from vision.__main__ import main
+    from vision.datasets import RGBDDataset
+
+    root = tmp_path / "copy"
+    shutil.copytree(world, root)
+    view = RGBDDataset(root).split("lime_1").learn[0].rgb
+    view.write_bytes(view.read_bytes()[:300])  # truncated, as a copy cut short leaves it
+    command = ["features", str(root), "--cache", str(tmp_path / "cache"), "--image-size", "64"]
+    assert main([*command, "--strict"]) == 2
+    err = capfd.readouterr().err.splitlines()
+    assert len(err) == 1 and "error" in err[0] and f"{view.name}: not a readable image" in err[0]
+    assert main(command) == 0
+    out, err = capfd.readouterr()
+    summary = json.loads(out)
+    assert summary["skipped_views"] == 1 and summary["computed_views"] == 2 * (3 + 2) - 1
+    assert err.splitlines() == [err.strip()] and "warning: skipped 1 unreadable view(s)" in err and view.name in err

@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from robotio.cli import quiet_stderr
 from robotio.progress import progress
 from vision.cache import FeatureCache, FileDigests, view_key
 from vision.config import DatasetConfig, FeatureConfig
@@ -267,7 +268,8 @@ class RGBDDataset:
 
     def _read(self, view: ViewFiles) -> RGBDView | None:
         try:
-            rgbd = view.read(self.camera)
+            with quiet_stderr():  # libpng's own "error:" line for a truncated file: the warning says it
+                rgbd = view.read(self.camera)
             if rgbd.depth is not None and not (rgbd.depth > 0).any():
                 raise ImageError(f"{view.depth}: depth map has no valid pixel (all zero)")
         except (ImageError, OSError) as exc:
