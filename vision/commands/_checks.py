@@ -32,10 +32,6 @@ MEMORY_FILE = "eyes.npz"
 EYES_FORMAT, EYES_VERSION = "robot-tutor.eyes", 1
 SOINN_FORMAT = "lbsoinn"
 
-_FLAGS = {"backbone": "--backbone", "image_size": "--image-size", "batch_size": "--batch-size",
-          "threads": "--threads", "precision": "--precision"}
-
-
 @dataclass(frozen=True)
 class MemoryHeader:
     """What a memory file says of itself: its labels and its lessons' ids."""
@@ -74,15 +70,17 @@ def check_memory(memory: Path) -> MemoryHeader:
 
 
 def check_feature_options(args: argparse.Namespace) -> FeatureConfig:
-    """The CNN options as a :class:`FeatureConfig`; a bad one is named by its flag."""
+    """The CNN options as a :class:`FeatureConfig`; a bad one is named by its flag. Every
+    option named as a field (``--image-size`` is ``image_size``) is taken, so a new one needs
+    no change here."""
+    given = {name: getattr(args, name) for name in FeatureConfig.model_fields if hasattr(args, name)}
     try:
-        config = FeatureConfig(backbone=args.backbone, image_size=args.image_size, batch_size=args.batch_size,
-                               threads=args.threads, precision=args.precision)
+        config = FeatureConfig(**given)
     except ValidationError as exc:
         error = exc.errors()[0]
         field = str(error["loc"][0]) if error["loc"] else ""
-        flag = _FLAGS.get(field, field)
-        raise ValueError(f"{flag} {getattr(args, field, '')}: {error['msg'][0].lower()}{error['msg'][1:]}") from None
+        flag = "--" + field.replace("_", "-") if field in given else "the feature settings"
+        raise ValueError(f"{flag} {given.get(field, '')}: {error['msg'][0].lower()}{error['msg'][1:]}") from None
     if config.backbone != FeatureConfig().backbone:
         backbone = Path(config.backbone)
         if not backbone.is_file():
