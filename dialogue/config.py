@@ -130,7 +130,7 @@ class ProtocolConfig(StrictModel):
 class AsrConfig(StrictModel):
     """Speech input: the n-best lists of a recogniser (the tablet's, or the offline one of dialogue/asr.py)."""
 
-    min_confidence: float = Field(0.3, ge=0, le=1, description=(
+    min_confidence: float = Field(0.05, ge=0, le=1, description=(
         "an n-best understanding less confident than this is not understood (it teaches nothing; "
         "the learner answers as to words it could not parse); 0 accepts any"))
 

@@ -234,7 +234,7 @@ def load_manager(config: Config = DEFAULT_CONFIG, policy_path: str | Path | None
 
         # one NLU and the configured corpus for both (load_nlg would otherwise load the
         # default grammars and corpus a second time)
-        nlu = load_nlu(config.paths.resolve("grammars"))
+        nlu = load_nlu(config.paths.resolve("grammars"), min_confidence=config.asr.min_confidence)
         corpus = load_corpus(config.paths.resolve("corpora"), nlu.attributes)
         nlg = load_nlg(config.paths.resolve("templates"), corpus, speaker="learner", nlu=nlu)
     return DialogueManager(policy, config, nlu, nlg)

@@ -232,3 +232,14 @@ def test_lessons_wait_for_an_idle_moment_to_reach_the_memory_file(made, tmp_path
     hub.close()  # and a restart learns nothing twice, loses nothing
     hub2, c2 = made(folder=folder, lessons_behind=8)
     assert c2.get("/v1/state").json()["labels"] == ["apple", "lime", "coffee_mug"]
+
+
+def test_a_label_heard_with_little_confidence_does_not_teach(made):
+    hub, c = made()
+    r = c.post("/v1/turn", json={"hypotheses": [{"transcript": "um", "confidence": 0.9},
+                                                {"transcript": "this is a lime", "confidence": 0.03}]}).json()
+    assert r["understood"]["acts"] == [] and r["understood"]["confidence"] == 0.03  # asr.min_confidence 0.05
+    assert r["state"]["labels"] == [] and not r["state"]["object"]["finished"]
+    r = c.post("/v1/turn", json={"hypotheses": [{"transcript": "this is an apple", "confidence": 0.6}]}).json()
+    assert r["understood"]["acts"] == [{"act": "inform", "slots": {"obj": "apple"}}]
+    assert r["state"]["object"]["finished"]

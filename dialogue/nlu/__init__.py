@@ -10,7 +10,9 @@ vocabularies with synonyms and fuzzy matching; no rule lives in Python.
   unknown word answer a question ("kettle" after "what is this?").
   Unparseable input gives ``()``. Output is deterministic.
 * ``NLU.parse_nbest([(text, confidence or None), ...], context)`` ->
-  :class:`Interpretation` with ``.acts`` and ``.confidence``.
+  :class:`Interpretation` with ``.acts`` and ``.confidence``; an understanding less
+  confident than ``NLU.min_confidence`` (the config's ``asr.min_confidence``) has no
+  acts: a label half-heard must not teach the robot.
 * ``NLU.attributes``, ``NLU.values(attribute)``, ``NLU.forms(attribute, value)``.
 
 >>> nlu = load_nlu()
@@ -58,8 +60,12 @@ class Interpretation:
 class NLU:
     """A compiled grammar. Build it with :func:`load_nlu`."""
 
-    def __init__(self, grammar: Grammar):
+    def __init__(self, grammar: Grammar, min_confidence: float = 0.0):
+        if not 0.0 <= min_confidence <= 1.0:
+            raise ValueError(f"min_confidence must be in [0, 1], got {min_confidence!r}")
         self.grammar = grammar
+        #: n-best understandings less confident than this are not understood (no acts)
+        self.min_confidence = min_confidence
         self._vocabulary = Vocabulary(grammar.attributes, grammar.language)
         self._matcher = Matcher(grammar, self._vocabulary)
         self._cleaner = Cleaner(grammar.language)
@@ -118,14 +124,18 @@ class NLU:
                                                     taken, guess, trace, alone, notes))
         return self._combiner.combine(self._combiner.settle(acts, guess, notes.verdicts, notes.words), context)
 
-    def parse_nbest(self, hyps: Sequence[tuple[str, float | None]], context: Sequence[Act] = ()) -> Interpretation:
+    def parse_nbest(self, hyps: Sequence[tuple[str, float | None]], context: Sequence[Act] = (),
+                    min_confidence: float | None = None) -> Interpretation:
         """One interpretation of ASR hypotheses (best first), each with a confidence in [0, 1] or None.
 
         Hypotheses that mean the same acts pool their weight; the acts with the most
         weight win (ties: the earlier hypothesis), and an interpretation with acts
         beats "understood nothing" whenever any hypothesis has acts. Weights are the
         given confidences; when any is missing, all hypotheses get rank weights
-        1, 1/2, 1/3, ... normalised to sum 1 (Android may send no scores).
+        1, 1/2, 1/3, ... normalised to sum 1 (Android may send no scores). When the
+        winner's weight is below ``min_confidence`` (default :attr:`min_confidence`)
+        nothing is understood: the acts are empty, the confidence stays as it was,
+        ``hypothesis`` is None.
         """
         hyps = list(hyps)
         if not hyps:
@@ -156,7 +166,11 @@ class NLU:
             entry[0] += weight
         ranked = sorted(pooled.items(), key=lambda kv: (not kv[0], -kv[1][0], kv[1][1]))
         acts, (weight, index) = ranked[0]
-        return Interpretation(acts, min(1.0, max(0.0, weight)), index)
+        confidence = min(1.0, max(0.0, weight))
+        floor = self.min_confidence if min_confidence is None else min_confidence
+        if confidence < floor:
+            return Interpretation((), confidence, None)
+        return Interpretation(acts, confidence, index)
 
     def _context_attributes(self, context: Sequence[Act]) -> tuple[str, ...]:
         """Attributes the last act about attributes in ``context`` concerns."""
@@ -185,24 +199,26 @@ def _default_dir() -> Path:
     return PROJECT_ROOT / "grammars"
 
 
-def check_grammars(grammars_dir: str | Path | None = None) -> tuple[NLU | None, list[Problem]]:
+def check_grammars(grammars_dir: str | Path | None = None, min_confidence: float = 0.0
+                   ) -> tuple[NLU | None, list[Problem]]:
     """Read, check and compile a grammar folder: ``(nlu or None, problems (file, line, msg))``."""
     grammar, problems = read_grammar(grammars_dir if grammars_dir is not None else _default_dir())
     if grammar is None:
         return None, problems
-    nlu = NLU(grammar)
+    nlu = NLU(grammar, min_confidence)
     return nlu, problems + nlu.problems
 
 
-def load_nlu(grammars_dir: str | Path | None = None) -> NLU:
+def load_nlu(grammars_dir: str | Path | None = None, min_confidence: float = 0.0) -> NLU:
     """The NLU of a grammar folder (default: the project's ``grammars/``).
 
+    ``min_confidence``: n-best understandings below it are not understood (:meth:`NLU.parse_nbest`).
     Raises :class:`robotio.YamlError` listing every problem (file:line) of the folder.
     """
     from dialogue.nlu.grammar import _as_yaml_error
 
     folder = grammars_dir if grammars_dir is not None else _default_dir()
-    nlu, problems = check_grammars(folder)
+    nlu, problems = check_grammars(folder, min_confidence)
     if problems or nlu is None:
         raise _as_yaml_error(folder, problems)
     return nlu
