@@ -3,9 +3,13 @@
 The utterances (``tests/asr_utterances.yml``, 48 of them, written as a tutor would
 speak, not taken from the grammar's examples) are spoken by espeak-ng in three voices
 (en-us 150 wpm, en-gb 150, en-us+f3 140), decoded by :mod:`dialogue.asr`, and the best
-hypothesis goes through the NLU (the n-best list, as the robot hears it). Reports word
-error rate (against the text, contractions expanded on both sides), NLU act accuracy
-(the acts equal the annotation) and the real-time factor, beside the CPU model.
+n-best list goes through the NLU as the robot hears it (``parse_nbest`` with the
+config's ``asr.min_confidence``: a less confident understanding is no understanding).
+Reports word error rate (against the text, contractions expanded on both sides), NLU
+act accuracy (the acts equal the annotation; also before the confidence floor, on the
+best hypothesis alone, and on the utterances that are not word for word a tutor turn
+of the corpus the recogniser's language model learned from), the confidences of
+right and wrong understandings, and the real-time factor, beside the CPU model.
 Target: act accuracy at least 85%.
 
 Run: .venv/bin/python benchmarks/asr.py
@@ -32,15 +36,27 @@ def _words(text: str, cleaner) -> list[str]:
     return " ".join(cleaner(text)).split()
 
 
+def _median(values: list[float]) -> float | None:
+    return round(float(sorted(values)[len(values) // 2]), 4) if values else None
+
+
 def evaluate(voices=None) -> dict:
     from rapidfuzz.distance import Levenshtein
 
     from dialogue.acts import format_acts, parse_acts
-    from dialogue.asr import RATE, Recogniser, speak
+    from dialogue.asr import RATE, Recogniser, corpus_sentences, speak
+    from dialogue.config import Config
     from dialogue.nlu import load_nlu
 
-    nlu = load_nlu(ROOT / "grammars")
+    floor = Config().asr.min_confidence
+    nlu = load_nlu(ROOT / "grammars", min_confidence=floor)
+    in_corpus = set(corpus_sentences())
     language = nlu.grammar.language
+
+    def clean_words(text: str) -> list[str]:  # as corpus_sentences spells a turn
+        import re
+
+        return re.sub(r"[^a-z' ]+", " ", text.lower()).split()
 
     def clean(text: str) -> list[str]:
         out = []
@@ -53,7 +69,12 @@ def evaluate(voices=None) -> dict:
     recogniser = Recogniser(grammars=ROOT / "grammars")
     build_s = time.perf_counter() - started
     chosen = [v for v in VOICES if voices is None or v[0] in voices]
-    errors = words = right = total = right_top1 = 0
+    errors = words = right = total = right_top1 = right_any = 0
+    unseen = unseen_right = 0
+    confidences: dict[bool, list[float]] = {True: [], False: []}
+    floors = (0.0, 0.02, 0.05, 0.1, 0.2, 0.3)
+    by_floor = dict.fromkeys(floors, 0)
+    misheard = dict.fromkeys(floors, 0)  # acts understood, and wrong: what could teach the robot a wrong label
     audio_s = decode_s = 0.0
     misses = []
     for voice, wpm in chosen:
@@ -64,8 +85,20 @@ def evaluate(voices=None) -> dict:
             decode_s += time.perf_counter() - t
             audio_s += len(samples) / RATE
             context = parse_acts(u.get("context", ""))
-            acts = nlu.parse_nbest(hyps, context).acts if hyps else ()
-            ok = tuple(acts) == tuple(parse_acts(u["acts"]))
+            heard = nlu.parse_nbest(hyps, context, min_confidence=0.0) if hyps else None
+            acts = heard.acts if heard is not None and heard.confidence >= floor else ()
+            want = tuple(parse_acts(u["acts"]))
+            ok = tuple(acts) == want
+            right_any += heard is not None and tuple(heard.acts) == want
+            if heard is not None:
+                confidences[tuple(heard.acts) == want].append(heard.confidence)
+            for f in floors:  # what each floor would have let through
+                passed = tuple(heard.acts) if heard is not None and heard.confidence >= f else ()
+                by_floor[f] += passed == want
+                misheard[f] += bool(passed) and passed != want
+            if " ".join(clean_words(u["text"])) not in in_corpus:
+                unseen += 1
+                unseen_right += ok
             top1 = nlu.parse(hyps[0][0], context) if hyps else ()
             right_top1 += tuple(top1) == tuple(parse_acts(u["acts"]))
             ref, hyp = clean(u["text"]), clean(hyps[0][0] if hyps else "")
@@ -78,6 +111,13 @@ def evaluate(voices=None) -> dict:
     return {"cpu": cpu_model(), "utterances": len(utterances), "voices": [v for v, _ in chosen], "decoded": total,
             "wer": round(errors / words, 4), "act_accuracy": round(right / total, 4),
             "act_accuracy_top1": round(right_top1 / total, 4),
+            "act_accuracy_without_floor": round(right_any / total, 4), "min_confidence": floor,
+            "utterances_not_in_corpus": unseen // max(1, len(chosen)),
+            "act_accuracy_not_in_corpus": round(unseen_right / unseen, 4) if unseen else None,
+            "confidence_right_median": _median(confidences[True]),
+            "confidence_wrong_median": _median(confidences[False]),
+            "act_accuracy_by_floor": {str(f): round(n / total, 4) for f, n in by_floor.items()},
+            "misunderstood_by_floor": {str(f): round(n / total, 4) for f, n in misheard.items()},
             "rtf": round(decode_s / audio_s, 4), "ms_per_utterance": round(1000 * decode_s / total, 1),
             "recogniser_build_s": round(build_s, 2), "target_act_accuracy": 0.85, "misses": misses}
 
@@ -88,9 +128,15 @@ def main() -> dict:
     print(f"{figures['utterances']} tutor utterances x {len(figures['voices'])} espeak-ng voices "
           f"({', '.join(figures['voices'])}): {figures['decoded']} decoded")
     print(f"WER {figures['wer']:.1%}; NLU act accuracy {figures['act_accuracy']:.1%} on the n-best list "
-          f"({figures['act_accuracy_top1']:.1%} on the best hypothesis alone; target 85%); "
+          f"with the confidence floor {figures['min_confidence']} ({figures['act_accuracy_without_floor']:.1%} "
+          f"without it, {figures['act_accuracy_top1']:.1%} on the best hypothesis alone; target 85%); "
+          f"{figures['act_accuracy_not_in_corpus']:.1%} on the {figures['utterances_not_in_corpus']} utterances "
+          f"that are no tutor turn of the corpus; median confidence right {figures['confidence_right_median']}, "
+          f"wrong {figures['confidence_wrong_median']}; "
           f"real-time factor {figures['rtf']:.3f} ({figures['ms_per_utterance']} ms/utterance); "
           f"recogniser built in {figures['recogniser_build_s']} s")
+    print("with each confidence floor, understood right / understood wrong (the rest: not understood): " + ", ".join(
+        f"{f}: {a:.1%} / {figures['misunderstood_by_floor'][f]:.1%}" for f, a in figures["act_accuracy_by_floor"].items()))
     for miss in figures["misses"][:10]:
         print("  miss:", miss)
     out = dict(figures)

@@ -47,6 +47,8 @@ RATE = 16000
 MAX_SECONDS = 30.0
 #: How many hypotheses an n-best list holds at most.
 NBEST = 5
+#: The n-gram search's word insertion penalty (pocketsphinx's default is 0.65).
+WORD_INSERTION = 0.1
 
 _TOKEN = re.compile(r"\(|\)|\[|\]|\||\{[^{}]*\}|[^\s()\[\]|{}]+")
 
@@ -347,11 +349,52 @@ def grammar_sentences(grammars: str | Path | None = None, per_pattern: int = 3, 
     return sentences
 
 
-def build_lm(grammars: str | Path | None = None, per_pattern: int = 3, seed: int = 0) -> str:
-    """An ARPA trigram model of :func:`grammar_sentences` (pocketsphinx's ``ArpaBoLM``)."""
+def corpus_sentences(corpora: str | Path | None = None, grammars: str | Path | None = None,
+                     dictionary: str | Path | None = None) -> list[str]:
+    """The tutor's turns of the dialogue corpus (``corpora/``), cleaned as the decoder spells words.
+
+    Lower case, punctuation dropped; a turn with a word the dictionary cannot
+    pronounce is left out. These are how tutors actually word their turns, which
+    the grammar's patterns alone cannot tell (every alternative of a pattern line
+    is equally likely there).
+    """
+    from dialogue.corpus import load_corpus
+    from dialogue.nlu.grammar import load_grammar
+
+    grammar = load_grammar(grammars or _default_grammars())
+    known = _dictionary_words(Path(dictionary) if dictionary else _model_dictionary())
+    corpus = load_corpus(corpora, list(grammar.attributes))
+    out = []
+    for _, turn in corpus.turns("T"):
+        words = re.sub(r"[^a-z' ]+", " ", turn.text.lower()).split()
+        if words and all(w in known for w in words):
+            out.append(" ".join(words))
+    return out
+
+
+#: How many times the corpus's tutor turns count against the grammar's sentences in the model.
+CORPUS_WEIGHT = 3
+#: The share of each n-gram order's probability left for unseen continuations (ArpaBoLM's discount).
+DISCOUNT_MASS = 0.3
+
+
+def build_lm(grammars: str | Path | None = None, per_pattern: int = 3, seed: int = 0,
+             corpora: str | Path | None = None, corpus_weight: int = CORPUS_WEIGHT) -> str:
+    """An ARPA trigram model (pocketsphinx's ``ArpaBoLM``) of what a tutor says.
+
+    :func:`grammar_sentences` (every pattern line and every vocabulary form: what
+    the NLU understands) and, ``corpus_weight`` times over, the corpus's tutor turns
+    (:func:`corpus_sentences`: which of those wordings tutors use). Decoded with the
+    grammar's sentences alone, the model spread its weight over every alternative
+    of every pattern and heard "you got i got" in "it is a tomato" (act accuracy
+    38% on benchmarks/asr.py's espeak speech; with the corpus about 66%).
+    """
     from pocketsphinx.lm import ArpaBoLM
 
-    lm = ArpaBoLM(text="\n".join(grammar_sentences(grammars, per_pattern, seed)), add_start=True)
+    sentences = grammar_sentences(grammars, per_pattern, seed)
+    if corpus_weight:
+        sentences += corpus_sentences(corpora, grammars) * corpus_weight
+    lm = ArpaBoLM(text="\n".join(sentences), add_start=True, discount_mass=DISCOUNT_MASS)
     lm.compute()
     buf = io.StringIO()
     lm.write(buf)
@@ -399,9 +442,10 @@ class Recogniser:
     """pocketsphinx over the language of the NLU's patterns; one utterance at a time (thread-safe).
 
     ``mode="lm"`` (default) decodes with a trigram model of sentences drawn from the
-    grammar (:func:`build_lm`): pocketsphinx's grammar (FSG) search does not scale to the
-    full vocabulary (hundreds of forms: seconds per utterance and most words lost), its
-    n-gram search does (tens of milliseconds). ``mode="jsgf"`` decodes with the JSGF
+    grammar and of the corpus's tutor turns (:func:`build_lm`): pocketsphinx's grammar
+    (FSG) search does not scale to the full grammar (measured: more than 100 s for one
+    utterance, with the optional parts of every pattern line), its n-gram search does
+    (about a tenth of real time). ``mode="jsgf"`` decodes with the JSGF
     grammar itself (:func:`build_jsgf`, or ``jsgf``), for small grammars.
     """
 
@@ -415,7 +459,10 @@ class Recogniser:
             raise ValueError(f"mode must be 'lm' or 'jsgf', got {mode!r}")
         self.mode = "jsgf" if jsgf is not None else mode
         self.nbest = nbest
-        self._decoder = Decoder(samprate=RATE, loglevel="FATAL", bestpath=True)
+        # wip: a word costs more than the default 0.65; espeak-like speech otherwise decodes as
+        # strings of short words ("you got the you got")
+        self._decoder = Decoder(samprate=RATE, loglevel="FATAL", bestpath=True,
+                                **({"wip": WORD_INSERTION} if mode == "lm" and jsgf is None else {}))
         if self.mode == "jsgf":
             self.jsgf = jsgf if jsgf is not None else build_jsgf(grammars).jsgf
             self._decoder.add_jsgf_string("tutor", self.jsgf)

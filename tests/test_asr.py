@@ -32,6 +32,17 @@ def test_the_grammar_holds_every_value_the_nlu_knows_that_can_be_pronounced():
     assert not report.dropped_patterns
 
 
+def test_the_language_model_knows_how_tutors_word_their_turns():
+    from dialogue.asr import build_lm, corpus_sentences
+
+    turns = corpus_sentences()
+    assert len(turns) > 100 and all(t == t.lower() and "," not in t for t in turns)
+    arpa = build_lm()
+    trigrams = arpa[arpa.index("\\3-grams:"):]
+    words = max(turns, key=lambda t: len(t.split())).split()
+    assert f"{words[0]} {words[1]} {words[2]}" in trigrams  # a corpus turn's words, in its order
+
+
 def test_wav_input_is_checked():
     with pytest.raises(AsrError, match="not a PCM WAV"):
         read_wav(b"hello there")
