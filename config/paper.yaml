@@ -69,7 +69,8 @@ features:       # CNN features (section 3.1)
   batch_size: 4
   threads: 2
   channels_last: true
-  precision: auto         # bfloat16 where the CPU runs it natively, else float32
+  precision: auto         # bfloat16 only where the CPU has it natively and it measured faster, else float32
+  runtime: auto           # the fastest of torch / onnxruntime / openvino, measured once per CPU
   input_mean: [127.0, 127.0, 127.0]
   input_std: [128.0, 128.0, 128.0]
   normals_blur: 7

@@ -1,4 +1,5 @@
-"""CNN features: the shipped ImageNet backbone, determinism, precision, channel averaging, pluggable networks."""
+"""CNN features on torch: the shipped ImageNet backbone, determinism, precision, channel averaging, pluggable
+networks (the exported runtimes and the choice between them: tests/test_runtimes.py)."""
 
 from __future__ import annotations
 
@@ -20,9 +21,13 @@ from vision.preprocess import RGBDView, prepare_view
 needs_bf16 = pytest.mark.skipif(not bfloat16_native(), reason="this CPU has no native bfloat16 (oneDNN)")
 
 
+def on_torch(**settings) -> FeatureConfig:
+    return FeatureConfig(runtime="torch", **{"precision": "float32", **settings})
+
+
 @pytest.fixture(scope="module")
 def extractor():
-    return FeatureExtractor(FeatureConfig(batch_size=4, threads=2))
+    return FeatureExtractor(on_torch(batch_size=4, threads=2))
 
 
 def object_views(n=3, seed=0):
@@ -50,8 +55,8 @@ def test_features_are_deterministic(extractor):
     views = object_views(3)
     first, second = extractor.features(views), extractor.features(views)
     assert np.array_equal(first, second)
-    fp32 = FeatureExtractor(FeatureConfig(batch_size=4, threads=2, precision="float32"))
-    other = FeatureExtractor(FeatureConfig(batch_size=2, threads=1, channels_last=False, precision="float32"))
+    fp32 = FeatureExtractor(on_torch(batch_size=4, threads=2))
+    other = FeatureExtractor(on_torch(batch_size=2, threads=1, channels_last=False))
     assert np.allclose(fp32.features(views), other.features(views), atol=1e-4)  # layout/threads change rounding only
     assert other.key == fp32.key
 
@@ -78,25 +83,24 @@ def test_batches_side_by_side_give_the_features_of_batches_in_turn(extractor):
 @needs_bf16
 def test_bfloat16_features_are_deterministic():
     views = object_views(3)
-    bf16 = FeatureExtractor(FeatureConfig(batch_size=4, threads=2, precision="bfloat16"))
+    bf16 = FeatureExtractor(on_torch(batch_size=4, threads=2, precision="bfloat16"))
     first = bf16.features(views)
     assert np.array_equal(first, bf16.features(views))
-    other = FeatureExtractor(FeatureConfig(batch_size=2, threads=1, channels_last=False, precision="bfloat16"))
+    other = FeatureExtractor(on_torch(batch_size=2, threads=1, channels_last=False, precision="bfloat16"))
     assert cosines(first, other.features(views)).min() > 0.9999  # layout/threads change rounding only
     assert other.key == bf16.key
 
 
-def test_precision_is_resolved_once_and_named_in_the_cache_key(extractor):
-    assert resolve_precision("auto") == ("bfloat16" if bfloat16_native() else "float32")
-    assert extractor.precision == resolve_precision("auto")
+def test_precision_is_named_in_the_cache_key(extractor):
     assert resolve_precision("float32") == "float32" and resolve_precision("bfloat16") == "bfloat16"
+    with pytest.raises(ValueError, match="precision must be"):
+        resolve_precision("half")
     fp32, bf16 = (pipeline_key(FeatureConfig(precision=p), "net-0") for p in ("float32", "bfloat16"))
     assert fp32 != bf16 and "bf16" in bf16
     assert fp32 == "net-0-224px-676593983dd8"  # the key from before precision existed: fp32 caches stay valid
-    assert pipeline_key(FeatureConfig(), "net-0") == (bf16 if bfloat16_native() else fp32)
-    assert extractor.key == pipeline_key(FeatureConfig(precision=extractor.precision), extractor.backbone_id)
-    assert FeatureExtractor(FeatureConfig(precision="float32")).key != FeatureExtractor(
-        FeatureConfig(precision="bfloat16")).key
+    assert extractor.precision == "float32" and extractor.runtime == "torch"
+    assert extractor.key == pipeline_key(FeatureConfig(precision="float32"), extractor.backbone_id)
+    assert FeatureExtractor(on_torch(precision="bfloat16")).key != extractor.key
 
 
 def test_the_streamlined_network_computes_the_packages_features():
@@ -122,8 +126,8 @@ def rendered_views(tmp_path_factory):
 
 @needs_bf16
 def test_bfloat16_features_of_rendered_views_match_float32(rendered_views):
-    fp32 = FeatureExtractor(FeatureConfig(precision="float32"))
-    bf16 = FeatureExtractor(FeatureConfig(precision="bfloat16"))
+    fp32 = FeatureExtractor(on_torch())
+    bf16 = FeatureExtractor(on_torch(precision="bfloat16"))
     images, _ = fp32.prepare(rendered_views)  # RGB and colourised normals of 18 views
     a, b = fp32.embed(images), bf16.embed(images)
     assert b.dtype == np.float32 and b.shape == a.shape
@@ -164,9 +168,10 @@ class TinyNet(torch.nn.Module):
 
 def test_any_torch_module_plugs_in():
     net = TinyNet()
-    extractor = FeatureExtractor(FeatureConfig(image_size=64), backbone=net)
+    extractor = FeatureExtractor(FeatureConfig(image_size=64, precision="float32"), backbone=net)
     assert extractor.features(object_views(2)).shape == (2, 8)
     assert extractor.dim == 8
+    assert extractor.runtime == "torch"  # "auto": a network given as a module runs on torch
 
 
 @pytest.mark.filterwarnings("ignore::DeprecationWarning")  # torch 2.13 deprecates jit.script
@@ -174,8 +179,8 @@ def test_a_torchscript_file_plugs_in_by_path(tmp_path):
     net = TinyNet().eval()
     path = tmp_path / "tiny.pt"
     torch.jit.script(net).save(str(path))
-    from_file = FeatureExtractor(FeatureConfig(backbone=str(path), image_size=64))
-    from_module = FeatureExtractor(FeatureConfig(image_size=64), backbone=net)
+    from_file = FeatureExtractor(on_torch(backbone=str(path), image_size=64))
+    from_module = FeatureExtractor(on_torch(image_size=64), backbone=net)
     views = object_views(2)
     assert np.allclose(from_file.features(views), from_module.features(views), atol=1e-5)
     assert from_file.key.startswith("torchscript-") and from_file.key != from_module.key
@@ -186,9 +191,9 @@ def test_a_torch_export_program_plugs_in_by_path(tmp_path):
     path = tmp_path / "tiny.pt2"
     batch = {"x": {0: torch.export.Dim("batch")}}
     torch.export.save(torch.export.export(net, (torch.zeros(2, 3, 64, 64),), dynamic_shapes=batch), str(path))
-    from_file = FeatureExtractor(FeatureConfig(backbone=str(path), image_size=64))
+    from_file = FeatureExtractor(on_torch(backbone=str(path), image_size=64))
     views = object_views(2)
-    expected = FeatureExtractor(FeatureConfig(image_size=64), backbone=net).features(views)
+    expected = FeatureExtractor(on_torch(image_size=64), backbone=net).features(views)
     assert np.allclose(from_file.features(views), expected, atol=1e-5)
 
 
@@ -198,7 +203,7 @@ def test_bad_backbones_give_clear_errors(tmp_path):
     junk = tmp_path / "junk.pt"
     junk.write_bytes(b"not a model")
     with pytest.raises(ValueError, match="not a TorchScript file"):
-        FeatureExtractor(FeatureConfig(backbone=str(junk)))
+        FeatureExtractor(on_torch(backbone=str(junk)))
 
 
 def test_bad_image_batches_are_refused(extractor):

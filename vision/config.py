@@ -47,10 +47,16 @@ class FeatureConfig(StrictModel):
     threads: int = Field(2, ge=1, description="CPU threads for the CNN: batches run side by side, one torch thread each")
     channels_last: bool = Field(True, description="NHWC memory layout: about 1.5x faster CNN inference on CPU")
     precision: Literal["auto", "float32", "bfloat16"] = Field(
-        "auto", description="CNN arithmetic: 'auto' = bfloat16 where the CPU runs it natively (oneDNN bf16 "
-        "support, e.g. AVX512-BF16/AMX), else float32; bfloat16 runs under CPU autocast (the first layers stay "
-        "float32, see vision.features), about 1.2x faster here, features within cosine 0.999 of float32; "
-        "features are float32 either way, cached apart")
+        "auto", description="CNN arithmetic: 'auto' = bfloat16 only where the CPU has it natively (AVX512-BF16 "
+        "or AMX flags) and a short measurement on first use shows it at least 10% faster than the fastest "
+        "float32 runtime, else float32 (the choice is cached per CPU and backbone, see vision.autotune); "
+        "bfloat16 runs under torch's CPU autocast (the first layers stay float32, see vision.features), "
+        "features within cosine 0.999 of float32; features are float32 either way, cached apart")
+    runtime: Literal["auto", "torch", "onnxruntime", "openvino"] = Field(
+        "auto", description="what runs the CNN: 'torch', or the same weights exported once to ONNX and run by "
+        "ONNX Runtime or OpenVINO (2-3x faster than torch on a 2-core Xeon; float32 features equal to torch's "
+        "to rounding, so they share its cache); 'auto' = the fastest of those installed, measured once per CPU "
+        "and backbone; user-supplied networks always run on torch")
     input_mean: tuple[float, float, float] = Field((127.0, 127.0, 127.0), description="per-channel value subtracted from 0-255 pixels (Lite0: inception-style)")
     input_std: tuple[float, float, float] = Field((128.0, 128.0, 128.0), description="per-channel divisor after the mean is subtracted")
     normals_blur: int = Field(7, ge=0, description="Gaussian kernel (odd, 0 = none) smoothing depth before normals")
@@ -59,6 +65,9 @@ class FeatureConfig(StrictModel):
     def _odd_blur(self) -> FeatureConfig:
         if self.normals_blur and self.normals_blur % 2 == 0:
             raise ValueError("normals_blur must be odd (or 0 for none)")
+        if self.precision == "bfloat16" and self.runtime not in ("auto", "torch"):
+            raise ValueError(f"precision 'bfloat16' runs on the torch runtime only, not on runtime {self.runtime!r} "
+                             "(use runtime 'torch' or precision 'float32')")
         return self
 
 

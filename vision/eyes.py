@@ -364,13 +364,12 @@ class Eyes:
     def _cache_store(self) -> Any:
         if self._feature_cache is None:
             from vision.cache import FeatureCache
-            from vision.features import backbone_identity, pipeline_key, resolve_precision
+            from vision.features import backbone_identity, pipeline_key
 
             if self._extractor is not None:
                 key = self._extractor.key
-            else:  # the cache's namespace without building the network
-                config = self.feature_config.model_copy(update={"precision": resolve_precision(self.feature_config.precision)})
-                key = pipeline_key(config, backbone_identity(self.feature_config.backbone))
+            else:  # the cache's namespace without building the network (pipeline_key resolves "auto")
+                key = pipeline_key(self.feature_config, backbone_identity(self.feature_config.backbone))
             self._feature_cache = FeatureCache(self.cache, key)
         return self._feature_cache
 

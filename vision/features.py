@@ -7,14 +7,21 @@ to :class:`FeatureExtractor`, or a TorchScript file named by
 ``FeatureConfig.backbone`` (or a ``torch.export`` program saved as ``.pt2``, exported with a dynamic batch dimension). A backbone maps a float (B, 3, S, S) batch to (B, D)
 features, or to (B, D, h, w) maps that are average-pooled.
 
-Inference is batched, channels_last (about 1.5x faster on CPU for this network),
-under ``torch.inference_mode``, with batches side by side on the configured number of
-threads (see :meth:`FeatureExtractor.embed`). Where the CPU
-runs bfloat16 natively (``FeatureConfig.precision`` "auto"; AVX512-BF16 or AMX) the
-network runs under CPU autocast in bfloat16, the default backbone's first layers
-excepted (see :data:`BF16_FLOAT32_BLOCKS`): about 1.2x faster than float32 on a
-2-core Zen 4, features within cosine 0.999 of the float32 ones; elsewhere float32.
-The default backbone is also streamlined for inference
+What runs the network is ``FeatureConfig.runtime``: torch, or the same weights exported once
+to ONNX (:mod:`vision.onnx_export`) and run by ONNX Runtime or OpenVINO (:mod:`vision.runtimes`);
+"auto" takes the fastest installed one, measured once per CPU and backbone
+(:mod:`vision.autotune`). Their float32 features equal torch's to rounding (about 6e-6 on
+features of about 1), so they share its cache. Networks given as modules or files run on torch.
+
+On torch, inference is batched, channels_last (about 1.5x faster on CPU for this network),
+under ``torch.inference_mode``; on every runtime, batches run side by side on the configured
+number of threads, each preparing its own views first (see :meth:`FeatureExtractor.features`).
+``FeatureConfig.precision`` "bfloat16" runs the network under torch's CPU autocast, the
+default backbone's first layers excepted (see :data:`BF16_FLOAT32_BLOCKS`): about 1.2x
+faster than float32 on a 2-core Zen 4, features within cosine 0.999 of the float32 ones;
+"auto" takes it only where the CPU has native bfloat16 and it measured faster than the
+fastest float32 runtime (oneDNN accepts bfloat16 on any AVX-512 CPU and emulates it, at
+about 1.7x the float32 time). The default backbone is also streamlined for inference
 (:meth:`_PooledEfficientNet.streamlined`: batch norms folded, cheaper padding).
 Features come out float32 either way. The extractor's
 :attr:`~FeatureExtractor.key` names the backbone's weights, the resolved precision
@@ -25,16 +32,19 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import threading
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from copy import deepcopy
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
 from robotio.atomic import file_sha256
+from vision import autotune
 from vision._torch import torch  # torch with passive OpenMP waiting (see vision._torch)
 from vision.config import FeatureConfig
 from vision.preprocess import RGBDView, prepare_view
@@ -64,6 +74,8 @@ class _ZeroPad(torch.nn.Module):
         self.padding = padding
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
+        if torch.onnx.is_in_onnx_export():  # the in-place writes export as ScatterND: slow, memory-hungry
+            return torch.nn.functional.pad(x, self.padding)
         left, right, top, bottom = self.padding
         n, c, h, w = x.shape
         layout = torch.channels_last if x.is_contiguous(memory_format=torch.channels_last) else torch.contiguous_format
@@ -169,17 +181,40 @@ def backbone_identity(spec: str | Path | torch.nn.Module) -> str:
 
 
 def bfloat16_native() -> bool:
-    """Whether this CPU runs bfloat16 convolutions natively (oneDNN: AVX512-BF16 or AMX)."""
-    return bool(torch.backends.mkldnn.is_available() and torch.ops.mkldnn._is_mkldnn_bf16_supported())
+    """Whether this CPU has native bfloat16 arithmetic (AVX512-BF16 or AMX flags; see vision.autotune)."""
+    return autotune.probe_cpu().bfloat16_native
 
 
-def resolve_precision(precision: str) -> str:
-    """``FeatureConfig.precision`` made concrete: "float32" or "bfloat16" ("auto" asks the CPU)."""
-    if precision == "auto":
-        return "bfloat16" if bfloat16_native() else "float32"
-    if precision not in ("float32", "bfloat16"):
+def default_cache() -> Path:
+    """Where runtime choices and exports live when no cache folder is given: the project's ``.cache``."""
+    from vision.datasets import DEFAULT_CACHE
+
+    return DEFAULT_CACHE
+
+
+def resolve_precision(precision: str, config: FeatureConfig | None = None, backbone_id: str | None = None,
+                      cache: str | Path | None = None, cpu: autotune.CpuInfo | None = None) -> str:
+    """``FeatureConfig.precision`` made concrete: "float32" or "bfloat16".
+
+    "auto" is float32 where the CPU lacks native bfloat16 (nothing measured); elsewhere it is
+    what the stored measurement for ``config``'s backbone on this CPU (or ``cpu``) chose,
+    measured now (building the extractor) if there is none.
+    """
+    if precision not in ("auto", "float32", "bfloat16"):
         raise ValueError(f"precision must be 'auto', 'float32' or 'bfloat16', not {precision!r}")
-    return precision
+    if precision != "auto":
+        return precision
+    config = (config or FeatureConfig()).model_copy(update={"precision": "auto"})
+    plan = autotune.choose(config, backbone_id or backbone_identity(config.backbone),
+                           exportable=config.backbone == DEFAULT_BACKBONE, folder=_choices(cache), cpu=cpu,
+                           measure=None)
+    if plan is not None:
+        return plan.precision
+    return FeatureExtractor(config, cache=cache, cpu=cpu).precision
+
+
+def _choices(cache: str | Path | None) -> Path:
+    return Path(cache if cache is not None else default_cache()) / "runtimes"
 
 
 def pipeline_key(config: FeatureConfig, backbone_id: str) -> str:
@@ -187,9 +222,10 @@ def pipeline_key(config: FeatureConfig, backbone_id: str) -> str:
 
     The precision is the resolved one ("auto" names what this CPU runs), so float32 and
     bfloat16 features never share a cache; float32 keys are those from before the setting
-    existed, so float32 caches stay valid.
+    existed, so float32 caches stay valid. The runtime is not named: every runtime's float32
+    features are torch's to rounding (tests/test_runtimes.py), and bfloat16 runs on torch only.
     """
-    precision = resolve_precision(config.precision)
+    precision = resolve_precision(config.precision, config, backbone_id)
     settings = {"pipeline": PIPELINE_VERSION, "backbone": backbone_id, "size": config.image_size,
                 "mean": list(config.input_mean), "std": list(config.input_std), "blur": config.normals_blur}
     tag = ""
@@ -227,27 +263,94 @@ def load_backbone(spec: str | Path | torch.nn.Module) -> tuple[torch.nn.Module, 
     return module, identity
 
 
-class FeatureExtractor:
-    """Views (or ready CNN inputs) to float32 feature vectors (computed in :attr:`precision`)."""
+class _TorchBackbone:
+    """The torch runtime: (B, S, S, 3) uint8 batches through a module, in ``precision``."""
 
-    def __init__(self, config: FeatureConfig | None = None, backbone: torch.nn.Module | None = None):
-        self.config = config = config or FeatureConfig()
-        torch.set_num_threads(config.threads)
-        #: "float32" or "bfloat16": ``config.precision`` resolved once, for this extractor's life.
-        self.precision = resolve_precision(config.precision)
-        module, identity = load_backbone(backbone if backbone is not None else config.backbone)
+    name = "torch"
+
+    def __init__(self, module: torch.nn.Module, config: FeatureConfig, precision: str, backbone_id: str):
         if isinstance(module, _PooledEfficientNet):
-            module = module.streamlined(self.precision)
+            module = module.streamlined(precision)
         if not isinstance(module, torch.fx.GraphModule):  # exported programs are inference-only already
             module = module.eval()
             if config.channels_last and not isinstance(module, torch.jit.ScriptModule):
                 module = module.to(memory_format=torch.channels_last)
         self.module = module
-        self.backbone_id = identity
+        self.precision = precision
+        self.backbone_id = backbone_id
+        self._contiguous = not config.channels_last
         self._mean = torch.tensor(config.input_mean, dtype=torch.float32).view(1, 3, 1, 1)
         self._std = torch.tensor(config.input_std, dtype=torch.float32).view(1, 3, 1, 1)
+
+    def __call__(self, images: np.ndarray) -> np.ndarray:
+        autocast = torch.autocast("cpu", dtype=torch.bfloat16, enabled=self.precision == "bfloat16")
+        with torch.inference_mode(), autocast:  # both are per thread
+            # An NHWC array seen as NCHW is already a channels_last tensor: no copy.
+            batch = torch.from_numpy(images).permute(0, 3, 1, 2)
+            if self._contiguous:
+                batch = batch.contiguous()
+            x = (batch.to(torch.float32) - self._mean) / self._std
+            y = self.module(x)
+            if y.ndim == 4:
+                y = torch.nn.functional.adaptive_avg_pool2d(y, 1).flatten(1)
+            if y.ndim != 2:
+                raise ValueError(f"backbone {self.backbone_id} returned shape {tuple(y.shape)}; "
+                                 "expected (B, D) or (B, D, h, w)")
+            return y.to(torch.float32).numpy()
+
+
+class FeatureExtractor:
+    """Views (or ready CNN inputs) to float32 feature vectors (computed in :attr:`precision`
+    on :attr:`runtime`).
+
+    ``cache``: the folder of the runtime choices and ONNX exports (``<cache>/runtimes``;
+    default: the project's ``.cache``). ``cpu``: the CPU the choice is made for (default:
+    this one, see :func:`vision.autotune.probe_cpu`).
+    """
+
+    def __init__(self, config: FeatureConfig | None = None, backbone: torch.nn.Module | None = None, *,
+                 cache: str | Path | None = None, cpu: autotune.CpuInfo | None = None):
+        self.config = config = config or FeatureConfig()
+        torch.set_num_threads(config.threads)
+        module, identity = load_backbone(backbone if backbone is not None else config.backbone)
+        self.backbone_id = identity
+        self._folder = _choices(cache)
         self._dim: int | None = None
         self._pool: ThreadPoolExecutor | None = None
+        built: dict[autotune.Candidate, Callable[[np.ndarray], np.ndarray]] = {}
+
+        def build(candidate: autotune.Candidate) -> Callable[[np.ndarray], np.ndarray]:
+            if candidate not in built:
+                built[candidate] = self._build(module, *candidate)
+            return built[candidate]
+
+        def measure(candidates: list[autotune.Candidate]) -> dict[autotune.Candidate, float]:
+            side = config.image_size
+            images = np.random.default_rng(0).integers(
+                0, 256, (2 * config.batch_size * config.threads, side, side, 3), dtype=np.uint8)
+            runners = {c: build(c) for c in candidates}
+            return autotune.time_candidates({c: partial(self._embed, images, run) for c, run in runners.items()})
+
+        plan = autotune.choose(config, identity, exportable=isinstance(module, _PooledEfficientNet),
+                               folder=self._folder, cpu=cpu, measure=measure)
+        #: "torch", "onnxruntime" or "openvino": ``config.runtime`` resolved once, for this extractor's life.
+        self.runtime = plan.runtime
+        #: "float32" or "bfloat16": ``config.precision`` resolved once, for this extractor's life.
+        self.precision = plan.precision
+        #: Seconds per candidate of the measurement that chose them (None: there was no choice).
+        self.timings = plan.seconds
+        self._run = build((plan.runtime, plan.precision))
+        #: The torch module (None when an exported runtime runs the network).
+        self.module = self._run.module if isinstance(self._run, _TorchBackbone) else None
+
+    def _build(self, module: torch.nn.Module, runtime: str, precision: str) -> Callable[[np.ndarray], np.ndarray]:
+        if runtime == "torch":
+            return _TorchBackbone(module, self.config, precision, self.backbone_id)
+        from vision.onnx_export import exported_backbone
+        from vision.runtimes import build_runtime
+
+        model = exported_backbone(lambda: module.streamlined("float32"), self.config, self.backbone_id, self._folder)
+        return build_runtime(runtime, model, self.config.threads)
 
     @property
     def key(self) -> str:
@@ -269,37 +372,31 @@ class FeatureExtractor:
         thread each: on 2 cores, 60 images took 0.55-0.69 s against 1.0-1.6 s for batches
         in turn on two intra-op threads (measured interleaved; small batches of this
         network leave intra-op threads waiting on each other). A single batch runs here,
-        on ``config.threads`` intra-op threads. The features are the same either way.
+        on ``config.threads`` intra-op threads under torch; the exported runtimes run one
+        thread per call, so their images are split into at least ``threads`` batches.
+        The features are the same either way, to rounding.
         """
         if images.ndim != 4 or images.shape[3] != 3 or images.dtype != np.uint8:
             raise ValueError(f"expected (N, S, S, 3) uint8 images, got {images.dtype} {images.shape}")
-        size = self.config.batch_size
+        return self._embed(images, self._run)
+
+    def _batch_size(self, count: int, run: Callable[[np.ndarray], np.ndarray]) -> int:
+        if isinstance(run, _TorchBackbone):
+            return self.config.batch_size
+        return max(1, min(self.config.batch_size, math.ceil(count / self.config.threads)))
+
+    def _embed(self, images: np.ndarray, run: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
+        size = self._batch_size(len(images), run)
         batches = [images[start:start + size] for start in range(0, len(images), size)]
         if len(batches) > 1 and self.config.threads > 1:
-            out = list(self._workers().map(self._embed_batch, batches))
+            out = list(self._workers().map(run, batches))
         else:
-            out = [self._embed_batch(batch) for batch in batches]
+            out = [run(batch) for batch in batches]
         if not out:
             return np.zeros((0, self._dim or 0), np.float32)
         features = np.concatenate(out)
         self._dim = features.shape[1]
         return features
-
-    def _embed_batch(self, images: np.ndarray) -> np.ndarray:
-        autocast = torch.autocast("cpu", dtype=torch.bfloat16, enabled=self.precision == "bfloat16")
-        with torch.inference_mode(), autocast:  # both are per thread
-            # An NHWC array seen as NCHW is already a channels_last tensor: no copy.
-            batch = torch.from_numpy(images).permute(0, 3, 1, 2)
-            if not self.config.channels_last:
-                batch = batch.contiguous()
-            x = (batch.to(torch.float32) - self._mean) / self._std
-            y = self.module(x)
-            if y.ndim == 4:
-                y = torch.nn.functional.adaptive_avg_pool2d(y, 1).flatten(1)
-            if y.ndim != 2:
-                raise ValueError(f"backbone {self.backbone_id} returned shape {tuple(y.shape)}; "
-                                 "expected (B, D) or (B, D, h, w)")
-            return y.to(torch.float32).numpy()
 
     def _workers(self) -> ThreadPoolExecutor:
         """The CNN's worker threads (started on first use), one torch thread each.
@@ -345,15 +442,29 @@ class FeatureExtractor:
     def features(self, views: Sequence[RGBDView]) -> np.ndarray:
         """One (N, D) float32 row per view: the mean of its RGB and depth features.
 
-        An RGB-only view (no depth) gets its RGB features alone.
+        An RGB-only view (no depth) gets its RGB features alone. The views are split in
+        groups whose two channels fill one batch, and each worker prepares its group and
+        runs it: preprocessing (OpenCV and NumPy, mostly outside the GIL) runs on every
+        core and overlaps the other workers' forward passes, where preparing all the views
+        first left the network waiting for one core (about 0.08 s for 30 views here).
         """
+        views = list(views)
+        if not views:
+            return self.embed(np.zeros((0, self.config.image_size, self.config.image_size, 3), np.uint8))
+        per_task = max(1, self._batch_size(2 * len(views), self._run) // 2)
+        groups = [views[start:start + per_task] for start in range(0, len(views), per_task)]
+        if len(groups) == 1 or self.config.threads == 1:
+            return np.concatenate([self._group_features(group, parallel=len(groups) == 1) for group in groups])
+        return np.concatenate(list(self._workers().map(self._group_features, groups)))
+
+    def _group_features(self, views: Sequence[RGBDView], parallel: bool = False) -> np.ndarray:
         images, owner = self.prepare(views)
-        embedded = self.embed(images)
-        if len(views) == 0:
-            return embedded
+        # one group alone (a single view, say) still spreads its images over the workers
+        embedded = self._embed(images, self._run) if parallel else self._run(images)
         sums = np.zeros((len(views), embedded.shape[1]), np.float32)
         np.add.at(sums, owner, embedded)
         counts = np.bincount(owner, minlength=len(views)).astype(np.float32)
+        self._dim = embedded.shape[1]
         return sums / counts[:, None]
 
     def __repr__(self) -> str:

@@ -1,0 +1,79 @@
+"""The exported backbone (see :mod:`vision.onnx_export`) run by ONNX Runtime or OpenVINO.
+
+Each runtime is a callable from a (B, S, S, 3) uint8 batch to (B, D) float32 features that
+may be called from several threads at once, one batch per call on one core each: the
+extractor runs ``threads`` batches side by side, as it does with torch (small batches of
+this network leave intra-op threads waiting on each other). Measured here (2-core Xeon,
+shared, 60 images, interleaved runs, fastest of 7): torch float32 1.27 s; ONNX Runtime
+0.71 s as 2 single-thread calls side by side, against 0.80 s for one call at a time on 2
+intra-op threads and 1.18 s for all 60 at once; OpenVINO 0.43 s with 2 streams and a
+request per calling thread, against 0.68 s for its latency mode on all 60 at once.
+
+Both packages are imported only when their runtime is built.
+"""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+
+__all__ = ["OnnxRuntimeBackbone", "OpenVinoBackbone", "build_runtime"]
+
+
+class OnnxRuntimeBackbone:
+    """One ONNX Runtime session of one thread per call; calls from several threads run side by side."""
+
+    name = "onnxruntime"
+
+    def __init__(self, model: bytes):
+        import onnxruntime as ort
+
+        options = ort.SessionOptions()
+        options.intra_op_num_threads = 1
+        options.inter_op_num_threads = 1
+        options.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
+        options.graph_optimization_level = ort.GraphOptimizationLevel.ORT_ENABLE_ALL
+        # Threads that spin while waiting collapse when the cores are shared (see vision._torch).
+        options.add_session_config_entry("session.intra_op.allow_spinning", "0")
+        options.log_severity_level = 3  # errors only: its notes on unused initialisers are noise
+        self._session = ort.InferenceSession(model, options, providers=["CPUExecutionProvider"])
+        self._input = self._session.get_inputs()[0].name
+
+    def __call__(self, images: np.ndarray) -> np.ndarray:
+        return self._session.run(None, {self._input: np.ascontiguousarray(images)})[0]
+
+
+class OpenVinoBackbone:
+    """An OpenVINO CPU model compiled for ``streams`` parallel requests, one per calling thread.
+
+    Float32 inference is asked for explicitly: on CPUs with native bfloat16 OpenVINO would
+    otherwise run bfloat16 by default (measured here: min cosine 0.990 to float32, too far).
+    """
+
+    name = "openvino"
+
+    def __init__(self, model: bytes, streams: int):
+        import openvino as ov
+
+        core = ov.Core()
+        self._compiled = core.compile_model(core.read_model(model), "CPU", {
+            "PERFORMANCE_HINT": "THROUGHPUT", "NUM_STREAMS": streams, "INFERENCE_NUM_THREADS": streams,
+            "INFERENCE_PRECISION_HINT": "f32"})
+        self._local = threading.local()
+
+    def __call__(self, images: np.ndarray) -> np.ndarray:
+        request = getattr(self._local, "request", None)
+        if request is None:
+            request = self._local.request = self._compiled.create_infer_request()
+        result = request.infer({0: np.ascontiguousarray(images)})
+        return np.array(result[0], dtype=np.float32)  # a copy: the request reuses its output buffer
+
+
+def build_runtime(name: str, model: bytes, threads: int) -> OnnxRuntimeBackbone | OpenVinoBackbone:
+    """The runtime ``name`` ("onnxruntime" or "openvino") on the ONNX ``model``."""
+    if name == "onnxruntime":
+        return OnnxRuntimeBackbone(model)
+    if name == "openvino":
+        return OpenVinoBackbone(model, streams=threads)
+    raise ValueError(f"no export runtime {name!r} (onnxruntime or openvino)")
