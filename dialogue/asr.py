@@ -47,8 +47,10 @@ RATE = 16000
 MAX_SECONDS = 30.0
 #: How many hypotheses an n-best list holds at most.
 NBEST = 5
-#: The n-gram search's word insertion penalty (pocketsphinx's default is 0.65).
+#: The n-gram search's word insertion penalty (pocketsphinx's default is 0.65) and language
+#: weight (default 6.5): the model's word order counts a little more against the acoustics.
 WORD_INSERTION = 0.1
+LANGUAGE_WEIGHT = 8.0
 
 _TOKEN = re.compile(r"\(|\)|\[|\]|\||\{[^{}]*\}|[^\s()\[\]|{}]+")
 
@@ -387,7 +389,8 @@ def build_lm(grammars: str | Path | None = None, per_pattern: int = 3, seed: int
     (:func:`corpus_sentences`: which of those wordings tutors use). Decoded with the
     grammar's sentences alone, the model spread its weight over every alternative
     of every pattern and heard "you got i got" in "it is a tomato" (act accuracy
-    38% on benchmarks/asr.py's espeak speech; with the corpus about 66%).
+    38% on benchmarks/asr.py's espeak speech; with the corpus, ``WORD_INSERTION``
+    and ``LANGUAGE_WEIGHT``, 69% before the confidence floor).
     """
     from pocketsphinx.lm import ArpaBoLM
 
@@ -462,7 +465,8 @@ class Recogniser:
         # wip: a word costs more than the default 0.65; espeak-like speech otherwise decodes as
         # strings of short words ("you got the you got")
         self._decoder = Decoder(samprate=RATE, loglevel="FATAL", bestpath=True,
-                                **({"wip": WORD_INSERTION} if mode == "lm" and jsgf is None else {}))
+                                **({"wip": WORD_INSERTION, "lw": LANGUAGE_WEIGHT} if mode == "lm" and jsgf is None
+                                   else {}))
         if self.mode == "jsgf":
             self.jsgf = jsgf if jsgf is not None else build_jsgf(grammars).jsgf
             self._decoder.add_jsgf_string("tutor", self.jsgf)
