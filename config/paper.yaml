@@ -56,13 +56,14 @@ soinn:          # LB-SOINN (section 3.2; shared/research/soinn.md)
   c2: 1.0
   eta: 1.001
   load_ratio: 3.0
-  denoise: false        # ESOINN denoising deletes most supervised nodes (vision/soinn.py, Q7)
+  threshold_scale: 1.5  # novelty test: D > 1.5 x a winner's threshold makes a node (ours; 1 = ESOINN: ~80% of views kept at d = 1280; vision/soinn.py, Q14)
+  denoise: true         # ESOINN's denoising, never below min_class_nodes per class (vision/soinn.py, Q7)
   load_balance: true
   min_class_nodes: 3
   distance_floor: 1.0e-12
   batch_size: 256
   decision: confidence  # one image: eq. (1)'s most confident class (the paper); 'nearest' classifies better, trusts worse (vision/soinn.py)
-  unknown_beyond: null  # off (the paper); k: a view farther than k x the memory's largest node distance votes for nothing, an object half that far is unknown (vision/soinn.py, Q13)
+  unknown_beyond: 4.5   # a view whose cosine distance to its nearest node is > 4.5 x the mean at which learned inputs arrived votes for nothing; an object half that far is unknown (ours; null: off, the paper; vision/soinn.py, Q13)
 features:       # CNN features (section 3.1)
   backbone: efficientnet-lite0
   image_size: 224

@@ -36,7 +36,8 @@ def test_forgetting_the_only_class_empties_the_memory_again():
     memory.learn(views(0, 10, 0), "apple")
     memory.learn(views(5, 10, 1), "pear")
     assert memory.forget("apple") > 0 and memory.classes_ == ["pear"]
-    assert memory.classify(views(0, 3, 2)).label == "pear"
+    assert memory.classify(views(5, 3, 2)).label == "pear"
+    assert memory.classify(views(0, 3, 2)).label is None  # an apple is now something never seen
     memory.forget("pear")
     assert memory.classify(views(0, 3, 2)).label is None and memory.classes_ == []
 
@@ -69,10 +70,13 @@ def test_a_class_taught_from_a_few_views_survives_denoising():
     # ... but the class guard (min_class_nodes=3) spared both isolated lime nodes
     assert kept.count("lime") == 2
     assert _two_lime_views_among_many_apples(config).classify(views(9, 5, 3)).label == "lime"
-    # without the guard, ESOINN's rule deletes them, and lime is lost
+    # without the guard, ESOINN's rule deletes them, and lime is lost: a lime is now unknown
+    # (label None), or an apple where the novelty rule is off
     unguarded = _two_lime_views_among_many_apples(config.model_copy(update={"min_class_nodes": 0}))
     assert "lime" not in unguarded.network.node_labels_.tolist()
-    assert unguarded.classify(views(9, 5, 3)).label == "apple"
+    assert unguarded.classify(views(9, 5, 3)).label is None
+    off = _two_lime_views_among_many_apples(config.model_copy(update={"min_class_nodes": 0, "unknown_beyond": None}))
+    assert off.classify(views(9, 5, 3)).label == "apple"
 
 
 def test_seed_makes_learning_reproducible():

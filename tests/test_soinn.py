@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -109,6 +111,91 @@ def test_denoising_waits_for_the_period():
     assert net.n_nodes_ == 3
     net.partial_fit(pts([0.1, 0]), ["a"])  # the 4th input closes the period
     assert "b" not in net.node_labels_.tolist()  # the isolated node went
+
+
+def _eq3(net: LBSOINN, A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """Eq. (3) between the rows of A and B under the network's bounds, in float64."""
+    A, B = A.astype(np.float64), B.astype(np.float64)
+    lo_e, hi_e, lo_c, hi_c = net.bounds_
+    eu = np.sqrt(np.maximum((A * A).sum(1)[:, None] + (B * B).sum(1)[None] - 2 * A @ B.T, 0))
+    co = 1 - A @ B.T / np.outer(np.linalg.norm(A, axis=1), np.linalg.norm(B, axis=1))
+    return net.alpha_ * (eu - lo_e) / (1 + hi_e - lo_e) + (1 - net.alpha_) * (co - lo_c) / (1 + hi_c - lo_c)
+
+
+def _threshold(a: int, between: np.ndarray, edges: dict) -> float:
+    """ESOINN's similarity threshold of node a from the node-to-node distances."""
+    neighbours = [j for (i, j) in edges if i == a] + [i for (i, j) in edges if j == a]
+    if neighbours:
+        return float(between[a, neighbours].max())
+    return float(np.delete(between[a], a).min())
+
+
+@pytest.mark.parametrize("scale", [0.8, 1.0, 1.5, 3.0])
+def test_an_input_is_a_new_node_when_beyond_a_winner_s_scaled_threshold(scale):
+    """Q14: D(x, a) > threshold_scale x T_a for either winner a (or a label unlike the
+    winner's) makes x a node; T_a is a's largest D to a neighbour, or its smallest D to any
+    node when it has none (ESOINN). Checked input by input against that definition."""
+    X, y = manifolds(13, 160, 2, 24, 0.15)
+    net = plain(threshold_scale=scale)
+    decisions = []
+    for k in range(len(X)):
+        if k >= 2:
+            W = net.nodes_
+            d = _eq3(net, X[k : k + 1], W)[0]
+            a1, a2 = np.argsort(d)[:2]
+            between, edges = _eq3(net, W, W), net.edges_()
+            expected = (net.node_labels_[a1] != y[k] or d[a1] > scale * _threshold(a1, between, edges)
+                        or d[a2] > scale * _threshold(a2, between, edges))
+        before = net.n_nodes_ if k else 0
+        net.partial_fit(X[k : k + 1], y[k : k + 1])
+        if k >= 2:
+            decisions.append((net.n_nodes_ > before) == expected)
+    assert all(decisions) and 5 < net.n_nodes_ < 150
+
+
+def test_scaled_thresholds_absorb_the_views_that_esoinn_s_test_keeps():
+    """Q14 measured in small: an object's correlated views in a high dimension, taught object
+    by object. ESOINN's thresholds (scale 1) keep most views as nodes (83% here); 1.5 keeps
+    about a third of that."""
+    rng = np.random.default_rng(0)
+    d, objects = 512, 12
+    centres = rng.gamma(2, 0.25, (objects, d))
+    turn = rng.normal(0, 0.08, (objects, 2, d))
+    lessons = []
+    for o in range(objects):
+        angle = rng.uniform(0, 2 * np.pi, 60)
+        views = centres[o] + np.cos(angle)[:, None] * turn[o, 0] + np.sin(angle)[:, None] * turn[o, 1]
+        lessons.append(np.maximum(views + rng.normal(0, 0.04, (60, d)), 0).astype(np.float32))
+    kept = {}
+    for scale in (1.0, 1.5):
+        net = LBSOINN(threshold_scale=scale, denoise=False)
+        for o, views in enumerate(lessons):
+            net.partial_fit(views, [o % 4] * 60)
+        kept[scale] = net.n_nodes_ / (60 * objects)
+    assert kept[1.0] > 0.6 and kept[1.5] < kept[1.0] / 2.5, kept
+
+
+def test_the_arrival_scale_is_every_input_s_cosine_distance_to_its_nearest_node(tmp_path):
+    """Q13's scale: the mean, over the inputs learned, of the cosine distance to the node
+    nearest by eq. (3) when the input came; kept as it learns (any batch), saved, loaded."""
+    X, y = manifolds(14, 240, 3, 16, 0.1)
+    one = LBSOINN(lambda_=40, batch_size=1)
+    arrivals = []
+    for k in range(len(X)):
+        if k:
+            W = one.nodes_.astype(np.float64)
+            nearest = W[np.argmin(_eq3(one, X[k : k + 1], W)[0])] if one.n_nodes_ > 1 else W[0]
+            x = X[k].astype(np.float64)
+            arrivals.append(1 - x @ nearest / (np.linalg.norm(x) * np.linalg.norm(nearest)))
+        one.partial_fit(X[k : k + 1], y[k : k + 1])
+    assert one.distance_scale_ == pytest.approx(np.mean(arrivals), rel=1e-4)
+    many = LBSOINN(lambda_=40).partial_fit(X[:100], y[:100]).partial_fit(X[100:], y[100:])
+    assert many.distance_scale_ == pytest.approx(one.distance_scale_, rel=1e-4)
+    many.save(tmp_path / "m.npz")
+    back = LBSOINN.load(tmp_path / "m.npz")
+    assert back.distance_scale_ == many.distance_scale_
+    more = manifolds(15, 50, 3, 16, 0.1)
+    assert back.partial_fit(*more).distance_scale_ == many.partial_fit(*more).distance_scale_
 
 
 # ----------------------------------------------------------------- invariants
@@ -499,10 +586,48 @@ def test_load_refuses_wrong_dtype_and_bad_edges(saved):
 
 def test_load_refuses_another_version(saved):
     with np.load(saved) as archive:
-        meta = str(archive["meta"]).replace('"version": 1', '"version": 99')
+        meta = str(archive["meta"]).replace('"version": 2', '"version": 99')
     _resave(saved, meta=np.array(meta))
     with pytest.raises(FormatError, match="version 99 is not supported"):
         LBSOINN.load(saved)
+
+
+def _as_version_1(path, **params):
+    """Rewrite a saved network as version 1 wrote it: no arrival scale, and no parameter
+    version 1 did not have."""
+    with np.load(path) as archive:
+        meta = json.loads(str(archive["meta"]))
+    meta["version"] = 1
+    del meta["arrivals"]
+    del meta["params"]["threshold_scale"]
+    meta["params"].update(params)
+    _resave(path, meta=np.array(json.dumps(meta)))
+
+
+def test_a_version_1_file_loads_as_it_learned_and_no_longer_trusts_what_it_never_saw(tmp_path):
+    """Version 1 had no arrival scale (Q13) and no threshold_scale (Q14): the file keeps the
+    threshold it learned with, takes today's novelty rule with a scale estimated from its
+    nodes, and is written back as version 2."""
+    X, y = manifolds(11, 400, 4, 32, 0.1)
+    net = LBSOINN(threshold_scale=1.0, denoise=False).partial_fit(X, y)
+    net.save(tmp_path / "old.npz")
+    _as_version_1(tmp_path / "old.npz", unknown_beyond=None)
+    old = LBSOINN.load(tmp_path / "old.npz")
+    assert old.threshold_scale == 1.0 and old.denoise is False and old.unknown_beyond == LBSOINN().unknown_beyond
+    np.testing.assert_array_equal(old.nodes_, net.nodes_)
+    assert old.predict(X).tolist() == net.predict(X).tolist()
+    # the estimate: nearly every input of this memory is a node, so its nodes' nearest
+    # nodes stand in for the inputs' arrivals
+    assert net.n_nodes_ > 0.5 * len(X) and old.distance_scale_ == pytest.approx(net.distance_scale_, rel=0.5)
+    assert old.classify_object(np.full((5, 32), 9.0, np.float32) * np.eye(32, dtype=np.float32)[0]).label is None
+    old.save(tmp_path / "new.npz")
+    with np.load(tmp_path / "new.npz") as archive:
+        assert json.loads(str(archive["meta"]))["version"] == 2
+    assert LBSOINN.load(tmp_path / "new.npz").distance_scale_ == old.distance_scale_
+    # version 1's own novelty setting was in another unit (a share of the largest node distance)
+    net.save(tmp_path / "chosen.npz")
+    _as_version_1(tmp_path / "chosen.npz", unknown_beyond=0.4)
+    assert LBSOINN.load(tmp_path / "chosen.npz").unknown_beyond == LBSOINN().unknown_beyond
 
 
 def test_save_is_atomic_a_failed_write_keeps_the_old_file(saved, monkeypatch):

@@ -1,10 +1,11 @@
 """The eyes know when they see nothing they know (issue 16, item 7; vision.soinn Q13).
 
-A view farther from every node than ``unknown_beyond`` x the memory's own scale (its two most
-distant nodes' eq. (3) distance) votes for no class; an object at least half of whose views
-are that far is unknown: label None, confidence 0, so the robot's cStatus is 0 and it asks.
-The embedded-world checks (CNN features of noise, blank and black frames against a memory of
-every category) are marked slow.
+A view whose cosine distance to its nearest node is more than ``unknown_beyond`` x the
+memory's own scale (the mean cosine distance at which the inputs it learned met their
+nearest node) votes for no class; an object at least half of whose views are that far is
+unknown: label None, confidence 0, so the robot's cStatus is 0 and it asks. On by default.
+The embedded-world checks (CNN features of noise, blank and black frames against memories
+of one to every category) are marked slow.
 """
 
 from __future__ import annotations
@@ -15,33 +16,38 @@ import pytest
 from vision.classifier import ObjectClassifier
 from vision.config import SoinnConfig
 from vision.eyes import Eyes
-from vision.soinn import LBSOINN
+from vision.soinn import LBSOINN, UNKNOWN_BEYOND
 
 
-def _two_clusters(seed: int = 0, unknown_beyond: float | None = 0.5) -> LBSOINN:
+def _two_clusters(seed: int = 0, **params) -> LBSOINN:
     rng = np.random.default_rng(seed)
     a = rng.normal(0.0, 0.1, (40, 8)) + np.eye(8)[0] * 3
     b = rng.normal(0.0, 0.1, (40, 8)) + np.eye(8)[1] * 3
     X = np.concatenate([a, b]).astype(np.float32)
-    return LBSOINN(unknown_beyond=unknown_beyond).partial_fit(X, ["a"] * 40 + ["b"] * 40)
+    return LBSOINN(**params).partial_fit(X, ["a"] * 40 + ["b"] * 40)
 
 
-def test_off_by_default_the_paper() -> None:
-    assert SoinnConfig().unknown_beyond is None and LBSOINN().unknown_beyond is None
-    net = _two_clusters(unknown_beyond=None)
-    far = np.full((5, 8), 40.0, np.float32)
-    vote = net.classify_object(far)
-    assert vote.label in ("a", "b") and vote.confidence == 1.0  # eq. (1)-(2) trust anything
-    assert net.classify_object(far) == _two_clusters(unknown_beyond=0).classify_object(far)  # 0 is off too
+def _far(seed: int = 2, n: int = 6) -> np.ndarray:
+    """Views in directions no node has (each along its own unused axes)."""
+    rng = np.random.default_rng(seed)
+    return (np.abs(rng.normal(0, 1, (n, 8))) * np.r_[0, 0, np.ones(6)] * 3).astype(np.float32)
+
+
+def test_on_by_default_and_off_is_the_paper() -> None:
+    assert SoinnConfig().unknown_beyond == LBSOINN().unknown_beyond == UNKNOWN_BEYOND > 0
+    assert _two_clusters().classify_object(_far()).label is None
+    for off in (None, 0):
+        vote = _two_clusters(unknown_beyond=off).classify_object(_far())
+        assert vote.label in ("a", "b") and vote.confidence == 1.0  # eq. (1)-(2) trust anything
 
 
 def test_far_objects_are_unknown_near_ones_are_not() -> None:
     net = _two_clusters()
     near = np.random.default_rng(1).normal(0, 0.1, (6, 8)).astype(np.float32) + np.eye(8, dtype=np.float32)[0] * 3
     assert net.classify_object(near).label == "a" and net.classify_object(near).confidence == 1.0
-    assert (net.novelty(near) < 0.5).all()
-    far = np.random.default_rng(2).normal(0, 1, (6, 8)).astype(np.float32) * 30
-    assert (net.novelty(far) > 1).all()
+    assert (net.novelty(near) < UNKNOWN_BEYOND).all()
+    far = _far()
+    assert (net.novelty(far) > 2 * UNKNOWN_BEYOND).all()
     assert net.classify_object(far) == type(net.classify_object(far))(None, 0.0, {})
     # a view too far abstains: it lowers the share; at least half too far makes the object unknown
     mixed = np.concatenate([near[:4], far[:2]])
@@ -52,14 +58,21 @@ def test_far_objects_are_unknown_near_ones_are_not() -> None:
     assert net.predict(far).tolist() == _two_clusters(unknown_beyond=None).predict(far).tolist()
 
 
-def test_scale_is_the_largest_node_distance() -> None:
+def test_a_blank_feature_vector_has_no_direction_and_is_unknown() -> None:
+    """A grey frame gives the CNN nothing: all-zero features, cosine distance 1 to every node."""
     net = _two_clusters()
-    a, b, c = net._bounds.mix(net.alpha_)
-    lo_eu, hi_eu, lo_co, hi_co = net.bounds_
-    assert net.distance_scale_ == pytest.approx(a * (hi_eu - lo_eu) + b * (hi_co - lo_co))
-    one = LBSOINN(unknown_beyond=0.5).partial_fit(np.ones((1, 3), np.float32), ["x"])
-    assert one.distance_scale_ == 0.0
-    assert one.novelty(np.array([[1, 1, 1], [2, 0, 1]], np.float32)).tolist() == [0.0, np.inf]
+    assert net.novelty(np.zeros((1, 8), np.float32))[0] == pytest.approx(1 / net.distance_scale_)
+    assert net.classify_object(np.zeros((30, 8), np.float32)).label is None
+
+
+def test_the_scale_is_the_mean_cosine_distance_of_arrivals() -> None:
+    net = _two_clusters()
+    # 79 arrivals; each input's nearest node by eq. (3) (see test_soinn for the exact check)
+    assert net._arrivals[0] == 79 and net.distance_scale_ == pytest.approx(net._arrivals[1] / 79)
+    assert 0 < net.distance_scale_ < 0.05  # views of one cluster are close in direction
+    one = LBSOINN().partial_fit(np.ones((1, 3), np.float32), ["x"])
+    assert one.distance_scale_ == 0.0  # nothing arrived at a node yet
+    assert one.novelty(np.array([[2, 2, 2], [2, 0, 1]], np.float32)).tolist() == [0.0, np.inf]
     assert one.classify_object(np.array([[2, 0, 1]], np.float32)).label is None
     with pytest.raises(AttributeError):
         LBSOINN().distance_scale_  # noqa: B018 (not fitted)
@@ -71,12 +84,12 @@ def test_setting_is_validated_and_saved(tmp_path) -> None:
             LBSOINN(unknown_beyond=bad)
     with pytest.raises(ValueError):
         SoinnConfig(unknown_beyond=-1)
-    net = _two_clusters()
+    net = _two_clusters(unknown_beyond=3.0)
     net.save(tmp_path / "m.npz")
-    assert LBSOINN.load(tmp_path / "m.npz").unknown_beyond == 0.5
-    memory = ObjectClassifier(SoinnConfig(unknown_beyond=0.3))
-    assert memory.network.unknown_beyond == 0.3
-    assert LBSOINN(unknown_beyond=0.3).set_params(unknown_beyond=None).unknown_beyond is None
+    back = LBSOINN.load(tmp_path / "m.npz")
+    assert back.unknown_beyond == 3.0 and back.distance_scale_ == net.distance_scale_
+    assert ObjectClassifier(SoinnConfig(unknown_beyond=3.5)).network.unknown_beyond == 3.5
+    assert LBSOINN(unknown_beyond=3.0).set_params(unknown_beyond=None).unknown_beyond is None
 
 
 def test_the_robot_asks_about_what_it_does_not_know() -> None:
@@ -84,7 +97,7 @@ def test_the_robot_asks_about_what_it_does_not_know() -> None:
     from dialogue.robot import load_robot
 
     rng = np.random.default_rng(0)
-    eyes = Eyes(SoinnConfig(unknown_beyond=0.5), seed=0)
+    eyes = Eyes(seed=0)  # the default settings
     for label, axis in (("apple", 0), ("lime", 1)):
         eyes.learn((rng.normal(0, 0.1, (30, 16)) + np.eye(16)[axis] * 3).astype(np.float32), label)
     robot = load_robot(eyes, setting="RT")
@@ -114,24 +127,29 @@ def _odd_views() -> dict[str, list]:
 
 @pytest.mark.slow
 def test_noise_blank_and_black_are_never_trusted_on_the_embedded_world() -> None:
-    """A memory of every category of the embedded world (the widest it gets there), and ones of
-    a few: noise, blank, grey and black frames are unknown, so never trusted."""
+    """Memories of the default settings, from one category of the embedded world to every
+    category with five instances each: noise, blank, grey and black frames are unknown, so
+    never trusted, and the margin (their novelty over the cut) is reported."""
     from vision.datasets import default_world
 
     world = default_world()
-    default = SoinnConfig.model_fields["unknown_beyond"].default
-    k = default if default else 0.4  # the rule as the benchmark calibrated it
     seer = Eyes()
     odd = {name: seer.see(views).rows for name, views in _odd_views().items()}
     rng = np.random.default_rng(0)
-    for categories, instances in ((world.categories, 5), (world.categories[:3], 1), (world.categories[::4], 2)):
-        memory = ObjectClassifier(SoinnConfig(unknown_beyond=k))
+    cats = world.categories
+    memories = [(cats, 5), (cats, 1), (cats[:3], 1), (cats[::4], 2), (cats[:1], 1), (cats[7:8], 3),
+                (cats[5:7], 1), (cats[10:30], 3)]
+    margins = []
+    for categories, instances in memories:
+        memory = ObjectClassifier(SoinnConfig())
         for category in categories:
             for instance in world.instances_of(category)[:instances]:
                 memory.learn(world.features(instance).learn, category)
         for name, rows in odd.items():
+            margins.append(float(memory.network.novelty(rows).min()) / UNKNOWN_BEYOND)
             for row in rows:  # one frame seen 30 times, as a still camera would
                 vote = memory.classify(np.repeat(row[None], 30, axis=0))
                 assert vote.label is None and vote.confidence == 0.0, (name, len(categories), vote)
             views = rows[rng.permutation(len(rows))]
             assert memory.classify(views).label is None, (name, len(categories))
+    print(f"smallest novelty of an odd frame over the cut: {min(margins):.2f}")

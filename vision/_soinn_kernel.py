@@ -209,9 +209,32 @@ def _widen_after_move(bounds, W, sq, moved, m, n, eu_x, co_x):
 
 
 @njit(cache=True)
+def _sort_small(values, lo, hi):
+    """Sort ``values[lo:hi]`` in place (insertion sort: a node has a few neighbours)."""
+    for p in range(lo + 1, hi):
+        v = values[p]
+        q = p - 1
+        while q >= lo and values[q] > v:
+            values[q + 1] = values[q]
+            q -= 1
+        values[q + 1] = v
+
+
+@njit(cache=True)
+def _arrive(arrivals, co):
+    """Count an input's cosine distance to its nearest node: how far the memory was from
+    what it is taught, the scale of :meth:`vision.soinn.LBSOINN.novelty` (Q13)."""
+    arrivals[0] += 1.0
+    arrivals[1] += co
+
+
+@njit(cache=True)
 def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age, deg, bounds,
-                X, sqx, invx, Q, P, labels, start, n, alpha, age_max, plain):
+                X, sqx, invx, Q, P, labels, start, n, alpha, age_max, plain, scale, arrivals):
     """Learn inputs ``start:`` of the chunk; returns (next input, node count, status).
+
+    ``scale`` multiplies the similarity thresholds (``vision.soinn``, Q14); ``arrivals``
+    ([count, sum], float64) gains every input's cosine distance to its nearest node (Q13).
 
     ``P[r, j] = x_r . w_j`` for the chunk's inputs and the *current* nodes: a new node's
     column is a column of the chunk's Gram matrix ``Q``, a moved node's follows linearly
@@ -235,8 +258,10 @@ def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age
         insert = n < 2
         a = b = 0.0
         a1 = a2 = -1
+        if n == 1:
+            a1 = 0
         if not insert:
-            a, b, _ = mix(bounds, alpha)
+            a, b, cst = mix(bounds, alpha)
             d1 = d2 = np.inf
             for j in range(n):
                 dj = a * eu_x[j] + b * co_x[j]
@@ -245,10 +270,17 @@ def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age
                     d1, a1 = dj, j
                 elif dj < d2:
                     d2, a2 = dj, j
+            # The similarity test with thresholds scaled: D + c > scale (T + c), where c is D's
+            # constant (left out of d1, d2 and T): (d + (1 - scale) c) / scale > T.
+            shift = (1.0 - scale) * cst
             insert = (c != label[a1]
-                      or _beyond(d1, a1, a2, W, sq, nbr, deg, fresh, n, P, sqx, invx, invn, eu_x, co_x, a, b, plain)
-                      or _beyond(d2, a2, a1, W, sq, nbr, deg, fresh, n, P, sqx, invx, invn, eu_x, co_x, a, b, plain))
+                      or _beyond((d1 + shift) / scale, a1, a2, W, sq, nbr, deg, fresh, n, P, sqx, invx, invn, eu_x,
+                                 co_x, a, b, plain)
+                      or _beyond((d2 + shift) / scale, a2, a1, W, sq, nbr, deg, fresh, n, P, sqx, invx, invn, eu_x,
+                                 co_x, a, b, plain))
         if insert:
+            if a1 >= 0:
+                _arrive(arrivals, co_x[a1])
             for j in range(n):
                 _fold(bounds, eu_x[j], co_x[j])
             W[n] = X[i]
@@ -268,6 +300,7 @@ def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age
         s12 = slot(nbr, deg, a1, a2)
         if join and s12 < 0 and (deg[a1] == K or deg[a2] == K):
             return i, n, NEED_DEGREE
+        _arrive(arrivals, co_x[a1])  # (after the return above: a resumed input counts once)
         for s in range(deg[a1]):  # age the winner's edges (both ends)
             j = nbr[a1, s]
             age[a1, s] += 1
@@ -286,10 +319,15 @@ def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age
         m = 1 + deg[a1]
         moved[0] = a1
         if m > 1:  # density point, from the distances before the move
-            total_eu = total_co = 0.0
             for s in range(deg[a1]):
                 moved[1 + s] = nbr[a1, s]
-                eu, co = _pair(W, sq, a1, nbr[a1, s])
+            # neighbours in index order: the sum, and so a density that denoising compares,
+            # must not depend on the order of a node's neighbour slots (a loaded network
+            # rebuilds them in another order)
+            _sort_small(moved, 1, m)
+            total_eu = total_co = 0.0
+            for p in range(1, m):
+                eu, co = _pair(W, sq, a1, moved[p])
                 total_eu += eu
                 total_co += co
             sum_eu[a1] += total_eu / (m - 1)

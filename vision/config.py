@@ -26,13 +26,14 @@ class SoinnConfig(StrictModel):
     c2: float = Field(1.0, ge=0, description="denoise factor for nodes with one neighbour")
     eta: float = Field(1.001, gt=1.0, description="eq. (3): Euclidean weight is eta**-d, cosine weight 1 - eta**-d")
     load_ratio: float = Field(3.0, gt=1.0, description="a node winning more than load_ratio x its class mean is split")
-    denoise: bool = Field(False, description="periodic removal of low-density nodes (never a class's last nodes); off: it deletes most nodes of a supervised network (see vision.soinn)")
+    threshold_scale: float = Field(1.5, gt=0, description="similarity thresholds are multiplied by this in the test that makes an input a new node (ours; 1: SOINN/ESOINN, which at d = 1280 keeps about 80% of an object's views as nodes; 1.5 with denoising about 6%; see vision.soinn Q14)")
+    denoise: bool = Field(True, description="ESOINN's periodic removal of low-density and isolated nodes (never a class's last min_class_nodes nodes); with threshold_scale 1 it deletes most nodes of a supervised network (see vision.soinn Q7)")
     load_balance: bool = Field(True, description="periodic insertion of nodes next to overloaded ones")
     min_class_nodes: int = Field(3, ge=0, description="denoising never takes a class below this many nodes (ours: keeps classes taught in one short dialogue)")
     distance_floor: float = Field(1e-12, gt=0, description="eq. (1): D is floored at this before its inverse (D <= 0 happens; ours)")
     batch_size: int = Field(256, ge=1, description="inputs per learning mini-batch; speed only, the result is the same")
     decision: Literal["confidence", "nearest"] = Field("confidence", description="how one image is labelled: eq. (1)'s most confident class (the paper; its vote shares are safer to trust) or the nearest node's label (4 points more accurate on digits; see vision.soinn)")
-    unknown_beyond: float | None = Field(None, ge=0, description="a view farther from every node than this many times the memory's own scale (its two most distant nodes' eq. (3) distance) votes for no class, and an object at least half of whose views are that far is unknown (label None, confidence 0: the robot asks 'what is this?'); None or 0: off (the paper)")
+    unknown_beyond: float | None = Field(4.5, ge=0, description="a view whose cosine distance to its nearest node is more than this many times the memory's own scale (the mean cosine distance at which the inputs it learned met their nearest node) votes for no class, and an object at least half of whose views are that far is unknown (label None, confidence 0: the robot asks 'what is this?'); None or 0: off (the paper). See vision.soinn Q13")
 
     model_config = {"extra": "forbid", "frozen": True, "populate_by_name": True}
 

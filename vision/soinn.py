@@ -57,10 +57,17 @@ Q6 labels
     from its winner's is inserted as a new node; an edge joins the two winners only when
     both carry the input's label, so edges never cross classes.
 Q7 denoising in interactive use
-    Off by default (see the ``denoise`` parameter for the measurements). When on: ESOINN's rule (delete nodes with two neighbours and density below ``c1 x`` mean, one
-    neighbour and below ``c2 x`` mean, and isolated nodes), switchable, but a class never
-    drops below ``min_class_nodes`` nodes: the spared nodes are the densest candidates.
-    A class taught from a handful of views in one dialogue therefore survives.
+    On by default: ESOINN's rule (delete nodes with two neighbours and density below ``c1 x``
+    mean, one neighbour and below ``c2 x`` mean, and isolated nodes), but a class never drops
+    below ``min_class_nodes`` nodes: the spared nodes are the densest candidates, so a class
+    taught from a handful of views in one dialogue survives. It works as ESOINN means it to
+    only once edges form (Q14): with ESOINN's own thresholds most nodes of a supervised
+    network stay isolated and the rule deleted nearly all of them (embedded world, 38
+    classes, 3 instances each: 266 of 5447 nodes kept, unseen-object accuracy 0.79 -> 0.68).
+    With ``threshold_scale`` 1.5 it removes the stray views' nodes and keeps the summary
+    (robot's regime on the embedded world, 6 folds x 3 seeds, unseen objects after 3-5
+    instances per category: 0.759 with denoising against 0.735 without, nodes 6% of the
+    views against 16%; instances it was taught, seen again: 0.93 against 0.945).
 Q8 feature extractor and d
     ``d`` is whatever the features have (1280 for EfficientNet-Lite0); ``eta = 1.001``
     (Vanzo), so at d = 1280 the Euclidean weight is ``1.001**-1280 = 0.278``.
@@ -80,19 +87,55 @@ Q11 bootstrap
     needs two nodes to exist.
 Q12 LB-SOINN's own denoising
     Not described anywhere we could read; we keep ESOINN's rule with the class guard.
-Q13 what the memory does not know (ours; off by default, the paper has no such rule)
+Q13 what the memory does not know (ours; on by default, the paper has no such rule)
     Eq. (1)-(2) normalise over the known classes, so an input far from every node still
     gets a confident, often unanimous, vote (random noise: one class at 1.00). With
-    ``unknown_beyond`` = k, a view whose eq. (3) distance to its nearest node exceeds k
-    times the memory's own scale votes for no class; an object at least half of whose
-    views are that far is unknown (label None, confidence 0). The scale,
-    :attr:`LBSOINN.distance_scale_`, is the largest eq. (3) distance between two nodes,
-    ``a (EU_max - EU_min) + b (CO_max - CO_min)``: it comes free with the bounds (Q2), and
-    of the scales measured on the embedded world (the largest, the median and the mean
-    nearest-node distance, the distance at which lessons of known classes arrive) the
-    5% cut of unseen instances of taught classes was the steadiest multiple of it as the
-    memory grew (0.25 to 0.42 from 2 to 30 classes taught). Cost: one dot product per view
-    with its nearest node, which prediction already found.
+    ``unknown_beyond`` = k, a view whose cosine distance (eq. (3)'s CO) to its nearest node
+    exceeds k times the memory's own scale votes for no class; an object at least half of
+    whose views are that far is unknown (label None, confidence 0). The scale,
+    :attr:`LBSOINN.distance_scale_`, is the mean cosine distance at which the inputs the
+    memory learned met their nearest node: the kernel adds each input's distance, which the
+    search has just computed, to a running sum (O(1) per input; two numbers saved with the
+    memory). It is a property of what was learned, not of the node layout, so compaction
+    (Q14) moves it little; it falls back where nothing arrived yet (one input: anything
+    off its direction is unknown). Why the cosine part alone: noise, blank and black frames
+    have feature norms like objects' (11-18 against 14), so the Euclidean part adds the
+    same to both and halves the separation; measured on the embedded world, the cosine
+    distance of an unseen instance of a taught class is at most 0.21 (95th percentile,
+    object median), of an odd frame at least 0.37. Why this scale: of the scales tried (the
+    largest node distance, the median, trimmed and geometric means of arrivals, a lesson's
+    median arrival, the nodes' nearest-node distance) it tracked the unseen instances of
+    taught classes best from one class taught to 38; the largest node distance, version 1's
+    scale, left a margin of 1.1 between them and the odd frames. k = 4.5: on the embedded
+    world (19 of 38 categories taught, 1-5 instances each, 3 folds) at most 2% of unseen
+    instances of taught classes are flagged in a round (5.3% at k = 4 after one instance),
+    noise, blank, grey and black frames reach at least 6.4 in those memories, and of 741
+    memories of one or two categories' first instances 2 let a blank frame through at 4.5
+    (4.37 and 4.48: camera with cell_phone, cell_phone with food_jar, whose own views are
+    spread, inflating the scale). Cost: one dot product per view with its nearest node,
+    which prediction already found. :meth:`forget_class` keeps the sum (the forgotten
+    inputs did arrive); a replay (``vision.eyes.Eyes.forget``) rebuilds it exactly.
+Q14 similarity thresholds in high dimension (ours: ``threshold_scale``, 1.5)
+    Why ESOINN's novelty test keeps nearly every view at d = 1280: an input becomes a node
+    when it is beyond the threshold of either winner, T = its largest distance to a
+    neighbour, or, isolated, to its nearest node. In high dimension the input, its winner
+    and the second winner form a nearly equilateral triangle (embedded world, views of one
+    object taught together: the second winner is only 1.13x farther than the first, median),
+    so D(x, a2) against T(a2), itself about the distance between two views, is a coin flip
+    biased to "beyond": of the inputs whose winner accepted them, 69% failed the second
+    winner's test (77% where a2 was isolated). The inserted node is isolated (edges form
+    only on an update), so its threshold stays a view-to-view distance and the next views
+    fail the same way; the label rule (2% of insertions) and the first winner's test are
+    not the cause. 80% of the views became nodes (96% on the issue's synthetic stream),
+    denoising then deletes nearly all (Q7), and learning slows as N grows. The rule here is
+    the same test with the thresholds scaled, ``D(x, a) > threshold_scale x T_a`` for either
+    winner (with eq. (3)'s constant, so 1 is ESOINN exactly): at 1.5, 90% of the second
+    winner's tests that failed pass. Measured on the embedded world (robot's regime: objects
+    taught one at a time, 60 views each; 6 folds x 3 seeds): nodes 79% of the views at 1,
+    35% at 1.25, 16% at 1.5, 10% with the second winner's test dropped instead, 6% at 1.5
+    with denoising (Q7); unseen-object accuracy after 3-5 instances per category 0.747 at
+    1, 0.735 at 1.5, 0.759 at 1.5 with denoising (1-NN on every view: 0.825; the
+    nearest-node decision on the compact memory: 0.83).
 
 Speed: learning works on mini-batches ("chunks", never crossing a period boundary).
 A chunk's dot products with every node come from one matrix product (oneDNN's inner
@@ -113,10 +156,12 @@ class's inverse distances.
 
 Saved format (``save``/``load``): a NumPy ``.npz`` archive (zip of ``.npy`` arrays, read
 with ``allow_pickle=False``) holding ``meta`` (a JSON string: format ``"lbsoinn"``,
-version, hyper-parameters, input count, feature dimension, distance bounds, class
-labels), ``weights`` (n, d) float32, ``labels`` (n,) int32 (index into the class list),
-``wins``, ``points``, ``sum_eu``, ``sum_co``, ``periods`` (n,) float64, ``won`` (n,) bool,
-``edges`` (e, 3) int64 rows ``[i, j, age]`` with ``i < j``.
+version 2, hyper-parameters, input count, feature dimension, distance bounds, class
+labels, and ``arrivals``: ``[count, sum]`` of Q13's arrival distances), ``weights`` (n, d)
+float32, ``labels`` (n,) int32 (index into the class list), ``wins``, ``points``, ``sum_eu``, ``sum_co``, ``periods`` (n,) float64, ``won`` (n,) bool,
+``edges`` (e, 3) int64 rows ``[i, j, age]`` with ``i < j``. Version 1 files (no
+``arrivals``, no ``threshold_scale``) are read and upgraded (:func:`_upgraded_params`,
+:func:`_estimated_arrivals`); saving writes version 2.
 """
 
 from __future__ import annotations
@@ -143,7 +188,12 @@ __all__ = ["DECISIONS", "FORMAT", "FORMAT_VERSION", "LBSOINN", "DataConversionWa
 DECISIONS = ("confidence", "nearest")
 
 FORMAT = "lbsoinn"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+#: Versions :meth:`LBSOINN.load` reads (1: before the arrival scale of Q13; upgraded on load).
+READABLE_VERSIONS = (1, 2)
+#: Default similarity-threshold scale (Q14) and novelty cut (Q13); vision.config repeats them.
+THRESHOLD_SCALE = 1.5
+UNKNOWN_BEYOND = 4.5
 _ARRAYS = ("weights", "labels", "wins", "points", "sum_eu", "sum_co", "periods", "won", "edges")
 # Neighbour slots per node to begin with (they double when a node needs more).
 _DEGREE = 8
@@ -291,6 +341,51 @@ def _rows_in_steps(W: np.ndarray, n: int) -> np.ndarray:
     return W[: min(-(-n // _SHAPE_STEP) * _SHAPE_STEP, len(W))]
 
 
+def _stated_version(arrays: dict[str, np.ndarray]) -> int:
+    """The version a file's header names, when this build reads it (else the current one,
+    so that :func:`robotio.atomic.npz_header` refuses the file in its words)."""
+    try:
+        version = json.loads(str(arrays["meta"])).get("version")
+    except (KeyError, ValueError, AttributeError):
+        return FORMAT_VERSION
+    return version if version in READABLE_VERSIONS and not isinstance(version, bool) else FORMAT_VERSION
+
+
+def _upgraded_params(params: dict[str, Any]) -> dict[str, Any]:
+    """A version-1 file's parameters: ``threshold_scale``, which it predates, keeps the
+    behaviour it was learned with (1); ``denoise`` stays as saved (switching it on would
+    delete the isolated nodes such a memory is made of). ``unknown_beyond`` takes today's
+    default: version 1's rule was off by default and measured in another unit (a share of
+    the largest node distance), so neither null nor its numbers carry over, and the memory
+    no longer trusts what it has never seen (Q13)."""
+    params = dict(params)
+    params.setdefault("threshold_scale", 1.0)
+    params["unknown_beyond"] = UNKNOWN_BEYOND
+    return params
+
+
+def _estimated_arrivals(net: LBSOINN, block: int = 1024) -> tuple[float, float]:
+    """[count, sum] of Q13's arrival distances for a version-1 memory, which did not keep
+    them: each node's cosine distance to its nearest other node by eq. (3), as if it had
+    arrived last (version 1 kept nearly every input as a node, so a node's nearest node
+    stands for the node an input met). One pass of products of the nodes with themselves,
+    in blocks, once per load of such a file."""
+    n = net._n
+    if n < 2:
+        return 0.0, 0.0
+    W, sq = net._W[:n], net._sq[:n].astype(np.float64)
+    a, b, _ = net._bounds.mix(net.alpha_)
+    total = 0.0
+    for start in range(0, n, block):
+        rows = slice(start, min(start + block, n))
+        dots = products(W[rows], W).astype(np.float64)
+        eu, co = _eu_co(dots, sq[rows, None], sq[None, :])
+        d = a * eu + b * co
+        d[np.arange(rows.stop - rows.start), np.arange(rows.start, rows.stop)] = np.inf
+        total += float(co[np.arange(len(d)), d.argmin(axis=1)].sum())
+    return float(n), total
+
+
 class LBSOINN:
     """Supervised LB-SOINN with scikit-learn style incremental learning.
 
@@ -311,13 +406,15 @@ class LBSOINN:
     load_ratio : float, 3.0
         A node is overloaded when its win count exceeds ``load_ratio x`` its class mean.
         LB-SOINN port.
-    denoise : bool, False
-        Run the periodic denoising (ESOINN step 10b, with the class guard below). Off by
-        default, a measured choice (Q7): in the supervised network an edge needs two
-        winners of the input's own label, so most nodes stay isolated and ESOINN's rule
-        deletes nearly all of them. On the embedded world (38 classes, 3 taught instances
-        each) denoising kept 266 of 5447 nodes and unseen-object accuracy fell from 0.79 to
-        0.68; on digits it fell from 94.8% to 90.2%.
+    threshold_scale : float, 1.5
+        The novelty test's similarity thresholds are multiplied by this: an input is a new
+        node when ``D(x, a) > threshold_scale x T_a`` for either winner ``a`` (ours; 1 is
+        ESOINN's test, which at d = 1280 keeps about 80% of an object's views as nodes; see
+        Q14 for why and for the measurements).
+    denoise : bool, True
+        Run the periodic denoising (ESOINN step 10b, with the class guard below; Q7). With
+        ``threshold_scale`` 1 most nodes of the supervised network stay isolated, and this
+        deletes nearly all of them: turn it off there.
     load_balance : bool, True
         Run the periodic load balancing at all (LB-SOINN).
     min_class_nodes : int, 3
@@ -345,8 +442,8 @@ class LBSOINN:
         and never learns them (48 training instances, a "lower while Acc_loc > 0.5" policy:
         4.0 wrongly trusted objects per pass against 0.2, Acc_loc 0.844 against 0.867). The
         robot's default is therefore the paper's rule; use nearest for plain classification.
-    unknown_beyond : float or None, None
-        Q13: a view farther from its nearest node than ``unknown_beyond`` x
+    unknown_beyond : float or None, 4.5
+        Q13: a view whose cosine distance to its nearest node exceeds ``unknown_beyond`` x
         :attr:`distance_scale_` votes for no class in :meth:`classify_object`, and an object
         at least half of whose views are that far is unknown (label None, confidence 0).
         None or 0: off (the paper). :meth:`predict` and :meth:`predict_proba` are unchanged;
@@ -382,13 +479,14 @@ class LBSOINN:
         c2: float = 1.0,
         eta: float = 1.001,
         load_ratio: float = 3.0,
-        denoise: bool = False,
+        threshold_scale: float = THRESHOLD_SCALE,
+        denoise: bool = True,
         load_balance: bool = True,
         min_class_nodes: int = 3,
         distance_floor: float = 1e-12,
         batch_size: int = 256,
         decision: str = "confidence",
-        unknown_beyond: float | None = None,
+        unknown_beyond: float | None = UNKNOWN_BEYOND,
     ):
         self.lambda_ = lambda_
         self.age_max = age_max
@@ -396,6 +494,7 @@ class LBSOINN:
         self.c2 = c2
         self.eta = eta
         self.load_ratio = load_ratio
+        self.threshold_scale = threshold_scale
         self.denoise = denoise
         self.load_balance = load_balance
         self.min_class_nodes = min_class_nodes
@@ -415,7 +514,7 @@ class LBSOINN:
 
     @staticmethod
     def _param_names() -> tuple[str, ...]:
-        return ("lambda_", "age_max", "c1", "c2", "eta", "load_ratio", "denoise", "load_balance",
+        return ("lambda_", "age_max", "c1", "c2", "eta", "load_ratio", "threshold_scale", "denoise", "load_balance",
                 "min_class_nodes", "distance_floor", "batch_size", "decision", "unknown_beyond")
 
     def get_params(self, deep: bool = True) -> dict[str, Any]:
@@ -485,6 +584,8 @@ class LBSOINN:
             problems.append("eta must be a finite number > 1")
         if not real(self.load_ratio) or self.load_ratio <= 1.0:
             problems.append("load_ratio must be a number > 1")
+        if not real(self.threshold_scale) or self.threshold_scale <= 0:
+            problems.append("threshold_scale must be a number > 0")
         if not real(self.distance_floor) or self.distance_floor <= 0:
             problems.append("distance_floor must be a number > 0")
         for name in ("denoise", "load_balance"):
@@ -505,6 +606,8 @@ class LBSOINN:
         self._classes: list[Any] = []
         self._class_index: dict[Any, int] = {}
         self._bounds = _Bounds()
+        # [count, sum] of every learned input's cosine distance to its nearest node (Q13)
+        self._arrivals = np.zeros(2)
         self._alloc(0, 16)
         self._memo = _Memo()  # prediction's cache: its contents change, this attribute never
         self._version = 0  # bumped by every change of nodes or labels (invalidates caches)
@@ -775,7 +878,8 @@ class LBSOINN:
                 self._W, self._sq, self._label, self._wins, self._points, self._sum_eu, self._sum_co, self._won,
                 self._fresh, self._nbr, self._age, self._deg, self._bounds.values,
                 chunk.X, chunk.sq, chunk.inv, chunk.Q, chunk.P,
-                codes, i, self._n, self.alpha_, self.age_max, self._plain)
+                codes, i, self._n, self.alpha_, self.age_max, self._plain,
+                float(self.threshold_scale), self._arrivals)
             if status == kernel.DONE:
                 break
             self._grow_degree()  # an edge needed a slot: room for twice the neighbours, then resume
@@ -879,6 +983,9 @@ class LBSOINN:
                 row = self._nbr[k, : self._deg[k]]
                 row[row == last] = r
         self._deg[last] = 0
+        # the vacated row becomes a spare one again: a node created there starts from zero
+        # periods (the kernel sets every other field of a new node), as in a loaded network
+        self._periods[last] = 0.0
         self._n = last
 
     # ---------------------------------------------------------------- forgetting
@@ -949,21 +1056,19 @@ class LBSOINN:
 
     @property
     def distance_scale_(self) -> float:
-        """The memory's own scale of distances: the largest eq. (3) distance between two
-        nodes, ``a (EU_max - EU_min) + b (CO_max - CO_min)`` under the current bounds (0
-        before two nodes exist). :meth:`novelty` is measured in this unit."""
+        """The memory's own scale of novelty: the mean cosine distance (eq. (3)'s CO) at which
+        the inputs it learned met their nearest node (0 before a second input). Kept as a
+        running sum while learning, O(1) per input, and saved with the memory. :meth:`novelty`
+        is measured in this unit (Q13)."""
         self._require_fitted()
-        if not self._bounds.known:
-            return 0.0
-        a, b, _ = self._bounds.mix(self.alpha_)
-        v = self._bounds.values
-        return float(a * (v[1] - v[0]) + b * (v[3] - v[2]))
+        count, total = self._arrivals
+        return float(total / count) if count else 0.0
 
     def novelty(self, X: Any) -> np.ndarray:
-        """Each sample's eq. (3) distance to its nearest node, in units of
-        :attr:`distance_scale_` (1: as far as the two most distant nodes are from each other;
-        at or below 0: closer than any two nodes). With a scale of 0 (one node) any sample
-        not on the node is infinitely novel. NaN where no node is left."""
+        """Each sample's cosine distance to its nearest node (eq. (3)'s nearest), in units of
+        :attr:`distance_scale_` (1: as far as a learned input typically was from the memory;
+        ``unknown_beyond`` is the cut). With a scale of 0 (one input learned) any sample not in
+        the node's direction is infinitely novel. NaN where no node is left."""
         self._require_fitted()
         X = self._check_X(X)
         if self._n == 0:
@@ -974,14 +1079,12 @@ class LBSOINN:
         W = self._W[nearest]
         dots = np.einsum("ij,ij->i", X, W, dtype=np.float64)
         sq_x = np.einsum("ij,ij->i", X, X, dtype=np.float64)
-        eu, co = _eu_co(dots, sq_x, self._sq[nearest].astype(np.float64))
-        a, b, c = self._bounds.mix(self.alpha_)
-        d = a * eu + b * co + c
+        _, co = _eu_co(dots, sq_x, self._sq[nearest].astype(np.float64))
         scale = self.distance_scale_
         if scale > 0:
-            return d / scale
+            return co / scale
         with np.errstate(divide="ignore", invalid="ignore"):
-            return np.where(d > 1e-9, np.inf, 0.0)
+            return np.where(co > 1e-6, np.inf, 0.0)
 
     def _confidences(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         cache = self._prediction_cache(min(len(X), self.batch_size))
@@ -1057,6 +1160,7 @@ class LBSOINN:
             "n_inputs": self._t,
             "dim": self._d,
             "bounds": self._bounds.as_list(),
+            "arrivals": [int(self._arrivals[0]), float(self._arrivals[1])],
             "classes": self._classes,
         }
         return {
@@ -1089,12 +1193,15 @@ class LBSOINN:
         def fail(msg: str) -> FormatError:
             return FormatError(f"{p}: {msg}")
 
-        meta = npz_header(p, arrays, "meta", FORMAT, FORMAT_VERSION)
+        meta = npz_header(p, arrays, "meta", FORMAT, _stated_version(arrays))
         missing = [k for k in (*_ARRAYS, "meta") if k not in arrays]
         if missing:
             raise fail(f"missing arrays: {', '.join(missing)}")
+        params = meta.get("params")
+        if meta["version"] == 1 and isinstance(params, dict):
+            params = _upgraded_params(params)
         try:
-            net = cls(**meta["params"])
+            net = cls(**params)
         except (TypeError, ValueError, KeyError) as exc:
             raise fail(f"bad parameters ({exc})") from None
         classes = meta.get("classes")
@@ -1155,4 +1262,13 @@ class LBSOINN:
                     net._deg[end] = slot + 1
         if bounds is not None:
             net._bounds.values[:] = bounds
+        arrivals = meta.get("arrivals")
+        if meta["version"] == 1:
+            net._arrivals[:] = _estimated_arrivals(net)
+        elif (not isinstance(arrivals, list) or len(arrivals) != 2 or not isinstance(arrivals[0], int)
+              or isinstance(arrivals[0], bool) or not 0 <= arrivals[0] <= t
+              or not isinstance(arrivals[1], (int, float)) or not 0 <= arrivals[1] <= 2 * arrivals[0]):
+            raise fail("'arrivals' must be [count, sum]: 0 <= count <= n_inputs, 0 <= sum <= 2 count")
+        else:
+            net._arrivals[:] = arrivals
         return net
