@@ -23,7 +23,9 @@ Learner (on the learner's acts and the tutor's acts as the learner understood th
 
 * ``ack-twice``: two learner turns in a row that are the same acknowledgement;
 * ``after-close``: a learner turn after its own closing acknowledgement (an ``ack`` of the
-  label the tutor taught or confirmed), unless the tutor meant a correction in between;
+  label the tutor taught or confirmed), unless the tutor meant to reopen the dialogue in
+  between (a "no", another label, a question, "say that again?"): under ASR noise, the
+  learner answering a "good job" it misheard as a new label;
 * ``listen-thrice``: a third listen in a row.
 
 >>> from dialogue.acts import parse_acts
@@ -44,6 +46,8 @@ from dialogue.acts import ACT_SLOT_RULES, Act
 __all__ = ["Findings", "check_dialogue", "check_dialogues"]
 
 _QUESTIONS = frozenset({"ask", "polar", "repeat"})
+#: What a tutor says to make a learner that has closed speak again (besides another label).
+_REOPENING = _QUESTIONS | {"reject"}
 
 
 @dataclass
@@ -87,7 +91,7 @@ def check_dialogue(turns: Sequence, truth: Mapping[str, str], default_attribute:
     spoke = False
     # The learner's side, from what it understood.
     taught: dict[str, str] = {}
-    closing: str | None = None  # set after the learner's closing acknowledgement
+    closing: dict[str, str] | None = None  # the label of the learner's closing acknowledgement
     previous_learner: tuple[Act, ...] | None = None
     listens = 0
     for index, turn in enumerate(turns):
@@ -113,8 +117,9 @@ def check_dialogue(turns: Sequence, truth: Mapping[str, str], default_attribute:
                             claim.pop(key, None)
                 elif act.name == "polar":
                     quiz.update(values)
-            if closing is not None and any(a.name == "reject" or (a.name == "inform" and a.slots) for a in acts):
-                closing = None  # a correction: the learner may answer it
+            if closing is not None and any(a.name in _REOPENING or (a.name == "inform" and _values(a) != closing)
+                                           for a in acts):
+                closing = None  # a correction, or a question: the learner may answer it
             for act in understood:
                 values = _values(act)
                 if act.name in ("inform", "ack"):
@@ -139,7 +144,7 @@ def check_dialogue(turns: Sequence, truth: Mapping[str, str], default_attribute:
         for act in acts:
             values = _values(act)
             if act.name == "ack" and values and all(taught.get(k) == v for k, v in values.items()):
-                closing = "closed"
+                closing = values
         previous_learner = acts
         # what the tutor tracks of the learner's claim
         for act in acts:

@@ -3,7 +3,7 @@
 Both are :class:`gymnasium.Env` subclasses with ``Discrete`` action spaces and
 ``Discrete`` observation spaces: the observation is the index of the MDP's
 state key in :attr:`state_keys`, and ``info["key"]`` is the key itself (the
-Q-tables are indexed by keys, which read as ``1|reject(); inform(obj)|C``). The
+Q-tables are indexed by keys, which read as ``1|reject(); inform(obj)|C|taught``). The
 agent stays outside: SARSA is a loop over ``reset``/``step``
 (:mod:`dialogue.training`). Every object session is played by the same engine as
 the live robot (:class:`dialogue.robot.Robot`), so the experiment measures the
@@ -11,14 +11,18 @@ code the robot runs. A seeded ``reset`` repeats its episode exactly.
 
 :class:`DialogueEnv` (dialogue control, section 3.3.2)
     *Episode*: one dialogue about one object. *Observation*:
-    ``cStatus|preDAts|preContext`` (:func:`dialogue.policies.control.state_key`).
+    ``cStatus|preDAts|preContext|taught`` (:func:`dialogue.policies.control.state_key`).
     *Actions*: :data:`dialogue.policies.control.ACTIONS`; ``info["action_mask"]``
-    says which are possible. *Step*: the learner acts, the simulated tutor answers.
+    says which are possible: a guess needs a label, and the learner stays coherent
+    (never the same acknowledgement twice in a row, at most two listens in a row;
+    :func:`dialogue.policies.control.action_mask`). *Step*: the learner acts, the simulated tutor answers.
     *Reward*: minus the tutor's turn cost minus the learner's penalty each step,
-    plus ``success_reward`` (10) when the dialogue ends with the label taught and
-    acknowledged, so an episode's return is R_glob = 10 - Cost - Penal (eq. 6).
-    *Terminated*: label settled. *Truncated*: ``max_turns`` learner turns without it
-    (no 10 is earned).
+    plus ``success_reward`` (10) when the dialogue ends with the tutor's label taught and
+    acknowledged, so an episode's return is R_glob = 10 - Cost - Penal (eq. 6). A label
+    the learner misheard (simulated ASR noise) and acknowledged ends the dialogue too,
+    but earns no 10: the tutor did not teach it (issue 18; without this a policy learned
+    to settle misheard labels, which is cheap). *Terminated*: label settled.
+    *Truncated*: ``max_turns`` learner turns without it (no 10 is earned).
 
 :class:`ThresholdEnv` (adaptive threshold, section 3.3.1)
     *Episode*: one pass over the objects (each met ``repeats`` times, reshuffled),
@@ -48,7 +52,7 @@ from dialogue.perception import Perceiver
 from dialogue.policies.control import ACTIONS, action_mask, dialogue_state_keys, state_key
 from dialogue.policies.threshold import THRESHOLD_ACTIONS, threshold_reward, threshold_state_keys
 from dialogue.robot import BinRecord, ObjectOutcome, Robot
-from dialogue.state import InformationState
+from dialogue.state import HistoryTurn, InformationState
 
 __all__ = [
     "BinRecord", "DialogueEnv", "ObjectOutcome", "ThresholdEnv", "WorldObject", "run_dialogue",
@@ -198,7 +202,9 @@ class DialogueEnv(gymnasium.Env):
         learner = robot.act(name)
         self.turns += 1
         self.transcript.append(("L", learner.acts, learner.text))
-        meant, text, heard = self.tutor.respond(robot.state.history, self.truth, self.np_random)
+        # the tutor follows the dialogue as it was said (its own turns as meant, not as the learner heard them)
+        said = [HistoryTurn(speaker, tuple(acts)) for speaker, acts, _ in self.transcript]
+        meant, text, heard = self.tutor.respond(said, self.truth, self.np_random)
         use_text = bool(text) and robot.manager.nlu is not None
         robot.hear(text if use_text else heard, spoken=meant, respond=False)
         self.transcript.append(("T", tuple(meant), text))
@@ -207,7 +213,7 @@ class DialogueEnv(gymnasium.Env):
         pen = after.penalty - before.penalty
         reward = -pen - turn_cost
         terminated = after.finished
-        if terminated:
+        if terminated and _taught_right(after, self.truth):
             reward += self.config.dialogue.success_reward
         truncated = not terminated and self.turns >= self.config.dialogue.max_turns
         info = self._info(learner_acts=learner.acts, tutor_acts=tuple(meant), tutor_text=text, heard=tuple(heard),
@@ -215,9 +221,16 @@ class DialogueEnv(gymnasium.Env):
         return self._observation(), float(reward), bool(terminated), bool(truncated), info
 
 
+def _taught_right(state: InformationState, truth: Mapping[str, str]) -> bool:
+    """The dialogue settled the tutor's label (a trusted or unsettled one is no success)."""
+    value = truth.get(state.attribute)
+    return state.finished and not state.trusted and (value is None or state.final_label == value)
+
+
 def _other_dialogue_key(key: str) -> str:
-    """The key of a tutor turn outside the known signatures: ``cStatus|other|preContext``."""
-    return f"{key.split('|', 1)[0]}|other|{key.rsplit('|', 1)[-1]}"
+    """The key of a tutor turn outside the known signatures: ``cStatus|other|preContext|taught``."""
+    status, _, context, taught = key.split("|")
+    return f"{status}|other|{context}|{taught}"
 
 
 def run_dialogue(env: DialogueEnv, options: Mapping[str, Any] | None, choose: Callable[[InformationState], str]

@@ -147,9 +147,12 @@ class DialogueManager:
         """
         understood, confidence = self.understand(tutor_input, state.learner_acts)
         before = state
-        if state.finished and _reopens(state, understood):
+        settled = state.finished and not _reopens(state, understood)
+        if state.finished and not settled:
             state = replace(state, finished=False, trusted=False)
         state = observe_tutor(state, understood, self.config.costs, spoken)
+        if settled and not before.trusted:
+            state = replace(state, taught=before.taught)  # what does not reopen the dialogue changes no label
         events = (Event("cost", value=state.cost - before.cost),) if state.cost > before.cost else ()
         return TurnResult((), "", state, events, understood, confidence)
 
@@ -193,14 +196,21 @@ def _reopens(state: InformationState, understood: Sequence[Act]) -> bool:
     """Does the tutor's turn go on about a finished object?
 
     Praise, greetings and the settled label said again ("yes, a lime") do not; a
-    rejection, a question, another label or a request to repeat do.
+    rejection, a question, another label or a request to repeat do. Once the learner
+    itself acknowledged the label ("okay, a lime. got it."), another label reopens only
+    with a "no" ("no, it's a lemon"): a word misheard in a "good job" must not unsettle
+    it (issue 18; under simulated ASR noise that was most of the learner's turns after
+    its closing acknowledgement, and of its wrong labels).
     """
     final = state.final_label
+    acknowledged = not state.trusted and not any(a.name == "reject" for a in understood)
     for act in understood:
         value = act.get(state.attribute)
         if act.name in _CLOSING_ACTS and (act.name != "ack" or value is None or value == final):
             continue
-        if act.name == "inform" and value == final and len(act.slots) == 1:
+        if act.name == "inform" and ((value == final and len(act.slots) == 1) or acknowledged):
+            continue
+        if act.name == "ack" and acknowledged:
             continue
         return True
     return False

@@ -407,8 +407,10 @@ class Conversation:
 
     @property
     def reward(self) -> float:
-        """R_glob of the dialogue (eq. 6) with the configured success reward, or minus cost when unsettled."""
-        bonus = self.success_reward if self.state.finished and not self.outcome.trusted else 0.0
+        """R_glob of the dialogue (eq. 6): the success reward when it settled the tutor's label (not a
+        misheard one, where the truth is known), minus cost and penalties."""
+        right = self.outcome.truth is None or self.state.final_label == self.outcome.truth
+        bonus = self.success_reward if self.state.finished and not self.outcome.trusted and right else 0.0
         return bonus - self.state.cost - self.state.penalty
 
 
@@ -439,7 +441,8 @@ def converse(robot: Robot, tutor, truth: Mapping[str, str], rng: np.random.Gener
     while not robot.state.trusted:
         if not robot.state.finished and robot.current.turns >= max_turns:
             break  # cut off: the label was never settled
-        meant, text, heard = tutor.respond(robot.state.history, truth, rng)
+        # the tutor follows the dialogue as it was said (its own words as meant, not as the learner heard them)
+        meant, text, heard = tutor.respond(exchanges, truth, rng)
         use_text = bool(text) and robot.manager.nlu is not None
         result = robot.hear(text if use_text else heard, spoken=meant)
         exchanges.append(Exchange("T", text, tuple(meant), result.understood))

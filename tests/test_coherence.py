@@ -15,7 +15,7 @@ from dialogue.policies.control import ACTIONS, action_mask
 from dialogue.policies.rules import load_rules
 from dialogue.robot import Robot, converse
 from dialogue.simulator import END, NgramTutor, TutorSimulator, delexicalise
-from dialogue.state import HistoryTurn
+from dialogue.state import HistoryTurn, start_object
 from dialogue.tutor_rules import load_tutor_rules
 from robotio.yamlfile import YamlError
 
@@ -155,3 +155,40 @@ def test_the_learner_is_coherent_by_the_referee():
     for policy in (RULES, RandomLearner(2)):
         found = check_dialogues(simulate(coherent, policy, 300, seed=3))
         assert found.learner == [], found.counts()
+
+
+# ----------------------------------------------------------------------------- after the closing acknowledgement
+
+
+def test_after_its_closing_acknowledgement_only_a_no_or_a_question_makes_the_learner_speak():
+    manager = DialogueManager(RULES, CONFIG)
+    opened = manager.open(start_object("o", Perception("lemon", 0.7), 0.95)).state
+    done = manager.turn(opened, parse_acts("reject(); inform(obj=lime)")).state
+    assert done.finished and done.learner_acts == parse_acts("ack(obj=lime)")
+    # "good job" misheard as "good jar": a label without a "no" leaves the settled label alone
+    for heard in ("inform(obj=food_jar)", "ack(); inform(obj=food_jar)", "ack(obj=food_jar)"):
+        after = manager.turn(done, parse_acts(heard))
+        assert after.acts == () and after.state.finished and after.state.taught == "lime", heard
+    corrected = manager.turn(done, parse_acts("reject(); inform(obj=lemon)"))
+    assert corrected.state.taught == "lemon" and corrected.acts == parse_acts("ack(obj=lemon)")
+    assert manager.turn(done, parse_acts("ask()")).acts == parse_acts("inform(obj=lime)")
+
+
+class MishearingTutor:
+    """Names the object once, and the learner hears another label; then it says nothing."""
+
+    def respond(self, history, truth, rng):
+        if len(history) > 1:
+            return (), "", ()
+        return parse_acts(f"inform(obj={truth['obj']})"), "", parse_acts("inform(obj=lemon)")
+
+
+def test_a_misheard_label_acknowledged_earns_no_success_reward():
+    from dialogue.envs import DialogueEnv
+
+    env = DialogueEnv(MishearingTutor(), CONFIG)
+    env.reset(options={"state": start_object("o", Perception(None, 0.0), 1.0), "truth": {"obj": "lime"}})
+    _, r1, *_ = env.step("wh")
+    _, r2, terminated, _, _ = env.step("ack")
+    assert terminated and env.state.final_label == "lemon"
+    assert r1 + r2 == -5.0  # the tutor's inform, and no 10: the tutor never taught a lemon

@@ -51,9 +51,9 @@ def options(label="lemon", confidence=0.7, truth="lime", threshold=0.95):
 def test_return_is_r_glob_for_a_correction():
     env = DialogueEnv(ScriptedTutor())
     obs, info = env.reset(options=options())
-    assert info["key"] == "1|none|U" and env.state_keys[obs] == info["key"] and info["action_mask"].all()
+    assert info["key"] == "1|none|U|-" and env.state_keys[obs] == info["key"] and info["action_mask"].all()
     obs, r1, term, trunc, info = env.step("polar")
-    assert info["key"] == "1|reject(); inform(obj)|C" and not term and info["cost"] == 5.0
+    assert info["key"] == "1|reject(); inform(obj)|C|taught" and not term and info["cost"] == 5.0
     assert env.state_keys[obs] == info["key"]
     obs, r2, term, trunc, info = env.step("ack")
     assert term and not trunc
@@ -73,7 +73,7 @@ def test_leaving_a_tutor_question_unanswered_is_penalised():
     env = DialogueEnv(ScriptedTutor(opening="ask()"))
     env.reset(options=options())
     _, _, _, _, info = env.step("listen")
-    assert info["key"] == "1|ask()|U"
+    assert info["key"] == "1|ask()|U|-"
     _, reward, _, _, info = env.step("listen")
     assert info["penalty"] == Config().dialogue.penalty_unanswered
     env.reset(options=options())
@@ -241,7 +241,7 @@ def test_a_tutor_turn_outside_the_known_signatures_has_an_observation():
     env = DialogueEnv(ScriptedTutor(opening="bye(); greet()"), Config())
     env.reset(options=options())
     obs, *_, info = env.step("listen")
-    assert info["key"] == "1|bye(); greet()|U" and env.state_keys[obs] == "1|other|U"
+    assert info["key"] == "1|bye(); greet()|U|-" and env.state_keys[obs] == "1|other|U|-"
 
 
 def play(env, actions, seed):

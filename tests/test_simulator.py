@@ -175,3 +175,39 @@ def test_simulate_command(tmp_path, capsys):
     assert main(["simulate", "--confidence", "1.5"]) == 2
     assert main(["simulate", "--acts-only", "-n", "1", "--policy", "rules", "--confidence", "0.2"]) == 0
     assert "ask()" in capsys.readouterr().out
+
+
+@pytest.mark.slow  # ~10 s: 240 dialogues, the simulator's 5-fold fit
+def test_simulate_report_compares_the_policies(tmp_path, capsys):
+    import json
+
+    from dialogue.__main__ import main
+
+    out = tmp_path / "report.json"
+    assert main(["simulate", "--report", "-n", "40", "--wer", "0,0.3", "--json", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "ASR word error rate 0.3" in text and "learned vs rules:" in text and "by confidence" in text
+    summary = json.loads(out.read_text())
+    cells = {(c["wer"], c["policy"]): c for c in summary["cells"]}
+    assert set(cells) == {(w, p) for w in (0.0, 0.3) for p in ("learned", "rules", "shipped")}
+    assert all(c["dialogues"] == 40 and c["tutor_incoherent"] == 0 for c in cells.values())
+    assert cells[(0.0, "learned")]["rule_turns"] == 0  # alone: the rules never decide
+    assert "p" in cells[(0.3, "learned")]["vs_rules"]
+    assert summary["simulator"]["fit"]["cross_validated"]["turns"] > 500
+    with pytest.raises(SystemExit) as refused:  # a word error rate above 1
+        main(["simulate", "--report", "--wer", "0,2"])
+    assert refused.value.code == 2 and "every word error rate must lie in [0, 1]" in capsys.readouterr().err
+
+
+def test_train_dialogue_writes_a_policy_the_robot_loads(tmp_path, capsys):
+    from dialogue.__main__ import main
+    from dialogue.policies.control import load_dialogue_policy
+
+    out = tmp_path / "dialogue.json"
+    args = ["train-dialogue", "--dialogues", "300", "--wer", "0,0.2", "--seed", "3", "--out", str(out), "--no-progress"]
+    assert main(args) == 0
+    policy = load_dialogue_policy(out)
+    assert sum(map(policy.table.visits, policy.table.states)) > 300
+    assert main(args) == 2 and "exists; --force" in capsys.readouterr().err
+    assert main([*args, "--force"]) == 0
+    assert load_dialogue_policy(out).table.to_json() == policy.table.to_json()  # same seed, same table

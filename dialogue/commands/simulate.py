@@ -46,7 +46,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="report the simulator's held-out turn match and perplexity, and exit")
     parser.add_argument("--report", action="store_true",
                         help="compare the learned policy alone, the rules and the shipped combination, and exit")
-    parser.add_argument("--wer", default="0,0.1,0.2,0.3", metavar="LIST",
+    from dialogue.commands.train_dialogue import parse_rates
+
+    parser.add_argument("--wer", type=parse_rates, default=(0.0, 0.1, 0.2, 0.3), metavar="LIST",
                         help="with --report: ASR word error rates, separated by commas (default 0,0.1,0.2,0.3)")
     parser.add_argument("--json", metavar="FILE", help="with --report: also write the summary as JSON here")
     parser.add_argument("--seed", type=int, default=None, help="random seed (default: the config's)")
@@ -86,10 +88,9 @@ def run(args: argparse.Namespace, config) -> int:
                                     config.simulator.held_out, rules=rules)))
         return 0
     if args.report:
-        from dialogue.commands.train_dialogue import parse_rates
         from dialogue.policy_study import policy_report
 
-        text, summary = policy_report(config, corpus, args.policy, dialogues=args.dialogues, wers=parse_rates(args.wer),
+        text, summary = policy_report(config, corpus, args.policy, dialogues=args.dialogues, wers=args.wer,
                                       seed=config.seed if args.seed is None else args.seed, right=args.right,
                                       threshold=args.threshold)
         print(text)

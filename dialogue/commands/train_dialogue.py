@@ -41,6 +41,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=None, help="random seed (default: the config's)")
     parser.add_argument("--learning-rate-decay", type=float, default=None, metavar="D",
                         help="SARSA alpha_t = learning_rate / (1 + D x dialogue) (default: sarsa.learning_rate_decay)")
+    parser.add_argument("--initial-q", type=float, default=None, metavar="Q",
+                        help="the value of a state-action pair never updated (default: sarsa.initial_q)")
     parser.add_argument("--out", default=None, metavar="FILE", help="Q-table file (default: policies/dialogue.json)")
     parser.add_argument("--force", action="store_true", help="replace --out if it exists")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
@@ -65,11 +67,11 @@ def run(args: argparse.Namespace, config) -> int:
         raise ValueError(f"--out must be a file in an existing folder, got {out}")
     if out.exists() and not args.force:
         raise ValueError(f"{out} exists; --force replaces it")
-    if args.learning_rate_decay is not None:
-        if args.learning_rate_decay < 0:
-            raise ValueError("--learning-rate-decay must be at least 0")
-        config = config.model_copy(update={"sarsa": config.sarsa.model_copy(
-            update={"learning_rate_decay": args.learning_rate_decay})})
+    if args.learning_rate_decay is not None and args.learning_rate_decay < 0:
+        raise ValueError("--learning-rate-decay must be at least 0")
+    changes = {k: v for k, v in (("learning_rate_decay", args.learning_rate_decay), ("initial_q", args.initial_q))
+               if v is not None}
+    config = config.model_copy(update={"sarsa": config.sarsa.model_copy(update=changes)})
     seed = config.seed if args.seed is None else args.seed
     corpus = load_corpus(config.paths.resolve("corpora"))
     tutors = [TutorSimulator.from_config(config.model_copy(update={"simulator": config.simulator.model_copy(

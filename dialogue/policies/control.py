@@ -1,9 +1,13 @@
 """The dialogue-control MDP (paper section 3.3.2): its state key, actions, penalties.
 
-State: ``cStatus | preDAts | preContext``, e.g. ``1|reject(); inform(obj)|C``. preDAts
-are the tutor's acts of the previous turn with their values removed (the policy
-must not depend on which class it is), ``none`` before the tutor has spoken and
-``silent`` after a turn in which the tutor said nothing understandable.
+State: ``cStatus | preDAts | preContext | taught``, e.g. ``1|reject(); inform(obj)|C|taught``.
+preDAts are the tutor's acts of the previous turn with their values removed (the
+policy must not depend on which class it is), ``none`` before the tutor has spoken
+and ``silent`` after a turn in which the tutor said nothing understandable.
+``taught`` (``taught`` or ``-``) says whether the tutor has given or confirmed the
+label in this dialogue: the paper's three features leave it to preDAts, which
+forgets it as soon as a tutor turn is misheard (issue 18: under simulated ASR noise
+the hand-written rules, which read it, beat a table that could not).
 
 Actions: the paper's five, WH-question, POLAR-question, DoNotKnow,
 ACKNOWLEDGEMENT and LISTENING, plus INFORM: answering a tutor's "what is
@@ -23,8 +27,10 @@ Penalties (the *Penal* of R_glob = 10 - Cost - Penal), sizes in
 * unanswered: the tutor asked and the learner listened or asked back (or just
   said "okay" to a WH-question);
 * incoherent: acknowledging when nothing was taught, saying "I don't know" or
-  informing when nobody asked, or asking / guessing / not knowing once the
-  label was taught (answering a question with the taught label is fine);
+  informing when nobody asked, or asking or not knowing once the label was
+  taught. Answering a question with the taught label is fine, and so is checking
+  it ("a lime, right?", POLAR with the taught label): after a misheard turn that is
+  what a careful learner does, and after a clear one the tutor's "yes" is its cost;
 * wild guess: offering a label (polar, inform, or "yes" to the tutor's "is this
   an X?") with cStatus 0, i.e. confidence under 0.5. The paper's learner asks a WH-question then and guesses only
   otherwise (section 3.3.2); as in Yu et al. (2016), who price corrections high
@@ -38,7 +44,7 @@ Penalties (the *Penal* of R_glob = 10 - Cost - Penal), sizes in
 >>> from dialogue.state import observe_tutor, start_object
 >>> s = start_object("x", Perception("apple", 0.3), threshold=1.0)
 >>> state_key(observe_tutor(s, parse_acts("ask(attr=obj)"), CostConfig()))
-'0|ask()|U'
+'0|ask()|U|-'
 >>> [a for a, ok in zip(ACTIONS, action_mask(start_object("x", Perception(None, 0.0), 1.0))) if ok]
 ['wh', 'dont_know', 'ack', 'listen']
 """
@@ -59,7 +65,7 @@ __all__ = [
 ]
 
 MDP_NAME = "dialogue-control"
-STATE_FEATURES = ("cStatus", "preDAts", "preContext")
+STATE_FEATURES = ("cStatus", "preDAts", "preContext", "taught")
 ACTIONS: tuple[str, ...] = ("wh", "polar", "dont_know", "ack", "listen", "inform")
 _NEEDS_LABEL = frozenset({"polar", "inform"})
 
@@ -81,12 +87,14 @@ def dialogue_state_keys(signatures) -> list[str]:
     space is finite; the key itself, with the real signature, is what a Q-table sees).
     """
     names = ["none", "silent", *sorted(set(signatures) - {"none", "silent", "other"}), "other"]
-    return [f"{status}|{name}|{context}" for status in (0, 1, 2) for name in names for context in ("U", "C")]
+    return [f"{status}|{name}|{context}|{taught}" for status in (0, 1, 2) for name in names
+            for context in ("U", "C") for taught in ("-", "taught")]
 
 
 def state_key(state: InformationState) -> str:
-    """The MDP state of ``state``: ``cStatus|preDAts|preContext``."""
-    return f"{state.c_status}|{tutor_signature(state.tutor_acts)}|{state.pre_context}"
+    """The MDP state of ``state``: ``cStatus|preDAts|preContext|taught``."""
+    taught = "-" if state.taught is None else "taught"
+    return f"{state.c_status}|{tutor_signature(state.tutor_acts)}|{state.pre_context}|{taught}"
 
 
 #: The most listens in a row (the learner lets the tutor speak, but not forever).
@@ -144,8 +152,9 @@ def penalty(state: InformationState, action: str, config: DialogueConfig) -> flo
         if action in ("listen", "wh") or (action == "ack" and wh_only):
             total += config.penalty_unanswered
     if state.taught is not None:
-        # asking, guessing or not knowing what was just taught; informing is fine as an answer
-        if action in ("wh", "polar", "dont_know") or (action == "inform" and not asked):
+        # asking or not knowing what was just taught; informing it is fine as an answer, and
+        # POLAR checks it ("a lime, right?")
+        if action in ("wh", "dont_know") or (action == "inform" and not asked):
             total += config.penalty_incoherent
     elif action == "ack" and "polar" not in names:
         total += config.penalty_incoherent
@@ -215,6 +224,11 @@ def load_dialogue_policy(path, fallback=None, min_visits: int = 10,
                          min_advantage: float = 0.5) -> LearnedDialoguePolicy:
     """Load a trained dialogue Q-table file (see ``policies/README.md``)."""
     from dialogue.policies.sarsa import load_q_table
+    from robotio.atomic import FormatError
 
-    table, _ = load_q_table(path, MDP_NAME)
+    table, meta = load_q_table(path, MDP_NAME)
+    features = list(meta.get("state_features") or ())
+    if features != list(STATE_FEATURES):
+        raise FormatError(f"{path}: a dialogue Q-table trained on the state {features}, but this code's dialogue "
+                          f"state is {list(STATE_FEATURES)}; retrain it (python -m dialogue train-dialogue)")
     return LearnedDialoguePolicy(table, fallback, min_visits, min_advantage)
