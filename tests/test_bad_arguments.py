@@ -214,11 +214,16 @@ def test_no_bad_argument_needs_torch_to_be_refused(scratch):
     assert not loaded, f"torch was imported before this row was refused: {loaded}"
 
 
-def test_the_checks_know_the_memory_formats():
+def test_the_checks_know_the_memory_formats(tmp_path):
     from vision import soinn, sources
     from vision.commands import _checks
     from vision.eyes import FILE_NAME, FORMAT, FORMAT_VERSION
 
     assert (_checks.EYES_FORMAT, _checks.EYES_VERSION, _checks.MEMORY_FILE) == (FORMAT, FORMAT_VERSION, FILE_NAME)
     assert _checks.SOINN_FORMAT == soinn.FORMAT and _checks.IMAGE_SUFFIXES == sources.IMAGE_SUFFIXES
+    import numpy as np
+
+    bare = soinn.LBSOINN().partial_fit(np.eye(4), ["a", "a", "b", "b"])  # a memory without lessons
+    bare.save(tmp_path / "bare.npz")
+    assert _checks.check_memory(tmp_path / "bare.npz").labels == ("a", "b")
 

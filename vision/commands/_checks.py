@@ -59,8 +59,10 @@ def check_memory(memory: Path) -> MemoryHeader:
                 meta = npz_header(path, {"eyes": archive["eyes"]}, "eyes", EYES_FORMAT, EYES_VERSION)
                 lessons = tuple(x.get("id") for x in meta.get("lessons", []) if isinstance(x, dict))
                 soinn = json.loads(str(archive["memory.meta"])) if "memory.meta" in names else {}
-            elif "meta" in names:  # a bare LB-SOINN file: a memory without lessons
-                soinn, lessons = npz_header(path, {"meta": archive["meta"]}, "meta", SOINN_FORMAT, 1), ()
+            elif "meta" in names:  # a bare LB-SOINN file: a memory without lessons (its versions: its load's)
+                soinn, lessons = json.loads(str(archive["meta"])), ()
+                if not isinstance(soinn, dict) or soinn.get("format") != SOINN_FORMAT:
+                    raise ValueError(f"{path}: not a memory file (an .npz archive of another kind)")
             else:
                 raise ValueError(f"{path}: not a memory file (an .npz archive without the robot's 'eyes' entry)")
     except (OSError, EOFError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
