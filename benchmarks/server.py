@@ -27,6 +27,7 @@ import multiprocessing as mp
 import socket
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -65,7 +66,7 @@ def cached_features(objects, synthetic: bool) -> tuple[dict, dict]:
     return rows, categories
 
 
-def run_server(port: int, folder: str, synthetic: bool, ready) -> None:
+def run_server(port: int, folder: str, synthetic: bool, ready, dump_now) -> None:
     import uvicorn
 
     from dialogue.config import Config
@@ -82,8 +83,38 @@ def run_server(port: int, folder: str, synthetic: bool, ready) -> None:
     hub = Hub(tour, checkpoint_idle_s=config.server.checkpoint_idle_s)
     limits = Limits(rate=1000.0, burst=2000, ws_rate=200.0, ws_burst=400)
     ready.set()
+
+    def dump() -> None:  # the server's side, written when the load is over
+        dump_now.wait()
+        timings = np.array(list(hub.timings)).reshape(-1, 3)
+        Path(folder, "bench-stats.json").write_text(json.dumps({"timings": timings.tolist(),
+                                                                "checkpoints": hub.checkpoints}))
+
+    threading.Thread(target=dump, daemon=True).start()
     uvicorn.run(create_app(hub, limits=limits), host="127.0.0.1", port=port, log_level="error",
                 ws_per_message_deflate=False)
+
+
+def server_side(folder: str, dump_now, wait: float = 10.0) -> dict:
+    """Where the server's time went: batch sizes, work and commit per batch."""
+    dump_now.set()
+    path = Path(folder, "bench-stats.json")
+    deadline = time.time() + wait
+    while not path.exists() and time.time() < deadline:
+        time.sleep(0.05)
+    try:
+        stats = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return {}
+    t = np.array(stats["timings"]).reshape(-1, 3)
+    if not len(t):
+        return {}
+    return {"batches": len(t), "steps_per_batch": round(float(t[:, 0].mean()), 1),
+            "work_p50_ms": round(1000 * float(np.percentile(t[:, 1], 50)), 2),
+            "work_p99_ms": round(1000 * float(np.percentile(t[:, 1], 99)), 2),
+            "commit_p50_ms": round(1000 * float(np.percentile(t[:, 2], 50)), 2),
+            "commit_p99_ms": round(1000 * float(np.percentile(t[:, 2], 99)), 2),
+            "commit_max_ms": round(1000 * float(t[:, 2].max()), 2), "idle_checkpoints": stats["checkpoints"]}
 
 
 async def client(index: int, port: int, turns: int, every_next: int, think_ms: float, shared: dict,
@@ -97,6 +128,8 @@ async def client(index: int, port: int, turns: int, every_next: int, think_ms: f
         record["seq"] = hello["state"]["seq"]
         view = {"state": hello["state"]}
 
+        pending: dict[int, asyncio.Future] = {}
+
         def seen(msg: dict) -> None:
             if msg["since"] != record["seq"]:
                 record["gaps"] += 1
@@ -104,15 +137,22 @@ async def client(index: int, port: int, turns: int, every_next: int, think_ms: f
             record["lines"] += len(msg["lines"])
             view["state"] = msg["state"]
 
-        async def answer(message: dict) -> dict:
-            await ws.send(json.dumps(message))
+        async def read() -> None:
+            """Everything the server sends, as it comes (a page keeps its view current while the tutor thinks)."""
             while True:
                 msg = json.loads(await ws.recv())
                 if msg["type"] == "log":
                     seen(msg)
-                elif msg.get("id") == message["id"]:
-                    return msg
+                elif msg.get("id") in pending:
+                    pending.pop(msg["id"]).set_result(msg)
 
+        async def answer(message: dict) -> dict:
+            future = asyncio.get_running_loop().create_future()
+            pending[message["id"]] = future
+            await ws.send(json.dumps(message))
+            return await future
+
+        reader = asyncio.create_task(read())
         for t in range(turns):
             if think_ms > 0:
                 await asyncio.sleep(rng.exponential(think_ms / 1000.0))
@@ -149,8 +189,10 @@ async def client(index: int, port: int, turns: int, every_next: int, think_ms: f
         if shared["finished"] == shared["clients"]:
             shared["all_done"].set()
         await shared["all_done"].wait()
-        while record["seq"] < shared["final"]:
-            seen(json.loads(await asyncio.wait_for(ws.recv(), timeout=10.0)))
+        deadline = time.perf_counter() + 10.0
+        while record["seq"] < shared["final"] and time.perf_counter() < deadline and not reader.done():
+            await asyncio.sleep(0.01)
+        reader.cancel()
 
 
 async def load(port: int, clients: int, turns: int, every_next: int, think_ms: float, timeout: float
@@ -201,10 +243,11 @@ def main() -> dict:
     folder = tempfile.mkdtemp(prefix="bench-server-")
     port = free_port()
     ctx = mp.get_context("spawn")
-    ready = ctx.Event()
-    server = ctx.Process(target=run_server, args=(port, folder, args.synthetic, ready), daemon=True)
+    ready, dump_now = ctx.Event(), ctx.Event()
+    server = ctx.Process(target=run_server, args=(port, folder, args.synthetic, ready, dump_now), daemon=True)
     server.start()
     log = {"lines": [], "seq": None}
+    side: dict = {}
     try:
         if not ready.wait(120):
             raise SystemExit("the server did not start within 120 s")
@@ -227,13 +270,14 @@ def main() -> dict:
             log = httpx.get(f"http://127.0.0.1:{port}/v1/log", params={"since": start["seq"]}, timeout=30).json()
         except httpx.HTTPError as exc:
             print(f"could not read the log back: {exc}")
+        side = server_side(folder, dump_now)
     finally:
         server.terminate()
         server.join(10)
-    return report(args, records, wall, stopped, log)
+    return report(args, records, wall, stopped, log, side)
 
 
-def report(args, records: dict, wall: float, stopped: bool, log: dict) -> dict:
+def report(args, records: dict, wall: float, stopped: bool, log: dict, side: dict) -> dict:
     lat = np.array([x for r in records.values() for x in r["latencies"]]) * 1000
     nxt = np.array([x for r in records.values() for x in r["nexts"]]) * 1000
     once = np.array([x for r in records.values() for x in r["at_once"]]) * 1000
@@ -252,7 +296,7 @@ def report(args, records: dict, wall: float, stopped: bool, log: dict) -> dict:
         "retries": sum(r["retries"] for r in records.values()), "errors": len(errors),
         "log_lines": len(log["lines"]), "tutor_lines": tutor_lines,
         "lost_lines": max(0, int(len(lat)) - tutor_lines), "clients_missing_lines": len(missed),
-        "features": "synthetic" if args.synthetic else "cnn", "target_p99_ms": 50.0,
+        "features": "synthetic" if args.synthetic else "cnn", "target_p99_ms": 50.0, "server": side,
     }
     print(f"CPU: {figures['cpu']}")
     if not complete:
@@ -266,6 +310,10 @@ def report(args, records: dict, wall: float, stopped: bool, log: dict) -> dict:
           f"p50 {figures['taken_at_once_p50_ms']} ms, p99 {figures['taken_at_once_p99_ms']} ms)")
     print(f"errors {len(errors)}{': ' + errors[0] if errors else ''}; log lines {len(log['lines'])}, "
           f"tutor lines {tutor_lines} for {figures['turns']} turns; clients that missed a line: {len(missed)}")
+    if side:
+        print(f"server side: {side['batches']} batches of {side['steps_per_batch']} steps on average; work per batch "
+              f"p50 {side['work_p50_ms']} ms, p99 {side['work_p99_ms']} ms; commit p50 {side['commit_p50_ms']} ms, "
+              f"p99 {side['commit_p99_ms']} ms, max {side['commit_max_ms']} ms; {side['idle_checkpoints']} idle checkpoints")
     print(json.dumps(figures))
     return figures
 

@@ -50,6 +50,7 @@ import queue
 import secrets
 import threading
 import time
+from collections import deque
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -378,6 +379,8 @@ class Hub:
         self._worker = threading.Thread(target=self._work, name="robot-session", daemon=True)
         self.batches = 0
         self.checkpoints = 0
+        #: the last batches' (steps, seconds of work, seconds to commit): where a turn's time goes
+        self.timings: deque[tuple[int, float, float]] = deque(maxlen=100_000)
         self._asr = ThreadPoolExecutor(1, thread_name_prefix="robot-asr")
         self.clients: set[_Client] = set()
         self._images: _Images | None = None
@@ -556,6 +559,8 @@ class Hub:
         jobs.sort(key=lambda job: job[0] == self._next)
         outcomes = []
         message = None
+        started = time.perf_counter()
+        worked = started
         try:
             with self.session.batch() as commit:
                 for step, args, _, _ in jobs:
@@ -563,6 +568,8 @@ class Hub:
                         outcomes.append((True, step(*args)))
                     except BaseException as exc:  # noqa: BLE001 - answered to its caller
                         outcomes.append((False, exc))
+                worked = time.perf_counter()
+            self.timings.append((len(jobs), worked - started, time.perf_counter() - worked))
             if commit.lines:
                 self._state = self._snapshot()
                 message = {"type": "log", "since": commit.since, "seq": commit.mark, "lines": commit.lines,
