@@ -264,20 +264,14 @@ def test_a_lagging_memory_learns_its_lessons_again_and_ends_as_a_plain_session(t
 
 
 LAGGING_DRIVER = """
-import os, signal, sys
+import sys
 sys.path.insert(0, {tests!r})
 import session_driver
 import dialogue.session as session_module
 from dialogue.session import RobotSession
 point, n = {point!r}, {n}
 owner, name = (RobotSession, "_commit") if point == "step" else (session_module, "write_versioned_json")
-real, calls = getattr(owner, name), [0]
-def killing(*args, **kwargs):
-    calls[0] += 1
-    if calls[0] == n:
-        os.kill(os.getpid(), signal.SIGKILL)
-    return real(*args, **kwargs)
-setattr(owner, name, killing)
+session_driver._kill_on(owner, name, n)  # SIGKILL at the n-th call
 session = RobotSession({folder!r}, session_driver.make_robot(), lessons_behind=3,
                        views_of=lambda views_id: session_driver.BY_ID[views_id].test_views)
 session_driver.drive(session)
