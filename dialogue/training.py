@@ -174,12 +174,13 @@ def train_policies(objects: Sequence[WorldObject], make_perceiver: Callable[[int
 
 def train_dialogue_policy(env: DialogueEnv, dialogues: int, config: Config, seed: int = 0, *,
                           tutors: Sequence | None = None, returns: list[float] | None = None,
-                          show_progress: bool | None = False) -> QTable:
+                          show_progress: bool | None = False, visit_decay: float = 0.0) -> QTable:
     """Learn the dialogue Q-table alone, on objects drawn by ``env``'s own source.
 
     With ``tutors``, each dialogue is played against one of them drawn at random (the
     simulated tutor at several ASR word error rates, say), so one table learns to talk to
-    all of them. ``returns``, when given, receives every dialogue's return (R_glob). The
+    all of them. ``visit_decay``: :class:`dialogue.policies.sarsa.Sarsa`'s per-pair step
+    decay. ``returns``, when given, receives every dialogue's return (R_glob). The
     learner (``config.sarsa``) and the tutor draw from streams of ``seed``: a run repeats.
     """
     if env.objects is None:
@@ -188,7 +189,7 @@ def train_dialogue_policy(env: DialogueEnv, dialogues: int, config: Config, seed
         raise ValueError(f"need at least one training dialogue, got {dialogues}")
     learner_seed, tutor_seed = np.random.SeedSequence(seed).spawn(2)
     table = QTable(ACTIONS, config.sarsa.initial_q)
-    learner = Sarsa(table, config.sarsa, np.random.default_rng(learner_seed))
+    learner = Sarsa(table, config.sarsa, np.random.default_rng(learner_seed), visit_decay=visit_decay)
     pick = np.random.default_rng(tutor_seed)
     for _ in progress(range(dialogues), total=dialogues, desc="training", unit="dialogue", enabled=show_progress):
         if tutors:

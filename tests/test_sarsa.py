@@ -135,3 +135,18 @@ def test_bad_table_files_are_refused(tmp_path):
     path.write_text('{"format": "robot-tutor/q-table", "version": 1, "q": {}')
     with pytest.raises(FormatError, match="corrupt JSON"):
         load_q_table(path)
+
+
+def test_visit_decay_makes_each_pair_average_its_returns():
+    table = QTable(["a", "b"])
+    learner = Sarsa(table, SarsaConfig(learning_rate=1.0), seed=0, visit_decay=1.0)  # alpha = 1 / (1 + n)
+    for reward in (2.0, 4.0, 9.0):
+        learner.update("s", 0, reward, None, None)
+    assert table.value("s", "a") == pytest.approx(5.0)  # the mean, not the last return
+    plain = QTable(["a", "b"])
+    constant = Sarsa(plain, SarsaConfig(learning_rate=1.0), seed=0)
+    for reward in (2.0, 4.0, 9.0):
+        constant.update("s", 0, reward, None, None)
+    assert plain.value("s", "a") == 9.0
+    with pytest.raises(ValueError, match="visit_decay"):
+        Sarsa(table, SarsaConfig(), visit_decay=-1.0)

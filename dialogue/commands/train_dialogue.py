@@ -41,6 +41,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=None, help="random seed (default: the config's)")
     parser.add_argument("--learning-rate-decay", type=float, default=None, metavar="D",
                         help="SARSA alpha_t = learning_rate / (1 + D x dialogue) (default: sarsa.learning_rate_decay)")
+    parser.add_argument("--visit-decay", type=float, default=0.0, metavar="K",
+                        help="each pair's step also shrinks with its own updates n: alpha / (1 + K x n) (default 0)")
+    parser.add_argument("--epsilon-decay", type=float, default=None, metavar="F",
+                        help="exploration epsilon multiplied by F after each dialogue (default: sarsa.epsilon_decay)")
     parser.add_argument("--initial-q", type=float, default=None, metavar="Q",
                         help="the value of a state-action pair never updated (default: sarsa.initial_q)")
     parser.add_argument("--out", default=None, metavar="FILE", help="Q-table file (default: policies/dialogue.json)")
@@ -69,8 +73,12 @@ def run(args: argparse.Namespace, config) -> int:
         raise ValueError(f"{out} exists; --force replaces it")
     if args.learning_rate_decay is not None and args.learning_rate_decay < 0:
         raise ValueError("--learning-rate-decay must be at least 0")
-    changes = {k: v for k, v in (("learning_rate_decay", args.learning_rate_decay), ("initial_q", args.initial_q))
-               if v is not None}
+    if args.visit_decay < 0:
+        raise ValueError("--visit-decay must be at least 0")
+    if args.epsilon_decay is not None and not 0 < args.epsilon_decay <= 1:
+        raise ValueError("--epsilon-decay must lie in (0, 1]")
+    changes = {k: v for k, v in (("learning_rate_decay", args.learning_rate_decay), ("initial_q", args.initial_q),
+                                 ("epsilon_decay", args.epsilon_decay)) if v is not None}
     config = config.model_copy(update={"sarsa": config.sarsa.model_copy(update=changes)})
     seed = config.seed if args.seed is None else args.seed
     corpus = load_corpus(config.paths.resolve("corpora"))
@@ -81,14 +89,15 @@ def run(args: argparse.Namespace, config) -> int:
     returns: list[float] = []
     started = time.perf_counter()
     table = train_dialogue_policy(env, args.dialogues, config, seed, tutors=tutors, returns=returns,
-                                  show_progress=args.progress)
+                                  show_progress=args.progress, visit_decay=args.visit_decay)
     seconds = time.perf_counter() - started
     blocks = np.array_split(np.asarray(returns), min(20, len(returns)))
     trained = {
         "procedure": "train-dialogue", "dialogues": args.dialogues, "seed": seed, "wer": list(args.wer),
         "objects": "truth uniform over the corpus labels, confidence uniform in [0, 1), prediction right "
                    "with probability = confidence; threshold 1",
-        "corpus_dialogues": len(corpus), "sarsa": config.sarsa.model_dump(), "costs": config.costs.model_dump(),
+        "corpus_dialogues": len(corpus), "sarsa": config.sarsa.model_dump() | {"visit_decay": args.visit_decay},
+        "costs": config.costs.model_dump(),
         "dialogue": config.dialogue.model_dump(mode="json"), "seconds": round(seconds, 1),
         "dialogues_per_second": round(args.dialogues / seconds, 1),
         "mean_return_per_twentieth": [round(float(b.mean()), 4) for b in blocks],

@@ -138,13 +138,21 @@ class Sarsa:
     """On-policy TD control: ``Q(s,a) += alpha * (r + gamma * Q(s',a') - Q(s,a))``.
 
     ``alpha_t = learning_rate / (1 + learning_rate_decay * t)`` and epsilon is
-    multiplied by ``epsilon_decay`` after each episode ``t``. Exploration draws
-    from the learner's own seeded generator, so a run is reproducible.
+    multiplied by ``epsilon_decay`` after each episode ``t``. With ``visit_decay`` the
+    step of a pair also shrinks with its own updates ``n``: ``alpha_t / (1 + visit_decay * n)``,
+    so a pair updated thousands of times averages that many returns (near-equal actions
+    are then told apart by their values, not by the last few episodes' luck), while a
+    rare one still moves. Exploration draws from the learner's own seeded generator, so
+    a run is reproducible.
     """
 
-    def __init__(self, table: QTable, config: SarsaConfig, seed: int | np.random.Generator | None = 0):
+    def __init__(self, table: QTable, config: SarsaConfig, seed: int | np.random.Generator | None = 0,
+                 visit_decay: float = 0.0):
+        if visit_decay < 0:
+            raise ValueError(f"visit_decay must be at least 0, got {visit_decay}")
         self.table = table
         self.config = config
+        self.visit_decay = visit_decay
         self.rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
         self.episodes = 0
         self.epsilon = config.epsilon
@@ -168,7 +176,10 @@ class Sarsa:
         target = reward
         if next_state is not None and next_action is not None:
             target += self.config.discount * self.table.value(next_state, next_action)
-        self.table.add(state, action, self.alpha * (target - self.table.value(state, action)))
+        alpha = self.alpha
+        if self.visit_decay:
+            alpha /= 1.0 + self.visit_decay * float(self.table.visit_counts(state)[action])
+        self.table.add(state, action, alpha * (target - self.table.value(state, action)))
 
     def end_episode(self) -> None:
         self.episodes += 1
