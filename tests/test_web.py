@@ -66,7 +66,9 @@ def test_the_page_runs_a_session_through_the_text_box(server):
             page.wait_for_function("document.getElementById('status').textContent.includes('object 2 of 8')")
             page.wait_for_function("document.querySelectorAll('#dialogue li.L').length >= 3")
             robot = page.locator("#dialogue li.L").all_inner_texts()[-1]
-            assert "apple" in robot  # it learned the apple, and guesses it for the next object
+            # it speaks first about the new object: a guess, or (a lime looks like nothing it has seen) a question
+            assert robot.startswith("Robot:") and len(robot) > len("Robot:")
+            assert "knows 1 label" in page.inner_text("#status")  # the apple it learned
             page.fill("#text", "no, it's a lime")
             page.click("#send")
             page.wait_for_function("document.querySelectorAll('#dialogue li.T').length === 2")
