@@ -24,6 +24,7 @@ import argparse
 import asyncio
 import json
 import multiprocessing as mp
+import shutil
 import socket
 import sys
 import tempfile
@@ -274,6 +275,7 @@ def main() -> dict:
     finally:
         server.terminate()
         server.join(10)
+        shutil.rmtree(folder, ignore_errors=True)  # the session the load wrote
     return report(args, records, wall, stopped, log, side)
 
 
