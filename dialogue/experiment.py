@@ -216,6 +216,27 @@ def train_phase(plan: Plan, out: Path, objects: Sequence[WorldObject], show_prog
     return folder
 
 
+def _training_task(task: tuple) -> Path:
+    plan, out, objects, variant = task
+    return train_phase(plan, out, objects, False, variant)
+
+
+def training_phase(plan: Plan, out: Path, objects: Sequence[WorldObject], trainings: Sequence[tuple[str, ...]],
+                   jobs: int, show_progress: bool | None) -> dict[tuple[str, ...], Path]:
+    """Every training the plan needs (``()``: the printed state; else a variant's signals), side by side
+    in ``jobs`` processes: they are independent SARSA runs, each single-threaded."""
+    if jobs <= 1 or len(trainings) <= 1:
+        return {v: train_phase(plan, out, objects, show_progress, v) for v in trainings}
+    import multiprocessing
+
+    tasks = [(plan, out, objects, v) for v in trainings]
+    with ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), mp_context=multiprocessing.get_context("spawn"),
+                             initializer=_worker_init) as pool:
+        folders = list(progress(pool.map(_training_task, tasks), total=len(tasks), desc="trainings",
+                                unit="policy", enabled=show_progress))
+    return dict(zip(trainings, folders, strict=True))
+
+
 def _policies(config: Config, folder: Path):
     from dialogue.policies.control import load_dialogue_policy
     from dialogue.policies.rules import load_rules
@@ -633,11 +654,12 @@ def run_experiment(plan: Plan, out: str | Path, jobs: int = 1, backend: str = "l
     phase("features_seconds", t0)
 
     t0 = time.perf_counter()
-    policies = Path(plan.policies) if plan.policies else train_phase(plan, out, train_objects, show_progress)
     if plan.variants and not train_objects:
         train_objects = world_objects(world, train)  # the variants are trained here even with given tables
-    variants = [(variant_name(v), plan.variant_config(v), train_phase(plan, out, train_objects, show_progress, v))
-                for v in plan.variants]
+    trainings = ([] if plan.policies else [()]) + list(plan.variants)
+    folders = training_phase(plan, out, train_objects, trainings, jobs if backend == "local" else 1, show_progress)
+    policies = Path(plan.policies) if plan.policies else folders[()]
+    variants = [(variant_name(v), plan.variant_config(v), folders[v]) for v in plan.variants]
     phase("training_seconds", t0)
 
     t0 = time.perf_counter()

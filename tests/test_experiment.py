@@ -139,6 +139,22 @@ def test_an_rlt_with_reliability_signals_is_played_and_tested_beside_the_printed
     assert "RLT+known_mean" in (tmp_path / "acc_loc.csv").read_text().splitlines()[0]
 
 
+@pytest.mark.slow  # two spawned workers import torch and compile the kernels: ~30 s here
+def test_trainings_side_by_side_are_the_trainings_one_after_another(tmp_path, small_plan):
+    plan, fold_objects = small_plan
+    config = plan.config.model_copy(update={"protocol": plan.config.protocol.model_copy(update={"episodes": 2})})
+    plan = Plan(config, variants=(("known",),))
+    trainings = [(), ("known",)]
+    serial = experiment.training_phase(plan, tmp_path / "serial", fold_objects[0], trainings, 1, False)
+    parallel = experiment.training_phase(plan, tmp_path / "parallel", fold_objects[0], trainings, 2, False)
+    assert serial[("known",)].name == parallel[("known",)].name == "policies-known"
+    for variant in trainings:
+        tables = [json.loads((run[variant] / "threshold.json").read_text()) for run in (serial, parallel)]
+        assert tables[0]["q"] == tables[1]["q"] and tables[0]["visits"] == tables[1]["visits"]
+    known = json.loads((parallel[("known",)] / "threshold.json").read_text())
+    assert known["state_features"] == ["curThreshold", "levelRel", "known"]
+
+
 @pytest.mark.slow  # a Ray worker's first fold takes ~35 s here (a fresh process: imports, kernels); local: 3 s
 def test_ray_backend_runs_the_folds_as_tasks(tmp_path, small_plan):
     ray = pytest.importorskip("ray")
