@@ -82,14 +82,14 @@ def test_vision_never_imports_dialogue(root):
 #: The dialogue side's layers, bottom to top: a module imports only from its own layer or below.
 DIALOGUE_LAYERS = [
     {"dialogue.acts", "dialogue.config", "dialogue.perception", "dialogue.cost", "dialogue.nlu", "dialogue.corpus",
-     "dialogue.significance"},
+     "dialogue.significance", "dialogue.tutor_rules", "dialogue.coherence"},
     {"dialogue.state", "dialogue.nlg", "dialogue.simulator", "dialogue.asr"},
     {"dialogue.policies"},
     {"dialogue.manager"},
     {"dialogue.robot"},
     {"dialogue.envs", "dialogue.session"},
     {"dialogue.training"},
-    {"dialogue.experiment"},
+    {"dialogue.experiment", "dialogue.policy_study"},
     {"dialogue.server", "dialogue.frontends", "dialogue.web"},
     {"dialogue.commands", "dialogue.__main__", "dialogue"},
 ]
