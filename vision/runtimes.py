@@ -61,13 +61,23 @@ class OpenVinoBackbone:
             "PERFORMANCE_HINT": "THROUGHPUT", "NUM_STREAMS": streams, "INFERENCE_NUM_THREADS": streams,
             "INFERENCE_PRECISION_HINT": "f32"})
         self._local = threading.local()
+        # OpenVINO's Python side (creating requests, setting and reading their tensors) deadlocked
+        # here about one run in four when two threads did it at once: both threads asleep in
+        # InferRequest.infer's input copy, for ever. Only the inference itself runs unlocked.
+        self._lock = threading.Lock()
+        self._tensor = ov.Tensor
 
     def __call__(self, images: np.ndarray) -> np.ndarray:
         request = getattr(self._local, "request", None)
         if request is None:
-            request = self._local.request = self._compiled.create_infer_request()
-        result = request.infer({0: np.ascontiguousarray(images)})
-        return np.array(result[0], dtype=np.float32)  # a copy: the request reuses its output buffer
+            with self._lock:
+                request = self._local.request = self._compiled.create_infer_request()
+        with self._lock:
+            request.set_input_tensor(self._tensor(np.ascontiguousarray(images)))
+        request.start_async()  # releases the GIL: the other thread's request runs beside this one
+        request.wait()
+        with self._lock:  # a copy: the request reuses its output buffer
+            return np.array(request.get_output_tensor().data, dtype=np.float32)
 
 
 def build_runtime(name: str, model: bytes, threads: int) -> OnnxRuntimeBackbone | OpenVinoBackbone:
