@@ -11,7 +11,7 @@ import torch
 from pydantic import ValidationError
 
 from robotio.atomic import read_versioned_json
-from vision.autotune import CHOICES_FORMAT, CpuInfo, Plan, candidates, choose
+from vision.autotune import CHOICES_FORMAT, CpuInfo, Plan, candidates, choose, installed_runtimes
 from vision.config import FeatureConfig
 from vision.datasets import RGBDDataset, WorldSpec, generate_world
 from vision.features import FeatureExtractor, pipeline_key, resolve_precision
@@ -123,6 +123,21 @@ def test_the_cache_key_follows_the_resolved_precision(tmp_path):
     assert resolve_precision("auto", FeatureConfig(runtime="torch"), cache=tmp_path, cpu=AVX512_CPU) == "float32"
 
 
+def test_a_runtime_that_cannot_be_built_here_is_left_out_of_the_choice(tmp_path, monkeypatch, caplog):
+    import vision.onnx_export
+
+    if not installed_runtimes():
+        pytest.skip("neither onnxruntime nor openvino is installed")
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("the exporter is broken")
+
+    monkeypatch.setattr(vision.onnx_export, "exported_backbone", broken)
+    extractor = FeatureExtractor(FeatureConfig(image_size=32, batch_size=2), cache=tmp_path, cpu=AVX512_CPU)
+    assert extractor.runtime == "torch" and set(extractor.timings) == {"torch/float32"}
+    assert "unavailable here (the exporter is broken)" in caplog.text
+
+
 # --- the exported runtimes on real views ----------------------------------------------------------
 
 @pytest.fixture(scope="module")
@@ -179,14 +194,9 @@ def test_auto_measures_once_and_remembers(world_views, runtime_cache):
 
 # --- the export and its cache ---------------------------------------------------------------------
 
-class TinyNet(torch.nn.Module):
-    def __init__(self):
-        super().__init__()
-        torch.manual_seed(0)
-        self.conv = torch.nn.Conv2d(3, 8, 3, stride=4)
-
-    def forward(self, x):
-        return torch.relu(self.conv(x))
+def tiny_net() -> torch.nn.Module:
+    torch.manual_seed(0)
+    return torch.nn.Sequential(torch.nn.Conv2d(3, 8, 3, stride=4), torch.nn.ReLU()).eval()  # (B, 8, h, w) maps
 
 
 def test_the_export_is_cached_and_a_corrupt_or_stale_one_is_rebuilt(tmp_path):
@@ -194,7 +204,7 @@ def test_the_export_is_cached_and_a_corrupt_or_stale_one_is_rebuilt(tmp_path):
 
     def build():
         built.append(1)
-        return TinyNet().eval()
+        return tiny_net()
 
     config = FeatureConfig(image_size=32)
     data = exported_backbone(build, config, "tiny-0", tmp_path)
@@ -213,6 +223,6 @@ def test_the_export_is_cached_and_a_corrupt_or_stale_one_is_rebuilt(tmp_path):
     images = np.random.default_rng(0).integers(0, 256, (3, 32, 32, 3), dtype=np.uint8)
     x = (torch.from_numpy(images).permute(0, 3, 1, 2).float() - 127) / 128
     with torch.inference_mode():
-        expected = TinyNet().eval()(x).mean(dim=(2, 3)).numpy()
+        expected = tiny_net()(x).mean(dim=(2, 3)).numpy()
     for runtime in (OnnxRuntimeBackbone(data), OpenVinoBackbone(data, streams=1)):
         assert np.allclose(runtime(images), expected, atol=1e-5)

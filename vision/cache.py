@@ -2,8 +2,10 @@
 
 A view's key is the SHA-256 of its files' bytes (RGB, depth, mask, crop location);
 the store is namespaced by :attr:`vision.features.FeatureExtractor.key`, which
-names the backbone's weights and every preprocessing setting. So a view whose
-files or pipeline change is recomputed, and nothing else is.
+names the backbone's weights, the resolved precision (float32 or bfloat16: what
+``precision: auto`` chose on this CPU) and every preprocessing setting. So a view whose
+files or pipeline change is recomputed, and nothing else is. The runtime is not named:
+torch, ONNX Runtime and OpenVINO give the same float32 features to rounding.
 
 On disk, under ``<cache>/features/<namespace>/``, features are written in shards:
 ``<id>.npy`` (float32 rows) and ``<id>.json`` (a versioned index: the keys, the

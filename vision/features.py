@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import math
 import threading
 import warnings
@@ -51,6 +52,8 @@ from vision.preprocess import RGBDView, prepare_view
 
 __all__ = ["DEFAULT_BACKBONE", "FeatureExtractor", "backbone_identity", "bfloat16_native", "load_backbone",
            "pipeline_key", "resolve_precision"]
+
+log = logging.getLogger(__name__)
 
 DEFAULT_BACKBONE = "efficientnet-lite0"
 #: Bumped whenever preprocessing changes what a view's features are (invalidates caches).
@@ -328,7 +331,15 @@ class FeatureExtractor:
             side = config.image_size
             images = np.random.default_rng(0).integers(
                 0, 256, (2 * config.batch_size * config.threads, side, side, 3), dtype=np.uint8)
-            runners = {c: build(c) for c in candidates}
+            runners = {}
+            for candidate in candidates:
+                try:
+                    runners[candidate] = build(candidate)
+                except (ImportError, OSError, RuntimeError, ValueError) as exc:
+                    if candidate[0] == "torch":
+                        raise
+                    # a broken install or a CPU the runtime refuses: "auto" goes on without it
+                    log.warning("CNN runtime %s unavailable here (%s); left out of the choice", candidate[0], exc)
             return autotune.time_candidates({c: partial(self._embed, images, run) for c, run in runners.items()})
 
         plan = autotune.choose(config, identity, exportable=isinstance(module, _PooledEfficientNet),
