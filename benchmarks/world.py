@@ -41,7 +41,7 @@ import numpy as np  # noqa: E402
 
 from robotio.atomic import read_versioned_json  # noqa: E402
 from vision.classifier import ObjectClassifier  # noqa: E402
-from vision.config import SoinnConfig  # noqa: E402
+from vision.config import FeatureConfig, SoinnConfig  # noqa: E402
 from vision.datasets import default_world  # noqa: E402
 
 #: Version 1's memory, before issue 15: ESOINN's thresholds, no denoising, no novelty rule.
@@ -162,6 +162,9 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--workers", type=int, default=2, help="processes for the generation sample")
     parser.add_argument("--skip-generation", action="store_true", help="do not measure the world's generation speed")
+    parser.add_argument("--precision", choices=("auto", "float32", "bfloat16"), default="auto",
+                        help="the CNN features' precision (another precision is another feature cache: bfloat16 "
+                        "reads the features an earlier default computed)")
     parser.add_argument("--unknown-beyond", type=float, default=UNKNOWN_BEYOND,
                         help=f"soinn.unknown_beyond for the unknown-objects section (default {UNKNOWN_BEYOND}, "
                         "today's; 0: skip it)")
@@ -170,7 +173,7 @@ def main() -> int:
     rate, workers = generation_rate(args.workers) if not args.skip_generation else (float("nan"), 0)
 
     start = time.perf_counter()
-    world = default_world()
+    world = default_world(features=FeatureConfig(precision=args.precision))
     manifest = read_versioned_json(world.root.parent / "world.json", "robot-tutor.synthetic-world", {1})
     world.compute_features()
     features = {i: world.features(i) for i in world.instances}

@@ -66,8 +66,11 @@ Q7 denoising in interactive use
     classes, 3 instances each: 266 of 5447 nodes kept, unseen-object accuracy 0.79 -> 0.68).
     With ``threshold_scale`` 1.5 it removes the stray views' nodes and keeps the summary
     (robot's regime on the embedded world, 6 folds x 3 seeds, unseen objects after 3-5
-    instances per category: 0.759 with denoising against 0.735 without, nodes 6% of the
-    views against 16%; instances it was taught, seen again: 0.93 against 0.945).
+    instances per category: 0.760 with denoising against 0.735 without and 0.747 for
+    version 1's memory; nodes 6% of the views against 16% and 79%; instances it was
+    taught, seen again: 0.938 against 0.945 and 0.955). Its cost is in low dimension:
+    scikit-learn's digits (d = 64) fall from 94.8% (version 1) to 90.9% with 77 nodes
+    (95.4% with 394 nodes at 1.5 without denoising), see ``benchmarks/soinn.py``.
 Q8 feature extractor and d
     ``d`` is whatever the features have (1280 for EfficientNet-Lite0); ``eta = 1.001``
     (Vanzo), so at d = 1280 the Euclidean weight is ``1.001**-1280 = 0.278``.
@@ -134,8 +137,9 @@ Q14 similarity thresholds in high dimension (ours: ``threshold_scale``, 1.5)
     taught one at a time, 60 views each; 6 folds x 3 seeds): nodes 79% of the views at 1,
     35% at 1.25, 16% at 1.5, 10% with the second winner's test dropped instead, 6% at 1.5
     with denoising (Q7); unseen-object accuracy after 3-5 instances per category 0.747 at
-    1, 0.735 at 1.5, 0.759 at 1.5 with denoising (1-NN on every view: 0.825; the
-    nearest-node decision on the compact memory: 0.83).
+    1, 0.735 at 1.5, 0.760 at 1.5 with denoising (1-NN on every view: 0.825; the
+    nearest-node decision on the compact memory: 0.83). Learning at 24,000 synthetic
+    views (``benchmarks/soinn.py``): 5x the rate, a tenth of the bytes.
 
 Speed: learning works on mini-batches ("chunks", never crossing a period boundary).
 A chunk's dot products with every node come from one matrix product (oneDNN's inner
