@@ -80,18 +80,19 @@ def test_the_corpus_is_coherent_by_the_referee():
 # ----------------------------------------------------------------------------- the rule table
 
 
-def test_the_table_is_data_with_errors_by_line(tmp_path):
-    rules = load_tutor_rules()
-    assert {r.id for r in rules.rules} >= {"confirm-only-a-right-guess", "reject-only-a-wrong-guess"}
+def test_the_shipped_table_holds_the_issue_s_rules():
+    assert {r.id for r in load_tutor_rules().rules} >= {"confirm-only-a-right-guess", "reject-only-a-wrong-guess"}
+
+
+@pytest.mark.parametrize(("rule", "message"), [
+    ("acts: [shout]\n    never: true", r"tutor.yml:4: rules.0.acts: .*unknown tutor act 'shout'"),
+    ("acts: [ack]\n    never: true\n    only_when: {closed: true}", "exactly one of"),
+    ("acts: [ask]\n    values: [right]\n    never: true", "only acts with values"),
+])
+def test_a_broken_table_is_refused_with_its_line(tmp_path, rule, message):
     bad = tmp_path / "tutor.yml"
-    bad.write_text("version: 1\nrules:\n  - id: a\n    acts: [shout]\n    never: true\n")
-    with pytest.raises(YamlError, match=r"tutor.yml:4: rules.0.acts: .*unknown tutor act 'shout'"):
-        load_tutor_rules(bad)
-    bad.write_text("version: 1\nrules:\n  - id: a\n    acts: [ack]\n    never: true\n    only_when: {closed: true}\n")
-    with pytest.raises(YamlError, match="exactly one of"):
-        load_tutor_rules(bad)
-    bad.write_text("version: 1\nrules:\n  - id: a\n    acts: [ask]\n    values: [right]\n    never: true\n")
-    with pytest.raises(YamlError, match="only acts with values"):
+    bad.write_text(f"version: 1\nrules:\n  - id: a\n    {rule}\n")
+    with pytest.raises(YamlError, match=message):
         load_tutor_rules(bad)
 
 

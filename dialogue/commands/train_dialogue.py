@@ -39,6 +39,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--wer", type=parse_rates, default=(0.0, 0.1, 0.2, 0.3),
                         help="simulated ASR word error rates, one drawn per dialogue (default 0,0.1,0.2,0.3)")
     parser.add_argument("--seed", type=int, default=None, help="random seed (default: the config's)")
+    parser.add_argument("--learning-rate", type=float, default=None, metavar="A",
+                        help="SARSA learning rate (default: sarsa.learning_rate)")
     parser.add_argument("--learning-rate-decay", type=float, default=None, metavar="D",
                         help="SARSA alpha_t = learning_rate / (1 + D x dialogue) (default: sarsa.learning_rate_decay)")
     parser.add_argument("--visit-decay", type=float, default=0.0, metavar="K",
@@ -77,8 +79,10 @@ def run(args: argparse.Namespace, config) -> int:
         raise ValueError("--visit-decay must be at least 0")
     if args.epsilon_decay is not None and not 0 < args.epsilon_decay <= 1:
         raise ValueError("--epsilon-decay must lie in (0, 1]")
-    changes = {k: v for k, v in (("learning_rate_decay", args.learning_rate_decay), ("initial_q", args.initial_q),
-                                 ("epsilon_decay", args.epsilon_decay)) if v is not None}
+    if args.learning_rate is not None and not 0 < args.learning_rate <= 1:
+        raise ValueError("--learning-rate must lie in (0, 1]")
+    changes = {k: v for k, v in (("learning_rate", args.learning_rate), ("learning_rate_decay", args.learning_rate_decay),
+                                 ("initial_q", args.initial_q), ("epsilon_decay", args.epsilon_decay)) if v is not None}
     config = config.model_copy(update={"sarsa": config.sarsa.model_copy(update=changes)})
     seed = config.seed if args.seed is None else args.seed
     corpus = load_corpus(config.paths.resolve("corpora"))
