@@ -7,14 +7,14 @@ this network leave intra-op threads waiting on each other). Measured here (2-cor
 shared, 60 images, interleaved runs, fastest of 7): torch float32 1.27 s; ONNX Runtime
 0.71 s as 2 single-thread calls side by side, against 0.80 s for one call at a time on 2
 intra-op threads and 1.18 s for all 60 at once; OpenVINO 0.43 s with 2 streams and a
-request per calling thread, against 0.68 s for its latency mode on all 60 at once.
+request per call, against 0.68 s for its latency mode on all 60 at once.
 
 Both packages are imported only when their runtime is built.
 """
 
 from __future__ import annotations
 
-import threading
+import queue
 
 import numpy as np
 
@@ -45,10 +45,13 @@ class OnnxRuntimeBackbone:
 
 
 class OpenVinoBackbone:
-    """An OpenVINO CPU model compiled for ``streams`` parallel requests, one per calling thread.
+    """An OpenVINO CPU model compiled for ``streams`` parallel requests, lent one per call.
 
-    Float32 inference is asked for explicitly: on CPUs with native bfloat16 OpenVINO would
-    otherwise run bfloat16 by default (measured here: min cosine 0.990 to float32, too far).
+    The requests are made once, here, and handed out by a queue: a call waits for an idle
+    one, so any number of threads may call, at most ``streams`` at a time run, and no two
+    threads ever create requests at once. Float32 inference is asked for explicitly: on CPUs
+    with native bfloat16 OpenVINO would otherwise run bfloat16 by default (measured here: min
+    cosine 0.990 to float32, too far).
     """
 
     name = "openvino"
@@ -57,27 +60,21 @@ class OpenVinoBackbone:
         import openvino as ov
 
         core = ov.Core()
-        self._compiled = core.compile_model(core.read_model(model), "CPU", {
+        compiled = core.compile_model(core.read_model(model), "CPU", {
             "PERFORMANCE_HINT": "THROUGHPUT", "NUM_STREAMS": streams, "INFERENCE_NUM_THREADS": streams,
             "INFERENCE_PRECISION_HINT": "f32"})
-        self._local = threading.local()
-        # OpenVINO's Python side (creating requests, setting and reading their tensors) deadlocked
-        # here about one run in four when two threads did it at once: both threads asleep in
-        # InferRequest.infer's input copy, for ever. Only the inference itself runs unlocked.
-        self._lock = threading.Lock()
-        self._tensor = ov.Tensor
+        self._idle: queue.SimpleQueue = queue.SimpleQueue()
+        for _ in range(streams):
+            self._idle.put(compiled.create_infer_request())
+        self._compiled = compiled
 
     def __call__(self, images: np.ndarray) -> np.ndarray:
-        request = getattr(self._local, "request", None)
-        if request is None:
-            with self._lock:
-                request = self._local.request = self._compiled.create_infer_request()
-        with self._lock:
-            request.set_input_tensor(self._tensor(np.ascontiguousarray(images)))
-        request.start_async()  # releases the GIL: the other thread's request runs beside this one
-        request.wait()
-        with self._lock:  # a copy: the request reuses its output buffer
-            return np.array(request.get_output_tensor().data, dtype=np.float32)
+        request = self._idle.get()
+        try:
+            result = request.infer({0: np.ascontiguousarray(images)})
+            return np.array(result[0], dtype=np.float32)  # a copy: the request reuses its output buffer
+        finally:
+            self._idle.put(request)
 
 
 def build_runtime(name: str, model: bytes, threads: int) -> OnnxRuntimeBackbone | OpenVinoBackbone:
