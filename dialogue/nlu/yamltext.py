@@ -19,6 +19,7 @@ signature repeated) is an error naming the file and both lines, never a silent
 
 from __future__ import annotations
 
+import hashlib
 from pathlib import Path
 from typing import Any
 
@@ -71,8 +72,38 @@ def _compose_fast(path: str | Path) -> yaml.Node | None:
         return node
 
 
+# A process reads the same grammars, templates and corpora several times (the robot's NLU and
+# the simulated tutor's, a test suite's many robots); building the data is pure Python and costs
+# most of a start-up. Kept per file and content (a digest of its bytes: a time stamp can miss a
+# quick rewrite); callers only read what they get (they validate it into their own models).
+_READ: dict[tuple, tuple[Any, yaml.Node | None]] = {}
+_READ_LIMIT = 64
+
+
+def _file_key(path: str | Path) -> tuple | None:
+    try:
+        raw = Path(path).read_bytes()
+    except OSError:
+        return None
+    return (str(Path(path).resolve()), hashlib.blake2b(raw, digest_size=16).digest())
+
+
 def load_language_yaml(path: str | Path) -> tuple[Any, yaml.Node | None]:
-    """Like :func:`robotio.load_yaml` (errors name file and line), with words kept as text."""
+    """Like :func:`robotio.load_yaml` (errors name file and line), with words kept as text.
+
+    The result is shared by every caller that reads the same unchanged file: do not modify it."""
+    key = _file_key(path)
+    if key is not None and key in _READ:
+        return _READ[key]
+    read = _read_language_yaml(path)
+    if key is not None:
+        if len(_READ) >= _READ_LIMIT:
+            _READ.pop(next(iter(_READ)))
+        _READ[key] = read
+    return read
+
+
+def _read_language_yaml(path: str | Path) -> tuple[Any, yaml.Node | None]:
     node = _compose_fast(path)
     if node is None:
         return None, None
