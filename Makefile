@@ -11,8 +11,10 @@ STAMP  := $(VENV)/.installed
 run: $(STAMP)
 	$(PY) chat.py
 
+# The suite's files are spread over one worker per core (pytest-xdist; a file's tests stay
+# together, so a module's fixtures are built once); -n0 runs it in one process.
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto --dist loadfile
 
 install: $(STAMP)
 
