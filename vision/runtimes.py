@@ -15,6 +15,7 @@ Both packages are imported only when their runtime is built.
 from __future__ import annotations
 
 import queue
+import threading
 
 import numpy as np
 
@@ -48,10 +49,12 @@ class OpenVinoBackbone:
     """An OpenVINO CPU model compiled for ``streams`` parallel requests, lent one per call.
 
     The requests are made once, here, and handed out by a queue: a call waits for an idle
-    one, so any number of threads may call, at most ``streams`` at a time run, and no two
-    threads ever create requests at once. Float32 inference is asked for explicitly: on CPUs
-    with native bfloat16 OpenVINO would otherwise run bfloat16 by default (measured here: min
-    cosine 0.990 to float32, too far).
+    one, so any number of threads may call and at most ``streams`` run at a time. Only the
+    waiting for a result runs outside :attr:`_binding`, a lock on OpenVINO's Python
+    bindings: two workers copying their batches in through ``InferRequest.infer`` at once
+    deadlocked here (both stuck in its input copy, under load). Float32 inference is asked
+    for explicitly: on CPUs with native bfloat16 OpenVINO would otherwise run bfloat16 by
+    default (measured here: min cosine 0.990 to float32, too far).
     """
 
     name = "openvino"
@@ -63,16 +66,23 @@ class OpenVinoBackbone:
         compiled = core.compile_model(core.read_model(model), "CPU", {
             "PERFORMANCE_HINT": "THROUGHPUT", "NUM_STREAMS": streams, "INFERENCE_NUM_THREADS": streams,
             "INFERENCE_PRECISION_HINT": "f32"})
+        self._tensor = ov.Tensor
+        self._binding = threading.Lock()
         self._idle: queue.SimpleQueue = queue.SimpleQueue()
         for _ in range(streams):
             self._idle.put(compiled.create_infer_request())
         self._compiled = compiled
 
     def __call__(self, images: np.ndarray) -> np.ndarray:
+        images = np.ascontiguousarray(images)  # shared with OpenVINO, alive until the result is copied
         request = self._idle.get()
         try:
-            result = request.infer({0: np.ascontiguousarray(images)})
-            return np.array(result[0], dtype=np.float32)  # a copy: the request reuses its output buffer
+            with self._binding:
+                request.set_input_tensor(self._tensor(images, shared_memory=True))
+                request.start_async()
+            request.wait()  # releases the GIL; the other requests run meanwhile
+            with self._binding:
+                return np.array(request.get_output_tensor().data, dtype=np.float32)  # a copy: the buffer is reused
         finally:
             self._idle.put(request)
 
