@@ -4,6 +4,7 @@ runtime and precision by measurement, on fake CPUs with fake timings and on this
 from __future__ import annotations
 
 import json
+import threading
 
 import numpy as np
 import pytest
@@ -179,6 +180,8 @@ def test_exported_runtimes_give_the_features_of_torch_float32(runtime, world_vie
     assert len(views) == len(world_views) and views.min() >= 0.999
     one = other.features(world_views[:1])  # a view alone: its two images split over the workers
     assert np.array_equal(one, other.features(world_views[:1])) and cosines(one, expected_views[:1])[0] >= 0.999
+    # an offline robot sends nothing: OpenVINO's usage telemetry is not started
+    assert not [t.name for t in threading.enumerate() if t.name.startswith("openvino_telemetry")]
 
 
 @pytest.mark.slow  # a real measurement of every runtime: a few seconds

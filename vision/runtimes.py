@@ -15,6 +15,7 @@ Both packages are imported only when their runtime is built.
 from __future__ import annotations
 
 import queue
+import sys
 import threading
 
 import numpy as np
@@ -60,8 +61,7 @@ class OpenVinoBackbone:
     name = "openvino"
 
     def __init__(self, model: bytes, streams: int):
-        import openvino as ov
-
+        ov = _openvino()
         core = ov.Core()
         compiled = core.compile_model(core.read_model(model), "CPU", {
             "PERFORMANCE_HINT": "THROUGHPUT", "NUM_STREAMS": streams, "INFERENCE_NUM_THREADS": streams,
@@ -85,6 +85,26 @@ class OpenVinoBackbone:
                 return np.array(request.get_output_tensor().data, dtype=np.float32)  # a copy: the buffer is reused
         finally:
             self._idle.put(request)
+
+
+def _openvino():
+    """``openvino``, imported without its usage telemetry.
+
+    Its package init imports its model converter, which sends a "general_import" event to
+    Google Analytics and starts two sender threads unless the user opted out (a file in
+    ``~/intel``). The converter falls back to the no-op stub it ships when
+    ``openvino_telemetry`` cannot be imported, so that import is refused while ``openvino``
+    loads: a robot that runs offline sends nothing anywhere.
+    """
+    if "openvino" not in sys.modules and "openvino_telemetry" not in sys.modules:
+        sys.modules["openvino_telemetry"] = None  # type: ignore[assignment]  # "import" raises ImportError
+        try:
+            import openvino  # noqa: F401
+        finally:
+            del sys.modules["openvino_telemetry"]
+    import openvino as ov
+
+    return ov
 
 
 def build_runtime(name: str, model: bytes, threads: int) -> OnnxRuntimeBackbone | OpenVinoBackbone:
