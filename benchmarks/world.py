@@ -157,7 +157,8 @@ def _rounded(values) -> dict[str, float]:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--folds", type=int, default=3, help="held-out instance per category, rotated")
+    parser.add_argument("--folds", type=int, default=6,
+                        help="held-out instance per category, rotated (6: each of a category's six instances once)")
     parser.add_argument("--rounds", type=int, default=5, help="instances taught per category, at most")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--workers", type=int, default=2, help="processes for the generation sample")
