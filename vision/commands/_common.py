@@ -40,7 +40,10 @@ def add_feature_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--batch-size", type=int, default=defaults.batch_size, help="images per forward pass")
     group.add_argument("--threads", type=int, default=defaults.threads, help="CPU threads for the CNN (batches side by side)")
     group.add_argument("--precision", choices=("auto", "float32", "bfloat16"), default=defaults.precision,
-                       help="CNN arithmetic (default auto: bfloat16 where the CPU runs it natively)")
+                       help="CNN arithmetic (default auto: bfloat16 only where the CPU has it natively and it "
+                            "measured faster, else float32)")
+    group.add_argument("--runtime", choices=("auto", "torch", "onnxruntime", "openvino"), default=defaults.runtime,
+                       help="what runs the CNN (default auto: the fastest here, measured once and remembered)")
 
 
 def feature_config(args: argparse.Namespace) -> FeatureConfig:
