@@ -100,7 +100,8 @@ Q13 what the memory does not know (ours; on by default, the paper has no such ru
     memory learned met their nearest node: the kernel adds each input's distance, which the
     search has just computed, to a running sum (O(1) per input; two numbers saved with the
     memory). It is a property of what was learned, not of the node layout, so compaction
-    (Q14) moves it little; it falls back where nothing arrived yet (one input: anything
+    (Q14) moves it little (8% on the synthetic stream of ``benchmarks/soinn.py``, and 5%
+    over 100,000 views); it falls back where nothing arrived yet (one input: anything
     off its direction is unknown). Why the cosine part alone: noise, blank and black frames
     have feature norms like objects' (11-18 against 14), so the Euclidean part adds the
     same to both and halves the separation; measured on the embedded world, the cosine
@@ -108,10 +109,11 @@ Q13 what the memory does not know (ours; on by default, the paper has no such ru
     object median), of an odd frame at least 0.37. Why this scale: of the scales tried (the
     largest node distance, the median, trimmed and geometric means of arrivals, a lesson's
     median arrival, the nodes' nearest-node distance) it tracked the unseen instances of
-    taught classes best from one class taught to 38; the largest node distance, version 1's
-    scale, left a margin of 1.1 between them and the odd frames. k = 4.5: on the embedded
-    world (19 of 38 categories taught, 1-5 instances each, 3 folds) at most 2% of unseen
-    instances of taught classes are flagged in a round (5.3% at k = 4 after one instance),
+    taught classes best from one class taught to 38; in units of the largest node distance,
+    version 1's scale, the cut had to fall between 0.43 (unseen instances of taught classes)
+    and 0.51 (odd frames). k = 4.5: on the embedded world (19 of 38 categories taught, 1-5
+    instances each, ``benchmarks/world.py``, 6 folds) at most 2.6% of unseen instances of
+    taught classes are flagged in a round (5.3% at k = 4 after one instance, 3 folds),
     noise, blank, grey and black frames reach at least 6.4 in those memories, and of 741
     memories of one or two categories' first instances 2 let a blank frame through at 4.5
     (4.37 and 4.48: camera with cell_phone, cell_phone with food_jar, whose own views are
