@@ -5,6 +5,9 @@ folds) into a fresh temporary folder, so every phase runs; features come from th
 project's cache when they are there (the targets assume cached features). Prints the
 CPU model, the phase times and the totals, then one JSON line.
 
+With ``--full --episodes N`` it also prints the full protocol projected to the config's episodes
+(the training time per episode scaled up; the other phases as measured).
+
 Targets (2-core machine, features cached): the full protocol under 15 minutes; the quick
 preset under 5 minutes from a fresh clone.
 
@@ -35,6 +38,7 @@ def main() -> None:
     parser.add_argument("--config", metavar="YAML")
     args = parser.parse_args()
     config = load_config(args.config)
+    protocol_episodes = config.protocol.episodes  # the full protocol's, before --episodes shortens a run
     if not args.full:
         config = quick_config(config)
     updates = {k: v for k, v in (("episodes", args.episodes), ("folds", args.folds)) if v is not None}
@@ -51,8 +55,16 @@ def main() -> None:
                "folds": p.folds, "jobs": args.jobs, **results["timing"], "wall_seconds": round(wall, 1),
                "seconds_per_training_episode": round(results["timing"]["training_seconds"] / p.episodes, 4),
                "claim_met": (results["claim"] or {}).get("met")}
+    if args.full:  # a shortened training, scaled to the protocol's episodes: the 15-minute target's figure
+        timing = results["timing"]
+        figures["projected_full_protocol_seconds"] = round(
+            timing["total_seconds"] - timing["training_seconds"]
+            + figures["seconds_per_training_episode"] * protocol_episodes, 1)
     print(f"CPU {figures['cpu']}: {figures['preset']} preset, {p.episodes} episodes, {p.folds} folds: "
           f"{wall:.0f} s in all")
+    if "projected_full_protocol_seconds" in figures:
+        print(f"with {protocol_episodes} training episodes: about {figures['projected_full_protocol_seconds']:.0f} s "
+              "(target: 900 s)")
     print(json.dumps(figures))
 
 
