@@ -134,9 +134,15 @@ def test_a_runtime_that_cannot_be_built_here_is_left_out_of_the_choice(tmp_path,
         raise RuntimeError("the exporter is broken")
 
     monkeypatch.setattr(vision.onnx_export, "exported_backbone", broken)
-    extractor = FeatureExtractor(FeatureConfig(image_size=32, batch_size=2), cache=tmp_path, cpu=AVX512_CPU)
+    config = FeatureConfig(image_size=32, batch_size=2)
+    extractor = FeatureExtractor(config, cache=tmp_path, cpu=AVX512_CPU)
     assert extractor.runtime == "torch" and set(extractor.timings) == {"torch/float32"}
     assert "unavailable here (the exporter is broken)" in caplog.text
+    # a stored choice that no longer builds (the package broken since) falls back to torch too
+    monkeypatch.setattr("vision.autotune.choose", lambda *a, **k: Plan("openvino", "float32", {}))
+    assert FeatureExtractor(config, cache=tmp_path, cpu=AVX512_CPU).runtime == "torch"
+    with pytest.raises(RuntimeError, match="the exporter is broken"):  # asked for by name: no silent fallback
+        FeatureExtractor(config.model_copy(update={"runtime": "openvino"}), cache=tmp_path, cpu=AVX512_CPU)
 
 
 # --- the exported runtimes on real views ----------------------------------------------------------

@@ -350,7 +350,15 @@ class FeatureExtractor:
         self.precision = plan.precision
         #: Seconds per candidate of the measurement that chose them (None: there was no choice).
         self.timings = plan.seconds
-        self._run = build((plan.runtime, plan.precision))
+        try:
+            self._run = build((plan.runtime, plan.precision))
+        except (ImportError, OSError, RuntimeError, ValueError) as exc:
+            if config.runtime != "auto" or plan.runtime == "torch":
+                raise
+            # the stored choice no longer builds (a package removed or broken since): torch, same features
+            log.warning("CNN runtime %s unavailable (%s); running on torch", plan.runtime, exc)
+            self.runtime = "torch"
+            self._run = build(("torch", plan.precision))
         #: The torch module (None when an exported runtime runs the network).
         self.module = self._run.module if isinstance(self._run, _TorchBackbone) else None
 
