@@ -37,7 +37,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="extra RLTs trained and tested beside the printed one, each adding reliability signals "
                              "to the threshold state: ';'-separated lists of known, step, confidence "
                              "(e.g. 'known;confidence;known,confidence')")
-    parser.add_argument("--jobs", type=int, default=None, help="folds in parallel processes (default: the cores)")
+    parser.add_argument("--jobs", type=int, default=None, help="folds, and the trainings of the printed state and each --rlt-states variant, in parallel processes (default: the cores)")
     parser.add_argument("--backend", choices=("local", "ray"), default="local",
                         help="run the folds here or as Ray tasks (the 'ray' extra)")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
