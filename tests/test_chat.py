@@ -194,6 +194,8 @@ def pexpect():
 
 def test_the_terminal_chat_shows_the_map_a_thumbnail_and_leaves_on_ctrl_c(root, tmp_path, pexpect):
     env = dict(os.environ, TERM="xterm-256color", COLORTERM="truecolor", PROMPT_TOOLKIT_NO_CPR="1")
+    for inherited in ("COLUMNS", "LINES"):  # pytest-xdist's workers export 80x24, which rich obeys over the pty's size
+        env.pop(inherited, None)
     child = pexpect.spawn(sys.executable, chat_command(root, tmp_path)[1:], env=env, cwd=str(root),
                           dimensions=(50, 140), encoding="utf-8", timeout=60)
     child.logfile_read = seen = io.StringIO()
