@@ -141,7 +141,8 @@ Q14 similarity thresholds in high dimension (ours: ``threshold_scale``, 1.5)
     with denoising (Q7); unseen-object accuracy after 3-5 instances per category 0.747 at
     1, 0.735 at 1.5, 0.760 at 1.5 with denoising (1-NN on every view: 0.825; the
     nearest-node decision on the compact memory: 0.83). Learning at 24,000 synthetic
-    views (``benchmarks/soinn.py``): 5x the rate, a tenth of the bytes.
+    views (``benchmarks/soinn.py``): 5-8x the rate (11,200 against 1,300 samples/s on a quiet
+    moment of the shared 2-core Xeon), a tenth of the bytes (9.4 against 94.5 MB).
 
 Speed: learning works on mini-batches ("chunks", never crossing a period boundary).
 A chunk's dot products with every node come from one matrix product (oneDNN's inner
