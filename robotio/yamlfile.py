@@ -18,7 +18,7 @@ from typing import Any, TypeVar
 import yaml
 from pydantic import BaseModel, ValidationError, ValidationInfo, field_validator
 
-__all__ = ["StrictModel", "YamlError", "duplicate_keys", "line_of", "load_yaml", "load_yaml_model",
+__all__ = ["StrictModel", "YamlError", "construct", "duplicate_keys", "line_of", "load_yaml", "load_yaml_model",
            "mapping_duplicates", "validation_error_lines"]
 
 M = TypeVar("M", bound=BaseModel)
@@ -92,10 +92,21 @@ def duplicate_keys(node: yaml.Node | None) -> list[tuple[int, str]]:
 _LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
+def construct(node: yaml.Node | None) -> Any:
+    """The data of a composed node tree (safe types only), without parsing the text again."""
+    if node is None:
+        return None
+    loader = yaml.SafeLoader("")
+    try:
+        return loader.construct_document(node)
+    finally:
+        loader.dispose()
+
+
 def _compose(text: str, path: str | Path) -> tuple[Any, yaml.Node | None]:
     try:
         node = yaml.compose(text, Loader=_LOADER)
-        data = yaml.load(text, Loader=_LOADER)  # noqa: S506 - a safe loader
+        data = construct(node)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark else None

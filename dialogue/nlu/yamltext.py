@@ -25,7 +25,7 @@ from typing import Any
 
 import yaml
 
-from robotio.yamlfile import YamlError, load_yaml, mapping_duplicates
+from robotio.yamlfile import YamlError, construct, load_yaml, mapping_duplicates
 
 __all__ = ["load_language_yaml"]
 
@@ -58,18 +58,20 @@ def _words_not_booleans(node: yaml.Node | None) -> list[tuple[int, str]]:
 _FAST_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
-def _compose_fast(path: str | Path) -> yaml.Node | None:
-    """The node tree via libyaml when present (the corpus is large; pure-Python YAML is slow).
+def _compose_fast(path: str | Path, raw: bytes | None) -> yaml.Node | None:
+    """The node tree of the file's bytes ``raw`` via libyaml when present (the corpus is large;
+    pure-Python YAML is slow).
 
-    Any failure (missing file, not UTF-8, bad YAML) goes through :func:`robotio.load_yaml`,
-    which raises the project's file:line :class:`robotio.YamlError` for it.
+    Any failure (unreadable file: ``raw`` None, not UTF-8, bad YAML) goes through
+    :func:`robotio.load_yaml`, which raises the project's file:line :class:`robotio.YamlError`.
     """
     try:
-        text = Path(path).read_bytes().decode("utf-8")
-        return yaml.compose(text, Loader=_FAST_LOADER)
-    except (OSError, UnicodeDecodeError, yaml.YAMLError):
-        _, node = load_yaml(path)
-        return node
+        if raw is not None:
+            return yaml.compose(raw.decode("utf-8"), Loader=_FAST_LOADER)
+    except (UnicodeDecodeError, yaml.YAMLError):
+        pass
+    _, node = load_yaml(path)
+    return node
 
 
 # A process reads the same grammars, templates and corpora several times (the robot's NLU and
@@ -80,22 +82,18 @@ _READ: dict[tuple, tuple[Any, yaml.Node | None]] = {}
 _READ_LIMIT = 64
 
 
-def _file_key(path: str | Path) -> tuple | None:
-    try:
-        raw = Path(path).read_bytes()
-    except OSError:
-        return None
-    return (str(Path(path).resolve()), hashlib.blake2b(raw, digest_size=16).digest())
-
-
 def load_language_yaml(path: str | Path) -> tuple[Any, yaml.Node | None]:
     """Like :func:`robotio.load_yaml` (errors name file and line), with words kept as text.
 
     The result is shared by every caller that reads the same unchanged file: do not modify it."""
-    key = _file_key(path)
+    try:
+        raw: bytes | None = Path(path).read_bytes()
+    except OSError:
+        raw = None  # load_yaml names the problem
+    key = None if raw is None else (str(Path(path).resolve()), hashlib.blake2b(raw, digest_size=16).digest())
     if key is not None and key in _READ:
         return _READ[key]
-    read = _read_language_yaml(path)
+    read = _read_language_yaml(path, raw)
     if key is not None:
         if len(_READ) >= _READ_LIMIT:
             _READ.pop(next(iter(_READ)))
@@ -103,16 +101,11 @@ def load_language_yaml(path: str | Path) -> tuple[Any, yaml.Node | None]:
     return read
 
 
-def _read_language_yaml(path: str | Path) -> tuple[Any, yaml.Node | None]:
-    node = _compose_fast(path)
+def _read_language_yaml(path: str | Path, raw: bytes | None) -> tuple[Any, yaml.Node | None]:
+    node = _compose_fast(path, raw)
     if node is None:
         return None, None
     duplicates = _words_not_booleans(node)
     if duplicates:
         raise YamlError(path, sorted(duplicates))
-    # Build the data from the retagged node tree so data and line map agree.
-    loader = yaml.SafeLoader("")
-    try:
-        return loader.construct_document(node), node
-    finally:
-        loader.dispose()
+    return construct(node), node  # the data of the retagged tree, so data and line map agree
