@@ -58,11 +58,15 @@ def test_far_objects_are_unknown_near_ones_are_not() -> None:
     assert net.predict(far).tolist() == _two_clusters(unknown_beyond=None).predict(far).tolist()
 
 
-def test_a_blank_feature_vector_has_no_direction_and_is_unknown() -> None:
-    """A grey frame gives the CNN nothing: all-zero features, cosine distance 1 to every node."""
+def test_a_zero_feature_vector_has_no_direction_and_is_never_trusted() -> None:
+    """Zero features are what the eyes give a view that shows nothing: infinitely novel, however
+    wide the memory's own scale (a memory of two far-apart views has a wide one)."""
     net = _two_clusters()
-    assert net.novelty(np.zeros((1, 8), np.float32))[0] == pytest.approx(1 / net.distance_scale_)
+    assert net.novelty(np.zeros((1, 8), np.float32))[0] == np.inf
     assert net.classify_object(np.zeros((30, 8), np.float32)).label is None
+    wide = LBSOINN().partial_fit(np.array([[1, 0, 0], [0, 1, 0], [0.7, 0.7, 0.1]], np.float32), ["a", "b", "a"])
+    assert wide.distance_scale_ > 0.2  # 1 / 4.5: a zero row's cosine distance (1) would be within the cut
+    assert wide.classify_object(np.zeros((5, 3), np.float32)).label is None
 
 
 def test_the_scale_is_the_mean_cosine_distance_of_arrivals() -> None:

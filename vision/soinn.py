@@ -1089,9 +1089,13 @@ class LBSOINN:
         _, co = _eu_co(dots, sq_x, self._sq[nearest].astype(np.float64))
         scale = self.distance_scale_
         if scale > 0:
-            return co / scale
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return np.where(co > 1e-6, np.inf, 0.0)
+            novelty = co / scale
+        else:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                novelty = np.where(co > 1e-6, np.inf, 0.0)
+        # a zero row has no direction: the eyes saw nothing (vision.preprocess.shows_nothing),
+        # so it is infinitely far from everything, however wide the memory's own scale
+        return np.where(sq_x > 0, novelty, np.inf)
 
     def _confidences(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         cache = self._prediction_cache(min(len(X), self.batch_size))
