@@ -84,6 +84,7 @@ BAD = [
     ("dialogue", ["evaluate", "--dataset", "{tmp}/nosuch", "--out", "{tmp}/ev"], "no such folder"),
     ("dialogue", ["evaluate", "--policies", "{tmp}/user", "--out", "{tmp}/ev"], "dialogue.json"),
     ("dialogue", ["evaluate", "--rlt-states", "bogus", "--out", "{tmp}/ev"], "--rlt-states"),
+    ("dialogue", ["evaluate", "--out", "{tmp}/notes.txt"], "is a file, not a folder"),
     ("dialogue", ["serve", "--port", "70000"], "--port"),
     ("dialogue", ["serve", "--views", "0"], "--views"),
     ("dialogue", ["serve", "--rate", "0"], "--rate"),

@@ -67,6 +67,9 @@ def run(args: argparse.Namespace, config) -> int:
         policies = str(config.paths.resolve("policies"))
     if policies is not None and not all((Path(policies) / f).is_file() for f in ("dialogue.json", "threshold.json")):
         raise ValueError(f"{policies}: needs dialogue.json and threshold.json")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():  # else mkdir's bare "[Errno 17] File exists"
+        raise ValueError(f"--out {args.out}: is a file, not a folder (name a folder for results.json and the rest)")
     if args.dataset is not None and not Path(args.dataset).is_dir():
         raise ValueError(f"{args.dataset}: no such folder")
     dialogues = args.dialogues or (QUICK["dialogues"] if args.quick else 2000)
