@@ -165,12 +165,15 @@ def open_world(plan: Plan, show_progress: bool | None = None):
     return RGBDDataset(root, config.dataset, config.features, cache=cache), train, tests
 
 
-def world_objects(world, instances: Sequence[str]) -> list[WorldObject]:
-    out = []
+def world_objects(world, instances: Sequence[str], known: dict[str, WorldObject] | None = None) -> list[WorldObject]:
+    """The instances as the robot meets them; ``known`` keeps each one read once (the folds share
+    most of their instances, and reading an instance digests its files)."""
+    known = {} if known is None else known
     for instance in instances:
-        features = world.features(instance)
-        out.append(WorldObject(instance, world.category_of(instance), features.learn, features.test))
-    return out
+        if instance not in known:
+            features = world.features(instance)
+            known[instance] = WorldObject(instance, world.category_of(instance), features.learn, features.test)
+    return [known[instance] for instance in instances]
 
 
 # ----------------------------------------------------------------------------- phases
@@ -649,13 +652,14 @@ def run_experiment(plan: Plan, out: str | Path, jobs: int = 1, backend: str = "l
     world, train, tests = open_world(plan, show_progress)
     needed = sorted({i for t in tests for i in t} | (set() if plan.policies and not plan.variants else set(train)))
     world.compute_features(needed, show_progress=show_progress)  # training instances only when training
-    train_objects = [] if plan.policies else world_objects(world, train)
-    fold_objects = [world_objects(world, t) for t in tests]
+    known: dict[str, WorldObject] = {}
+    train_objects = [] if plan.policies else world_objects(world, train, known)
+    fold_objects = [world_objects(world, t, known) for t in tests]
     phase("features_seconds", t0)
 
     t0 = time.perf_counter()
     if plan.variants and not train_objects:
-        train_objects = world_objects(world, train)  # the variants are trained here even with given tables
+        train_objects = world_objects(world, train, known)  # the variants are trained here even with given tables
     trainings = ([] if plan.policies else [()]) + list(plan.variants)
     folders = training_phase(plan, out, train_objects, trainings, jobs if backend == "local" else 1, show_progress)
     policies = Path(plan.policies) if plan.policies else folders[()]

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import hashlib
 import io
+import os
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
@@ -59,8 +60,11 @@ class FileDigests:
                 self._known = {}  # a damaged memo is only a cache: start again
 
     def digest(self, file: Path) -> str:
-        stat = file.stat()
-        name = str(file.resolve())
+        # an absolute name, not Path.resolve: resolve walks every component with lstat
+        # (measured: about half of loading cached features); a file reached through a
+        # symlink is then remembered once per name, which only costs one more hash
+        name = os.path.abspath(file)
+        stat = os.stat(name)
         known = self._known.get(name)
         if known and known[0] == stat.st_size and known[1] == stat.st_mtime_ns:
             return known[2]
