@@ -87,9 +87,9 @@ def run_server(port: int, folder: str, synthetic: bool, ready, dump_now) -> None
 
     def dump() -> None:  # the server's side, written when the load is over
         dump_now.wait()
-        timings = np.array(list(hub.timings)).reshape(-1, 3)
-        Path(folder, "bench-stats.json").write_text(json.dumps({"timings": timings.tolist(),
-                                                                "checkpoints": hub.checkpoints}))
+        timings = [[t.steps, t.queued, t.work, t.commit, t.answer, t.deliver or 0.0, t.push or 0.0]
+                   for t in list(hub.timings)]
+        Path(folder, "bench-stats.json").write_text(json.dumps({"timings": timings, "checkpoints": hub.checkpoints}))
 
     threading.Thread(target=dump, daemon=True).start()
     uvicorn.run(create_app(hub, limits=limits), host="127.0.0.1", port=port, log_level="error",
@@ -107,15 +107,16 @@ def server_side(folder: str, dump_now, wait: float = 10.0) -> dict:
         stats = json.loads(path.read_text())
     except (OSError, ValueError):
         return {}
-    t = np.array(stats["timings"]).reshape(-1, 3)
+    t = np.array(stats["timings"]).reshape(-1, 7)
     if not len(t):
         return {}
-    return {"batches": len(t), "steps_per_batch": round(float(t[:, 0].mean()), 1),
-            "work_p50_ms": round(1000 * float(np.percentile(t[:, 1], 50)), 2),
-            "work_p99_ms": round(1000 * float(np.percentile(t[:, 1], 99)), 2),
-            "commit_p50_ms": round(1000 * float(np.percentile(t[:, 2], 50)), 2),
-            "commit_p99_ms": round(1000 * float(np.percentile(t[:, 2], 99)), 2),
-            "commit_max_ms": round(1000 * float(t[:, 2].max()), 2), "idle_checkpoints": stats["checkpoints"]}
+    side = {"batches": len(t), "steps_per_batch": round(float(t[:, 0].mean()), 1)}
+    for column, name in enumerate(("queued", "work", "commit", "answer", "deliver", "push"), start=1):
+        side[f"{name}_p50_ms"] = round(1000 * float(np.percentile(t[:, column], 50)), 2)
+        side[f"{name}_p99_ms"] = round(1000 * float(np.percentile(t[:, column], 99)), 2)
+        side[f"{name}_total_s"] = round(float(t[:, column].sum()), 2)
+    side["idle_checkpoints"] = stats["checkpoints"]
+    return side
 
 
 async def client(index: int, port: int, turns: int, every_next: int, think_ms: float, shared: dict,
@@ -313,9 +314,10 @@ def report(args, records: dict, wall: float, stopped: bool, log: dict, side: dic
     print(f"errors {len(errors)}{': ' + errors[0] if errors else ''}; log lines {len(log['lines'])}, "
           f"tutor lines {tutor_lines} for {figures['turns']} turns; clients that missed a line: {len(missed)}")
     if side:
-        print(f"server side: {side['batches']} batches of {side['steps_per_batch']} steps on average; work per batch "
-              f"p50 {side['work_p50_ms']} ms, p99 {side['work_p99_ms']} ms; commit p50 {side['commit_p50_ms']} ms, "
-              f"p99 {side['commit_p99_ms']} ms, max {side['commit_max_ms']} ms; {side['idle_checkpoints']} idle checkpoints")
+        print(f"server side: {side['batches']} batches of {side['steps_per_batch']} steps on average; "
+              f"{side['idle_checkpoints']} idle checkpoints; per batch (p50 / p99 ms, total s):")
+        for name in ("queued", "work", "commit", "answer", "deliver", "push"):
+            print(f"  {name:8} {side[name + '_p50_ms']:8.2f} {side[name + '_p99_ms']:8.2f} {side[name + '_total_s']:7.2f}")
     print(json.dumps(figures))
     return figures
 

@@ -67,7 +67,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from dialogue.acts import acts_to_json
 
-__all__ = ["API_VERSION", "Guard", "Hub", "Limits", "create_app", "is_loopback", "serve"]
+__all__ = ["API_VERSION", "BatchTiming", "Guard", "Hub", "Limits", "create_app", "is_loopback", "serve"]
 
 API_VERSION = "v1"
 WEB = Path(__file__).with_name("web")
@@ -352,6 +352,20 @@ class _Answer:
     body: dict
 
 
+@dataclass(slots=True)
+class BatchTiming:
+    """Where one batch's time went (seconds): the oldest step's wait in the queue, the steps' work,
+    the commit (fsyncs), and the wait for the event loop to push it and hand out the answers."""
+
+    steps: int
+    queued: float
+    work: float
+    commit: float
+    answer: float = 0.0  # the state snapshot and the answers, after the commit
+    deliver: float | None = None  # from the hand-over to the event loop's taking it up
+    push: float | None = None  # the loop's time to queue the push to every client and the answers
+
+
 @dataclass
 class _Images:
     name: str
@@ -379,8 +393,8 @@ class Hub:
         self._worker = threading.Thread(target=self._work, name="robot-session", daemon=True)
         self.batches = 0
         self.checkpoints = 0
-        #: the last batches' (steps, seconds of work, seconds to commit): where a turn's time goes
-        self.timings: deque[tuple[int, float, float]] = deque(maxlen=100_000)
+        #: the last batches' timings: where a turn's time goes on the server
+        self.timings: deque[BatchTiming] = deque(maxlen=100_000)
         self._asr = ThreadPoolExecutor(1, thread_name_prefix="robot-asr")
         self.clients: set[_Client] = set()
         self._images: _Images | None = None
@@ -560,16 +574,19 @@ class Hub:
         outcomes = []
         message = None
         started = time.perf_counter()
-        worked = started
+        worked = committed = started
+        timing = None
         try:
             with self.session.batch() as commit:
-                for step, args, _, _ in jobs:
+                for step, args, *_ in jobs:
                     try:
                         outcomes.append((True, step(*args)))
                     except BaseException as exc:  # noqa: BLE001 - answered to its caller
                         outcomes.append((False, exc))
                 worked = time.perf_counter()
-            self.timings.append((len(jobs), worked - started, time.perf_counter() - worked))
+            committed = time.perf_counter()
+            timing = BatchTiming(len(jobs), started - min(job[4] for job in jobs), worked - started, committed - worked)
+            self.timings.append(timing)
             if commit.lines:
                 self._state = self._snapshot()
                 message = {"type": "log", "since": commit.since, "seq": commit.mark, "lines": commit.lines,
@@ -584,10 +601,14 @@ class Hub:
             if ok and isinstance(value, _Answer):
                 value = {**value.body, "seq": state["seq"], "state": state}
             answers.append((job[2], (ok, value)))
-        jobs[0][3].call_soon_threadsafe(self._deliver, message, answers)
+        handed = time.perf_counter()
+        if timing is not None:
+            timing.answer = handed - committed
+        jobs[0][3].call_soon_threadsafe(self._deliver, message, answers, timing, handed)
 
-    def _deliver(self, message, answers) -> None:
+    def _deliver(self, message, answers, timing: BatchTiming | None = None, handed: float = 0.0) -> None:
         """On the event loop: the batch's push first, then its answers (a client sees its line before its reply)."""
+        taken = time.perf_counter()
         if message is not None:
             self.broadcast(message)
         for future, (ok, value) in answers:
@@ -597,12 +618,14 @@ class Hub:
                 future.set_result(value)
             else:
                 future.set_exception(value)
+        if timing is not None:
+            timing.deliver, timing.push = taken - handed, time.perf_counter() - taken
 
     async def run(self, step: Callable, *args) -> dict:
         """Queue a step for the session's worker; its answer comes once its batch is committed and pushed."""
         loop = asyncio.get_running_loop()
         future = loop.create_future()
-        self._jobs.put((step, args, future, loop))
+        self._jobs.put((step, args, future, loop, time.perf_counter()))
         return await future
 
     async def turn(self, text=None, hypotheses=None, session=None, obj=None) -> dict:
