@@ -49,6 +49,7 @@ protocol:       # the experiment (section 5)
   test_bin_size: 9
   folds: 10
   repeats: 2
+  episode_batch: 4        # training episodes played from one snapshot of the tables, in parallel (ours; 1 = plain SARSA)
 soinn:          # LB-SOINN (section 3.2; shared/research/soinn.md)
   lambda: 200
   age_max: 50

@@ -125,6 +125,10 @@ class ProtocolConfig(StrictModel):
     test_bin_size: int = Field(9, ge=1)
     folds: int = Field(10, ge=1)
     repeats: int = Field(2, ge=1, description="every instance is met this many times, reshuffled")
+    episode_batch: int = Field(4, ge=1, description=(
+        "training episodes played from one snapshot of both Q-tables, side by side in worker processes; "
+        "their SARSA backups are applied after, in episode order (1: plain SARSA, one episode after "
+        "another); a run depends on this, never on the number of processes"))
 
 
 class AsrConfig(StrictModel):
