@@ -46,4 +46,6 @@ class Perceiver(Protocol):
 
     def classify(self, views: Any) -> PredictionLike: ...
 
-    def learn(self, views: Any, label: str) -> Any: ...
+    def learn(self, views: Any, label: str) -> Any:
+        """The lesson's handle (what ``forget`` takes back), or None when the views gave
+        nothing to learn (all of them blank, black or noise)."""

@@ -3,6 +3,7 @@ networks (the exported runtimes and the choice between them: tests/test_runtimes
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 import pytest
 import torch
@@ -34,7 +35,10 @@ def object_views(n=3, seed=0):
     rng = np.random.default_rng(seed)
     views = []
     for _ in range(n):
-        rgb = rng.integers(0, 255, (60, 50, 3), dtype=np.uint8)
+        # a smooth random scene (pure pixel noise shows nothing: vision.preprocess.shows_nothing)
+        coarse = rng.integers(0, 255, (6, 5, 3)).astype(np.float32)
+        rgb = np.clip(cv2.resize(coarse, (50, 60), interpolation=cv2.INTER_CUBIC) + rng.normal(0, 4, (60, 50, 3)),
+                      0, 255).astype(np.uint8)
         yy, xx = np.mgrid[:60, :50]
         depth = (800 + 0.5 * (xx - 25) ** 2 / 10 + rng.normal(0, 1, (60, 50))).astype(np.uint16)
         views.append(RGBDView(rgb, depth, None))

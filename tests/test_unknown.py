@@ -157,3 +157,85 @@ def test_noise_blank_and_black_are_never_trusted_on_the_embedded_world() -> None
             views = rows[rng.permutation(len(rows))]
             assert memory.classify(views).label is None, (name, len(categories))
     print(f"smallest novelty of an odd frame over the cut: {min(margins):.2f}")
+
+
+# ------------------------------------------------------------------ views that show nothing
+def test_blank_black_grey_and_noise_frames_show_nothing_real_views_do() -> None:
+    from vision.datasets import RGBDDataset, WorldSpec, generate_world
+    from vision.preprocess import RGBDView, shows_nothing
+
+    for name, views in _odd_views().items():
+        assert all(shows_nothing(view) for view in views), name
+    rng = np.random.default_rng(3)
+    noise = rng.integers(0, 256, (120, 160, 3), dtype=np.uint8)
+    shaped = np.fromfunction(lambda y, x: 800 + (x - 80) ** 2 / 8 + (y - 60) ** 2 / 8, (120, 160)).astype(np.uint16)
+    assert not shows_nothing(RGBDView(noise, shaped))  # noise in colour, but the depth shows a shape
+    holes = shaped.copy()
+    holes[::2] = 0  # a depth map with holes is judged on its readings
+    assert not shows_nothing(RGBDView(noise, holes))
+    assert shows_nothing(RGBDView(noise, np.zeros_like(shaped)))  # no reading at all
+    mask = np.zeros((120, 160), bool)
+    mask[10:40, 10:40] = True
+    flat_under_mask = np.full((120, 160, 3), 90, np.uint8)
+    flat_under_mask[60:] = 200  # contrast outside the object's mask only
+    assert shows_nothing(RGBDView(flat_under_mask, mask=mask)) and not shows_nothing(RGBDView(flat_under_mask))
+    spec = WorldSpec(seed=4, categories=("apple", "coffee_mug", "cereal_box", "lime"), instances=1, frames=3)
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory() as tmp:
+        world = RGBDDataset(generate_world(Path(tmp) / "w", spec, workers=1))
+        real = [files.read() for name in world.instances for files in world.views(name)]
+    assert len(real) >= 12 and not any(shows_nothing(view) for view in real)
+    # a darker, washed-out copy of a real view still shows something
+    dim = RGBDView((real[0].rgb // 8 + 100).astype(np.uint8))
+    assert not shows_nothing(dim)
+
+
+def test_the_eyes_give_nothing_zero_features_and_never_learn_it() -> None:
+    """With the real CNN: a frame that shows nothing gets zero features (the others' rows are
+    as if computed alone), is never trusted, and teaching only such frames learns nothing."""
+    from vision.config import FeatureConfig
+    from vision.preprocess import RGBDView
+
+    eyes = Eyes(features=FeatureConfig(image_size=64, precision="float32", runtime="torch"), seed=0)
+
+    def scene(seed: int) -> RGBDView:
+        import cv2
+
+        rng = np.random.default_rng(seed)
+        coarse = rng.integers(0, 255, (5, 6, 3)).astype(np.float32)
+        smooth = cv2.resize(coarse, (60, 50), interpolation=cv2.INTER_CUBIC) + rng.normal(0, 3, (50, 60, 3))
+        return RGBDView(np.clip(smooth, 0, 255).astype(np.uint8))
+
+    odd = [view for views in _odd_views().values() for view in views]
+    mixed = eyes.see([scene(1), *odd[:3], scene(2)]).rows
+    alone = eyes.see([scene(1), scene(2)]).rows
+    assert not mixed[1:4].any() and np.allclose(mixed[[0, 4]], alone, atol=1e-5)
+    assert eyes.learn(odd, "wall") is None and eyes.classes_ == [] and eyes.lessons == ()
+    lesson = eyes.learn([scene(1), odd[0], scene(2)], "poster")
+    assert eyes.lessons[0].id == lesson and len(eyes.lessons[0].rows) == 2  # the blank frame is not learned
+    assert eyes.classify([scene(1)]).label == "poster"
+    assert eyes.classify(odd).label is None and eyes.classify(odd).confidence == 0.0
+
+
+def test_rows_holding_nan_are_skipped_or_refused_when_strict() -> None:
+    eyes = _eyes_with_two_clusters()
+    rows = np.random.default_rng(1).normal(0, 0.1, (6, 8)).astype(np.float32) + np.eye(8, dtype=np.float32)[0] * 3
+    broken = rows.copy()
+    broken[[1, 4], 2] = [np.nan, np.inf]
+    assert eyes.classify(broken) == eyes.classify(rows[[0, 2, 3, 5]])
+    assert [str(path) for path, _ in eyes.skipped] == ["row 1", "row 4"]
+    with pytest.raises(ValueError, match="NaN or infinity in every row"):
+        eyes.classify(np.full((3, 8), np.nan, np.float32))
+    eyes.strict = True
+    with pytest.raises(ValueError, match="row 1"):
+        eyes.classify(broken)
+
+
+def _eyes_with_two_clusters() -> Eyes:
+    eyes = Eyes(seed=0)
+    rng = np.random.default_rng(0)
+    for label, axis in (("a", 0), ("b", 1)):
+        eyes.learn((rng.normal(0, 0.1, (40, 8)) + np.eye(8)[axis] * 3).astype(np.float32), label)
+    return eyes

@@ -129,3 +129,62 @@ def test_features_skip_an_unreadable_view_with_one_warning_or_fail_when_strict(w
     summary = json.loads(out)
     assert summary["skipped_views"] == 1 and summary["computed_views"] == 2 * (3 + 2) - 1
     assert err.splitlines() == [err.strip()] and "warning: skipped 1 unreadable view(s)" in err and view.name in err
+
+
+def _blank_folder(folder, kind: str):
+    """A folder of frames that show nothing: white, black or noise, each with a flat depth map."""
+    import cv2
+    import numpy as np
+
+    folder.mkdir()
+    rng = np.random.default_rng(0)
+    for i in range(4):
+        rgb = {"white": np.full((60, 80, 3), 255, np.uint8), "black": np.zeros((60, 80, 3), np.uint8),
+               "noise": rng.integers(0, 256, (60, 80, 3), dtype=np.uint8)}[kind]
+        cv2.imwrite(str(folder / f"f_1_1_{i}_crop.png"), rgb)
+        cv2.imwrite(str(folder / f"f_1_1_{i}_depthcrop.png"), np.full((60, 80), 900, np.uint16))
+    return folder
+
+
+def test_frames_that_show_nothing_are_never_taught_nor_trusted(taught, tmp_path, capfd):
+    """In process, with the real CNN: blank, black and noise frames are "I don't know" to a
+    memory that knows lime and soda_can, and teaching them is refused, the memory unchanged."""
+    from vision.__main__ import main
+
+    memory = tmp_path / "memory.npz"
+    shutil.copy(taught[0], memory)
+    before = memory.read_bytes()
+    for kind in ("white", "black", "noise"):
+        folder = _blank_folder(tmp_path / kind, kind)
+        assert main(["classify", "--memory", str(memory), "--json", str(folder)]) == 0
+        answer = json.loads(capfd.readouterr().out)
+        assert answer["label"] is None and answer["confidence"] == 0.0 and answer["views"] == 4, kind
+        assert main(["teach", "--memory", str(memory), "wall", str(folder)]) == 2
+        err = capfd.readouterr().err.splitlines()
+        assert len(err) == 1 and "none of the 4 views shows anything" in err[0], err
+    assert main(["classify", "--memory", str(memory), str(folder)]) == 0
+    assert capfd.readouterr().out.startswith("I don't know what this is")
+    assert memory.read_bytes() == before
+
+
+def test_a_view_without_any_depth_reading_is_skipped_by_teach_and_classify(taught, tmp_path, capfd):
+    """An all-zero depth map (the sensor saw nothing) is an incomplete view: skipped with a warning."""
+    import cv2
+    import numpy as np
+
+    from vision.__main__ import main
+
+    memory, lime, _ = taught
+    folder = tmp_path / "lime"
+    shutil.copytree(lime, folder)
+    depth = sorted(folder.glob("*_depthcrop.png"))[0]
+    cv2.imwrite(str(depth), np.zeros(cv2.imread(str(depth), cv2.IMREAD_UNCHANGED).shape, np.uint16))
+    copy = tmp_path / "memory.npz"
+    shutil.copy(memory, copy)
+    for verb in (["classify", "--memory", str(copy), "--json"], ["teach", "--memory", str(copy), "lime"]):
+        assert main([*verb, str(folder)]) == 0
+        out, err = capfd.readouterr()
+        assert f"{depth.name}: depth map has no valid pixel" in err and len(err.splitlines()) == 1
+        assert json.loads(out)["views"] == 5 and json.loads(out).get("label", "lime") == "lime"
+    assert main(["classify", "--memory", str(copy), "--strict", str(folder)]) == 2
+    assert "depth map has no valid pixel" in capfd.readouterr().err

@@ -342,20 +342,26 @@ class Eyes:
         ``skipped``, or fails the call when ``strict``); views in memory pass as they are."""
         if len(items) < 2 or self.strict:
             return items  # a single view fails with its own message; strict fails on the first
-        from vision.preprocess import ImageError
+        from vision.preprocess import ImageError, require_depth_pixels
 
         good = []
         for item in items:
-            if isinstance(item, _FileView):
-                try:
+            try:
+                if isinstance(item, _FileView):
                     for file in item.files():
                         if file is not None and not file.is_file():
                             raise ImageError(f"{file}: missing")
                     if self.cache is None or self._view_key(item) not in self._cache_store():
-                        item.read(self.camera)  # decodes: a corrupt file shows here, not in the batch
-                except (ImageError, OSError) as exc:
-                    self.skipped.append((item.rgb, str(exc)))
-                    continue
+                        # decodes: a corrupt file or an empty depth map shows here, not in the batch
+                        view = item.read(self.camera)
+                        if view.depth is not None:
+                            require_depth_pixels(view.depth, str(item.depth or item.rgb))
+                elif item.depth is not None:
+                    require_depth_pixels(item.depth, item.name)
+            except (ImageError, OSError) as exc:
+                self.skipped.append((getattr(item, "rgb", None) if isinstance(item, _FileView) else Path(item.name),
+                                     str(exc)))
+                continue
             good.append(item)
         if not good:
             raise ValueError(f"none of the {len(items)} views could be read (first: {self.skipped[-1][1]})")
@@ -404,20 +410,43 @@ class Eyes:
         """The object's label by its views' vote: ``label`` (None while the memory is
         empty), ``confidence`` (the label's vote share) and ``shares`` per voted class."""
         items = self._items(views)
-        return self.memory.classify(self._features(items if isinstance(items, Features) else self._readable(items)))
+        return self.memory.classify(self._finite(self._features(items if isinstance(items, Features) else self._readable(items))))
 
-    def learn(self, views: Any, label: str) -> int:
-        """Learn the object's views under ``label``; returns the lesson's id."""
+    def _finite(self, rows: np.ndarray) -> np.ndarray:
+        """The rows without NaN or infinity: a broken row is skipped and recorded in ``skipped``
+        (or, when ``strict``, left for the memory to refuse, naming the row)."""
+        if self.strict or rows.ndim != 2 or rows.dtype.kind != "f":
+            return rows
+        finite = np.isfinite(rows).all(axis=1)
+        if finite.all():
+            return rows
+        bad = np.flatnonzero(~finite)
+        self.skipped.extend((Path(f"row {i}"), "features hold NaN or infinity") for i in bad)
+        if not finite.any():
+            raise ValueError(f"none of the {len(rows)} feature rows is finite (NaN or infinity in every row)")
+        return rows[finite]
+
+    def learn(self, views: Any, label: str) -> int | None:
+        """Learn the object's views under ``label``; returns the lesson's id.
+
+        Views that show nothing (zero features: blank, black or noise frames, see
+        :func:`vision.preprocess.shows_nothing`) are not learned; when no view shows
+        anything, nothing is learned and the answer is None."""
         if not isinstance(label, str) or not label:
             raise ValueError(f"label must be a non-empty string, got {label!r}")
         items = self._items(views)
         if not isinstance(items, Features):
             items = self._readable(items)
-        rows = self._features(items)
+        rows = self._finite(self._features(items))
         # the identity is recorded with a kept lesson; a lesson not kept needs none (no hashing)
         identity = self._identity(items) if self.keep_lessons else None
         if len(rows) == 0:
             raise ValueError("no views to learn")
+        if rows.ndim == 2 and rows.dtype.kind == "f":
+            seen = rows.any(axis=1)  # zero rows: views that show nothing (vision.preprocess.shows_nothing)
+            if not seen.any():
+                return None  # nothing to learn from: no lesson, and the memory is as it was
+            rows = rows[seen]
         self.network.validate(rows)  # NaN, feature count: refused before anything is recorded
         stored = rows.astype(self.lesson_dtype)
         if not np.isfinite(stored).all():

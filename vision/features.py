@@ -48,7 +48,7 @@ from robotio.atomic import file_sha256
 from vision import autotune
 from vision._torch import torch  # torch with passive OpenMP waiting (see vision._torch)
 from vision.config import FeatureConfig
-from vision.preprocess import RGBDView, prepare_view
+from vision.preprocess import RGBDView, prepare_view, shows_nothing
 
 __all__ = ["DEFAULT_BACKBONE", "FeatureExtractor", "backbone_identity", "bfloat16_native", "load_backbone",
            "pipeline_key", "resolve_precision"]
@@ -470,6 +470,14 @@ class FeatureExtractor:
         views = list(views)
         if not views:
             return self.embed(np.zeros((0, self.config.image_size, self.config.image_size, 3), np.uint8))
+        empty = [shows_nothing(view, self.config.min_contrast, self.config.min_structure) for view in views]
+        if any(empty):  # nothing to describe: zero features (no direction), and no forward pass
+            seen = [view for view, nothing in zip(views, empty, strict=True) if not nothing]
+            rows = self.features(seen) if seen else None
+            out = np.zeros((len(views), self.dim), np.float32)
+            if rows is not None:
+                out[~np.asarray(empty)] = rows
+            return out
         per_task = max(1, self._batch_size(2 * len(views), self._run) // 2)
         groups = [views[start:start + per_task] for start in range(0, len(views), per_task)]
         if len(groups) == 1 or self.config.threads == 1:

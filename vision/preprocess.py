@@ -46,6 +46,8 @@ __all__ = [
     "read_mask",
     "read_rgb",
     "read_view",
+    "require_depth_pixels",
+    "shows_nothing",
     "to_square",
 ]
 
@@ -189,6 +191,13 @@ def read_view(rgb: str | Path, depth: str | Path | None = None, mask: str | Path
 
 # --- depth to colourised surface normals -------------------------------------------------------
 
+def require_depth_pixels(depth: np.ndarray, name: str = "depth") -> None:
+    """ImageError unless the depth map has at least one valid reading (finite, above 0)."""
+    z = np.asarray(depth)
+    if not (np.isfinite(z) & (z > 0)).any():
+        raise ImageError(f"{name}: depth map has no valid pixel (all zero or NaN)")
+
+
 def fill_holes(depth: np.ndarray, name: str = "depth") -> np.ndarray:
     """Depth in mm as float32 with its holes (0, NaN, inf) filled from the surroundings.
 
@@ -198,7 +207,7 @@ def fill_holes(depth: np.ndarray, name: str = "depth") -> np.ndarray:
     z = np.asarray(depth, dtype=np.float32)
     holes = ~np.isfinite(z) | (z <= 0)
     if holes.all():
-        raise ImageError(f"{name}: depth map has no valid pixel (all zero or NaN)")
+        require_depth_pixels(z, name)
     if not holes.any():
         return z
     z = np.where(holes, 0.0, z).astype(np.float32)
@@ -291,6 +300,68 @@ def prepare_depth(view: RGBDView, size: int, blur: int = 7) -> np.ndarray:
         raise ImageError(f"{view.name}: this view has no depth image")
     normals = colourise_normals(depth_to_normals(view.depth, view.camera, blur=blur, name=view.name))
     return to_square(_blank_background(normals, view.mask), size)
+
+
+#: Side, in pixels, at which a view's content is judged (area-averaged: cheap, and averaging keeps
+#: pixel noise uncorrelated while a real scene's neighbouring pixels stay alike).
+CONTENT_SIDE = 128
+
+
+def _content(image: np.ndarray, valid: np.ndarray | None = None) -> tuple[float, float]:
+    """(contrast, structure) of one channel: the standard deviation of its values, and the
+    correlation of neighbouring values (lag 1, rows and columns), over ``valid`` pixels.
+
+    A real view has both: on the embedded world's RGB the structure is at least 0.82 and on
+    its depth 0.93; a uniform frame has no contrast, random noise no structure (about 0.1).
+    """
+    a = image.astype(np.float32)
+    if a.ndim == 3:
+        a = a.mean(axis=2)
+    ok = np.ones(a.shape, bool) if valid is None else valid
+    h, w = a.shape
+    scale = CONTENT_SIDE / max(h, w)
+    if scale < 1:
+        size = (max(2, round(w * scale)), max(2, round(h * scale)))
+        weight = cv2.resize(ok.astype(np.float32), size, interpolation=cv2.INTER_AREA)
+        a = cv2.resize(np.where(ok, a, 0).astype(np.float32), size, interpolation=cv2.INTER_AREA)
+        ok = weight > 0.5
+        a = np.divide(a, weight, out=np.zeros_like(a), where=ok)
+    if ok.sum() < 4:
+        return 0.0, 0.0
+    x = np.where(ok, a - a[ok].mean(), 0.0)
+    pairs = ((x[:, 1:], x[:, :-1], ok[:, 1:] & ok[:, :-1]), (x[1:], x[:-1], ok[1:] & ok[:-1]))
+    num = sum(float((u * v)[m].sum()) for u, v, m in pairs)
+    den = sum(0.5 * float((u * u)[m].sum() + (v * v)[m].sum()) for u, v, m in pairs)
+    return float(a[ok].std()), (num / den if den > 0 else 0.0)
+
+
+def shows_nothing(view: RGBDView, min_contrast: float = 1.0, min_structure: float = 0.5) -> bool:
+    """True when no channel of ``view`` shows anything: each is flat (contrast below
+    ``min_contrast``, in grey levels or millimetres), structureless (neighbouring pixels no
+    more alike than ``min_structure``: random noise) or absent (no depth, or none valid).
+
+    Such a view (a blank, grey or black frame, a frame of noise) gives the CNN nothing to
+    describe; its features are set to zero, which the memory treats as seeing nothing.
+    """
+    rgb = view.rgb if view.mask is None else view.rgb[_box(view.mask)]
+    if rgb.size == 0:
+        return True
+    contrast, structure = _content(rgb)
+    if contrast >= min_contrast and structure >= min_structure:
+        return False
+    if view.depth is None:
+        return True
+    depth = view.depth if view.mask is None else view.depth[_box(view.mask)]
+    contrast, structure = _content(depth, np.isfinite(depth) & (depth > 0))
+    return not (contrast >= min_contrast and structure >= min_structure)
+
+
+def _box(mask: np.ndarray) -> tuple[slice, slice]:
+    """The bounding box of a mask's pixels (empty slices for an empty mask)."""
+    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    if rows.size == 0:
+        return slice(0, 0), slice(0, 0)
+    return slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1)
 
 
 def prepare_view(view: RGBDView, size: int, blur: int = 7) -> tuple[np.ndarray, np.ndarray | None]:

@@ -67,8 +67,10 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps({"label": prediction.label, "confidence": round(float(prediction.confidence), 4),
                           "views": len(seen), "shares": shares, "identity": seen.identity}))
-    elif prediction.label is None:
+    elif prediction.label is None and not eyes.classes_:
         print(f"I don't know anything yet ({len(seen)} views seen, the memory is empty)")
+    elif prediction.label is None:  # nothing seen, or nothing near what was taught (soinn.unknown_beyond)
+        print(f"I don't know what this is ({len(seen)} views seen, none like anything I know)")
     else:
         print(f"{prediction.label} ({prediction.confidence:.2f} of {len(seen)} views)")
         for label, share in shares.items():

@@ -40,6 +40,9 @@ def run(args: argparse.Namespace) -> int:
         seen = eyes.see(source(args))
         report_skipped(args, eyes.skipped)
         lesson = eyes.learn(seen, label)
+        if lesson is None:
+            raise ValueError(f"{args.source}: none of the {len(seen)} views shows anything (blank, black or "
+                             "noise frames): nothing learned, the memory is unchanged")
         written = eyes.save(args.memory)
     print(json.dumps({"memory": str(written), "label": label, "lesson": lesson, "views": len(seen),
                       "identity": seen.identity, "classes": [str(c) for c in eyes.classes_]}))
