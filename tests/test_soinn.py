@@ -270,6 +270,53 @@ def test_the_shortcuts_learn_exactly_the_plain_network(d, spread, denoise):
     assert fast.bounds_ == slow.bounds_
 
 
+class _Bfloat16Search(LBSOINN):
+    """Every chunk's products with the nodes taken in bfloat16 (made exact where it matters)."""
+
+    _search = "bfloat16"
+
+
+class _Float32Search(LBSOINN):
+    _search = "float32"
+
+
+@pytest.mark.parametrize("d, spread, denoise, batch", [(8, 0.3, False, 256), (64, 0.05, True, 60),
+                                                       (256, 0.1, False, 256), (1280, 0.03, True, 60)])
+def test_the_bfloat16_search_learns_the_float32_network(d, spread, denoise, batch):
+    """The approximate products decide nothing: every entry that could change a decision
+    (winners, distance bounds, triangle filters) is made exact first."""
+    X, y = manifolds(5, 700, 6, d, spread)
+    quick = _Bfloat16Search(lambda_=50, denoise=denoise, batch_size=batch).partial_fit(X, y)
+    exact = _Float32Search(lambda_=50, denoise=denoise, batch_size=batch).partial_fit(X, y)
+    assert 10 < exact.n_nodes_ < 650 and len(exact.edges_()) > 20  # both inserts and moves
+    assert quick.n_nodes_ == exact.n_nodes_
+    assert quick.edges_() == exact.edges_()
+    np.testing.assert_allclose(quick.nodes_, exact.nodes_, rtol=1e-5, atol=1e-6)
+    # the minima come from differences of near-equal squared norms and dot products, where
+    # the float32 rounding of two ways of taking one product shows (at most 1e-4 here)
+    np.testing.assert_allclose(quick.bounds_, exact.bounds_, rtol=1e-3, atol=1e-6)
+    # the rounding of the approximate products is far from negligible: the test means something
+    from vision._soinn_search import search_products
+
+    sq = (X[:60] ** 2).sum(1)
+    approx, _ = search_products(X[:60], sq, X[60:], (X[60:] ** 2).sum(1), True)
+    assert np.abs(approx - X[:60] @ X[60:].T).max() > 1e-3 * np.abs(X[:60] @ X[60:].T).max()
+
+
+@pytest.mark.parametrize("signed", [False, True])
+def test_the_bfloat16_error_bound_holds(signed):
+    from vision._soinn_search import search_products
+
+    rng = np.random.default_rng(3)
+    A = rng.gamma(0.5, 1.0, (64, 1280)).astype(np.float32) * (rng.choice([-1, 1], (64, 1280)) if signed else 1)
+    B = rng.gamma(0.5, 1.0, (300, 1280)).astype(np.float32) * (rng.choice([-1, 1], (300, 1280)) if signed else 1)
+    B[:10] = A[:10] * (1 + rng.normal(0, 1e-3, (10, 1280)))  # near copies: the cancellation case
+    approx, bound = search_products(A, (A**2).sum(1), B, (B**2).sum(1), True)
+    err = np.abs(approx.astype(np.float64) - A.astype(np.float64) @ B.T.astype(np.float64))
+    assert (err <= bound).all()
+    assert (bound < 0.02 * np.linalg.norm(A, axis=1)[:, None] * np.linalg.norm(B, axis=1)[None]).all()
+
+
 def test_neighbour_rows_widen_when_a_node_needs_more(monkeypatch, tmp_path):
     """A node past its neighbour slots gets wider rows (learning or loading); nothing
     learned changes."""

@@ -35,6 +35,7 @@ DONE = 0
 NEED_DEGREE = 1
 
 _SLACK = 1e-5  # relative safety margin of the triangle filters (float32 chunk distances)
+_ROUNDING = 2.0**-22  # a float32 update's rounding, twice over, added to an approximate product's error bound
 
 
 @njit(cache=True, fastmath=True)
@@ -103,10 +104,11 @@ def unlink(nbr, age, deg, i, j):
 
 
 @njit(cache=True)
-def _beyond(dist, node, other, W, sq, nbr, deg, fresh, n, P, sqx, invx, invn, eu_x, co_x, a, b, plain):
+def _beyond(dist, node, other, W, sq, nbr, deg, fresh, n, P, G, X, sqx, invx, invn, R, a, b, plain):
     """Whether input ``i``, at D ``dist`` from ``node``, is beyond the node's similarity
     threshold: its largest D to a neighbour or, isolated, its smallest D to any node
-    (D's constant left out on both sides). ``other`` is the other winner."""
+    (D's constant left out on both sides). ``other`` is the other winner; ``R`` the
+    input's row of distances and their bounds (see :func:`_fill`)."""
     if deg[node] > 0:
         worst = -np.inf
         for s in range(deg[node]):
@@ -115,12 +117,7 @@ def _beyond(dist, node, other, W, sq, nbr, deg, fresh, n, P, sqx, invx, invn, eu
         return dist > worst
     row = fresh[node]
     if row >= 0:  # the node still sits on a chunk input: its distances are known
-        nearest = np.inf
-        for j in range(n):
-            if j != node:
-                eu, co = _chunk_distances(P, sqx, invx, sq, invn, row, j)
-                nearest = min(nearest, a * eu + b * co)
-        return dist > nearest
+        return dist > _nearest_in_row(W, X, P, G, sqx, invx, sq, invn, row, node, n, a, b)
     if plain:
         nearest = np.inf
         for j in range(n):
@@ -141,15 +138,16 @@ def _beyond(dist, node, other, W, sq, nbr, deg, fresh, n, P, sqx, invx, invn, eu
                     return True
     # Then every node the triangle inequality through the input cannot rule out:
     # EU(node, j) >= EU(x, j) - EU(x, node), the same for the chordal distance
-    # sqrt(2 CO) of the unit vectors, so D(node, j) >= a lo_eu + b lo_ch^2 / 2.
-    eu_n = eu_x[node]
-    ch_n = math.sqrt(max(2.0 * co_x[node], 0.0))
+    # sqrt(2 CO) of the unit vectors, so D(node, j) >= a lo_eu + b lo_ch^2 / 2 (with the
+    # lower bounds of the input's distances to j where its row is approximate).
+    eu_n = R[0, node]
+    ch_n = math.sqrt(max(2.0 * R[1, node], 0.0))
     limit = dist * (1.0 + _SLACK) + _SLACK
     for j in range(n):
         if j == node:
             continue
-        lo_eu = max(eu_x[j] - eu_n, 0.0)
-        lo_ch = max(math.sqrt(max(2.0 * co_x[j], 0.0)) - ch_n, 0.0)
+        lo_eu = max(R[2, j] - eu_n, 0.0)
+        lo_ch = max(math.sqrt(max(2.0 * R[4, j], 0.0)) - ch_n, 0.0)
         if a * lo_eu + 0.5 * b * lo_ch * lo_ch <= limit:
             eu, co = _pair(W, sq, node, j)
             if a * eu + b * co < dist:
@@ -158,15 +156,59 @@ def _beyond(dist, node, other, W, sq, nbr, deg, fresh, n, P, sqx, invx, invn, eu
 
 
 @njit(cache=True)
-def _chunk_distances(P, sqx, invx, sq, invn, r, j):
-    """EU and CO of chunk input r and node j, from their dot product in ``P``."""
+def _entry(P, G, sqx, invx, sq, invn, r, j):
+    """EU and CO of chunk input r and node j from their dot product in ``P``, and bounds
+    on both from the product's error bound in ``G`` (0: exact): (eu, co, eu_lo, eu_hi,
+    co_lo, co_hi)."""
     p = float(P[r, j])
-    eu = math.sqrt(max(float(sqx[r]) + float(sq[j]) - 2.0 * p, 0.0))
-    return eu, 1.0 - p * float(invx[r]) * invn[j]
+    e = float(G[r, j])
+    s = float(sqx[r]) + float(sq[j])
+    inv = float(invx[r]) * invn[j]
+    eu = math.sqrt(max(s - 2.0 * p, 0.0))
+    co = 1.0 - p * inv
+    if e == 0.0:
+        return eu, co, eu, eu, co, co
+    return (eu, co, math.sqrt(max(s - 2.0 * (p + e), 0.0)), math.sqrt(max(s - 2.0 * (p - e), 0.0)),
+            1.0 - (p + e) * inv, 1.0 - (p - e) * inv)
 
 
 @njit(cache=True)
-def _widen_after_move(bounds, W, sq, moved, m, n, eu_x, co_x):
+def _fill(R, P, G, sqx, invx, sq, invn, r, j):
+    R[0, j], R[1, j], R[2, j], R[3, j], R[4, j], R[5, j] = _entry(P, G, sqx, invx, sq, invn, r, j)
+
+
+@njit(cache=True)
+def _make_exact(W, X, P, G, r, j):
+    """Replace an approximate product (bfloat16 search, ``vision.soinn``) by the float32 one."""
+    P[r, j] = np.float32(_dot(X[r], W[j]))
+    G[r, j] = 0.0
+
+
+@njit(cache=True)
+def _nearest_in_row(W, X, P, G, sqx, invx, sq, invn, r, node, n, a, b):
+    """Smallest D (less its constant) of chunk input r to any node but ``node``: the
+    entries that may hold it made exact first, the others ruled out by their bounds."""
+    ceiling = np.inf
+    for j in range(n):
+        if j != node:
+            eu, co, eu_lo, eu_hi, co_lo, co_hi = _entry(P, G, sqx, invx, sq, invn, r, j)
+            ceiling = min(ceiling, a * eu_hi + b * co_hi)
+    nearest = np.inf
+    for j in range(n):
+        if j == node:
+            continue
+        eu, co, eu_lo, eu_hi, co_lo, co_hi = _entry(P, G, sqx, invx, sq, invn, r, j)
+        if G[r, j] != 0.0:
+            if a * eu_lo + b * co_lo > ceiling:
+                continue
+            _make_exact(W, X, P, G, r, j)
+            eu, co, eu_lo, eu_hi, co_lo, co_hi = _entry(P, G, sqx, invx, sq, invn, r, j)
+        nearest = min(nearest, a * eu + b * co)
+    return nearest
+
+
+@njit(cache=True)
+def _widen_after_move(bounds, W, sq, moved, m, n, R):
     """Fold the distances of the moved nodes (winner first) into the bounds.
 
     Pairs inside ``moved`` are computed directly. For the others, with x the input and
@@ -174,7 +216,8 @@ def _widen_after_move(bounds, W, sq, moved, m, n, eu_x, co_x):
     EU(w', j) <= (1-e) EU(w, j) + e EU(x, j)), the same for CO while CO_max <= 1; a new
     minimum for the winner needs j within EU(x, w') of the minimum (triangle inequality
     through x; the same for the chordal distance). A neighbour's 1/(100 M) nudge is
-    checked against the winner and the other neighbours only (soinn.py, Q2).
+    checked against the winner and the other neighbours only (soinn.py, Q2). ``R`` is the
+    input's row (:func:`_fill`): its bounds select where the row is approximate.
     """
     for p in range(m):
         for q in range(p + 1, m):
@@ -182,15 +225,15 @@ def _widen_after_move(bounds, W, sq, moved, m, n, eu_x, co_x):
             _fold(bounds, eu, co)
     winner = moved[0]
     slack = 1.0 + _SLACK
-    r_eu = eu_x[winner] * slack + _SLACK
-    r_ch = math.sqrt(max(2.0 * co_x[winner], 0.0)) * slack + _SLACK
+    r_eu = R[3, winner] * slack + _SLACK
+    r_ch = math.sqrt(max(2.0 * R[5, winner], 0.0)) * slack + _SLACK
     near_eu = bounds[0] + r_eu
     near_co = (math.sqrt(max(2.0 * bounds[2], 0.0)) + r_ch) ** 2 / 2.0
     far_eu = bounds[1] / slack - _SLACK
     far_co = bounds[3] / slack - _SLACK if bounds[3] <= 1.0 else -np.inf
     for j in range(n):
-        near = eu_x[j] < near_eu or co_x[j] < near_co
-        far = eu_x[j] > far_eu or co_x[j] > far_co
+        near = R[2, j] < near_eu or R[4, j] < near_co
+        far = R[3, j] > far_eu or R[5, j] > far_co
         if not (near or far):
             continue
         is_moved = False
@@ -230,7 +273,7 @@ def _arrive(arrivals, co):
 
 @njit(cache=True)
 def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age, deg, bounds,
-                X, sqx, invx, Q, P, labels, start, n, alpha, age_max, plain, scale, arrivals):
+                X, sqx, invx, Q, P, G, labels, start, n, alpha, age_max, plain, scale, arrivals):
     """Learn inputs ``start:`` of the chunk; returns (next input, node count, status).
 
     ``scale`` multiplies the similarity thresholds (``vision.soinn``, Q14); ``arrivals``
@@ -240,6 +283,12 @@ def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age
     column is a column of the chunk's Gram matrix ``Q``, a moved node's follows linearly
     (every move is a convex combination of the node and the input), so every row stays
     exact. An input's distances to all nodes are computed from its row when it comes.
+
+    ``G[r, j]`` bounds the error of ``P[r, j]`` (0: a float32 product). Where the chunk's
+    products with the old nodes were taken in bfloat16 (``vision.soinn``, the search), an
+    entry is made exact (one float32 dot product) only where its bounds leave a decision
+    open: whether the node may be one of the two winners, may widen the distance bounds,
+    or may pass a triangle filter. Every decision is the one exact products give.
     """
     B = X.shape[0]
     K = nbr.shape[1]
@@ -249,22 +298,39 @@ def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age
     invn = np.empty(cap)  # 1 / |w_j|, kept with sq
     for j in range(n):
         invn[j] = 1.0 / max(math.sqrt(float(sq[j])), 1e-30)
-    eu_x = np.empty(cap)  # the current input's EU and CO to every node
-    co_x = np.empty(cap)
+    R = np.empty((6, cap))  # the current input's EU, CO and their bounds to every node (_fill)
     for i in range(start, B):
         c = labels[i]
         for j in range(n):
-            eu_x[j], co_x[j] = _chunk_distances(P, sqx, invx, sq, invn, i, j)
+            _fill(R, P, G, sqx, invx, sq, invn, i, j)
         insert = n < 2
         a = b = 0.0
         a1 = a2 = -1
         if n == 1:
             a1 = 0
+            if G[i, 0] != 0.0:
+                _make_exact(W, X, P, G, i, 0)
+                _fill(R, P, G, sqx, invx, sq, invn, i, 0)
         if not insert:
             a, b, cst = mix(bounds, alpha)
+            # approximate entries that may hold one of the two winners become exact: those
+            # whose lower bound is within the second smallest upper bound
+            h1 = h2 = np.inf
+            for j in range(n):
+                dj = a * R[3, j] + b * R[5, j]
+                if dj < h1:
+                    h2, h1 = h1, dj
+                elif dj < h2:
+                    h2 = dj
+            for j in range(n):
+                if G[i, j] != 0.0 and a * R[2, j] + b * R[4, j] <= h2:
+                    _make_exact(W, X, P, G, i, j)
+                    _fill(R, P, G, sqx, invx, sq, invn, i, j)
             d1 = d2 = np.inf
             for j in range(n):
-                dj = a * eu_x[j] + b * co_x[j]
+                if G[i, j] != 0.0:
+                    continue  # ruled out: farther than two exact candidates
+                dj = a * R[0, j] + b * R[1, j]
                 if dj < d1:
                     d2, a2 = d1, a1
                     d1, a1 = dj, j
@@ -274,15 +340,20 @@ def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age
             # constant (left out of d1, d2 and T): (d + (1 - scale) c) / scale > T.
             shift = (1.0 - scale) * cst
             insert = (c != label[a1]
-                      or _beyond((d1 + shift) / scale, a1, a2, W, sq, nbr, deg, fresh, n, P, sqx, invx, invn, eu_x,
-                                 co_x, a, b, plain)
-                      or _beyond((d2 + shift) / scale, a2, a1, W, sq, nbr, deg, fresh, n, P, sqx, invx, invn, eu_x,
-                                 co_x, a, b, plain))
+                      or _beyond((d1 + shift) / scale, a1, a2, W, sq, nbr, deg, fresh, n, P, G, X, sqx, invx, invn, R,
+                                 a, b, plain)
+                      or _beyond((d2 + shift) / scale, a2, a1, W, sq, nbr, deg, fresh, n, P, G, X, sqx, invx, invn, R,
+                                 a, b, plain))
         if insert:
             if a1 >= 0:
-                _arrive(arrivals, co_x[a1])
+                _arrive(arrivals, R[1, a1])
             for j in range(n):
-                _fold(bounds, eu_x[j], co_x[j])
+                if G[i, j] != 0.0 and (R[2, j] < bounds[0] or R[3, j] > bounds[1] or R[4, j] < bounds[2]
+                                       or R[5, j] > bounds[3]):
+                    _make_exact(W, X, P, G, i, j)  # it may widen the bounds
+                    _fill(R, P, G, sqx, invx, sq, invn, i, j)
+                if G[i, j] == 0.0:
+                    _fold(bounds, R[0, j], R[1, j])
             W[n] = X[i]
             sq[n] = sqx[i]
             invn[n] = float(invx[i])
@@ -294,13 +365,14 @@ def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age
             deg[n] = 0
             for r in range(B):
                 P[r, n] = Q[r, i]
+                G[r, n] = 0.0
             n += 1
             continue
         join = label[a2] == c
         s12 = slot(nbr, deg, a1, a2)
         if join and s12 < 0 and (deg[a1] == K or deg[a2] == K):
             return i, n, NEED_DEGREE
-        _arrive(arrivals, co_x[a1])  # (after the return above: a resumed input counts once)
+        _arrive(arrivals, R[1, a1])  # (after the return above: a resumed input counts once)
         for s in range(deg[a1]):  # age the winner's edges (both ends)
             j = nbr[a1, s]
             age[a1, s] += 1
@@ -348,8 +420,10 @@ def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age
             fresh[k] = -1
             for r in range(B):
                 P[r, k] = np.float32(float(P[r, k]) * (1.0 - e) + float(Q[r, i]) * e)
-            eu_x[k], co_x[k] = _chunk_distances(P, sqx, invx, sq, invn, i, k)
-        _widen_after_move(bounds, W, sq, moved, m, n, eu_x, co_x)
+                if G[r, k] != 0.0:  # the error shrinks with the old product's weight; float32's rounding added
+                    G[r, k] = np.float32(float(G[r, k]) * (1.0 - e) + _ROUNDING * abs(float(P[r, k])))
+            _fill(R, P, G, sqx, invx, sq, invn, i, k)
+        _widen_after_move(bounds, W, sq, moved, m, n, R)
         s = 0
         while s < deg[a1]:  # drop the winner's edges past age_max
             if age[a1, s] > age_max:

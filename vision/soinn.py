@@ -186,6 +186,7 @@ import numpy as np
 
 from robotio.atomic import FormatError, atomic_write_bytes, npz_header, read_npz
 from vision import _soinn_kernel as kernel
+from vision._soinn_search import search_products, uses_bfloat16
 from vision._torch import PackedRows, products
 
 __all__ = ["DECISIONS", "FORMAT", "FORMAT_VERSION", "LBSOINN", "DataConversionWarning", "NotFittedError",
@@ -328,16 +329,23 @@ def _eu_co(dots: np.ndarray, sq_a: np.ndarray, sq_b: np.ndarray) -> tuple[np.nda
 class _Chunk:
     """One mini-batch: its inputs, their squared and inverse norms, their Gram matrix
     ``Q`` and their dot products ``P`` with every node (one GEMM), with a column of room
-    for every input becoming a node. The kernel keeps ``P`` exact as nodes change."""
+    for every input becoming a node, and ``G``, the bound of each product's error (zero
+    for float32 products; ``vision._soinn_search`` for bfloat16 ones). The kernel keeps
+    ``P`` exact as nodes change."""
 
-    def __init__(self, X: np.ndarray, W: np.ndarray, n: int):
+    def __init__(self, X: np.ndarray, W: np.ndarray, sq: np.ndarray, n: int, search: str):
         self.X = X = np.ascontiguousarray(X)
         self.sq = kernel.squared_norms(X)
         self.inv = 1.0 / np.maximum(np.sqrt(self.sq), 1e-30)
         self.Q = products(X, X)
         self.P = np.empty((len(X), n + len(X)), dtype=np.float32)
+        self.G = np.zeros((len(X), n + len(X)), dtype=np.float32)
         if n:
-            self.P[:, :n] = products(X, _rows_in_steps(W, n))[:, :n]
+            rows = _rows_in_steps(W, n)
+            P, G = search_products(X, self.sq, rows, sq[: len(rows)], uses_bfloat16(search, n))
+            self.P[:, :n] = P[:, :n]
+            if G is not None:
+                self.G[:, :n] = G[:, :n]
 
 
 def _rows_in_steps(W: np.ndarray, n: int) -> np.ndarray:
@@ -476,6 +484,9 @@ class LBSOINN:
     # True: an isolated node's threshold always from one pass over every node, no probes
     # or filter (the plain definition, which the tests compare the shortcuts with)
     _plain = False
+    # how a chunk's products with the nodes are taken (vision._soinn_search): the network
+    # learned is the same (to float32 rounding), only the time differs
+    _search = "auto"
 
     def __init__(
         self,
@@ -877,14 +888,14 @@ class LBSOINN:
 
     def _learn_chunk(self, X: np.ndarray, labels: list[int]) -> None:
         self._ensure_capacity(self._n + len(X))
-        chunk = _Chunk(X, self._W, self._n)
+        chunk = _Chunk(X, self._W, self._sq, self._n, self._search)
         codes = np.asarray(labels, dtype=np.int64)
         i = 0
         while True:
             i, self._n, status = kernel.learn_chunk(
                 self._W, self._sq, self._label, self._wins, self._points, self._sum_eu, self._sum_co, self._won,
                 self._fresh, self._nbr, self._age, self._deg, self._bounds.values,
-                chunk.X, chunk.sq, chunk.inv, chunk.Q, chunk.P,
+                chunk.X, chunk.sq, chunk.inv, chunk.Q, chunk.P, chunk.G,
                 codes, i, self._n, self.alpha_, self.age_max, self._plain,
                 float(self.threshold_scale), self._arrivals)
             if status == kernel.DONE:
@@ -899,8 +910,10 @@ class LBSOINN:
 
     def _node_distances(self, node: int) -> tuple[np.ndarray, np.ndarray]:
         """EU and CO between node ``node`` and every node."""
-        W = self._W[: self._n]
-        return _eu_co(W @ self._W[node], self._sq[node], self._sq[: self._n])
+        # oneDNN's product, not NumPy's matrix-vector one: OpenBLAS's threads beside torch's
+        # took 13 ms for 1,800 nodes on the shared cores (measured), this well under 1 ms
+        dots = products(self._W[node : node + 1], self._W[: self._n])[0]
+        return _eu_co(dots, self._sq[node], self._sq[: self._n])
 
     # ---------------------------------------------------------- periodic pass
     def _periodic(self) -> None:
