@@ -186,7 +186,7 @@ def _fresh_eyes(config: Config) -> Callable[[int], Any]:
 
 
 def train_phase(plan: Plan, out: Path, objects: Sequence[WorldObject], show_progress: bool | None,
-                variant: tuple[str, ...] = ()) -> Path:
+                variant: tuple[str, ...] = (), jobs: int = 1) -> Path:
     """Train both policies into ``out/policies`` (a variant: ``out/policies-<signals>``) unless a
     finished training for this plan is there."""
     from dialogue.corpus import load_corpus
@@ -206,7 +206,7 @@ def train_phase(plan: Plan, out: Path, objects: Sequence[WorldObject], show_prog
     tutor = TutorSimulator.from_config(config, corpus, with_text=False)
     started = time.perf_counter()
     result = train_policies(objects, _fresh_eyes(config), tutor, config, config.protocol.episodes, config.seed,
-                            show_progress=show_progress)
+                            show_progress=show_progress, jobs=jobs)
     seconds = time.perf_counter() - started
     trained = {"episodes": config.protocol.episodes, "seed": config.seed, "instances": len(objects),
                "seconds_per_episode": round(seconds / config.protocol.episodes, 4), "experiment": digest}
@@ -219,25 +219,11 @@ def train_phase(plan: Plan, out: Path, objects: Sequence[WorldObject], show_prog
     return folder
 
 
-def _training_task(task: tuple) -> Path:
-    plan, out, objects, variant = task
-    return train_phase(plan, out, objects, False, variant)
-
-
 def training_phase(plan: Plan, out: Path, objects: Sequence[WorldObject], trainings: Sequence[tuple[str, ...]],
                    jobs: int, show_progress: bool | None) -> dict[tuple[str, ...], Path]:
-    """Every training the plan needs (``()``: the printed state; else a variant's signals), side by side
-    in ``jobs`` processes: they are independent SARSA runs, each single-threaded."""
-    if jobs <= 1 or len(trainings) <= 1:
-        return {v: train_phase(plan, out, objects, show_progress, v) for v in trainings}
-    import multiprocessing
-
-    tasks = [(plan, out, objects, v) for v in trainings]
-    with ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), mp_context=multiprocessing.get_context("spawn"),
-                             initializer=_worker_init) as pool:
-        folders = list(progress(pool.map(_training_task, tasks), total=len(tasks), desc="trainings",
-                                unit="policy", enabled=show_progress))
-    return dict(zip(trainings, folders, strict=True))
+    """Every training the plan needs (``()``: the printed state; else a variant's signals), one after
+    another, each playing its batches of episodes in ``jobs`` processes (:mod:`dialogue.actors`)."""
+    return {v: train_phase(plan, out, objects, show_progress, v, jobs) for v in trainings}
 
 
 def _policies(config: Config, folder: Path):

@@ -6,20 +6,23 @@ inside it every object's dialogue is an episode of the dialogue-control MDP.
 Both Q-tables learn with SARSA at once, as the two sub-MDPs of one
 multi-objective MDP: the threshold learner once per bin, the dialogue learner
 once per turn. The classifier is the real one and learns only when the tutor
-gives the label, so each episode re-runs perception from scratch.
+gives the label, so each episode re-runs perception from scratch. That is why
+episodes are played in batches from one snapshot of the tables, side by side in
+worker processes (:mod:`dialogue.actors`).
 """
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from dialogue.actors import ActorPool, EpisodeTask, LearnerState, replay, threshold_sarsa_config
 from dialogue.config import Config
-from dialogue.envs import DialogueEnv, ThresholdEnv, WorldObject
-from dialogue.manager import DialogueManager
+from dialogue.envs import DialogueEnv, WorldObject
 from dialogue.perception import Perceiver
 from dialogue.policies.control import ACTIONS
 from dialogue.policies.sarsa import QTable, Sarsa
@@ -29,8 +32,8 @@ from robotio.progress import progress
 __all__ = ["EpisodeSummary", "TrainingResult", "fresh_eyes", "sarsa_episode", "train_dialogue_policy",
            "train_policies"]
 
-#: What :meth:`TrainingResult.state` holds, and :func:`train_policies` resumes from.
-STATE_VERSION = 1
+#: What :meth:`TrainingResult.state` holds, and :func:`train_policies` resumes from (2: batches of episodes).
+STATE_VERSION = 2
 
 
 def fresh_eyes(config: Config, seed: int):
@@ -92,80 +95,109 @@ class TrainingResult:
     state: Callable[[], dict] | None = None
 
 
-def _learner_state(learner: Sarsa) -> dict:
-    return {"rng": learner.rng.bit_generator.state, "episodes": learner.episodes, "epsilon": learner.epsilon}
+def _learners_json(dialogue: LearnerState, threshold: LearnerState) -> dict:
+    return {"dialogue": {"episodes": dialogue.episodes, "epsilon": dialogue.epsilon},
+            "threshold": {"episodes": threshold.episodes, "epsilon": threshold.epsilon}}
 
 
-def _restore_learner(learner: Sarsa, state: Mapping[str, Any]) -> None:
-    learner.rng.bit_generator.state = state["rng"]
-    learner.episodes = int(state["episodes"])
-    learner.epsilon = float(state["epsilon"])
+def _learner_from_json(state: Mapping[str, Any]) -> LearnerState:
+    return LearnerState(int(state["episodes"]), float(state["epsilon"]))
 
 
-def _generator_state(rng: np.random.Generator) -> dict:
-    return rng.bit_generator.state
+@dataclass(frozen=True)
+class _Snapshot:
+    """Both tables and learners as a batch's episodes start from them (batch ``first``)."""
+
+    first: int
+    dialogue: QTable
+    threshold: QTable
+    dialogue_learner: LearnerState
+    threshold_learner: LearnerState
+
+    def to_json(self) -> dict:
+        return {"first": self.first, "dialogue": self.dialogue.to_json(), "threshold": self.threshold.to_json(),
+                "learners": _learners_json(self.dialogue_learner, self.threshold_learner)}
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> _Snapshot:
+        return cls(int(data["first"]), QTable.from_json(data["dialogue"], "batch snapshot's dialogue table"),
+                   QTable.from_json(data["threshold"], "batch snapshot's threshold table"),
+                   _learner_from_json(data["learners"]["dialogue"]), _learner_from_json(data["learners"]["threshold"]))
 
 
 def train_policies(objects: Sequence[WorldObject], make_perceiver: Callable[[int], Perceiver], tutor,
                    config: Config, episodes: int, seed: int = 0,
                    on_episode: Callable[[EpisodeSummary, TrainingResult], None] | None = None,
-                   show_progress: bool | None = False, resume: Mapping[str, Any] | None = None) -> TrainingResult:
+                   show_progress: bool | None = False, resume: Mapping[str, Any] | None = None,
+                   jobs: int = 1) -> TrainingResult:
     """Learn the dialogue and threshold Q-tables together; reproducible for a given seed.
 
     The threshold learner is a SARSA loop over the :class:`ThresholdEnv`; inside each
     of its steps, every object's dialogue is a SARSA episode of the dialogue learner
-    over the :class:`DialogueEnv` on the same robot. ``on_episode(summary, result)``
-    is called after every episode with the tables so far (the ``train`` verb writes
-    checkpoints from it); ``result.state()`` is then the whole training state as JSON
-    (both tables, both learners' random streams, decays and episode counts, the world's
-    stream, the curve so far). ``resume`` (such a state) continues that run: the episodes
-    after it are exactly those of an uninterrupted run with the same seed.
+    over the :class:`DialogueEnv` on the same robot. Episodes are played in batches of
+    ``config.protocol.episode_batch`` from one snapshot of both tables, in ``jobs``
+    processes (:mod:`dialogue.actors`; ``make_perceiver`` and ``tutor`` must pickle then),
+    and their backups applied in episode order: the tables depend on the seed and the
+    batch size, not on ``jobs``. ``on_episode(summary, result)`` is called after every
+    episode with the tables so far (the ``train`` verb writes checkpoints from it);
+    ``result.state()`` is then the whole training state as JSON (both tables and learners,
+    the curve, and mid-batch the batch's snapshot). ``resume`` (such a state) continues that
+    run: the episodes after it are exactly those of an uninterrupted run with the same seed.
     """
     if episodes < 1:
         raise ValueError(f"need at least one training episode, got {episodes}")
-    seeds = np.random.SeedSequence(seed).spawn(3)
-    dialogue_table = QTable(ACTIONS, config.sarsa.initial_q)
-    threshold_table = QTable(THRESHOLD_ACTIONS, config.sarsa.initial_q)
-    dialogue_learner = Sarsa(dialogue_table, config.sarsa, np.random.default_rng(seeds[0]))
-    # the threshold MDP has its own decay: a few noisy steps per episode, where the dialogue
-    # MDP sees about a hundred dialogues per episode
-    threshold_sarsa = config.sarsa.model_copy(update={"learning_rate_decay": config.threshold.learning_rate_decay})
-    threshold_learner = Sarsa(threshold_table, threshold_sarsa, np.random.default_rng(seeds[1]))
-    world = ThresholdEnv(objects, make_perceiver, tutor, DialogueManager(None, config), config,
-                         play_dialogue=lambda env: sarsa_episode(env, dialogue_learner, {"current": True}),
-                         seed=int(seeds[2].generate_state(1)[0]))
-    result = TrainingResult(dialogue_table, threshold_table)
-    first = 0
+    batch = config.protocol.episode_batch
+    result = TrainingResult(QTable(ACTIONS, config.sarsa.initial_q), QTable(THRESHOLD_ACTIONS, config.sarsa.initial_q))
+    snapshot: _Snapshot | None = None
     if resume is not None:
         if resume.get("version") != STATE_VERSION:
-            raise ValueError(f"training state version {resume.get('version')!r} is not supported ({STATE_VERSION})")
-        result.dialogue = dialogue_learner.table = dialogue_table = QTable.from_json(resume["dialogue"], "dialogue table")
-        result.threshold = threshold_learner.table = threshold_table = QTable.from_json(resume["threshold"],
-                                                                                         "threshold table")
-        _restore_learner(dialogue_learner, resume["learners"]["dialogue"])
-        _restore_learner(threshold_learner, resume["learners"]["threshold"])
-        world.np_random.bit_generator.state = resume["world_rng"]
+            raise ValueError(f"training state version {resume.get('version')!r} is not supported ({STATE_VERSION}): "
+                             "train again with --force")
+        result.dialogue = QTable.from_json(resume["dialogue"], "dialogue table")
+        result.threshold = QTable.from_json(resume["threshold"], "threshold table")
         result.episodes = [EpisodeSummary(int(e[0]), float(e[1]), float(e[2]), float(e[3]), int(e[4]))
                            for e in resume["curve"]]
-        first = len(result.episodes)
-        if first > episodes:
-            raise ValueError(f"the saved run has {first} episodes already, more than the {episodes} asked for")
+        if resume.get("batch") is not None:
+            snapshot = _Snapshot.from_json(resume["batch"])
+    first = len(result.episodes)
+    if first > episodes:
+        raise ValueError(f"the saved run has {first} episodes already, more than the {episodes} asked for")
+    # the learners' random streams are the actors', one per episode: these only apply backups
+    dialogue_learner = Sarsa(result.dialogue, config.sarsa, 0)
+    threshold_learner = Sarsa(result.threshold, threshold_sarsa_config(config), 0)
+    if resume is not None:
+        for learner, name in ((dialogue_learner, "dialogue"), (threshold_learner, "threshold")):
+            saved = _learner_from_json(resume["learners"][name])
+            learner.episodes, learner.epsilon = saved.episodes, saved.epsilon
 
     def state() -> dict:
-        return {"version": STATE_VERSION, "episodes": len(result.episodes),
+        done = len(result.episodes)
+        return {"version": STATE_VERSION, "episodes": done, "batch_size": batch,
                 "dialogue": result.dialogue.to_json(), "threshold": result.threshold.to_json(),
-                "learners": {"dialogue": _learner_state(dialogue_learner),
-                             "threshold": _learner_state(threshold_learner)},
-                "world_rng": _generator_state(world.np_random),
+                "learners": _learners_json(LearnerState.of(dialogue_learner), LearnerState.of(threshold_learner)),
+                "batch": snapshot.to_json() if snapshot is not None and done % batch else None,
                 "curve": [[e.episode, e.cost, e.accuracy, e.final_threshold, e.trusted] for e in result.episodes]}
 
     result.state = state
-    for episode in progress(range(first, episodes), total=episodes - first, desc="training", unit="episode",
-                            enabled=show_progress):
-        sarsa_episode(world, threshold_learner, {"threshold": config.threshold.initial}, masked=False)
-        bins = world.bins
-        summary = EpisodeSummary(episode, bins[-1].cumulative_cost, float(np.mean([b.accuracy for b in bins])),
-                                 bins[-1].threshold, sum(b.trusted for b in bins))
+
+    def played():
+        nonlocal snapshot
+        with ActorPool(objects, make_perceiver, tutor, config, jobs) as actors:
+            done = first
+            while done < episodes:
+                start = done - done % batch
+                if snapshot is None or snapshot.first != start:
+                    snapshot = _Snapshot(start, copy.deepcopy(result.dialogue), copy.deepcopy(result.threshold),
+                                         LearnerState.of(dialogue_learner), LearnerState.of(threshold_learner))
+                tasks = [EpisodeTask(e, seed, snapshot.dialogue, snapshot.threshold, snapshot.dialogue_learner,
+                                     snapshot.threshold_learner) for e in range(done, min(start + batch, episodes))]
+                for episode in actors.play(tasks):
+                    replay(dialogue_learner, episode.dialogue)
+                    replay(threshold_learner, episode.threshold)
+                    done += 1
+                    yield episode.summary
+
+    for summary in progress(played(), total=episodes - first, desc="training", unit="episode", enabled=show_progress):
         result.episodes.append(summary)
         if on_episode is not None:
             on_episode(summary, result)

@@ -140,7 +140,7 @@ def test_an_rlt_with_reliability_signals_is_played_and_tested_beside_the_printed
 
 
 @pytest.mark.slow  # two spawned workers import torch and compile the kernels: ~30 s here
-def test_trainings_side_by_side_are_the_trainings_one_after_another(tmp_path, small_plan):
+def test_trainings_in_worker_processes_are_the_trainings_in_this_one(tmp_path, small_plan):
     plan, fold_objects = small_plan
     config = plan.config.model_copy(update={"protocol": plan.config.protocol.model_copy(update={"episodes": 2})})
     plan = Plan(config, variants=(("known",),))

@@ -465,3 +465,70 @@ def test_the_learner_never_listens_a_third_time_in_a_row():
     assert not mask_of(s)["listen"] and mask_of(s)["wh"]
     s = observe_tutor(observe_learner(s, parse_acts("ask()")), (), CostConfig())
     assert mask_of(s)["listen"]  # it spoke in between
+
+
+# ----------------------------------------------------------------------------- training in batches of episodes
+
+
+def _batch_setup(batch: int = 4):
+    from functools import partial
+
+    from stub_perception import gaussian_world
+
+    from dialogue.training import fresh_eyes
+
+    config = CONFIG.model_copy(update={"protocol": CONFIG.protocol.model_copy(update={"episode_batch": batch})})
+    tutor = TutorSimulator.from_config(config, CORPUS, with_text=False)
+    return gaussian_world(classes=3, instances=6, seed=4), partial(fresh_eyes, config), tutor, config
+
+
+def test_a_batchs_episodes_do_not_depend_on_each_other_and_replay_is_their_sarsa():
+    """Each episode plays from the batch's snapshot with its own seeds: the order (and so the
+    process) that plays it changes nothing; replaying its backups gives the table it learned."""
+    import copy
+
+    from dialogue.actors import Actor, EpisodeTask, LearnerState, replay
+    from dialogue.policies.control import ACTIONS
+    from dialogue.policies.sarsa import Sarsa
+
+    objects, eyes, tutor, config = _batch_setup()
+    start = LearnerState(0, config.sarsa.epsilon)
+    tasks = [EpisodeTask(e, 7, QTable(ACTIONS), QTable(THRESHOLD_ACTIONS), start, start) for e in (0, 1)]
+    forward = [Actor(objects, eyes, tutor, config).play(t) for t in tasks]
+    backward = [Actor(objects, eyes, tutor, config).play(t) for t in reversed(tasks)][::-1]
+    assert [p.dialogue for p in forward] == [p.dialogue for p in backward]
+    assert [p.summary for p in forward] == [p.summary for p in backward]
+    assert forward[0].dialogue != forward[1].dialogue  # two episodes, two draws
+
+    own = copy.deepcopy(tasks[0].dialogue)  # the actor's own table, learned as it played
+    Actor(objects, eyes, tutor, config).play(
+        EpisodeTask(0, 7, own, QTable(THRESHOLD_ACTIONS), start, start), copy_tables=False)
+    replayed = QTable(ACTIONS)
+    replay(Sarsa(replayed, config.sarsa, 0), forward[0].dialogue)
+    assert replayed.to_json() == own.to_json() and len(replayed) > 0
+
+
+def test_training_resumed_in_the_middle_of_a_batch_equals_the_uninterrupted_run():
+    from dialogue.training import train_policies
+
+    objects, eyes, tutor, config = _batch_setup(batch=4)
+    states = {}
+    whole = train_policies(objects, eyes, tutor, config, 7, seed=3,
+                           on_episode=lambda s, r: states.setdefault(s.episode + 1, r.state()))
+    assert states[5]["batch"]["first"] == 4 and states[4]["batch"] is None  # mid-batch, the snapshot is kept
+    resumed = train_policies(objects, eyes, tutor, config, 7, seed=3, resume=states[5])
+    for name in ("dialogue", "threshold"):
+        assert getattr(resumed, name).to_json() == getattr(whole, name).to_json()
+    assert resumed.episodes == whole.episodes
+
+
+@pytest.mark.slow  # two spawned workers import torch and load the kernels: ~20 s here
+def test_training_in_worker_processes_is_the_training_in_this_one():
+    from dialogue.training import train_policies
+
+    objects, eyes, tutor, config = _batch_setup(batch=3)
+    serial = train_policies(objects, eyes, tutor, config, 5, seed=1, jobs=1)
+    parallel = train_policies(objects, eyes, tutor, config, 5, seed=1, jobs=2)
+    for name in ("dialogue", "threshold"):
+        assert getattr(parallel, name).to_json() == getattr(serial, name).to_json()
+    assert parallel.episodes == serial.episodes

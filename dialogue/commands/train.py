@@ -28,6 +28,7 @@ import hashlib
 import json
 import sys
 import time
+from functools import partial
 from pathlib import Path
 
 HELP = "train the dialogue and threshold policies with SARSA against the simulated tutor"
@@ -49,6 +50,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                             "uninterrupted run exactly)")
     again.add_argument("--force", action="store_true", help="replace the run that --out holds")
     parser.add_argument("--wait", action="store_true", help="wait for another train writing the same --out")
+    parser.add_argument("--jobs", type=int, default=1, metavar="N",
+                        help="worker processes that play each batch of protocol.episode_batch episodes side by side "
+                             "(default 1; the tables do not depend on it)")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                         help="progress bar (default: only on a terminal)")
 
@@ -117,6 +121,8 @@ def run(args: argparse.Namespace, config) -> int:
     episodes = config.protocol.episodes if args.episodes is None else args.episodes
     if episodes < 1:
         raise ValueError("--episodes must be at least 1")
+    if args.jobs < 1:
+        raise ValueError(f"--jobs must be at least 1, got {args.jobs}")
     if args.checkpoint_every < 0:
         raise ValueError("--checkpoint-every must be 0 (only at the end) or a number of episodes")
     seed = config.seed if args.seed is None else args.seed
@@ -149,9 +155,9 @@ def _train(args: argparse.Namespace, config, episodes: int, seed: int, out: Path
     objects, source = load_training_objects(config, args.dataset, args.progress)
     corpus = load_corpus(config.paths.resolve("corpora"))
     tutor = TutorSimulator.from_config(config, corpus, with_text=False)
-    def fresh_classifier(episode_seed: int):
-        # A new, empty memory per episode; its view-order seed comes from the episode's seed.
-        return fresh_eyes(config, episode_seed)
+    # A new, empty memory per episode, its view-order seed from the episode's seed (a partial:
+    # worker processes get it pickled)
+    fresh_classifier = partial(fresh_eyes, config)
 
     classes = sorted({o.label for o in objects})
     settings = {"seed": seed, "instances": [str(o.object_id) for o in objects],
@@ -217,7 +223,7 @@ def _train(args: argparse.Namespace, config, episodes: int, seed: int, out: Path
             write(result, done)
 
     result = train_policies(objects, fresh_classifier, tutor, config, episodes, seed,
-                            on_episode=checkpoint, show_progress=args.progress, resume=resume_state)
+                            on_episode=checkpoint, show_progress=args.progress, resume=resume_state, jobs=args.jobs)
     trained = write(result, episodes)
     print(f"train: {trained['seconds_per_episode']:.3f} s per episode; last {min(episodes, 100)} episodes: "
           f"mean cost {trained['last_episodes_mean_cost']}, mean Acc_loc {trained['last_episodes_mean_acc_loc']}; "
