@@ -175,8 +175,10 @@ def cosines(a, b):
 @pytest.mark.parametrize("runtime", ["onnxruntime", "openvino"])
 def test_exported_runtimes_give_the_features_of_torch_float32(runtime, world_views, runtime_cache, torch_float32):
     reference, images, expected, expected_views = torch_float32
-    other = FeatureExtractor(FeatureConfig(runtime=runtime), cache=runtime_cache)
+    # the machine's runtime folder, moved by the setting (not by a feature cache): the export lands there
+    other = FeatureExtractor(FeatureConfig(runtime=runtime, runtime_cache=str(runtime_cache / "runtimes")))
     assert (other.runtime, other.precision, other.module) == (runtime, "float32", None)
+    assert len(list((runtime_cache / "runtimes").glob("*.onnx"))) == 1
     got = other.embed(images)
     assert got.dtype == np.float32 and got.shape == expected.shape == (2 * len(world_views), 1280)
     assert cosines(expected, got).min() >= 0.999  # on every image of every view

@@ -61,6 +61,10 @@ class FeatureConfig(StrictModel):
     input_mean: tuple[float, float, float] = Field((127.0, 127.0, 127.0), description="per-channel value subtracted from 0-255 pixels (Lite0: inception-style)")
     input_std: tuple[float, float, float] = Field((128.0, 128.0, 128.0), description="per-channel divisor after the mean is subtracted")
     normals_blur: int = Field(7, ge=0, description="Gaussian kernel (odd, 0 = none) smoothing depth before normals")
+    runtime_cache: str | None = Field(None, description="folder of the runtime choices (what 'auto' measured on "
+                                      "this CPU) and the exported networks; they describe the machine, not a dataset, "
+                                      "so every feature cache (paths.cache) shares them; default: the project's "
+                                      ".cache/runtimes")
     min_contrast: float = Field(1.0, ge=0, description="a view channel whose values vary less than this "
                                 "(standard deviation, grey levels or mm) shows nothing: a blank, grey or black frame")
     min_structure: float = Field(0.5, ge=0, le=1, description="a view channel whose neighbouring pixels correlate "

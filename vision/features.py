@@ -209,15 +209,22 @@ def resolve_precision(precision: str, config: FeatureConfig | None = None, backb
         return precision
     config = (config or FeatureConfig()).model_copy(update={"precision": "auto"})
     plan = autotune.choose(config, backbone_id or backbone_identity(config.backbone),
-                           exportable=config.backbone == DEFAULT_BACKBONE, folder=_choices(cache), cpu=cpu,
+                           exportable=config.backbone == DEFAULT_BACKBONE, folder=_choices(cache, config), cpu=cpu,
                            measure=None)
     if plan is not None:
         return plan.precision
     return FeatureExtractor(config, cache=cache, cpu=cpu).precision
 
 
-def _choices(cache: str | Path | None) -> Path:
-    return Path(cache if cache is not None else default_cache()) / "runtimes"
+def _choices(cache: str | Path | None, config: FeatureConfig | None = None) -> Path:
+    """The runtime choices' and exports' folder: ``<cache>/runtimes`` when a cache is given, else
+    ``features.runtime_cache``, else the project's ``.cache/runtimes``. They describe this
+    machine (its CPU and libraries), not a dataset, so every feature cache shares them."""
+    if cache is not None:
+        return Path(cache) / "runtimes"
+    if config is not None and config.runtime_cache is not None:
+        return Path(config.runtime_cache).expanduser()
+    return default_cache() / "runtimes"
 
 
 def pipeline_key(config: FeatureConfig, backbone_id: str) -> str:
@@ -307,8 +314,8 @@ class FeatureExtractor:
     on :attr:`runtime`).
 
     ``cache``: the folder of the runtime choices and ONNX exports (``<cache>/runtimes``;
-    default: the project's ``.cache``). ``cpu``: the CPU the choice is made for (default:
-    this one, see :func:`vision.autotune.probe_cpu`).
+    default: ``config.runtime_cache``, else the project's ``.cache/runtimes``). ``cpu``: the
+    CPU the choice is made for (default: this one, see :func:`vision.autotune.probe_cpu`).
     """
 
     def __init__(self, config: FeatureConfig | None = None, backbone: torch.nn.Module | None = None, *,
@@ -317,7 +324,7 @@ class FeatureExtractor:
         torch.set_num_threads(config.threads)
         module, identity = load_backbone(backbone if backbone is not None else config.backbone)
         self.backbone_id = identity
-        self._folder = _choices(cache)
+        self._folder = _choices(cache, config)
         self._dim: int | None = None
         self._pool: ThreadPoolExecutor | None = None
         built: dict[autotune.Candidate, Callable[[np.ndarray], np.ndarray]] = {}
