@@ -139,6 +139,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (YamlError, OSError) as exc:
         return fail(str(exc))
     if args.seed is not None:
+        if args.seed < 0:
+            return fail(f"--seed must be a non-negative integer, not {args.seed}")
         config = config.model_copy(update={"seed": args.seed})
     folder = Path(args.memory).expanduser() if args.memory else config.paths.resolve("memory")
     if folder.exists() and not folder.is_dir():

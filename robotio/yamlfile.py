@@ -185,6 +185,8 @@ def validation_error_lines(
             message = "unknown key"
         elif item["type"] == "missing":
             message = "required key is missing"
+        elif item["type"] == "model_type":  # pydantic names the model class: say what the file should hold
+            message = "expected a mapping of keys to values"
         problems.append((line_of(node, keys), f"{dotted}: {message}"))
     return sorted(problems, key=lambda p: (p[0] or 0))
 

@@ -17,7 +17,7 @@ import pytest
 
 BAD = [
     # (program, arguments, words the message must hold); {tmp} is a scratch folder with
-    # "notes.txt", "fake.mp4" and "fake.wav" (text), "garbage.npz", "other.npz" (an .npz of
+    # "notes.txt", "fake.mp4" and "fake.wav" (text), "list.yml" (a YAML list), "garbage.npz", "other.npz" (an .npz of
     # something else), "mem.npz" (a memory taught "apple", lesson 0), "img.png" (a tiny image),
     # "world/" (a generated world with apple_1) and "user/" (a user's folder)
     ("vision", ["generate", "."], "current folder"),
@@ -91,6 +91,7 @@ BAD = [
     ("dialogue", ["serve", "--objects", "nosuch_1"], "no nosuch_1 in the embedded world"),
     ("dialogue", ["serve", "--session", "{tmp}/notes.txt"], "not a folder"),
     ("dialogue", ["stats", "--corpora", "{tmp}/nosuch"], "file not found"),
+    ("dialogue", ["stats", "--corpora", "{tmp}/list.yml"], "list.yml:1: (top level): expected a mapping"),
     ("dialogue", ["validate", "--grammars", "{tmp}/nosuch"], "--grammars"),
     ("dialogue", ["validate", "--templates", "{tmp}/notes.txt"], "not a folder"),
     ("dialogue", ["validate", "--corpora", "{tmp}/nosuch"], "no such file or folder"),
@@ -105,6 +106,7 @@ BAD = [
     ("chat", ["--memory", "{tmp}/notes.txt"], "not a folder"),
     ("chat", ["--world", "{tmp}/nosuch"], "nosuch"),
     ("chat", ["--world", "{tmp}/notes.txt"], "not a folder"),
+    ("chat", ["--seed", "-1"], "--seed must be a non-negative integer"),
 ]
 
 
@@ -118,6 +120,7 @@ def _make_scratch(tmp: Path) -> Path:
     (tmp / "notes.txt").write_text("my notes\n")
     (tmp / "fake.mp4").write_text("not a video\n")
     (tmp / "fake.wav").write_text("not a sound\n")
+    (tmp / "list.yml").write_text("- a list, not a corpus\n")
     (tmp / "garbage.npz").write_bytes(b"PK\x03\x04 not really")
     np.savez(tmp / "other.npz", weights=np.zeros(3))
     eyes = Eyes()
