@@ -132,31 +132,30 @@ def _odd_views() -> dict[str, list]:
 @pytest.mark.slow
 def test_noise_blank_and_black_are_never_trusted_on_the_embedded_world() -> None:
     """Memories of the default settings, from one category of the embedded world to every
-    category with five instances each: noise, blank, grey and black frames are unknown, so
-    never trusted, and the margin (their novelty over the cut) is reported."""
+    category with five instances each: noise, blank, grey and black frames show nothing (zero
+    features through the real pipeline), so they are unknown, never trusted, whatever was taught."""
     from vision.datasets import default_world
 
     world = default_world()
     seer = Eyes()
     odd = {name: seer.see(views).rows for name, views in _odd_views().items()}
+    assert not any(rows.any() for rows in odd.values())
     rng = np.random.default_rng(0)
     cats = world.categories
     memories = [(cats, 5), (cats, 1), (cats[:3], 1), (cats[::4], 2), (cats[:1], 1), (cats[7:8], 3),
                 (cats[5:7], 1), (cats[10:30], 3)]
-    margins = []
     for categories, instances in memories:
         memory = ObjectClassifier(SoinnConfig())
         for category in categories:
             for instance in world.instances_of(category)[:instances]:
                 memory.learn(world.features(instance).learn, category)
         for name, rows in odd.items():
-            margins.append(float(memory.network.novelty(rows).min()) / UNKNOWN_BEYOND)
+            assert (memory.network.novelty(rows) == np.inf).all()
             for row in rows:  # one frame seen 30 times, as a still camera would
                 vote = memory.classify(np.repeat(row[None], 30, axis=0))
                 assert vote.label is None and vote.confidence == 0.0, (name, len(categories), vote)
             views = rows[rng.permutation(len(rows))]
             assert memory.classify(views).label is None, (name, len(categories))
-    print(f"smallest novelty of an odd frame over the cut: {min(margins):.2f}")
 
 
 # ------------------------------------------------------------------ views that show nothing
