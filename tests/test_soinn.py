@@ -296,22 +296,23 @@ def test_the_bfloat16_search_learns_the_float32_network(d, spread, denoise, batc
     # the float32 rounding of two ways of taking one product shows (at most 1e-4 here)
     np.testing.assert_allclose(quick.bounds_, exact.bounds_, rtol=1e-3, atol=1e-6)
     # the rounding of the approximate products is far from negligible: the test means something
-    from vision._soinn_search import search_products
+    from vision._soinn_search import search_products, to_bfloat16
 
-    sq = (X[:60] ** 2).sum(1)
-    approx, _ = search_products(X[:60], sq, X[60:], (X[60:] ** 2).sum(1), True)
+    approx = np.empty((60, len(X) - 60), dtype=np.float32)
+    search_products(X[:60], (X[:60] ** 2).sum(1), X[60:], (X[60:] ** 2).sum(1), approx, to_bfloat16(X[60:]))
     assert np.abs(approx - X[:60] @ X[60:].T).max() > 1e-3 * np.abs(X[:60] @ X[60:].T).max()
 
 
 @pytest.mark.parametrize("signed", [False, True])
 def test_the_bfloat16_error_bound_holds(signed):
-    from vision._soinn_search import search_products
+    from vision._soinn_search import search_products, to_bfloat16
 
     rng = np.random.default_rng(3)
     A = rng.gamma(0.5, 1.0, (64, 1280)).astype(np.float32) * (rng.choice([-1, 1], (64, 1280)) if signed else 1)
     B = rng.gamma(0.5, 1.0, (300, 1280)).astype(np.float32) * (rng.choice([-1, 1], (300, 1280)) if signed else 1)
     B[:10] = A[:10] * (1 + rng.normal(0, 1e-3, (10, 1280)))  # near copies: the cancellation case
-    approx, bound = search_products(A, (A**2).sum(1), B, (B**2).sum(1), True)
+    approx = np.empty((64, 300), dtype=np.float32)
+    bound = search_products(A, (A**2).sum(1), B, (B**2).sum(1), approx, to_bfloat16(B))
     err = np.abs(approx.astype(np.float64) - A.astype(np.float64) @ B.T.astype(np.float64))
     assert (err <= bound).all()
     assert (bound < 0.02 * np.linalg.norm(A, axis=1)[:, None] * np.linalg.norm(B, axis=1)[None]).all()

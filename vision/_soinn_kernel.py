@@ -272,7 +272,7 @@ def _arrive(arrivals, co):
 
 
 @njit(cache=True)
-def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age, deg, bounds,
+def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age, deg, bounds, synced,
                 X, sqx, invx, Q, P, G, labels, start, n, alpha, age_max, plain, scale, arrivals):
     """Learn inputs ``start:`` of the chunk; returns (next input, node count, status).
 
@@ -289,6 +289,7 @@ def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age
     entry is made exact (one float32 dot product) only where its bounds leave a decision
     open: whether the node may be one of the two winners, may widen the distance bounds,
     or may pass a triangle filter. Every decision is the one exact products give.
+    ``synced[j]`` is cleared for every node created or moved (its bfloat16 copy is stale).
     """
     B = X.shape[0]
     K = nbr.shape[1]
@@ -355,6 +356,7 @@ def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age
                 if G[i, j] == 0.0:
                     _fold(bounds, R[0, j], R[1, j])
             W[n] = X[i]
+            synced[n] = False
             sq[n] = sqx[i]
             invn[n] = float(invx[i])
             label[n] = c
@@ -415,6 +417,7 @@ def learn_chunk(W, sq, label, wins, points, sum_eu, sum_co, won, fresh, nbr, age
             e = rates[p]
             for t in range(W.shape[1]):
                 W[k, t] += np.float32(e * (float(X[i, t]) - float(W[k, t])))
+            synced[k] = False
             sq[k] = _dot(W[k], W[k])
             invn[k] = 1.0 / max(math.sqrt(float(sq[k])), 1e-30)
             fresh[k] = -1

@@ -19,12 +19,14 @@ rounded to bfloat16 (``1 + u``), ``|p~ - x.w| <= ((1+u)^3 (1+gamma_d) - 1) sum |
 from __future__ import annotations
 
 import functools
+from typing import Any
 
 import numpy as np
 
 from vision._torch import products, torch
 
-__all__ = ["MIN_NODES", "SEARCHES", "bfloat16_native", "error_factor", "search_products"]
+__all__ = ["MIN_NODES", "SEARCHES", "bfloat16_native", "error_factor", "search_products", "to_bfloat16",
+           "uses_bfloat16"]
 
 #: How the chunk's products with the nodes are taken: "auto" (bfloat16 where native and the
 #: network is large enough to gain), or one of the two always.
@@ -54,16 +56,24 @@ def uses_bfloat16(search: str, n: int) -> bool:
     return search == "bfloat16" or (search == "auto" and n >= MIN_NODES and bfloat16_native())
 
 
-def search_products(X: np.ndarray, sqx: np.ndarray, W: np.ndarray, sq: np.ndarray,
-                    bfloat16: bool) -> tuple[np.ndarray, np.ndarray | None]:
-    """``X @ W.T`` as float32, and the bound of each entry's error (None: float32, exact
-    to rounding). ``sqx``, ``sq``: the rows' squared norms."""
-    if not bfloat16:
-        return products(X, W), None
+def to_bfloat16(rows: np.ndarray) -> Any:
+    """float32 rows as a torch bfloat16 tensor (round to nearest even)."""
+    return torch.from_numpy(np.ascontiguousarray(rows)).to(torch.bfloat16)
+
+
+def search_products(X: np.ndarray, sqx: np.ndarray, W: np.ndarray, sq: np.ndarray, out: np.ndarray,
+                    nodes_bf16: Any = None) -> np.ndarray | None:
+    """``(X @ W.T)[:, :k]`` into ``out`` (rows x k, float32), and the bound of each entry's
+    error (None: float32 products, exact to rounding). ``sqx``, ``sq``: the rows' squared
+    norms. With ``nodes_bf16`` (``W``'s rows, and maybe more, already in bfloat16) the
+    product is taken in bfloat16 against those."""
+    k = out.shape[1]
+    if nodes_bf16 is None:
+        out[:] = products(X, W)[:, :k]
+        return None
     with torch.inference_mode():
-        xb = torch.from_numpy(np.ascontiguousarray(X)).to(torch.bfloat16)
-        wb = torch.from_numpy(np.ascontiguousarray(W)).to(torch.bfloat16)
-        approx = torch.mm(xb, wb.t()).float().numpy()
-    bound = np.float32(error_factor(X.shape[1])) * np.sqrt(sqx, dtype=np.float32)[:, None] * np.sqrt(
-        sq, dtype=np.float32)[None, :]
-    return approx, bound
+        approx = torch.mm(to_bfloat16(X), nodes_bf16[: len(W)].t())
+        torch.from_numpy(out).copy_(approx[:, :k])
+    bound = np.sqrt(sqx, dtype=np.float32)[:, None] * (np.float32(error_factor(X.shape[1])) * np.sqrt(
+        sq[:k], dtype=np.float32))[None, :]
+    return bound

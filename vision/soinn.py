@@ -186,7 +186,7 @@ import numpy as np
 
 from robotio.atomic import FormatError, atomic_write_bytes, npz_header, read_npz
 from vision import _soinn_kernel as kernel
-from vision._soinn_search import search_products, uses_bfloat16
+from vision._soinn_search import search_products, to_bfloat16, uses_bfloat16
 from vision._torch import PackedRows, products
 
 __all__ = ["DECISIONS", "FORMAT", "FORMAT_VERSION", "LBSOINN", "DataConversionWarning", "NotFittedError",
@@ -330,10 +330,11 @@ class _Chunk:
     """One mini-batch: its inputs, their squared and inverse norms, their Gram matrix
     ``Q`` and their dot products ``P`` with every node (one GEMM), with a column of room
     for every input becoming a node, and ``G``, the bound of each product's error (zero
-    for float32 products; ``vision._soinn_search`` for bfloat16 ones). The kernel keeps
-    ``P`` exact as nodes change."""
+    for float32 products; ``vision._soinn_search`` for bfloat16 ones, taken against
+    ``nodes_bf16``, the network's bfloat16 copy of its rows). The kernel keeps ``P``
+    exact as nodes change."""
 
-    def __init__(self, X: np.ndarray, W: np.ndarray, sq: np.ndarray, n: int, search: str):
+    def __init__(self, X: np.ndarray, W: np.ndarray, sq: np.ndarray, n: int, nodes_bf16: Any = None):
         self.X = X = np.ascontiguousarray(X)
         self.sq = kernel.squared_norms(X)
         self.inv = 1.0 / np.maximum(np.sqrt(self.sq), 1e-30)
@@ -342,10 +343,9 @@ class _Chunk:
         self.G = np.zeros((len(X), n + len(X)), dtype=np.float32)
         if n:
             rows = _rows_in_steps(W, n)
-            P, G = search_products(X, self.sq, rows, sq[: len(rows)], uses_bfloat16(search, n))
-            self.P[:, :n] = P[:, :n]
-            if G is not None:
-                self.G[:, :n] = G[:, :n]
+            bound = search_products(X, self.sq, rows, sq[: len(rows)], self.P[:, :n], nodes_bf16)
+            if bound is not None:
+                self.G[:, :n] = bound
 
 
 def _rows_in_steps(W: np.ndarray, n: int) -> np.ndarray:
@@ -645,6 +645,27 @@ class LBSOINN:
         self._nbr = np.zeros((cap, _DEGREE), dtype=np.int32)
         self._age = np.zeros((cap, _DEGREE), dtype=np.int32)
         self._deg = np.zeros(cap, dtype=np.int32)
+        self._drop_bf16()
+
+    def _drop_bf16(self) -> None:
+        """Forget the bfloat16 copy of the node rows (made again, whole, when next needed)."""
+        self._bf16: Any = None  # torch bfloat16 (cap, d) for the learning search, or None
+        self._synced = np.zeros(len(self._W), dtype=bool)  # rows whose copy matches _W
+
+    def _nodes_bf16(self) -> Any:
+        """The node rows in bfloat16 for the learning search (``vision._soinn_search``): made
+        once, then only the rows changed since (``_synced`` cleared) converted again. Every
+        change of a row of ``_W`` clears its flag: the kernel's inserts and moves, a split, a
+        removal's swap; growing or reallocating the arrays drops the copy."""
+        if self._bf16 is None:
+            self._bf16 = to_bfloat16(self._W)
+            self._synced[:] = True
+        else:
+            stale = np.flatnonzero(~self._synced)
+            if stale.size:
+                self._bf16[stale] = to_bfloat16(self._W[stale])
+                self._synced[stale] = True
+        return self._bf16
 
     _NODE_ARRAYS = ("_W", "_sq", "_label", "_wins", "_points", "_sum_eu", "_sum_co", "_periods", "_won", "_fresh",
                     "_nbr", "_age", "_deg")
@@ -672,6 +693,7 @@ class LBSOINN:
                 grown[:] = -1
             grown[:cap] = old
             setattr(self, name, grown)
+        self._drop_bf16()
 
     # Learned attributes: before the network has learned anything, reading one raises
     # NotFittedError (an AttributeError), so hasattr() is False, as scikit-learn expects.
@@ -888,13 +910,14 @@ class LBSOINN:
 
     def _learn_chunk(self, X: np.ndarray, labels: list[int]) -> None:
         self._ensure_capacity(self._n + len(X))
-        chunk = _Chunk(X, self._W, self._sq, self._n, self._search)
+        chunk = _Chunk(X, self._W, self._sq, self._n,
+                       self._nodes_bf16() if uses_bfloat16(self._search, self._n) else None)
         codes = np.asarray(labels, dtype=np.int64)
         i = 0
         while True:
             i, self._n, status = kernel.learn_chunk(
                 self._W, self._sq, self._label, self._wins, self._points, self._sum_eu, self._sum_co, self._won,
-                self._fresh, self._nbr, self._age, self._deg, self._bounds.values,
+                self._fresh, self._nbr, self._age, self._deg, self._bounds.values, self._synced,
                 chunk.X, chunk.sq, chunk.inv, chunk.Q, chunk.P, chunk.G,
                 codes, i, self._n, self.alpha_, self.age_max, self._plain,
                 float(self.threshold_scale), self._arrivals)
@@ -942,6 +965,7 @@ class LBSOINN:
         self._ensure_capacity(self._n + 1)
         r = self._n
         self._W[r] = (self._W[q] + self._W[f]) * 0.5
+        self._synced[r] = False
         self._sq[r] = kernel.squared_norms(self._W[r : r + 1])[0]
         self._label[r] = self._label[q]
         self._wins[q] *= decay
@@ -999,6 +1023,7 @@ class LBSOINN:
             for name in self._NODE_ARRAYS:
                 arr = getattr(self, name)
                 arr[r] = arr[last]
+            self._synced[r] = False
             for k in self._neighbours(r).tolist():  # the moved node's neighbours now see r
                 row = self._nbr[k, : self._deg[k]]
                 row[row == last] = r
