@@ -45,7 +45,7 @@ from benchmarks.turntable import Turntable  # noqa: E402
 from vision._torch import products  # noqa: E402
 from vision.soinn import LBSOINN  # noqa: E402
 
-SETTINGS = {"today": {}, "esoinn": {"threshold_scale": 1.0, "denoise": False, "unknown_beyond": None}}
+SETTINGS = {"today": {}, "esoinn": {"threshold_scale": 1.0, "denoise": False, "unknown_beyond": None, "class_nodes": None}}
 VIEWS, CLASSES = 60, 50
 
 

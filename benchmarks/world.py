@@ -45,7 +45,7 @@ from vision.config import FeatureConfig, SoinnConfig  # noqa: E402
 from vision.datasets import default_world  # noqa: E402
 
 #: Version 1's memory, before issue 15: ESOINN's thresholds, no denoising, no novelty rule.
-ESOINN = {"threshold_scale": 1.0, "denoise": False, "unknown_beyond": None}
+ESOINN = {"threshold_scale": 1.0, "denoise": False, "unknown_beyond": None, "class_nodes": None}
 #: The novelty cut of today's defaults (vision.soinn Q13).
 UNKNOWN_BEYOND = SoinnConfig().unknown_beyond
 

@@ -65,6 +65,7 @@ soinn:          # LB-SOINN (section 3.2; shared/research/soinn.md)
   batch_size: 256
   decision: confidence  # one image: eq. (1)'s most confident class (the paper); 'nearest' classifies better, trusts worse (vision/soinn.py)
   unknown_beyond: 4.5   # a view whose cosine distance to its nearest node is > 4.5 x the mean at which learned inputs arrived votes for nothing; an object half that far is unknown (ours; null: off, the paper; vision/soinn.py, Q13)
+  class_nodes: 2        # eq. (1) averages 1/D over each class's 2 nodes nearest the image (ours; null: all the class's nodes, the paper; vision/soinn.py, Q15)
 features:       # CNN features (section 3.1)
   backbone: efficientnet-lite0
   image_size: 224

@@ -335,6 +335,33 @@ def test_neighbour_rows_widen_when_a_node_needs_more(monkeypatch, tmp_path):
     assert loaded.partial_fit(more_X, more_y).edges_() == wide.partial_fit(more_X, more_y).edges_()
 
 
+def _eq1(net, queries, k):
+    """Eq. (1)-(2) in float64: each class's mean inverse D over its k nodes nearest the query
+    (k None: all of them), normalised over the classes."""
+    W, labels = net.nodes_.astype(np.float64), net._label[: net.n_nodes_]
+    a, b, c = net._bounds.mix(net.alpha_)
+    Q = queries.astype(np.float64)
+    dots = Q @ W.T
+    sq_q, sq_w = (Q**2).sum(1)[:, None], (W**2).sum(1)[None]
+    D = a * np.sqrt(np.maximum(sq_q + sq_w - 2 * dots, 0)) + b * (1 - dots / np.sqrt(sq_q * sq_w)) + c
+    inv = 1 / np.maximum(D, net.distance_floor)
+    score = np.stack([np.sort(inv[:, labels == cl], axis=1)[:, ::-1][:, :k].mean(axis=1)
+                      for cl in range(len(net.classes_))], axis=1)
+    return score / score.sum(axis=1, keepdims=True)
+
+
+@pytest.mark.parametrize("k", [None, 1, 2, 5])
+def test_eq1_averages_over_a_class_s_nearest_nodes_or_all(k):
+    X, y = manifolds(2, 400, 4, 32, 0.1)
+    net = LBSOINN(class_nodes=k, denoise=False).partial_fit(X, y)
+    assert (np.bincount(net._label[: net.n_nodes_]) > 5).all()  # more nodes per class than k
+    queries = manifolds(9, 40, 4, 32, 0.1)[0]
+    expected = _eq1(net, queries, k)
+    np.testing.assert_allclose(net.predict_proba(queries), expected, rtol=2e-4, atol=1e-6)
+    if k is not None:  # the rule changes answers: it is not the all-node mean
+        assert np.abs(expected - _eq1(net, queries, None)).max() > 1e-2
+
+
 def test_an_unchanged_network_answers_the_same_when_its_nodes_are_packed():
     """The second query of an unchanged network goes through oneDNN's packed product."""
     X, y = manifolds(2, 300, 5, 64, 0.1)

@@ -465,26 +465,50 @@ def _inverse_distances(dots, sq_r, sq_w, inv_w, a, b, c, floor, out):
 
 
 @njit(cache=True)
-def class_scores(dots, sq_x, sq_w, inv_w, labels, n_classes, a, b, c, floor):
+def class_scores(dots, sq_x, sq_w, inv_w, labels, n_classes, a, b, c, floor, k):
     """Eq. (1)'s per-class sums of inverse distances and each sample's nearest node.
 
     ``dots`` (samples, nodes) are the samples' dot products with the nodes; D is eq. (3),
-    ``a EU + b CO + c``, floored at ``floor``; ``inv_w`` the nodes' inverse norms. One
-    pass over the products, where NumPy needed a dozen (this is the latency of
-    classifying an object's views)."""
+    ``a EU + b CO + c``, floored at ``floor``; ``inv_w`` the nodes' inverse norms. With
+    ``k`` > 0 a class's sum runs over its ``k`` nodes nearest the sample only (the largest
+    inverse distances; ``vision.soinn``, Q15). One pass over the products, where NumPy
+    needed a dozen (this is the latency of classifying an object's views)."""
     R, N = dots.shape
     sums = np.zeros((R, n_classes))
     nearest = np.empty(R, dtype=np.int64)
     inv = np.empty(N, dtype=np.float32)
+    top = np.zeros((n_classes, max(k, 1)), dtype=np.float32)  # per class, its k largest, descending
+    held = np.zeros(n_classes, dtype=np.int64)
     a32, b32, c32, floor32 = np.float32(a), np.float32(b), np.float32(c), np.float32(floor)
     for r in range(R):
         _inverse_distances(dots[r], sq_x[r], sq_w, inv_w, a32, b32, c32, floor32, inv)
         best = np.float32(-1.0)
         arg = 0
+        if k > 0:
+            held[:] = 0
         for j in range(N):
-            sums[r, labels[j]] += inv[j]
-            if inv[j] > best:
-                best = inv[j]
+            v = inv[j]
+            if k > 0:
+                cl = labels[j]
+                h = held[cl]
+                if h < k or v > top[cl, k - 1]:
+                    q = h if h < k else k - 1  # insert v in the class's descending list
+                    while q > 0 and top[cl, q - 1] < v:
+                        top[cl, q] = top[cl, q - 1]
+                        q -= 1
+                    top[cl, q] = v
+                    if h < k:
+                        held[cl] = h + 1
+            else:
+                sums[r, labels[j]] += v
+            if v > best:
+                best = v
                 arg = j
+        if k > 0:
+            for cl in range(n_classes):
+                total = 0.0
+                for q in range(held[cl]):
+                    total += top[cl, q]
+                sums[r, cl] = total
         nearest[r] = arg
     return sums, nearest

@@ -144,6 +144,24 @@ Q14 similarity thresholds in high dimension (ours: ``threshold_scale``, 1.5)
     views (``benchmarks/soinn.py``): 5-8x the rate (11,200 against 1,300 samples/s on a quiet
     moment of the shared 2-core Xeon), a tenth of the bytes (9.4 against 94.5 MB).
 
+Q15 eq. (1) over a class's nearest nodes (ours: ``class_nodes``, 2)
+    Eq. (1) averages the inverse distance over *all* of a class's nodes. A compact memory
+    (Q14) keeps, per class, nodes of every instance taught, spread over the class's views,
+    and the mean over all of them is diluted by the ones far from the image (the class
+    with fewer or tighter nodes wins): on the embedded world an unseen object was named
+    worse after 4 taught instances than after 3. With ``class_nodes`` = k the mean runs
+    over the class's k nodes nearest the image; the rest of eq. (1)-(2) (inverse D,
+    normalised over classes, a view's vote, the vote share as confidence) is unchanged,
+    and None is the paper's rule. Measured (embedded world, ``benchmarks/world.py`` at
+    its former 3 folds, unseen objects after 3/4/5 taught instances): all nodes
+    0.719/0.693/0.763, k = 1 0.754/0.781/0.789, 2 0.772/0.798/0.798, 3 0.746/0.781/0.798,
+    5 0.772/0.746/0.789, 8 0.737/0.772/0.781 (version 1's memory 0.754/0.746/0.754,
+    1-NN over every view 0.807/0.825/0.825); seen instances 0.967 against 0.925; the
+    trust the dialogue sees does not suffer (objects of never-taught classes trusted at
+    0.98: 0.105 against 0.188 for version 1's memory; unseen instances of taught classes
+    wrongly trusted: 0.009 against 0.011). k = 1 is not the nearest-node decision: the
+    vote shares still come from eq. (2)'s normalised scores per view.
+
 Speed: learning works on mini-batches ("chunks", never crossing a period boundary).
 A chunk's dot products with every node come from one matrix product (oneDNN's inner
 product, ``vision._torch.products``); whenever a node is created or moved inside the chunk its
@@ -202,6 +220,8 @@ READABLE_VERSIONS = (1, 2)
 #: Default similarity-threshold scale (Q14) and novelty cut (Q13); vision.config repeats them.
 THRESHOLD_SCALE = 1.5
 UNKNOWN_BEYOND = 4.5
+#: Default nodes per class in eq. (1)'s mean (Q15); None: all of a class's nodes (the paper).
+CLASS_NODES = 2
 _ARRAYS = ("weights", "labels", "wins", "points", "sum_eu", "sum_co", "periods", "won", "edges")
 # Neighbour slots per node to begin with (they double when a node needs more).
 _DEGREE = 8
@@ -463,6 +483,9 @@ class LBSOINN:
         at least half of whose views are that far is unknown (label None, confidence 0).
         None or 0: off (the paper). :meth:`predict` and :meth:`predict_proba` are unchanged;
         :meth:`novelty` gives the distances in that unit.
+    class_nodes : int or None, 2
+        Q15: eq. (1)'s mean inverse distance runs over each class's ``class_nodes`` nodes
+        nearest the image (ours); None: over all of them (the paper's eq. (1)).
     Learned attributes: ``classes_`` (the column order of :meth:`predict_proba`: sorted by
     :meth:`fit`, in order of first sight by :meth:`partial_fit`), ``n_nodes_``,
     ``n_features_in_``, ``n_inputs_`` (inputs learned), ``bounds_``, ``nodes_``,
@@ -505,6 +528,7 @@ class LBSOINN:
         batch_size: int = 256,
         decision: str = "confidence",
         unknown_beyond: float | None = UNKNOWN_BEYOND,
+        class_nodes: int | None = CLASS_NODES,
     ):
         self.lambda_ = lambda_
         self.age_max = age_max
@@ -520,6 +544,7 @@ class LBSOINN:
         self.batch_size = batch_size
         self.decision = decision
         self.unknown_beyond = unknown_beyond
+        self.class_nodes = class_nodes
         self._check_params()
         self._reset()
 
@@ -533,7 +558,7 @@ class LBSOINN:
     @staticmethod
     def _param_names() -> tuple[str, ...]:
         return ("lambda_", "age_max", "c1", "c2", "eta", "load_ratio", "threshold_scale", "denoise", "load_balance",
-                "min_class_nodes", "distance_floor", "batch_size", "decision", "unknown_beyond")
+                "min_class_nodes", "distance_floor", "batch_size", "decision", "unknown_beyond", "class_nodes")
 
     def get_params(self, deep: bool = True) -> dict[str, Any]:
         """The constructor's parameters (scikit-learn's convention; ``deep`` changes
@@ -611,6 +636,8 @@ class LBSOINN:
                 problems.append(f"{name} must be True or False")
         if self.unknown_beyond is not None and (not real(self.unknown_beyond) or self.unknown_beyond < 0):
             problems.append("unknown_beyond must be None or a number >= 0")
+        if self.class_nodes is not None and (not integer(self.class_nodes) or self.class_nodes < 1):
+            problems.append("class_nodes must be None or a positive integer")
         if not isinstance(self.decision, str) or self.decision not in DECISIONS:
             problems.append(f"decision must be one of {', '.join(DECISIONS)}, got {self.decision!r}")
         if problems:
@@ -1144,10 +1171,11 @@ class LBSOINN:
             block = X[start : start + self.batch_size]
             sums, nearest[start : start + len(block)] = kernel.class_scores(
                 cache.with_nodes(block), kernel.squared_norms(block), self._sq[: self._n], cache.inv_w,
-                self._label[: self._n], len(self._classes), a, b, c, self.distance_floor)
-            # eq. (1): mean inverse distance per class; a class without nodes scores 0
-            # (denoising never empties a class, but a loaded file might)
-            score = np.divide(sums, cache.sizes, out=np.zeros_like(sums), where=cache.sizes > 0)
+                self._label[: self._n], len(self._classes), a, b, c, self.distance_floor, self.class_nodes or 0)
+            # eq. (1): mean inverse distance per class (over its class_nodes nearest nodes, Q15);
+            # a class without nodes scores 0 (denoising never empties a class, but a loaded file might)
+            sizes = cache.sizes if not self.class_nodes else np.minimum(cache.sizes, self.class_nodes)
+            score = np.divide(sums, sizes, out=np.zeros_like(sums), where=sizes > 0)
             out[start : start + len(block)] = score / score.sum(axis=1, keepdims=True)
         return out, nearest
 
