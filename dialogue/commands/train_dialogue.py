@@ -1,4 +1,4 @@
-"""``train-dialogue``: learn the dialogue-control policy alone, with SARSA, against the coherent simulated tutor.
+"""``train-dialogue``: learn the dialogue-control policy alone against the coherent simulated tutor.
 
 The threshold policy is left as it is (``train`` learns both together, on the world's
 classifier). Here each episode is one dialogue about a simulated object: the truth drawn
@@ -7,6 +7,10 @@ probability equal to its confidence (as ``simulate --report`` and the experiment
 dialogue phase draw them), at threshold 1 so every object is talked about. With several
 ``--wer`` values each dialogue's tutor is heard through simulated ASR noise at one of them,
 drawn at random, so one table learns to talk through all of them.
+
+Two learners (``--method``): Monte-Carlo policy iteration (the default,
+:mod:`dialogue.monte_carlo`: whole returns, a table with coarser rows for rare states, acted
+on alone) or the paper's SARSA (:func:`dialogue.training.train_dialogue_policy`).
 
 Writes one Q-table file (``policies/README.md``); an existing file is replaced only with
 ``--force``.
@@ -18,7 +22,12 @@ import argparse
 import time
 from pathlib import Path
 
-HELP = "train the dialogue policy alone with SARSA against the coherent simulated tutor (ASR noise optional)"
+#: Monte-Carlo's defaults (measured in policies/README.md).
+DEFAULT_CAUTION = 1.0
+DEFAULT_MIN_SAMPLES = 20
+DEFAULT_DIALOGUES = {"monte-carlo": 150_000, "sarsa": 200_000}
+
+HELP = "train the dialogue policy alone (Monte-Carlo policy iteration or SARSA) against the coherent simulated tutor"
 
 
 def parse_rates(text: str) -> tuple[float, ...]:
@@ -35,12 +44,28 @@ def parse_rates(text: str) -> tuple[float, ...]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--dialogues", type=int, default=200_000, help="training dialogues (default 200000)")
+    parser.add_argument("--method", choices=("monte-carlo", "sarsa"), default="monte-carlo",
+                        help="monte-carlo: policy iteration on whole returns (default); sarsa: the paper's TD learner")
+    parser.add_argument("--dialogues", type=int, default=None,
+                        help="training dialogues in all (default: monte-carlo 150000, sarsa 200000)")
+    parser.add_argument("--iterations", type=int, default=6,
+                        help="monte-carlo: rounds of evaluation and improvement, the dialogues split among them "
+                             "(default 6)")
+    parser.add_argument("--deviate", type=float, default=0.8, metavar="P",
+                        help="monte-carlo: share of dialogues with one exploring action (default 0.8)")
+    parser.add_argument("--within", type=int, default=4, metavar="T",
+                        help="monte-carlo: the exploring action falls on one of the first T learner turns (default 4)")
+    parser.add_argument("--caution", type=float, default=None, metavar="Z",
+                        help="monte-carlo: a value is its mean return less Z standard errors (default "
+                             f"{DEFAULT_CAUTION})")
+    parser.add_argument("--min-samples", type=int, default=None, metavar="K",
+                        help="monte-carlo: a state's own row decides once every possible action has K returns there; "
+                             f"until then a coarser row does (default {DEFAULT_MIN_SAMPLES})")
     parser.add_argument("--wer", type=parse_rates, default=(0.0, 0.1, 0.2, 0.3),
                         help="simulated ASR word error rates, one drawn per dialogue (default 0,0.1,0.2,0.3)")
     parser.add_argument("--seed", type=int, default=None, help="random seed (default: the config's)")
     parser.add_argument("--learning-rate", type=float, default=None, metavar="A",
-                        help="SARSA learning rate (default: sarsa.learning_rate)")
+                        help="sarsa: learning rate (default: sarsa.learning_rate); the next four are sarsa's too")
     parser.add_argument("--learning-rate-decay", type=float, default=None, metavar="D",
                         help="SARSA alpha_t = learning_rate / (1 + D x dialogue) (default: sarsa.learning_rate_decay)")
     parser.add_argument("--visit-decay", type=float, default=0.0, metavar="K",
@@ -55,24 +80,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="progress bar (default: only on a terminal)")
 
 
-def run(args: argparse.Namespace, config) -> int:
-    import numpy as np
-
-    from dialogue.corpus import load_corpus
-    from dialogue.envs import DialogueEnv
-    from dialogue.policies.control import MDP_NAME, STATE_FEATURES
-    from dialogue.policies.sarsa import save_q_table
-    from dialogue.policy_study import object_source
-    from dialogue.simulator import TutorSimulator
-    from dialogue.training import train_dialogue_policy
-
+def _check(args: argparse.Namespace) -> None:
     if args.dialogues < 1:
         raise ValueError("--dialogues must be at least 1")
-    out = Path(args.out) if args.out else config.paths.resolve("policies") / "dialogue.json"
-    if out.is_dir() or not out.parent.is_dir():
-        raise ValueError(f"--out must be a file in an existing folder, got {out}")
-    if out.exists() and not args.force:
-        raise ValueError(f"{out} exists; --force replaces it")
+    if args.method == "monte-carlo":
+        if args.iterations < 1 or args.dialogues < args.iterations:
+            raise ValueError("--iterations must be at least 1 and at most --dialogues")
+        if not 0 <= args.deviate <= 1:
+            raise ValueError("--deviate must lie in [0, 1]")
+        if args.within < 1 or args.min_samples < 1:
+            raise ValueError("--within and --min-samples must be at least 1")
+        if args.caution < 0:
+            raise ValueError("--caution must be at least 0")
     if args.learning_rate_decay is not None and args.learning_rate_decay < 0:
         raise ValueError("--learning-rate-decay must be at least 0")
     if args.visit_decay < 0:
@@ -81,6 +100,27 @@ def run(args: argparse.Namespace, config) -> int:
         raise ValueError("--epsilon-decay must lie in (0, 1]")
     if args.learning_rate is not None and not 0 < args.learning_rate <= 1:
         raise ValueError("--learning-rate must lie in (0, 1]")
+
+
+def run(args: argparse.Namespace, config) -> int:
+    import numpy as np
+
+    from dialogue.corpus import load_corpus
+    from dialogue.envs import DialogueEnv
+    from dialogue.policies.control import BACKOFF_LEVELS, MDP_NAME, STATE_FEATURES
+    from dialogue.policies.sarsa import save_q_table
+    from dialogue.policy_study import object_source
+    from dialogue.simulator import TutorSimulator
+
+    args.dialogues = DEFAULT_DIALOGUES[args.method] if args.dialogues is None else args.dialogues
+    args.caution = DEFAULT_CAUTION if args.caution is None else args.caution
+    args.min_samples = DEFAULT_MIN_SAMPLES if args.min_samples is None else args.min_samples
+    _check(args)
+    out = Path(args.out) if args.out else config.paths.resolve("policies") / "dialogue.json"
+    if out.is_dir() or not out.parent.is_dir():
+        raise ValueError(f"--out must be a file in an existing folder, got {out}")
+    if out.exists() and not args.force:
+        raise ValueError(f"{out} exists; --force replaces it")
     changes = {k: v for k, v in (("learning_rate", args.learning_rate), ("learning_rate_decay", args.learning_rate_decay),
                                  ("initial_q", args.initial_q), ("epsilon_decay", args.epsilon_decay)) if v is not None}
     config = config.model_copy(update={"sarsa": config.sarsa.model_copy(update=changes)})
@@ -90,24 +130,44 @@ def run(args: argparse.Namespace, config) -> int:
         update={"asr_noise": wer})}), corpus, with_text=False) for wer in args.wer]
     values = sorted(corpus.values(config.dialogue.attributes[0]))
     env = DialogueEnv(tutors[0], config, object_source(values, config), seed=seed)
-    returns: list[float] = []
-    started = time.perf_counter()
-    table = train_dialogue_policy(env, args.dialogues, config, seed, tutors=tutors, returns=returns,
-                                  show_progress=args.progress, visit_decay=args.visit_decay)
-    seconds = time.perf_counter() - started
-    blocks = np.array_split(np.asarray(returns), min(20, len(returns)))
     trained = {
-        "procedure": "train-dialogue", "dialogues": args.dialogues, "seed": seed, "wer": list(args.wer),
+        "procedure": "train-dialogue", "method": args.method, "dialogues": args.dialogues, "seed": seed,
+        "wer": list(args.wer),
         "objects": "truth uniform over the corpus labels, confidence uniform in [0, 1), prediction right "
                    "with probability = confidence; threshold 1",
-        "corpus_dialogues": len(corpus), "sarsa": config.sarsa.model_dump() | {"visit_decay": args.visit_decay},
-        "costs": config.costs.model_dump(),
-        "dialogue": config.dialogue.model_dump(mode="json"), "seconds": round(seconds, 1),
-        "dialogues_per_second": round(args.dialogues / seconds, 1),
-        "mean_return_per_twentieth": [round(float(b.mean()), 4) for b in blocks],
+        "corpus_dialogues": len(corpus), "costs": config.costs.model_dump(),
+        "dialogue": config.dialogue.model_dump(mode="json"),
     }
-    save_q_table(out, table, MDP_NAME, STATE_FEATURES, trained)
-    print(f"trained {args.dialogues} dialogues in {seconds:.0f} s ({trained['dialogues_per_second']} per s), "
-          f"mean return first/last twentieth {trained['mean_return_per_twentieth'][0]} / "
-          f"{trained['mean_return_per_twentieth'][-1]}; wrote {out}")
+    started = time.perf_counter()
+    acting = None
+    if args.method == "monte-carlo":
+        from dialogue.monte_carlo import monte_carlo_policy_iteration
+
+        means: list[float] = []
+        table = monte_carlo_policy_iteration(
+            env, args.iterations, args.dialogues // args.iterations, seed=seed, deviate=args.deviate,
+            within=args.within, caution=args.caution, min_samples=args.min_samples,
+            discount=config.sarsa.discount, tutors=tutors, on_iteration=lambda i, stats, mean: means.append(mean))
+        trained["monte_carlo"] = {"iterations": args.iterations, "dialogues_per_iteration": args.dialogues // args.iterations,
+                                  "deviate": args.deviate, "within": args.within, "caution": args.caution,
+                                  "discount": config.sarsa.discount,
+                                  "mean_return_per_iteration": [round(m, 4) for m in means]}
+        acting = {"backoff": list(BACKOFF_LEVELS), "min_samples": args.min_samples}
+        curve = f"mean return (with exploring actions) first/last iteration {means[0]:.3f} / {means[-1]:.3f}"
+    else:
+        from dialogue.training import train_dialogue_policy
+
+        returns: list[float] = []
+        table = train_dialogue_policy(env, args.dialogues, config, seed, tutors=tutors, returns=returns,
+                                      show_progress=args.progress, visit_decay=args.visit_decay)
+        blocks = np.array_split(np.asarray(returns), min(20, len(returns)))
+        trained["sarsa"] = config.sarsa.model_dump() | {"visit_decay": args.visit_decay}
+        trained["mean_return_per_twentieth"] = [round(float(b.mean()), 4) for b in blocks]
+        curve = (f"mean return first/last twentieth {trained['mean_return_per_twentieth'][0]} / "
+                 f"{trained['mean_return_per_twentieth'][-1]}")
+    seconds = time.perf_counter() - started
+    trained |= {"seconds": round(seconds, 1), "dialogues_per_second": round(args.dialogues / seconds, 1)}
+    save_q_table(out, table, MDP_NAME, STATE_FEATURES, trained, acting)
+    print(f"trained {args.dialogues} dialogues ({args.method}) in {seconds:.0f} s "
+          f"({trained['dialogues_per_second']} per s), {curve}; wrote {out}")
     return 0

@@ -59,7 +59,8 @@ from dialogue.corpus import act_signature
 from dialogue.state import InformationState
 
 __all__ = [
-    "ACTIONS", "MDP_NAME", "STATE_FEATURES", "LearnedDialoguePolicy", "action_mask", "dialogue_state_keys",
+    "ACTIONS", "BACKOFF_LEVELS", "MDP_NAME", "STATE_FEATURES", "LearnedDialoguePolicy", "action_mask", "backoff_choice",
+    "backoff_keys", "dialogue_state_keys",
     "load_dialogue_policy",
     "penalty", "realise_action", "state_key",
 ]
@@ -95,6 +96,30 @@ def state_key(state: InformationState) -> str:
     """The MDP state of ``state``: ``cStatus|preDAts|preContext|taught``."""
     taught = "-" if state.taught is None else "taught"
     return f"{state.c_status}|{tutor_signature(state.tutor_acts)}|{state.pre_context}|{taught}"
+
+
+#: The rows a backed-off table has for a state, finest first (:func:`backoff_keys`).
+BACKOFF_LEVELS = ("state", "acts", "bare")
+
+
+def backoff_keys(state: InformationState) -> tuple[tuple[str, str], ...]:
+    """``(level, key)`` pairs: the state's key, then coarser keys for a state too rare to have its own evidence.
+
+    Under ASR noise the learner hears act combinations no tutor said ("inform(obj); reject(obj);
+    inform(obj)"), each too rare for its own row. The first coarsening (``acts``) keeps the
+    names of the tutor's acts as a set (``1|inform+reject|C|taught``), as the hand-written rules
+    read them; the second (``bare``) keeps nothing of the tutor's turn (``1|*|C|taught``). A
+    turn with nothing to coarsen (``none``, ``silent``, one act without slots) skips the level.
+    """
+    full = state_key(state)
+    status, signature, context, taught = full.split("|")
+    levels = [("state", full)]
+    if state.tutor_acts:
+        names = "+".join(sorted({a.name for a in state.tutor_acts}))
+        if f"{names}()" != signature:
+            levels.append(("acts", f"{status}|{names}|{context}|{taught}"))
+    levels.append(("bare", f"{status}|*|{context}|{taught}"))
+    return tuple(levels)
 
 
 #: The most listens in a row (the learner lets the tutor speak, but not forever).
@@ -176,6 +201,24 @@ def _polar_value(state: InformationState) -> str | None:
     return None
 
 
+def backoff_choice(table, levels, mask: np.ndarray, min_samples: int) -> tuple[int, str]:
+    """``(action, level)``: greedy on the finest of ``levels`` (``(level, key)`` pairs, finest first,
+    :func:`backoff_keys`) whose row has evidence.
+
+    A row decides once training has tried every possible action there at least ``min_samples``
+    times; until then a coarser row decides (the bare row, which pools every sample of its
+    cStatus, context and taught, decides whatever it has). Among the possible actions only
+    those tried in the deciding row compete. ``level`` is ``untrained`` where no row tried any
+    (the first possible action is taken).
+    """
+    for i, (level, key) in enumerate(levels):
+        counts = table.visit_counts(key)
+        tried = mask & (counts > 0)
+        if tried.any() and (i == len(levels) - 1 or np.all(counts[mask] >= min_samples)):
+            return table.greedy(key, tried), level
+    return int(np.flatnonzero(mask)[0]), "untrained"
+
+
 class LearnedDialoguePolicy:
     """Act greedily on a SARSA Q-table, among the actions training tried in that state.
 
@@ -187,17 +230,25 @@ class LearnedDialoguePolicy:
     Q-table's choice is noise (measured: a retrained table preferred listening to
     asking "what is this?" at confidence below 0.5 by 3.36 to 2.92, both leading
     the tutor to name the object at the same cost).
+
+    With ``backoff`` (a table with coarser rows, :func:`backoff_keys`, as Monte-Carlo
+    training writes it) and no fallback, a state is decided by its finest row in which
+    training tried every possible action at least ``backoff`` times (:func:`backoff_choice`).
     """
 
     name = "learned"
 
-    def __init__(self, table, fallback=None, min_visits: int = 10, min_advantage: float = 0.5):
+    def __init__(self, table, fallback=None, min_visits: int = 10, min_advantage: float = 0.5,
+                 backoff: int | None = None):
         if tuple(table.actions) != ACTIONS:
             raise ValueError(f"a dialogue Q-table must have the actions {list(ACTIONS)}, got {list(table.actions)}")
+        if backoff is not None and backoff < 1:
+            raise ValueError(f"backoff (the samples a row needs per action) must be at least 1, got {backoff}")
         self.table = table
         self.fallback = fallback
         self.min_visits = min_visits
         self.min_advantage = min_advantage
+        self.backoff = backoff
 
     def choose(self, state: InformationState) -> str:
         return self.decide(state)[0]
@@ -207,6 +258,9 @@ class LearnedDialoguePolicy:
         ``untrained`` (no fallback, and training never tried a legal action here)."""
         key = state_key(state)
         mask = action_mask(state)
+        if self.fallback is None and self.backoff is not None:
+            action, level = backoff_choice(self.table, backoff_keys(state), mask, self.backoff)
+            return ACTIONS[action], "untrained" if level == "untrained" else "learned"
         tried = mask & (self.table.visit_counts(key) > 0)
         if self.fallback is None:
             return ACTIONS[self.table.greedy(key, tried if tried.any() else mask)], \
@@ -222,7 +276,11 @@ class LearnedDialoguePolicy:
 
 def load_dialogue_policy(path, fallback=None, min_visits: int = 10,
                          min_advantage: float = 0.5) -> LearnedDialoguePolicy:
-    """Load a trained dialogue Q-table file (see ``policies/README.md``)."""
+    """Load a trained dialogue Q-table file (see ``policies/README.md``).
+
+    A version 2 file's ``acting`` section says how its rows are read: ``{"backoff":
+    ["state", "acts", "bare"], "min_samples": k}`` (:func:`backoff_choice`).
+    """
     from dialogue.policies.sarsa import load_q_table
     from robotio.atomic import FormatError
 
@@ -231,4 +289,12 @@ def load_dialogue_policy(path, fallback=None, min_visits: int = 10,
     if features != list(STATE_FEATURES):
         raise FormatError(f"{path}: a dialogue Q-table trained on the state {features}, but this code's dialogue "
                           f"state is {list(STATE_FEATURES)}; retrain it (python -m dialogue train-dialogue)")
-    return LearnedDialoguePolicy(table, fallback, min_visits, min_advantage)
+    backoff = None
+    acting = meta.get("acting")
+    if acting is not None:
+        samples = acting.get("min_samples")
+        if acting.get("backoff") != list(BACKOFF_LEVELS) or not isinstance(samples, int) or samples < 1:
+            raise FormatError(f"{path}: 'acting' must be {{\"backoff\": {list(BACKOFF_LEVELS)}, \"min_samples\": "
+                              f"a whole number >= 1}}, got {acting!r}")
+        backoff = samples
+    return LearnedDialoguePolicy(table, fallback, min_visits, min_advantage, backoff)

@@ -27,7 +27,12 @@ from robotio.atomic import FormatError, read_versioned_json, write_versioned_jso
 __all__ = ["QTable", "Sarsa", "load_q_table", "save_q_table"]
 
 FORMAT = "robot-tutor/q-table"
+#: A table acted on by its own state's row.
 VERSION = 1
+#: A table with an ``acting`` section: how its rows are read (coarser rows a rare state backs off to,
+#: :func:`dialogue.policies.control.backoff_choice`). A build that knows only version 1 refuses it
+#: rather than acting on part of it.
+ACTING_VERSION = 2
 
 
 class QTable:
@@ -87,6 +92,14 @@ class QTable:
             self._visits[state] = np.zeros(len(self.actions), dtype=np.int64)
         self._q[state][action] += delta
         self._visits[state][action] += 1
+
+    def set_rows(self, rows: Mapping[str, tuple[np.ndarray, np.ndarray]]) -> None:
+        """Set whole rows: ``{state: (values, visit counts)}`` (a Monte-Carlo table's means and sample counts)."""
+        for state, (values, counts) in rows.items():
+            values, counts = np.asarray(values, dtype=float), np.asarray(counts, dtype=np.int64)
+            if values.shape != (len(self.actions),) or counts.shape != values.shape:
+                raise ValueError(f"state {state!r}: a row needs {len(self.actions)} values and visit counts")
+            self._q[state], self._visits[state] = values.copy(), counts.copy()
 
     def greedy(self, state: str, mask: np.ndarray | None = None) -> int:
         """The best legal action; ties go to the first listed, so acting is deterministic."""
@@ -187,20 +200,25 @@ class Sarsa:
 
 
 def save_q_table(path: str | Path, table: QTable, mdp: str, state_features: Iterable[str],
-                 trained: Mapping[str, Any]) -> None:
-    """Write ``table`` with what it is for: the MDP, its state key, how it was trained."""
-    write_versioned_json(path, FORMAT, VERSION, {
-        "mdp": mdp,
-        "state_features": list(state_features),
-        "trained": dict(trained),
-        **table.to_json(),
-    })
+                 trained: Mapping[str, Any], acting: Mapping[str, Any] | None = None) -> None:
+    """Write ``table`` with what it is for: the MDP, its state key, how it was trained, and
+    (``acting``, format version 2) how its rows are read."""
+    document = {"mdp": mdp, "state_features": list(state_features), "trained": dict(trained)}
+    if acting is not None:
+        document["acting"] = dict(acting)
+    write_versioned_json(path, FORMAT, VERSION if acting is None else ACTING_VERSION, document | table.to_json())
 
 
 def load_q_table(path: str | Path, mdp: str | None = None) -> tuple[QTable, dict[str, Any]]:
-    """Read a Q-table file; with ``mdp`` given, refuse a table trained for another MDP."""
-    document = read_versioned_json(path, FORMAT, {VERSION})
+    """Read a Q-table file; with ``mdp`` given, refuse a table trained for another MDP.
+
+    ``meta["acting"]`` is the version 2 file's acting section (None for version 1).
+    """
+    document = read_versioned_json(path, FORMAT, {VERSION, ACTING_VERSION})
     if mdp is not None and document.get("mdp") != mdp:
         raise FormatError(f"{path}: a Q-table for MDP {document.get('mdp')!r}, expected {mdp!r}")
-    meta = {k: document.get(k) for k in ("mdp", "state_features", "trained")}
+    acting = document.get("acting")
+    if (document.get("version") == ACTING_VERSION) != isinstance(acting, dict):
+        raise FormatError(f"{path}: a version {ACTING_VERSION} Q-table, and only it, has an 'acting' object")
+    meta = {k: document.get(k) for k in ("mdp", "state_features", "trained", "acting")}
     return QTable.from_json(document, where=str(path)), meta

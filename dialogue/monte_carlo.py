@@ -1,0 +1,177 @@
+"""Monte-Carlo policy iteration for the dialogue-control MDP (issue 18).
+
+Why not SARSA alone: under simulated ASR noise the learner's state (what it heard) stands
+for several situations at once, and a one-step bootstrap learns the value of a state from
+whatever followed it under an ever-changing, exploring policy. Measured on the shipped
+SARSA table at WER 0.2: asking "what is this?" first is worth 2.61 when the learner then acts
+well, but the table rated it 1.02, because it had rarely taken it since its early, poor
+episodes. Monte-Carlo evaluation has neither bias: it averages whole returns.
+
+One iteration plays ``dialogues`` dialogues with the current policy pi_k; a share
+``deviate`` of them has one *deviation*: at a turn drawn uniformly from the first
+``within`` (so that later turns' states are explored too, not only the opening), the learner
+takes the possible action with the fewest returns so far in that state, then follows pi_k to
+the end. The return from the deviation
+(and from every turn after it, and from every turn of a dialogue without one) is a sample of
+Q^{pi_k}(state, action). A turn before the deviation is not counted: its return is not pi_k's.
+A state the current policy has no action for (never seen) is played at random, which is then
+part of pi_k. Every iteration starts its statistics afresh, so no value is older than the
+policy it describes.
+
+The next policy ranks each state's actions by a cautious value, the mean return less
+``caution`` standard errors (the state's pooled spread over the action's count): an action
+tried a handful of times is not preferred on the luck of those few (measured: without it,
+"listen" at 8.25 from 6 returns beat "ack" at 8.12 from 154). The incumbent stays first
+unless the best beats its mean by ``margin`` standard errors of the difference: near-equal
+actions' values are noise, and flipping between them only adds variance.
+
+The result is a :class:`dialogue.policies.sarsa.QTable` of the last iteration's cautious
+values (its visits are the sample counts): the same readable file, acted on greedily by
+:class:`dialogue.policies.control.LearnedDialoguePolicy`, with no rules anywhere in training.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dialogue.policies.control import ACTIONS, backoff_choice, backoff_keys
+from dialogue.policies.sarsa import QTable
+
+__all__ = ["ReturnStats", "dialogue_levels", "monte_carlo_episode", "monte_carlo_policy_iteration"]
+
+
+@dataclass
+class ReturnStats:
+    """Per state and action: how many returns, their sum and sum of squares."""
+
+    actions: tuple[str, ...]
+    n: dict[str, np.ndarray] = field(default_factory=dict)
+    total: dict[str, np.ndarray] = field(default_factory=dict)
+    squares: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def add(self, key: str, action: int, value: float) -> None:
+        if key not in self.n:
+            size = len(self.actions)
+            self.n[key], self.total[key], self.squares[key] = np.zeros(size), np.zeros(size), np.zeros(size)
+        self.n[key][action] += 1
+        self.total[key][action] += value
+        self.squares[key][action] += value * value
+
+    def mean(self, key: str) -> np.ndarray:
+        """Mean return per action (NaN where there is none)."""
+        n = self.n[key]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(n > 0, self.total[key] / n, np.nan)
+
+    def variance_of_mean(self, key: str) -> np.ndarray:
+        """The squared standard error of each mean: the state's pooled within-action variance over
+        the action's count (inf for an untried action; a state of one return counts a variance of 1)."""
+        n = self.n[key]
+        tried = n > 0
+        with np.errstate(invalid="ignore", divide="ignore"):
+            within = np.where(tried, self.squares[key] - self.total[key] ** 2 / np.where(tried, n, 1), 0.0)
+            dof = n[tried].sum() - tried.sum()
+            pooled = max(float(within.sum()), 0.0) / dof if dof > 0 else 1.0
+            return np.where(tried, pooled / np.where(tried, n, 1), np.inf)
+
+    def cautious(self, key: str, caution: float) -> np.ndarray:
+        """Mean return less ``caution`` standard errors (-inf for an untried action)."""
+        mean = self.mean(key)
+        tried = ~np.isnan(mean)
+        error = np.sqrt(np.where(tried, self.variance_of_mean(key), 0.0))
+        return np.where(tried, mean - caution * error, -np.inf)
+
+    def table(self, caution: float, initial: float = 0.0) -> QTable:
+        """The cautious values as a Q-table (untried actions read ``initial`` and have no visits)."""
+        table = QTable(self.actions, initial)
+        table.set_rows({key: (np.where(self.n[key] > 0, self.cautious(key, caution), initial),
+                              self.n[key].astype(np.int64)) for key in sorted(self.n)})
+        return table
+
+
+def dialogue_levels(info: Mapping) -> tuple[tuple[str, str], ...]:
+    """The dialogue MDP's rows for a step's ``info``: :func:`dialogue.policies.control.backoff_keys`."""
+    return backoff_keys(info["state"])
+
+
+def monte_carlo_episode(env, table: QTable | None, min_samples: int, stats: ReturnStats, rng: np.random.Generator,
+                        deviate_at: int | None, discount: float = 1.0,
+                        levels: Callable[[Mapping], Sequence[tuple[str, str]]] = dialogue_levels) -> float:
+    """One episode of the policy greedy on ``table`` (:func:`dialogue.policies.control.backoff_choice`
+    over ``levels(info)``; random where it has no evidence, or with no table), with the least tried
+    action at turn ``deviate_at`` (None: none); adds its samples to ``stats`` at every level, and
+    returns the episode's return."""
+    _, info = env.reset()
+    steps: list[tuple[tuple[str, ...], int, float]] = []
+    while True:
+        mask = np.asarray(info["action_mask"], dtype=bool)
+        rows = tuple(levels(info))
+        if len(steps) == deviate_at:
+            action = _least_tried(stats, rows[0][1], mask, rng)
+        else:
+            action, level = backoff_choice(table, rows, mask, min_samples) if table is not None else (0, "untrained")
+            if level == "untrained":
+                action = int(rng.choice(np.flatnonzero(mask)))  # pi acting at random where it knows nothing
+        _, reward, terminated, truncated, info = env.step(action)
+        steps.append((tuple(key for _, key in rows), action, float(reward)))
+        if terminated or truncated:
+            break
+    first = 0 if deviate_at is None or deviate_at >= len(steps) else deviate_at
+    value = 0.0
+    for t in range(len(steps) - 1, -1, -1):
+        keys, action, reward = steps[t]
+        value = reward + discount * value
+        if t >= first:
+            for key in keys:
+                stats.add(key, action, value)
+    return value
+
+
+def _least_tried(stats: ReturnStats, key: str, mask: np.ndarray, rng: np.random.Generator) -> int:
+    """The deviation: the possible action with the fewest returns so far in this state (ties at random).
+
+    A uniform draw would leave a rarely reached state's rarely chosen actions with a handful of
+    returns each (measured: "what is this?" after a rejection 17 times against 189 for the incumbent),
+    and the cautious values then keep the incumbent whatever it is worth.
+    """
+    legal = np.flatnonzero(mask)
+    counts = stats.n[key][legal] if key in stats.n else np.zeros(len(legal))
+    fewest = legal[counts == counts.min()]
+    return int(fewest[0] if len(fewest) == 1 else rng.choice(fewest))
+
+
+def monte_carlo_policy_iteration(env, iterations: int, dialogues: int, *, seed: int = 0, deviate: float = 0.8,
+                                 within: int = 4, caution: float = 2.0, min_samples: int = 5, discount: float = 1.0,
+                                 tutors: Sequence | None = None,
+                                 levels: Callable[[Mapping], Sequence[tuple[str, str]]] = dialogue_levels,
+                                 actions: Sequence[str] = ACTIONS,
+                                 on_iteration: Callable[[int, ReturnStats, float], None] | None = None) -> QTable:
+    """``iterations`` rounds of evaluation (``dialogues`` each) and improvement, from a random policy.
+
+    With ``tutors``, each dialogue's tutor is drawn from them (the simulated tutor at several
+    ASR word error rates), so one policy learns to talk to all of them. ``levels(info)`` names a
+    step's rows, finest first (default: the dialogue MDP's backoff; any environment whose
+    ``info`` has ``action_mask`` will do). ``on_iteration(i, stats, mean_return)`` is told each
+    round's statistics and its dialogues' mean return (with exploring actions).
+    """
+    if iterations < 1 or dialogues < 1:
+        raise ValueError(f"need at least one iteration of at least one dialogue, got {iterations} x {dialogues}")
+    if not 0.0 <= deviate <= 1.0 or within < 1:
+        raise ValueError(f"the deviating share must lie in [0, 1] and within be at least 1, got {deviate}, {within}")
+    rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
+    table: QTable | None = None
+    for iteration in range(iterations):
+        stats = ReturnStats(tuple(actions))
+        total = 0.0
+        for _ in range(dialogues):
+            if tutors:
+                env.tutor = tutors[int(rng.integers(len(tutors)))]
+            at = int(rng.integers(within)) if rng.random() < deviate else None
+            total += monte_carlo_episode(env, table, min_samples, stats, rng, at, discount, levels)
+        if on_iteration is not None:
+            on_iteration(iteration, stats, total / dialogues)
+        table = stats.table(caution)
+    return table
