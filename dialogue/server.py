@@ -377,8 +377,9 @@ class Hub:
     """The tour's session behind one worker thread, and the WebSocket clients it pushes to.
 
     ``checkpoint_idle_s``: after this long without a request, the worker writes the
-    memory lessons the session still lists to learn again (:meth:`RobotSession.checkpoint`),
-    so that turns never wait for the whole memory file to be written while they keep coming.
+    memory lessons the session still lists to learn again and folds the session's journal
+    into ``session.json`` (:meth:`RobotSession.checkpoint`), so that turns never wait for
+    the whole memory file, nor for more than one disk flush, while they keep coming.
     """
 
     def __init__(self, tour, *, recognise: Callable[[bytes], list[tuple[str, float]]] | None = None,
@@ -544,9 +545,10 @@ class Hub:
         """The session's one worker: every job queued meanwhile runs in one batch, one commit."""
         while True:
             try:
-                idle = self.checkpoint_idle_s if self.session.pending_lessons else None
+                pending = self.session.pending_lessons or self.session.pending_journal
+                idle = self.checkpoint_idle_s if pending else None
                 first = self._jobs.get(timeout=idle)
-            except queue.Empty:  # nobody is waiting: a good time to write the memory file
+            except queue.Empty:  # nobody is waiting: a good time to write the memory file and fold the journal
                 try:
                     self.checkpoints += self.session.checkpoint()
                 except Exception:  # noqa: BLE001 - the lessons stay listed; the next commit tries again

@@ -5,18 +5,33 @@ every step (an object met, a tutor turn, an object closed) it writes, in this
 order:
 
 1. the step's lines to ``log.jsonl`` (one JSON object per line: time, object,
-   speaker, text, acts, confidence, cost, events), flushed and synced at once;
-2. the perceiver's memory, only when it changed, to a new ``memory-<n>.npz``;
-3. ``session.json``, atomically: the commit point. It names the memory file and
-   the log's committed length, and holds the threshold, the bin accounting, the
-   current object (its information state and its views' identity), the random
+   speaker, text, acts, confidence, cost, events);
+2. the perceiver's memory, only when it changed, to a new ``memory-<n>.npz``
+   (atomically and durably);
+3. one record to ``journal.jsonl``, synced to disk: the commit point. The record
+   holds the step's log lines and the session document: the memory file's name,
+   the log's committed length, the threshold, the bin accounting, the current
+   object (its information state and its views' identity), the random
    generator's state and the policies' identities.
 
+One disk flush per step instead of three (the log, session.json's temporary file,
+its folder), and no rename (ext4 flushes a renamed file's data at once): under
+load each costs milliseconds. The journal is folded into ``session.json`` now and
+then (when it passes ``JOURNAL_LIMIT`` bytes, at a :meth:`~RobotSession.checkpoint`,
+at a clean :meth:`~RobotSession.release`, when the folder is loaded): the log and
+``session.json`` are written and synced, then the journal is emptied. So while a
+session is open, ``session.json`` is its last fold and the journal holds the
+commits after it.
+
 A process killed at any moment leaves a folder that loads: ``session.json`` is
-either the old or the new one; on load the log is cut back to the length it
-names (a half-written line, or the lines of a step that never committed, go) and
-memory files it does not name are removed. So at most the step in progress is
-lost. A folder is held by one process at a time (an advisory lock the kernel
+either the old or the new fold, and the journal's records past it are replayed
+(the last whole record's document wins; the lines they hold are put back into
+the log if the machine lost them); the log is cut back to the length the
+document names (a half-written line, or the lines of a step that never
+committed, go) and memory files it does not name are removed. So at most the
+step in progress is lost, also when the machine loses power. The folds of an
+open session write version 3, so that a reader that knows no journal refuses the
+folder of a process that died; a clean release writes version 1 (or 2). A folder is held by one process at a time (an advisory lock the kernel
 drops when the process dies); a second one is refused with a clear message. A
 folder written by another format version is refused too.
 
@@ -32,9 +47,9 @@ identity and its label: the ``relearn`` list) and learned again from those views
 when the folder is loaded; :meth:`RobotSession.checkpoint` writes the memory and
 empties the list (a clean :meth:`~RobotSession.release` does). Only a plain lesson
 is deferred (the current object's first, from the views it was classified by);
-a forgotten or replaced lesson rewrites the memory at once. A ``session.json``
-with a ``relearn`` list is version 2; without one it is version 1, as before, so
-older readers refuse exactly the folders they would misread.
+a forgotten or replaced lesson rewrites the memory at once. A folded
+``session.json`` with a ``relearn`` list is version 2; without one it is version 1,
+as before, so older readers refuse exactly the folders they would misread.
 
 >>> import tempfile
 >>> from dialogue.acts import parse_acts
@@ -84,9 +99,16 @@ FORMAT = "robot-tutor/session"
 VERSION = 1
 #: The version of a session.json that lists lessons to learn again (``relearn``).
 VERSION_RELEARN = 2
+#: The version of a session.json whose journal may hold commits past the last fold (replayed on load).
+VERSION_JOURNAL = 3
 STATE_FILE = "session.json"
 LOG_FILE = "log.jsonl"
+JOURNAL_FILE = "journal.jsonl"
 LOCK_FILE = "lock"
+#: The journal is folded into session.json (and emptied) once it holds this many bytes.
+JOURNAL_LIMIT = 8 * 1024 * 1024
+#: Flush a file's data (and the size it grew to) to disk; fsync where there is no fdatasync.
+_datasync = getattr(os, "fdatasync", os.fsync)
 
 
 class SessionError(RuntimeError):
@@ -173,6 +195,10 @@ class RobotSession:
         self.folder.mkdir(parents=True, exist_ok=True)
         self._lock = self._acquire_lock()
         self._log = None
+        self._journal = None
+        self._journal_bytes = 0  # what the journal holds past the last fold
+        self._folded_final = False  # session.json is a clean release's (no journal may follow)
+        self._commits = 0  # commits this folder has had: the journal's records are numbered by it
         self._held: list[dict] | None = None  # a batch's lines, until it commits
         self.memory_file: str | None = None
         self._file_version = robot.memory_version  # the memory version the memory file holds ...
@@ -181,13 +207,15 @@ class RobotSession:
                          "threshold": policy_identity(robot.threshold_policy)}
         self.policies_changed: dict[str, tuple[str | None, str | None]] = {}
         try:
-            if (self.folder / STATE_FILE).exists():
+            journal = self.folder / JOURNAL_FILE
+            if (self.folder / STATE_FILE).exists() or (journal.exists() and journal.stat().st_size):
                 self._restore()
             else:
                 self._log_bytes = 0
                 self._open_log(truncate=True)
                 self._save([{"time": round(time.time(), 3), "speaker": "robot", "event": "start",
                              "policies": self.policies}])
+                self._fold()  # a new folder's first session.json is on disk before anyone is answered
         except BaseException:
             self.release()
             raise
@@ -322,12 +350,12 @@ class RobotSession:
         self._commit(lines)
 
     def _commit(self, lines: Sequence[dict], *, checkpoint: bool = False) -> None:
-        if lines:
-            data = "".join(json.dumps(line, ensure_ascii=False, allow_nan=False) + "\n" for line in lines)
+        data = "".join(json.dumps(line, ensure_ascii=False, allow_nan=False) + "\n" for line in lines)
+        since = self._log_bytes
+        if data:
             encoded = data.encode("utf-8")
             self._log.write(encoded)
-            self._log.flush()
-            os.fsync(self._log.fileno())
+            self._log.flush()  # not synced: the journal's record holds these lines until the next fold
             self._log_bytes += len(encoded)
         old_memory = self.memory_file
         version = self.robot.memory_version
@@ -339,10 +367,37 @@ class RobotSession:
                 self.memory_file = name
             self._file_version = version
             self._relearn = []
-        write_versioned_json(self.folder / STATE_FILE, FORMAT, VERSION_RELEARN if self._relearn else VERSION,
-                             self._document())
+        self._commits += 1
+        document = {"format": FORMAT, "version": VERSION_JOURNAL, **self._document()}
+        self._append_journal({"commit": self._commits, "since": since, "data": data, "session": document})
         if old_memory is not None and old_memory != self.memory_file:
             (self.folder / old_memory).unlink(missing_ok=True)
+        if self._journal_bytes > JOURNAL_LIMIT:
+            self._fold()
+
+    def _append_journal(self, record: dict) -> None:
+        """The commit point: one record, synced (the memory file it names is already on disk)."""
+        encoded = (json.dumps(record, ensure_ascii=False, allow_nan=False) + "\n").encode("utf-8")
+        self._journal.write(encoded)
+        self._journal.flush()
+        _datasync(self._journal.fileno())
+        self._journal_bytes += len(encoded)
+
+    def _fold(self, final: bool = False) -> None:
+        """Make the log and ``session.json`` durable, then empty the journal (whose records they now hold).
+
+        ``final``: no commit follows (a clean release), so the version an older reader knows."""
+        if self._log is None:
+            return
+        self._log.flush()
+        os.fsync(self._log.fileno())
+        version = VERSION_JOURNAL if not final else VERSION_RELEARN if self._relearn else VERSION
+        write_versioned_json(self.folder / STATE_FILE, FORMAT, version, self._document())
+        self._folded_final = final
+        self._journal.seek(0)  # the next record goes at the start (the file may not be in append mode)
+        self._journal.truncate(0)
+        os.fsync(self._journal.fileno())
+        self._journal_bytes = 0
 
     def _can_save_memory(self) -> bool:
         return self.robot.perceiver is not None and hasattr(self.robot.perceiver, "save")
@@ -367,15 +422,20 @@ class RobotSession:
         """Save now (every step already did; for a caller that changed the robot directly)."""
         self._save(())
 
-    def checkpoint(self) -> bool:
-        """Write the memory the ``relearn`` list stands in for, now (False: it had nothing to write).
+    def checkpoint(self, *, final: bool = False) -> bool:
+        """Write the memory the ``relearn`` list stands in for and fold the journal into
+        ``session.json``, now (False: it had nothing to write).
 
         For a caller with time to spare (a server between turns): the next load then has
-        nothing to learn again. Inside a batch it waits for the batch's end.
+        nothing to learn again nor to replay. Inside a batch it waits for the batch's end.
+        ``final``: the last one before a release (module docstring: versions).
         """
-        if not self._relearn or self._held is not None:
+        if not (self._relearn or self._journal_bytes or (final and not self._folded_final)) \
+                or self._held is not None:
             return False
-        self._commit((), checkpoint=True)
+        if self._relearn:
+            self._commit((), checkpoint=True)
+        self._fold(final)
         return True
 
     @property
@@ -383,11 +443,17 @@ class RobotSession:
         """Lessons learned but not yet in the memory file (each listed in ``session.json``)."""
         return len(self._relearn)
 
+    @property
+    def pending_journal(self) -> int:
+        """Bytes of commits the journal holds past the last fold (0: ``session.json`` holds them all)."""
+        return self._journal_bytes
+
     def _document(self) -> dict:
         robot = self.robot
         current = robot.current
         return {
             "saved": round(time.time(), 3),
+            "commit": self._commits,
             "policies": self.policies,
             "memory": self.memory_file,
             "memory_version": robot.memory_version,
@@ -409,15 +475,72 @@ class RobotSession:
 
     def _restore(self) -> None:
         path = self.folder / STATE_FILE
+        records = self._journal_records()
         try:
-            document = read_versioned_json(path, FORMAT, {VERSION, VERSION_RELEARN})
+            document = read_versioned_json(path, FORMAT, {VERSION, VERSION_RELEARN, VERSION_JOURNAL})
         except FormatError as exc:
-            raise SessionError(f"{exc}; this folder was written by another version of robot-tutor "
-                               "(or is damaged): open another folder, or move this one away") from None
+            # only a machine that lost power mid-rename leaves a torn session.json; its journal then
+            # holds every commit since the last fold, each with the whole document
+            if not (records and ("corrupt JSON" in str(exc) or "not found" in str(exc))):
+                raise SessionError(f"{exc}; this folder was written by another version of robot-tutor "
+                                   "(or is damaged): open another folder, or move this one away") from None
+            document = None
         try:
+            base = int(document.get("commit", 0)) if document is not None else records[0]["commit"] - 1
+            newer = [r for r in records if r["commit"] > base]
+            if newer and newer[0]["commit"] != base + 1:
+                raise SessionError(f"{self.folder / JOURNAL_FILE}: its first record after commit {base} is "
+                                   f"commit {newer[0]['commit']}: the journal and session.json disagree")
+            if newer:
+                document = newer[-1]["session"]
+                if document.get("format") != FORMAT or document.get("version") != VERSION_JOURNAL:
+                    raise SessionError(f"{self.folder / JOURNAL_FILE}: commit {newer[-1]['commit']} holds a "
+                                       f"{document.get('format')!r} document of version {document.get('version')!r}, "
+                                       "not one this version of robot-tutor reads")
+                self._replay_log(newer)
+            self._commits = int(document.get("commit", 0))
             self._apply(document)
         except (KeyError, TypeError, ValueError) as exc:
             raise SessionError(f"{path}: malformed session ({type(exc).__name__}: {exc})") from None
+
+    def _journal_records(self) -> list[dict]:
+        """The journal's whole records, in order: the first torn or out-of-sequence one ends it."""
+        path = self.folder / JOURNAL_FILE
+        try:
+            data = path.read_bytes()
+        except FileNotFoundError:
+            return []
+        records: list[dict] = []
+        self._journal_bytes = 0
+        for raw in data.split(b"\n")[:-1]:  # after the last newline: nothing, or a record never finished
+            try:
+                record = json.loads(raw)
+                commit, since, text, document = record["commit"], record["since"], record["data"], record["session"]
+            except (ValueError, TypeError, KeyError):  # a record the process died writing
+                break
+            if not (isinstance(commit, int) and isinstance(since, int) and isinstance(text, str)
+                    and isinstance(document, dict)) or (records and commit != records[-1]["commit"] + 1):
+                break
+            records.append(record)
+            self._journal_bytes += len(raw) + 1
+        return records
+
+    def _replay_log(self, records: list[dict]) -> None:
+        """Put back into the log the committed lines a machine lost (they were not synced), then sync it."""
+        log = self.folder / LOG_FILE
+        with open(log, "r+b" if log.exists() else "w+b") as fh:
+            for record in records:
+                data = record["data"].encode("utf-8")
+                if record["since"] > fh.seek(0, os.SEEK_END):
+                    raise SessionError(f"{log}: ends before byte {record['since']}, where the journal's commit "
+                                       f"{record['commit']} begins: lines synced to disk are missing")
+                fh.seek(record["since"])
+                if fh.read(len(data)) != data:
+                    fh.seek(record["since"])
+                    fh.truncate()
+                    fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
 
     def _apply(self, document: dict) -> None:
         robot = self.robot
@@ -476,6 +599,7 @@ class RobotSession:
         self._open_log(truncate=False)
         self._save([{"time": round(time.time(), 3), "speaker": "robot", "event": "resume", **n} for n in notes]
                    or [{"time": round(time.time(), 3), "speaker": "robot", "event": "resume"}])
+        self._fold()  # what was replayed is in session.json and the log now: the journal starts empty
 
     def _relearn_lessons(self, relearn: list) -> None:
         """Learn again the lessons the memory file does not hold yet, from their views, in order."""
@@ -499,6 +623,13 @@ class RobotSession:
 
     def _open_log(self, truncate: bool) -> None:
         self._log = open(self.folder / LOG_FILE, "wb" if truncate else "ab")  # noqa: SIM115 - held open
+        # a loaded journal keeps its whole records (emptied only once session.json holds them: the
+        # load's fold), not a torn one the next record would hide behind
+        self._journal = open(self.folder / JOURNAL_FILE, "wb" if truncate else "ab")  # noqa: SIM115 - held open
+        if truncate:
+            self._journal_bytes = 0
+        else:
+            self._journal.truncate(self._journal_bytes)
         _fsync_dir(self.folder)
 
     # -- the lock
@@ -514,9 +645,12 @@ class RobotSession:
     def release(self) -> None:
         """Let go of the folder (the saved state stays; lessons still to write go into the memory file)."""
         try:
-            if self._log is not None and self._lock is not None and self._relearn:
-                self.checkpoint()
+            if self._log is not None and self._lock is not None:
+                self.checkpoint(final=True)
         finally:
+            if self._journal is not None:
+                self._journal.close()
+                self._journal = None
             if self._log is not None:
                 self._log.close()
                 self._log = None

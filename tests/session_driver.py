@@ -3,8 +3,9 @@
 Used in-process by tests/test_session.py and as a subprocess that kills itself
 (SIGKILL) at a chosen point: ``python session_driver.py FOLDER [POINT N]``, where
 POINT is ``step`` (before the Nth save), ``commit`` (after the Nth step's log and
-memory are written, before its session.json), or ``replace`` (inside the Nth
-atomic file write, after its temporary file is complete).
+memory are written, before its journal record: the commit point), or ``replace``
+(at the Nth rename of a complete temporary file: a session.json after its journal
+record, or an atomic file write).
 """
 
 from __future__ import annotations
@@ -89,7 +90,7 @@ def main(argv: list[str]) -> None:
         if point == "step":
             _kill_on(RobotSession, "_save", n)
         elif point == "commit":
-            _kill_on(session_module, "write_versioned_json", n)
+            _kill_on(session_module.RobotSession, "_append_journal", n)
         elif point == "replace":
             _kill_on(atomic.os, "replace", n)
         else:

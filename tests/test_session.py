@@ -66,7 +66,7 @@ def test_a_restarted_process_continues_the_same_conversation(tmp_path, reference
 
 
 @pytest.mark.parametrize("point, n", [("step", 3), ("step", 12), ("commit", 7), ("commit", 20),
-                                      ("replace", 5), ("replace", 16)])
+                                      ("replace", 5), ("replace", 9)])
 def test_a_session_killed_at_any_point_loads_and_loses_at_most_the_step_in_progress(tmp_path, reference, point, n):
     killed = subprocess.run([sys.executable, str(DRIVER), str(tmp_path), point, str(n)], capture_output=True,
                             text=True, timeout=120)
@@ -196,16 +196,17 @@ def test_a_goodbye_with_no_object_in_front_of_the_robot(tmp_path):
 
 # -- group commit and a memory that may lag (what the server uses)
 
-def test_a_batch_commits_its_steps_with_one_fsync_and_nothing_before(tmp_path, monkeypatch):
+def test_a_batch_commits_its_steps_with_one_disk_flush_and_nothing_before(tmp_path, monkeypatch):
     import os
 
     import dialogue.session as session_module
 
     session = session_driver.open_session(tmp_path)
     objects = session_driver.ORDER[:3]
-    synced = []
-    real = os.fsync
+    synced, flushed = [], []
+    real, real_data = os.fsync, session_module._datasync
     monkeypatch.setattr(session_module.os, "fsync", lambda fd: (synced.append(fd), real(fd))[1])
+    monkeypatch.setattr(session_module, "_datasync", lambda fd: (flushed.append(fd), real_data(fd))[1])
     start = session.log_bytes
     with session.batch() as commit:
         for obj in objects:
@@ -213,13 +214,20 @@ def test_a_batch_commits_its_steps_with_one_fsync_and_nothing_before(tmp_path, m
             with session.batch():  # a batch in a batch is part of it
                 session.hear(parse_acts(f"inform(obj={obj.label})"))
         assert session.log_bytes == start and session.log_since(start) == []  # nothing on disk yet
-    assert synced.count(session._log.fileno()) == 1  # every step's lines: one fsync
+    # every step's lines and the session: one journal record, one flush; the log is synced at folds only
+    assert flushed == [session._journal.fileno()] and session._log.fileno() not in synced
     assert commit.since == start and commit.mark == session.log_bytes > start
     assert commit.lines == session.log_since(start)
     assert [line["object"] for line in commit.lines if line["speaker"] == "T"] == [o.object_id for o in objects]
     session.release()
     with session_driver.open_session(tmp_path) as again:
         assert again.robot.objects == 3 and again.robot.perceiver.learned == [o.label for o in objects]
+
+
+def last_commit(folder) -> dict:
+    """The session document of the journal's last record: what a load would go by."""
+    lines = (folder / "journal.jsonl").read_bytes().splitlines()
+    return json.loads(lines[-1])["session"] if lines else json.loads((folder / "session.json").read_text())
 
 
 def _lagging(folder, behind=3):
@@ -236,12 +244,13 @@ def test_a_lagging_memory_lists_its_lessons_and_a_clean_release_writes_them(tmp_
         session.meet(obj.test_views, obj.object_id, views_id=obj.object_id)
         while not robot.state.finished:
             session.hear(session_driver.tutor_turn(robot.state.history, obj.label))
-    document = json.loads((tmp_path / "session.json").read_text())
+    document = last_commit(tmp_path)
     assert session.memory_file is None and session.pending_lessons == 2  # no memory file written yet
-    assert document["version"] == 2 and [e["views"] for e in document["relearn"]] == \
+    assert document["version"] == 3 and [e["views"] for e in document["relearn"]] == \
         [o.object_id for o in session_driver.ORDER[:2]]
     assert session.checkpoint() and session.pending_lessons == 0 and session.memory_file is not None
-    assert json.loads((tmp_path / "session.json").read_text())["version"] == 1  # as an older build writes it
+    folded = json.loads((tmp_path / "session.json").read_text())
+    assert folded["version"] == 3 and "relearn" not in folded  # the session is open: a journal may follow
     session.meet(session_driver.ORDER[2].test_views, session_driver.ORDER[2].object_id,
                  views_id=session_driver.ORDER[2].object_id)
     session.hear(parse_acts(f"inform(obj={session_driver.ORDER[2].label})"))
@@ -267,10 +276,9 @@ LAGGING_DRIVER = """
 import sys
 sys.path.insert(0, {tests!r})
 import session_driver
-import dialogue.session as session_module
 from dialogue.session import RobotSession
 point, n = {point!r}, {n}
-owner, name = (RobotSession, "_commit") if point == "step" else (session_module, "write_versioned_json")
+owner, name = (RobotSession, "_commit") if point == "step" else (RobotSession, "_append_journal")
 session_driver._kill_on(owner, name, n)  # SIGKILL at the n-th call
 session = RobotSession({folder!r}, session_driver.make_robot(), lessons_behind=3,
                        views_of=lambda views_id: session_driver.BY_ID[views_id].test_views)
@@ -283,9 +291,65 @@ def test_a_lagging_session_killed_loads_its_lessons_from_their_views(tmp_path, r
     code = LAGGING_DRIVER.format(tests=str(DRIVER.parent), point=point, n=n, folder=str(tmp_path))
     killed = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert killed.returncode == -9, killed.stderr
-    assert "relearn" in json.loads((tmp_path / "session.json").read_text())  # killed with lessons to learn again
+    assert "relearn" in last_commit(tmp_path)  # killed with lessons to learn again
     with _lagging(tmp_path) as session:
         log = comparable(session.log())
         assert log == reference[1][:len(log)]
         session_driver.drive(session)
         assert summary(session) == reference[0] and comparable(session.log()) == reference[1]
+
+
+# -- the journal: one flush per commit, and what a machine that lost power still holds
+
+
+def _abandon(session) -> None:
+    """The process dies here (no fold, no checkpoint): its files are closed as the kernel would."""
+    session._journal.close()
+    session._log.close()
+    session._lock.close()
+    session._journal = session._log = session._lock = None
+
+
+@pytest.mark.parametrize("session_json", ["as folded", "torn", "missing"])
+def test_the_journal_alone_brings_back_every_commit_a_power_loss_kept(tmp_path, reference, session_json):
+    session = session_driver.open_session(tmp_path)  # opening folds: what is on disk for sure from here on
+    durable = {name: (tmp_path / name).read_bytes() for name in ("session.json", "log.jsonl")}
+    robot = session.robot
+    for obj in session_driver.ORDER[:5]:
+        session.meet(obj.test_views, obj.object_id, views_id=obj.object_id)
+        while not robot.state.finished:
+            session.hear(session_driver.tutor_turn(robot.state.history, obj.label))
+    before, log = summary(session), comparable(session.log())
+    assert session.pending_journal > 0 and json.loads((tmp_path / "session.json").read_text())["version"] == 3
+    assert json.loads((tmp_path / "session.json").read_text())["robot"]["objects"] == 0  # the last fold's
+    _abandon(session)
+    # the power went: nothing that was not synced reached the disk, only the journal's records did
+    (tmp_path / "log.jsonl").write_bytes(durable["log.jsonl"])
+    if session_json == "as folded":
+        (tmp_path / "session.json").write_bytes(durable["session.json"])
+    elif session_json == "torn":
+        (tmp_path / "session.json").write_bytes(durable["session.json"][:40])
+    else:
+        (tmp_path / "session.json").unlink()
+    with open(tmp_path / "journal.jsonl", "ab") as fh:
+        fh.write(b'{"commit": 999, "since": 0, "da')  # and a record it was writing when it died
+    with session_driver.open_session(tmp_path) as again:
+        assert summary(again) == before and comparable(again.log()) == log
+        assert again.pending_journal == 0  # loading folded the journal into session.json
+        session_driver.drive(again)
+        assert summary(again) == reference[0] and comparable(again.log()) == reference[1]
+    assert json.loads((tmp_path / "session.json").read_text())["version"] == 1  # released: as older builds read
+
+
+def test_a_journal_that_disagrees_with_the_session_is_refused_by_name(tmp_path):
+    session = session_driver.open_session(tmp_path)
+    obj = session_driver.ORDER[0]
+    session.meet(obj.test_views, obj.object_id, views_id=obj.object_id)
+    session.hear(parse_acts(f"inform(obj={obj.label})"))
+    _abandon(session)
+    records = (tmp_path / "journal.jsonl").read_bytes().splitlines(keepends=True)
+    (tmp_path / "journal.jsonl").write_bytes(b"".join(records[1:]))  # a record after the fold is gone
+    folded = json.loads((tmp_path / "session.json").read_text())["commit"]
+    with pytest.raises(SessionError, match=f"journal.jsonl: its first record after commit {folded} is commit "
+                                           f"{folded + 2}: the journal and session.json disagree"):
+        session_driver.open_session(tmp_path)
