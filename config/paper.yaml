@@ -17,6 +17,7 @@ threshold:      # adaptive confidence threshold (section 3.3.1)
   cost_weight: 1.0        # RLT reward: rescaled Acc_loc x (1 - cost share); 0 = the printed accuracy-only reward
   state: [curThreshold, levelRel]  # the printed state; may add known, step, confidence (reliability signals)
   learning_rate_decay: 0.005  # the threshold MDP's SARSA alpha decay (ours)
+  discount: 1.0               # the threshold MDP's SARSA discount (the paper names 1 for the dialogue MDP only)
 dialogue:       # dialogue-control MDP (section 3.3.2)
   unconfident_below: 0.5
   max_turns: 10

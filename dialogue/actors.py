@@ -37,8 +37,9 @@ Backup = tuple[str, int, float, str | None, int | None] | None
 
 def threshold_sarsa_config(config: Config) -> SarsaConfig:
     """The threshold learner's SARSA settings: its own alpha decay (a few noisy steps per episode,
-    where the dialogue learner sees about a hundred dialogues per episode)."""
-    return config.sarsa.model_copy(update={"learning_rate_decay": config.threshold.learning_rate_decay})
+    where the dialogue learner sees about a hundred dialogues per episode) and discount."""
+    return config.sarsa.model_copy(update={"learning_rate_decay": config.threshold.learning_rate_decay,
+                                           "discount": config.threshold.discount})
 
 
 @dataclass(frozen=True)

@@ -66,6 +66,10 @@ class ThresholdConfig(StrictModel):
     learning_rate_decay: float = Field(0.005, ge=0, description=(
         "SARSA learning-rate decay of the threshold MDP (alpha_t = sarsa.learning_rate / (1 + decay x episode)); "
         "its returns are noisy, and with a constant alpha the greedy action at 1.00|1 flipped between checkpoints"))
+    discount: float = Field(1.0, ge=0, le=1, description=(
+        "SARSA discount of the threshold MDP (the paper gives 1 for the dialogue MDP only): its state has no "
+        "time, so with 1 a state's value is mostly the bins left after it, and lower thresholds, reached later "
+        "in an episode, look worse for that alone"))
 
     @model_validator(mode="after")
     def _ordered(self) -> ThresholdConfig:
