@@ -3,7 +3,9 @@
 Runs the quick preset by default (``--full``: the paper's protocol, 5000 episodes and 10
 folds) into a fresh temporary folder, so every phase runs; features come from the
 project's cache when they are there (the targets assume cached features). Prints the
-CPU model, the phase times and the totals, then one JSON line.
+CPU model, the phase times and the totals, the CPU seconds of this process and its workers
+(the work itself, which a shared machine's load does not change) and the load average
+before and after, then one JSON line.
 
 With ``--full --episodes N`` it also prints the full protocol projected to the config's episodes
 (the training time per episode scaled up; the other phases as measured).
@@ -18,6 +20,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import resource
 import sys
 import tempfile
 import time
@@ -27,6 +31,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from dialogue.config import load_config  # noqa: E402
 from dialogue.experiment import Plan, cpu_model, quick_config, run_experiment  # noqa: E402
+
+
+def _cpu_seconds() -> float:
+    own, workers = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + workers.ru_utime + workers.ru_stime
 
 
 def main() -> None:
@@ -45,16 +54,19 @@ def main() -> None:
     if updates:
         config = config.model_copy(update={"protocol": config.protocol.model_copy(update=updates)})
     plan = Plan(config, quick=not args.full, dialogues=2000 if args.full else 400)
-    started = time.perf_counter()
+    load_before = os.getloadavg()[0]
+    started, cpu_started = time.perf_counter(), _cpu_seconds()
     with tempfile.TemporaryDirectory(prefix="experiment-") as out:
         results = run_experiment(plan, out, jobs=args.jobs, show_progress=False,
                                  log=lambda line: print(line, flush=True))
     wall = time.perf_counter() - started
+    cpu = _cpu_seconds() - cpu_started  # this process and its finished workers: the work, whatever the load
     p = config.protocol
     figures = {"cpu": cpu_model(), "preset": "full" if args.full else "quick", "episodes": p.episodes,
                "folds": p.folds, "jobs": args.jobs, **results["timing"], "wall_seconds": round(wall, 1),
                "seconds_per_training_episode": round(results["timing"]["training_seconds"] / p.episodes, 4),
-               "claim_met": (results["claim"] or {}).get("met")}
+               "claim_met": (results["claim"] or {}).get("met"), "cpu_seconds": round(cpu, 1),
+               "load_average": [round(load_before, 2), round(os.getloadavg()[0], 2)]}
     if args.full:  # a shortened training, scaled to the protocol's episodes: the 15-minute target's figure
         timing = results["timing"]
         figures["projected_full_protocol_seconds"] = round(
