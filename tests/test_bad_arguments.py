@@ -80,6 +80,8 @@ BAD = [
     ("dialogue", ["simulate", "-n", "-1"], "--dialogues"),
     ("dialogue", ["simulate", "--confidence", "2"], "--confidence"),
     ("dialogue", ["simulate", "--policy", "{tmp}/notes.txt"], "notes.txt"),
+    ("dialogue", ["simulate", "--jsonl", "{tmp}/user"], "is a folder"),
+    ("dialogue", ["simulate", "--jsonl", "{tmp}/nosuch/d.jsonl"], "does not exist"),
     ("dialogue", ["evaluate", "--folds", "0", "--out", "{tmp}/ev"], "--folds"),
     ("dialogue", ["evaluate", "--dataset", "{tmp}/nosuch", "--out", "{tmp}/ev"], "no such folder"),
     ("dialogue", ["evaluate", "--policies", "{tmp}/user", "--out", "{tmp}/ev"], "dialogue.json"),

@@ -21,6 +21,7 @@ probability equal to its confidence unless ``--right`` is given.
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 import json
 import sys
 
@@ -69,7 +70,18 @@ def _check(args: argparse.Namespace) -> None:
             raise ValueError(f"--{name.replace('_', '-')} must lie in [0, 1], got {value}")
 
 
+def _check_jsonl(path: str) -> None:
+    """Refuse a --jsonl that cannot be written before any dialogue is played."""
+    file = Path(path)
+    if file.is_dir():
+        raise ValueError(f"--jsonl {path}: is a folder (name a file, e.g. {file / 'dialogues.jsonl'})")
+    if not file.parent.is_dir():
+        raise ValueError(f"--jsonl {path}: folder {file.parent} does not exist")
+
+
 def run(args: argparse.Namespace, config) -> int:
+    if args.jsonl:
+        _check_jsonl(args.jsonl)
     import numpy as np
 
     from dialogue.acts import acts_to_json, format_acts
