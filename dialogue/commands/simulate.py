@@ -21,9 +21,9 @@ probability equal to its confidence unless ``--right`` is given.
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 import json
 import sys
+from pathlib import Path
 
 HELP = "print or write dialogues between the learner and the simulated tutor (text and acts)"
 
