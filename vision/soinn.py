@@ -167,7 +167,12 @@ A chunk's dot products with every node come from one matrix product (oneDNN's in
 product, ``vision._torch.products``); whenever a node is created or moved inside the chunk its
 column is corrected from the chunk's own Gram matrix, which is exact because every move
 is a convex combination of the node and the input. So the result does not depend on
-``batch_size`` (up to float rounding). The per-input rules run compiled
+``batch_size`` (up to float rounding). Where the CPU multiplies bfloat16 natively (AMX,
+AVX512-BF16) and the network has at least 512 nodes, that product is taken in bfloat16
+against a copy of the node rows kept in bfloat16 (only rows changed since are converted
+again), with a bound on every entry's error; the kernel makes an entry exact (one float32
+dot product) only where the bound leaves a decision open, so the network learned is the
+float32 one (``vision._soinn_search``; tested against the float32 search). The per-input rules run compiled
 (``vision._soinn_kernel``, numba): O(N) on the input's row plus O(degree x d) for the
 winners' thresholds and the moves; an isolated winner's threshold (its nearest node)
 comes from the chunk row while the node still sits on its input, else from probes (the
