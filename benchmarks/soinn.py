@@ -6,7 +6,12 @@ Every section runs two settings side by side, in one process:
 * ``today``: the defaults (``threshold_scale`` 1.5, denoising, the novelty rule; see
   ``vision/soinn.py`` Q7, Q13, Q14);
 * ``esoinn``: version 1's defaults (ESOINN's thresholds, ``threshold_scale`` 1, no
-  denoising, no novelty rule), which kept nearly every view as a node.
+  denoising, no novelty rule, eq. (1) over all of a class's nodes), which kept nearly
+  every view as a node;
+* in the robot's regime also ``today_float32_search``: today's defaults with the learning
+  search's products in float32 (the default takes them in bfloat16 where the CPU has it
+  natively, made exact where a decision needs it: ``vision/_soinn_search.py``), the same
+  network to rounding, so the two rates compare the searches.
 
 Sections:
 
@@ -20,8 +25,9 @@ Sections:
    100 unseen objects (2 per class; the novelty rule off, and the share it flags) against
    1-NN over every view learned.
 2. A long life: 100,000 views (1,667 objects of 100 classes): per 10,000 views, the
-   learning rate, nodes, bytes, classification time and the novelty scale. ``esoinn`` runs
-   until ``--budget`` seconds of learning (it slows as it grows) and reports how far it got.
+   learning rate, nodes, bytes, classification time and the novelty scale, for the three
+   settings of the regime. Each runs until ``--budget`` seconds of learning (``esoinn``
+   slows as it grows) and reports how far it got.
 3. Accuracy on scikit-learn's digits (online, one pass, 70/30 stratified split): today's
    defaults, ESOINN's, the nearest-node decision, no load balancing; 1-NN and the
    published ESOINN figure (94.3% on optdigits, Shen et al. 2007) for reference.
@@ -46,6 +52,10 @@ from vision._torch import products  # noqa: E402
 from vision.soinn import LBSOINN  # noqa: E402
 
 SETTINGS = {"today": {}, "esoinn": {"threshold_scale": 1.0, "denoise": False, "unknown_beyond": None, "class_nodes": None}}
+#: The regime also runs today's memory with the learning search in float32 (``vision._soinn_search``):
+#: the same network, to rounding, so only its time differs from ``today``'s.
+REGIME_SETTINGS = {"today": ({}, "auto"), "today_float32_search": ({}, "float32"),
+                   "esoinn": (SETTINGS["esoinn"], "auto")}
 VIEWS, CLASSES = 60, 50
 
 
@@ -110,8 +120,9 @@ def regime(views: int, seed: int) -> dict[str, float]:
     warm = LBSOINN()  # the compiled kernels load before any clock runs
     for label, lesson in lessons[:3]:
         warm.partial_fit(lesson, [label] * VIEWS).classify_object(probe)
-    for name, params in SETTINGS.items():
+    for name, (params, search) in REGIME_SETTINGS.items():
         net = LBSOINN(**params)
+        net._search = search
         total, block, rates, lesson_ms, mark = Clock(), Clock(), [], [], 0
         for label, lesson in lessons:
             with total, block:
@@ -155,8 +166,9 @@ def long_life(views: int, budget: float, seed: int) -> dict[str, object]:
     lessons = [(int(c), world.lesson(int(c), rng)) for c in rng.integers(0, world.classes, views // VIEWS)]
     probe = world.lesson(1, rng, 30)
     out: dict[str, object] = {"life_views": len(lessons) * VIEWS}
-    for name, params in SETTINGS.items():
+    for name, (params, search) in REGIME_SETTINGS.items():
         net = LBSOINN(**params)
+        net._search = search
         clock, block, rows, mark = Clock(), Clock(), [], 0
         for k, (label, lesson) in enumerate(lessons, 1):
             with clock, block:
