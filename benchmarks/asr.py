@@ -10,9 +10,11 @@ act accuracy (the acts equal the annotation; also before the confidence floor, o
 best hypothesis alone, and on the utterances that are not word for word a tutor turn
 of the corpus the recogniser's language model learned from), the confidences of
 right and wrong understandings, and the real-time factor, beside the CPU model.
-Target: act accuracy at least 85%.
+Target: act accuracy at least 85%. The recogniser is tuned on a separate DEV set
+(``benchmarks/asr_dev_utterances.yml``, 69 utterances in other wording); the reported set is
+never tuned on. Both are reported, per voice; ``--set test|dev`` runs one.
 
-Run: .venv/bin/python benchmarks/asr.py
+Run: .venv/bin/python benchmarks/asr.py [--set test|dev|both]
 """
 
 from __future__ import annotations
@@ -40,7 +42,10 @@ def _median(values: list[float]) -> float | None:
     return round(float(sorted(values)[len(values) // 2]), 4) if values else None
 
 
-def evaluate(voices=None) -> dict:
+SETS = {"test": ROOT / "tests" / "asr_utterances.yml", "dev": ROOT / "benchmarks" / "asr_dev_utterances.yml"}
+
+
+def evaluate(voices=None, which: str = "test", recogniser=None) -> dict:
     from rapidfuzz.distance import Levenshtein
 
     from dialogue.acts import format_acts, parse_acts
@@ -64,10 +69,13 @@ def evaluate(voices=None) -> dict:
             out.extend(language.contractions.get(w, w).split())
         return out
 
-    utterances = yaml.safe_load((ROOT / "tests" / "asr_utterances.yml").read_text())["utterances"]
+    utterances = yaml.safe_load(SETS[which].read_text())["utterances"]
     started = time.perf_counter()
-    recogniser = Recogniser(grammars=ROOT / "grammars")
+    recogniser = recogniser or Recogniser(grammars=ROOT / "grammars")
     build_s = time.perf_counter() - started
+    text_right = sum(tuple(nlu.parse(u["text"], parse_acts(u.get("context", "")))) == tuple(parse_acts(u["acts"]))
+                     for u in utterances)
+    per_voice: dict[str, list[int]] = {}
     chosen = [v for v in VOICES if voices is None or v[0] in voices]
     errors = words = right = total = right_top1 = right_any = 0
     unseen = unseen_right = 0
@@ -106,9 +114,14 @@ def evaluate(voices=None) -> dict:
             words += len(ref)
             right += ok
             total += 1
+            tally = per_voice.setdefault(voice, [0, 0])
+            tally[0] += ok
+            tally[1] += 1
             if not ok:
                 misses.append(f"{voice}: {u['text']!r} -> {hyps[0][0] if hyps else ''!r} = {format_acts(acts)}")
-    return {"cpu": cpu_model(), "utterances": len(utterances), "voices": [v for v, _ in chosen], "decoded": total,
+    return {"set": which, "file": str(SETS[which].relative_to(ROOT)), "cpu": cpu_model(), "utterances": len(utterances),
+            "act_accuracy_of_the_text": round(text_right / len(utterances), 4),
+            "act_accuracy_by_voice": {v: round(a / n, 4) for v, (a, n) in per_voice.items()}, "voices": [v for v, _ in chosen], "decoded": total,
             "wer": round(errors / words, 4), "act_accuracy": round(right / total, 4),
             "act_accuracy_top1": round(right_top1 / total, 4),
             "act_accuracy_without_floor": round(right_any / total, 4), "min_confidence": floor,
@@ -122,15 +135,15 @@ def evaluate(voices=None) -> dict:
             "recogniser_build_s": round(build_s, 2), "target_act_accuracy": 0.85, "misses": misses}
 
 
-def main() -> dict:
-    figures = evaluate()
-    print(f"CPU: {figures['cpu']}")
-    print(f"{figures['utterances']} tutor utterances x {len(figures['voices'])} espeak-ng voices "
-          f"({', '.join(figures['voices'])}): {figures['decoded']} decoded")
+def _report(figures: dict) -> None:
+    print(f"[{figures['set']}: {figures['file']}] {figures['utterances']} tutor utterances x "
+          f"{len(figures['voices'])} espeak-ng voices ({', '.join(figures['voices'])}): {figures['decoded']} decoded; "
+          f"the NLU understands {figures['act_accuracy_of_the_text']:.1%} of their texts")
     print(f"WER {figures['wer']:.1%}; NLU act accuracy {figures['act_accuracy']:.1%} on the n-best list "
           f"with the confidence floor {figures['min_confidence']} ({figures['act_accuracy_without_floor']:.1%} "
-          f"without it, {figures['act_accuracy_top1']:.1%} on the best hypothesis alone; target 85%); "
-          f"{figures['act_accuracy_not_in_corpus']:.1%} on the {figures['utterances_not_in_corpus']} utterances "
+          f"without it, {figures['act_accuracy_top1']:.1%} on the best hypothesis alone; target 85%); by voice "
+          + ", ".join(f"{v} {a:.1%}" for v, a in figures["act_accuracy_by_voice"].items())
+          + f"; {figures['act_accuracy_not_in_corpus']:.1%} on the {figures['utterances_not_in_corpus']} utterances "
           f"that are no tutor turn of the corpus; median confidence right {figures['confidence_right_median']}, "
           f"wrong {figures['confidence_wrong_median']}; "
           f"real-time factor {figures['rtf']:.3f} ({figures['ms_per_utterance']} ms/utterance); "
@@ -139,10 +152,36 @@ def main() -> dict:
         f"{f}: {a:.1%} / {figures['misunderstood_by_floor'][f]:.1%}" for f, a in figures["act_accuracy_by_floor"].items()))
     for miss in figures["misses"][:10]:
         print("  miss:", miss)
-    out = dict(figures)
-    out["misses"] = len(figures["misses"])
+
+
+def main(argv=None) -> dict:
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--set", choices=("test", "dev", "both"), default="both",
+                        help="the reported set (tests/asr_utterances.yml), the tuning set "
+                             "(benchmarks/asr_dev_utterances.yml) or both (default)")
+    args = parser.parse_args(argv)
+    from dialogue.asr import Recogniser
+
+    print(f"CPU: {cpu_model()}")
+    started = time.perf_counter()
+    recogniser = Recogniser(grammars=ROOT / "grammars")
+    build_s = round(time.perf_counter() - started, 2)
+    sets = ("test", "dev") if args.set == "both" else (args.set,)
+    results = {}
+    for which in sets:
+        figures = evaluate(which=which, recogniser=recogniser)
+        figures["recogniser_build_s"] = build_s
+        _report(figures)
+        results[which] = figures
+    out = dict(results[sets[0]])  # the reported set's figures at the top level, the others under their names
+    out["misses"] = len(out["misses"])
+    for which in sets[1:]:
+        out[which] = {k: v for k, v in results[which].items() if k not in ("cpu", "misses", "target_act_accuracy")}
+        out[which]["misses"] = len(results[which]["misses"])
     print(json.dumps(out))
-    return figures
+    return results
 
 
 if __name__ == "__main__":

@@ -14,11 +14,12 @@ lists them.
 
 :class:`Recogniser` decodes 16 kHz mono 16-bit WAV (other rates and stereo are
 converted) into an n-best list ``[(transcript, confidence)]``, best first, the
-form :meth:`dialogue.robot.Robot.hear` takes. Confidences are the hypotheses'
-posterior shares: the path scores of the n-best list, softmaxed in the decoder's
-log domain, so they sum to at most 1. Each utterance gets a fresh search (the
-decoder's live cepstral mean is reset), so a file's result never depends on what
-was heard before it.
+form :meth:`dialogue.robot.Robot.hear` takes. Each utterance is decoded at two
+frequency warps and the n-best lists pooled; confidences are the hypotheses'
+posterior shares of the pooled list (the decoder's log path scores, scaled by
+``POSTERIOR_SCALE`` and softmaxed), so they sum to 1. Each utterance gets a fresh
+search (the decoder's live cepstral mean is reset), so a file's result never
+depends on what was heard before it.
 
 >>> report = build_jsgf()
 >>> report.jsgf.startswith("#JSGF V1.0;")
@@ -29,6 +30,7 @@ True
 
 from __future__ import annotations
 
+import functools
 import io
 import math
 import re
@@ -45,8 +47,16 @@ __all__ = ["AsrError", "GrammarReport", "Recogniser", "build_jsgf", "read_wav", 
 RATE = 16000
 #: The longest utterance decoded (seconds); longer audio is refused.
 MAX_SECONDS = 30.0
-#: How many hypotheses an n-best list holds at most.
-NBEST = 5
+#: How many hypotheses an n-best list holds at most, and how many each decoding pass gives.
+NBEST = 10
+NBEST_PER_PASS = 10
+#: The frequency warps each utterance is decoded with (1.0: the acoustic model's own; 1.1 fits
+#: higher voices). Pooling both passes: act accuracy 64.3% -> 67.1% on the dev set, at twice the CPU.
+WARPS = (1.0, 1.1)
+#: The scale of the decoder's log path scores in the n-best posterior (module docstring): the
+#: scores are scaled down by the decoder; 20 made confidence match accuracy on the dev set
+#: (expected calibration error 0.04 over five bins).
+POSTERIOR_SCALE = 20.0
 #: The n-gram search's word insertion penalty (pocketsphinx's default is 0.65) and language
 #: weight (default 6.5): the model's word order counts a little more against the acoustics.
 WORD_INSERTION = 0.1
@@ -88,6 +98,7 @@ def _model_dictionary() -> Path:
     return Path(get_model_path()) / "en-us" / "cmudict-en-us.dict"
 
 
+@functools.lru_cache(maxsize=4)
 def _dictionary_words(path: Path) -> frozenset[str]:
     words = set()
     with open(path, encoding="utf-8", errors="replace") as fh:
@@ -376,32 +387,131 @@ def corpus_sentences(corpora: str | Path | None = None, grammars: str | Path | N
 
 #: How many times the corpus's tutor turns count against the grammar's sentences in the model.
 CORPUS_WEIGHT = 3
-#: The share of each n-gram order's probability left for unseen continuations (ArpaBoLM's discount).
-DISCOUNT_MASS = 0.3
+#: The share of each n-gram order's probability left for unseen continuations (ArpaBoLM's
+#: discount). Small: what a tutor says is close to the sentences the model learned, and every
+#: bit of mass left to unseen word orders is room for "do you got it" in "great job"
+#: (measured on benchmarks/asr_dev_utterances.yml: act accuracy 58.5% at 0.5, 64.3% at 0.1).
+DISCOUNT_MASS = 0.1
+
+
+def _value_index(grammar, can_say) -> tuple[dict[str, list[str]], dict[str, str]]:
+    """Each attribute's sayable forms, and the attribute of every form that names one attribute only."""
+    forms = {a: [f for fs in at.values.values() for f in fs if all(can_say(w) for w in f.split())]
+             for a, at in grammar.attributes.items()}
+    owners: dict[str, set[str]] = {}
+    for attribute, phrases in forms.items():
+        for phrase in phrases:
+            owners.setdefault(phrase, set()).add(attribute)
+    return forms, {phrase: next(iter(a)) for phrase, a in owners.items() if len(a) == 1}
+
+
+def delexicalise(words: Sequence[str], owner: dict[str, str], longest: int | None = None) -> tuple[str, ...]:
+    """``words`` with every value phrase (longest first) replaced by its attribute's slot, ``<obj>``.
+
+    A phrase of two attributes ("orange": the fruit and the colour) stays a word, so the
+    model keeps what the sentence said about which one it was. ``longest``: the most
+    words a phrase of ``owner`` has (computed when not given).
+    """
+    if longest is None:
+        longest = max((len(p.split()) for p in owner), default=1)
+    out: list[str] = []
+    i = 0
+    while i < len(words):
+        for n in range(min(longest, len(words) - i), 0, -1):
+            attribute = owner.get(" ".join(words[i:i + n]))
+            if attribute is not None:
+                out.append(f"<{attribute}>")
+                i += n
+                break
+        else:
+            out.append(words[i])
+            i += 1
+    return tuple(out)
+
+
+class _WeightedCounts:
+    """An ARPA trigram model from weighted sentences, through pocketsphinx's ``ArpaBoLM``.
+
+    ``ArpaBoLM`` only counts whole sentences of text; a class model needs a sentence's
+    weight spread over every value its slot can take (1/N each), so the counts are fed in
+    directly. Its count tables are the documented inputs of its ``compute`` (pocketsphinx
+    is pinned in pyproject.toml's asr extra).
+    """
+
+    def __init__(self, discount: float):
+        from pocketsphinx.lm import ArpaBoLM
+
+        self.lm = ArpaBoLM(discount_mass=discount)
+
+    def add(self, words: Sequence[str], weight: float) -> None:
+        lm, words = self.lm, ["<s>", *words, "</s>"]
+        lm.sent_count += 1
+        for j, w1 in enumerate(words):
+            lm.grams_1[w1] += weight
+            if j + 1 < len(words):
+                lm.grams_2[w1][words[j + 1]] += weight
+                if j + 2 < len(words):
+                    lm.grams_3[w1][words[j + 1]][words[j + 2]] += weight
+
+    def arpa(self) -> str:
+        self.lm.compute()
+        buf = io.StringIO()
+        self.lm.write(buf)
+        return buf.getvalue()
 
 
 def build_lm(grammars: str | Path | None = None, per_pattern: int = 3, seed: int = 0,
-             corpora: str | Path | None = None, corpus_weight: int = CORPUS_WEIGHT) -> str:
-    """An ARPA trigram model (pocketsphinx's ``ArpaBoLM``) of what a tutor says.
+             corpora: str | Path | None = None, corpus_weight: float = CORPUS_WEIGHT,
+             discount: float = DISCOUNT_MASS) -> str:
+    """An ARPA trigram class model of what a tutor says (``ArpaBoLM``'s estimates).
 
-    :func:`grammar_sentences` (every pattern line and every vocabulary form: what
-    the NLU understands) and, ``corpus_weight`` times over, the corpus's tutor turns
-    (:func:`corpus_sentences`: which of those wordings tutors use). Decoded with the
-    grammar's sentences alone, the model spread its weight over every alternative
-    of every pattern and heard "you got i got" in "it is a tomato" (act accuracy
-    38% on benchmarks/asr.py's espeak speech; with the corpus, ``WORD_INSERTION``
-    and ``LANGUAGE_WEIGHT``, 69% before the confidence floor).
+    Its sentences are :func:`grammar_sentences` (every pattern line: what the NLU
+    understands) and, ``corpus_weight`` times over, the corpus's tutor turns
+    (:func:`corpus_sentences`: which of those wordings tutors use). Each sentence is
+    delexicalised (:func:`delexicalise`: "it's a <obj>") and its weight shared among
+    every form of the slot's attribute, so "it's a jar of jam" is as likely as the
+    "it's a lime" the corpus happened to say: the model is a class model over the
+    vocabulary, written out as words because pocketsphinx's decoder takes no classes.
+    Without the classes the model knew a form in the two or three contexts the corpus
+    and the round robin of :func:`grammar_sentences` gave it, and heard "some garlic" in
+    "a bulb" (act accuracy 53.6% -> 60.4% on benchmarks/asr_dev_utterances.yml).
     """
-    from pocketsphinx.lm import ArpaBoLM
+    from dialogue.nlu.grammar import load_grammar
 
-    sentences = grammar_sentences(grammars, per_pattern, seed)
+    grammar = load_grammar(grammars or _default_grammars())
+    known = _dictionary_words(_model_dictionary())
+    forms, owner = _value_index(grammar, known.__contains__)
+    longest = max((len(p.split()) for p in owner), default=1)
+    weights: dict[tuple[str, ...], float] = {}
+    sources = [(grammar_sentences(grammars, per_pattern, seed), 1.0)]
     if corpus_weight:
-        sentences += corpus_sentences(corpora, grammars) * corpus_weight
-    lm = ArpaBoLM(text="\n".join(sentences), add_start=True, discount_mass=DISCOUNT_MASS)
-    lm.compute()
-    buf = io.StringIO()
-    lm.write(buf)
-    return buf.getvalue()
+        sources.append((corpus_sentences(corpora, grammars), float(corpus_weight)))
+    for sentences, weight in sources:
+        for sentence in sentences:
+            key = delexicalise(sentence.split(), owner, longest)
+            weights[key] = weights.get(key, 0.0) + weight
+    counts = _WeightedCounts(discount)
+    for sentence, weight in weights.items():
+        slots = [i for i, token in enumerate(sentence) if token[1:-1] in forms and token.startswith("<")]
+        if not slots:
+            counts.add(sentence, weight)
+            continue
+        # The first slot takes every form once; later slots of the sentence step through theirs
+        # at other strides, so two-slot sentences ("a red apple") still see every form.
+        n = len(forms[sentence[slots[0]][1:-1]])
+        for k in range(n):
+            words: list[str] = []
+            for i, token in enumerate(sentence):
+                if i in slots:
+                    pool = forms[token[1:-1]]
+                    form = pool[(k * (1 + 7 * slots.index(i))) % len(pool)]
+                    if words and words[-1] in ("a", "an"):  # "an apple", "a notebook": never "an notebook"
+                        words[-1] = "an" if form[0] in "aeiou" else "a"
+                    words += form.split()
+                else:
+                    words.append(token)
+            counts.add(words, weight / n)
+    return counts.arpa()
 
 
 # ----------------------------------------------------------------------------- audio
@@ -444,89 +554,116 @@ def read_wav(source: str | Path | bytes) -> np.ndarray:
 class Recogniser:
     """pocketsphinx over the language of the NLU's patterns; one utterance at a time (thread-safe).
 
-    ``mode="lm"`` (default) decodes with a trigram model of sentences drawn from the
-    grammar and of the corpus's tutor turns (:func:`build_lm`): pocketsphinx's grammar
+    ``mode="lm"`` (default) decodes with a trigram class model of sentences drawn from
+    the grammar and of the corpus's tutor turns (:func:`build_lm`): pocketsphinx's grammar
     (FSG) search does not scale to the full grammar (measured: more than 100 s for one
     utterance, with the optional parts of every pattern line), its n-gram search does
-    (about a tenth of real time). ``mode="jsgf"`` decodes with the JSGF
+    (about a tenth of real time per pass). ``mode="jsgf"`` decodes with the JSGF
     grammar itself (:func:`build_jsgf`, or ``jsgf``), for small grammars.
+
+    Every utterance is decoded once per frequency warp of ``warps`` (vocal tract length:
+    1.0 is the acoustic model's own, 1.1 fits higher, shorter voices), and the n-best
+    lists are pooled (:meth:`transcribe`).
     """
 
     def __init__(self, jsgf: str | None = None, *, grammars: str | Path | None = None, nbest: int = NBEST,
-                 mode: str = "lm"):
+                 mode: str = "lm", warps: Sequence[float] = WARPS):
         try:
             from pocketsphinx import Decoder
         except ImportError:  # pragma: no cover - the asr extra is part of the install
             raise AsrError("pocketsphinx is not installed: pip install 'robot-tutor[asr]'") from None
         if mode not in ("lm", "jsgf"):
             raise ValueError(f"mode must be 'lm' or 'jsgf', got {mode!r}")
+        if not warps or any(not 0.5 <= w <= 2.0 for w in warps):
+            raise ValueError(f"warps must be frequency warp factors in [0.5, 2], got {warps!r}")
         self.mode = "jsgf" if jsgf is not None else mode
         self.nbest = nbest
+        self.warps = tuple(warps)
         # wip: a word costs more than the default 0.65; espeak-like speech otherwise decodes as
         # strings of short words ("you got the you got")
-        self._decoder = Decoder(samprate=RATE, loglevel="FATAL", bestpath=True,
-                                **({"wip": WORD_INSERTION, "lw": LANGUAGE_WEIGHT} if mode == "lm" and jsgf is None
-                                   else {}))
+        search = {"wip": WORD_INSERTION, "lw": LANGUAGE_WEIGHT} if self.mode == "lm" else {}
+        self._decoders = []
         if self.mode == "jsgf":
             self.jsgf = jsgf if jsgf is not None else build_jsgf(grammars).jsgf
-            self._decoder.add_jsgf_string("tutor", self.jsgf)
         else:
-            import os
-            import tempfile
-
-            fd, path = tempfile.mkstemp(suffix=".arpa")
-            try:
-                with os.fdopen(fd, "w") as fh:
-                    fh.write(build_lm(grammars))
-                self._decoder.add_lm_file("tutor", path)
-            finally:
-                os.unlink(path)
-        self._decoder.activate_search("tutor")
-        self._initial_cmn = self._decoder.get_cmn(False)
+            arpa = build_lm(grammars)
+        for warp in self.warps:
+            warping = {} if warp == 1.0 else {"warp_type": "inverse_linear", "warp_params": f"{warp:g}"}
+            decoder = Decoder(samprate=RATE, loglevel="FATAL", bestpath=True, **search, **warping)
+            if self.mode == "jsgf":
+                decoder.add_jsgf_string("tutor", self.jsgf)
+            else:
+                _add_lm(decoder, arpa)
+            decoder.activate_search("tutor")
+            self._decoders.append((decoder, decoder.get_cmn(False)))
         self._lock = threading.Lock()
 
+    def _decode(self, decoder, cmn, samples: np.ndarray) -> list[tuple[str, float]]:
+        """One pass: up to ``NBEST_PER_PASS`` distinct transcripts with their natural-log path scores."""
+        decoder.set_cmn(cmn)  # every utterance from the same start: no order effects
+        decoder.start_utt()
+        decoder.process_raw(samples.tobytes(), full_utt=True)
+        decoder.end_utt()
+        best = decoder.hyp()
+        if best is None or not best.hypstr.strip():
+            return []
+        out = [(" ".join(best.hypstr.split()), best.score)]
+        try:
+            for hyp in decoder.nbest():
+                text = " ".join((getattr(hyp, "hypstr", "") or "").split())
+                if text and text not in (t for t, _ in out):
+                    out.append((text, hyp.score))
+                if len(out) >= NBEST_PER_PASS:
+                    break
+        except (RuntimeError, ValueError, AttributeError):
+            pass
+        # The bindings give a path's score as a probability (logmath.exp of the decoder's
+        # log score); its log is the log-domain score, scaled down by the decoder.
+        return [(text, math.log(score) if score > 0 else -math.inf) for text, score in out]
+
     def transcribe(self, audio: str | Path | bytes | np.ndarray) -> list[tuple[str, float]]:
-        """The n-best hypotheses of one utterance, ``[(transcript, confidence)]``, best first ([] for silence)."""
+        """The n-best hypotheses of one utterance, ``[(transcript, confidence)]``, best first ([] for silence).
+
+        A transcript's confidence is its posterior share among the pooled n-best lists of
+        every warp: ``sum over passes of exp(POSTERIOR_SCALE * log score)``, normalised
+        over the ``nbest`` kept, so the shares of a list sum to 1 and the NLU's pooling of
+        hypotheses that mean the same acts (``parse_nbest``) is the posterior of those
+        acts. ``POSTERIOR_SCALE`` was set so that confidence matches how often the
+        understanding is right on benchmarks/asr_dev_utterances.yml.
+        """
         samples = audio if isinstance(audio, np.ndarray) else read_wav(audio)
         if samples.dtype != np.int16:
             raise AsrError("samples must be 16 kHz mono int16")
         if len(samples) == 0:
             return []
         with self._lock:
-            d = self._decoder
-            d.set_cmn(self._initial_cmn)  # every utterance from the same start: no order effects
-            d.start_utt()
-            d.process_raw(samples.tobytes(), full_utt=True)
-            d.end_utt()
-            best = d.hyp()
-            if best is None or not best.hypstr.strip():
-                return []
-            scored: list[tuple[str, int]] = []
-            try:
-                for hyp in d.nbest():
-                    if hyp is None or not getattr(hyp, "hypstr", None):
-                        continue
-                    text = " ".join(hyp.hypstr.split())
-                    if text and text not in (t for t, _ in scored):
-                        scored.append((text, hyp.score))
-                    if len(scored) >= self.nbest:
-                        break
-            except (RuntimeError, ValueError, AttributeError):
-                scored = []
-            top = " ".join(best.hypstr.split())
-            if not scored or scored[0][0] != top:
-                scored = [(top, best.score)] + [s for s in scored if s[0] != top]
-                scored = scored[: self.nbest]
-            prob = d.get_prob()
-            logmath = d.get_logmath()
-        # Path scores are log-domain integers of the decoder's base; their softmax is the share of each path.
-        base = math.log(logmath.get_base()) if hasattr(logmath, "get_base") else math.log(1.0001)
-        logs = np.array([s for _, s in scored], dtype=np.float64) * base
+            passes = [self._decode(decoder, cmn, samples) for decoder, cmn in self._decoders]
+        pooled: dict[str, float] = {}
+        for hyps in passes:
+            for text, log_score in hyps:
+                pooled[text] = float(np.logaddexp(pooled.get(text, -math.inf), POSTERIOR_SCALE * log_score))
+        ranked = sorted(pooled.items(), key=lambda kv: -kv[1])[: self.nbest]
+        if not ranked:
+            return []
+        logs = np.array([v for _, v in ranked])
+        if not np.isfinite(logs.max()):  # every path underflowed: rank order is all that is left
+            logs = -np.arange(len(ranked), dtype=np.float64)
         shares = np.exp(logs - logs.max())
         shares /= shares.sum()
-        top_conf = prob if 0.0 < prob <= 1.0 else float(shares[0])
-        scale = top_conf / shares[0]
-        return [(text, round(float(min(1.0, share * scale)), 4)) for (text, _), share in zip(scored, shares, strict=True)]
+        return [(text, round(float(share), 4)) for (text, _), share in zip(ranked, shares, strict=True)]
+
+
+def _add_lm(decoder, arpa: str) -> None:
+    import os
+    import tempfile
+
+    fd, path = tempfile.mkstemp(suffix=".arpa")
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(arpa)
+        decoder.add_lm_file("tutor", path)
+    finally:
+        os.unlink(path)
 
 
 _shared: Recogniser | None = None
