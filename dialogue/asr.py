@@ -108,6 +108,54 @@ def _dictionary_words(path: Path) -> frozenset[str]:
     return frozenset(words)
 
 
+#: The en-us acoustic model's phones (its mdef, less silence): what a pronunciation may use.
+ARPABET = frozenset("AA AE AH AO AW AY B CH D DH EH ER EY F G HH IH IY JH K L M N NG OW OY P R S SH T TH "
+                    "UH UW V W Y Z ZH".split())
+
+
+def pronunciations(grammars: str | Path | None = None) -> dict[str, str]:
+    """``grammars/pronunciations.yml``: words the model's dictionary lacks, with their phones ({} if no file).
+
+    Bad entries raise :class:`robotio.yamlfile.YamlError` naming the file, line and value.
+    """
+    path = Path(grammars or _default_grammars()) / "pronunciations.yml"
+    if not path.exists():
+        return {}
+    return dict(_load_lexicon(path).words)
+
+
+def _load_lexicon(path: Path):
+    from typing import Literal
+
+    from pydantic import field_validator
+
+    from robotio.yamlfile import StrictModel, load_yaml_model
+
+    class Lexicon(StrictModel):
+        version: Literal[1]
+        words: dict[str, str]
+
+        @field_validator("words")
+        @classmethod
+        def _phones(cls, words: dict[str, str]) -> dict[str, str]:
+            for word, phones in words.items():
+                if not re.fullmatch(r"[a-z][a-z'-]*", word):
+                    raise ValueError(f"{word!r}: a word is lower-case letters, ' and -")
+                bad = [p for p in phones.split() if p not in ARPABET]
+                if bad or not phones.split():
+                    raise ValueError(f"{word}: {' '.join(bad) or 'no phones'} is not a phone of the en-us model "
+                                     f"({' '.join(sorted(ARPABET))})")
+            return words
+
+    return load_yaml_model(path, Lexicon, empty_ok=False)
+
+
+def _sayable(grammars: str | Path | None = None, dictionary: str | Path | None = None) -> frozenset[str]:
+    """Every word the recogniser can pronounce: its dictionary's and ``pronunciations.yml``'s."""
+    words = _dictionary_words(Path(dictionary) if dictionary else _model_dictionary())
+    return words | frozenset(pronunciations(grammars))
+
+
 def _jsgf_word(word: str) -> str:
     return word if re.fullmatch(r"[a-z0-9']+", word) else f'"{word}"'
 
@@ -201,7 +249,7 @@ def build_jsgf(grammars: str | Path | None = None, dictionary: str | Path | None
     from dialogue.nlu.grammar import load_grammar
 
     grammar = load_grammar(grammars or _default_grammars())
-    known = _dictionary_words(Path(dictionary) if dictionary else _model_dictionary())
+    known = _sayable(grammars, dictionary)
 
     def can_say(word: str) -> bool:
         return word in known
@@ -300,7 +348,7 @@ def grammar_sentences(grammars: str | Path | None = None, per_pattern: int = 3, 
     from dialogue.nlu.grammar import load_grammar
 
     grammar = load_grammar(grammars or _default_grammars())
-    known = _dictionary_words(Path(dictionary) if dictionary else _model_dictionary())
+    known = _sayable(grammars, dictionary)
     rng = random.Random(seed)
     language = grammar.language
     spoken = {long: short for short, long in language.contractions.items()
@@ -375,7 +423,7 @@ def corpus_sentences(corpora: str | Path | None = None, grammars: str | Path | N
     from dialogue.nlu.grammar import load_grammar
 
     grammar = load_grammar(grammars or _default_grammars())
-    known = _dictionary_words(Path(dictionary) if dictionary else _model_dictionary())
+    known = _sayable(grammars, dictionary)
     corpus = load_corpus(corpora, list(grammar.attributes))
     out = []
     for _, turn in corpus.turns("T"):
@@ -479,7 +527,7 @@ def build_lm(grammars: str | Path | None = None, per_pattern: int = 3, seed: int
     from dialogue.nlu.grammar import load_grammar
 
     grammar = load_grammar(grammars or _default_grammars())
-    known = _dictionary_words(_model_dictionary())
+    known = _sayable(grammars)
     forms, owner = _value_index(grammar, known.__contains__)
     longest = max((len(p.split()) for p in owner), default=1)
     weights: dict[tuple[str, ...], float] = {}
@@ -583,6 +631,7 @@ class Recogniser:
         # strings of short words ("you got the you got")
         search = {"wip": WORD_INSERTION, "lw": LANGUAGE_WEIGHT} if self.mode == "lm" else {}
         self._decoders = []
+        lexicon = pronunciations(grammars)
         if self.mode == "jsgf":
             self.jsgf = jsgf if jsgf is not None else build_jsgf(grammars).jsgf
         else:
@@ -590,6 +639,8 @@ class Recogniser:
         for warp in self.warps:
             warping = {} if warp == 1.0 else {"warp_type": "inverse_linear", "warp_params": f"{warp:g}"}
             decoder = Decoder(samprate=RATE, loglevel="FATAL", bestpath=True, **search, **warping)
+            for word, phones in lexicon.items():
+                decoder.add_word(word, phones, False)
             if self.mode == "jsgf":
                 decoder.add_jsgf_string("tutor", self.jsgf)
             else:

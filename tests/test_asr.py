@@ -43,6 +43,30 @@ def test_the_language_model_knows_how_tutors_word_their_turns():
     assert f"{words[0]} {words[1]} {words[2]}" in trigrams  # a corpus turn's words, in its order
 
 
+def test_the_class_model_puts_every_form_where_tutors_say_values():
+    from dialogue.asr import build_lm, delexicalise
+
+    owner = {"coffee mug": "obj", "mug": "obj", "red": "color"}
+    assert delexicalise("no it's a red coffee mug".split(), owner) == ("no", "it's", "a", "<color>", "<obj>")
+    arpa = build_lm()
+    trigrams = arpa[arpa.index("\\3-grams:"):]
+    # "jotter" and "carafe" are in no corpus turn: the class model still puts them after "it's a"
+    assert " it's a jotter\n" in trigrams and " it's a carafe\n" in trigrams
+    assert " a apple\n" not in trigrams and " an notebook\n" not in trigrams  # articles agree with the form
+
+
+def test_missing_pronunciations_come_from_the_lexicon_and_bad_ones_are_refused(tmp_path):
+    from robotio.yamlfile import YamlError
+
+    from dialogue.asr import pronunciations
+
+    assert build_jsgf().unpronounceable == ()  # every word of the shipped grammars can be said
+    assert pronunciations()["gluestick"] == "G L UW S T IH K"
+    (tmp_path / "pronunciations.yml").write_text("version: 1\nwords:\n  kettle: K EH T AX L\n")
+    with pytest.raises(YamlError, match=r"pronunciations.yml.*kettle: AX is not a phone"):
+        pronunciations(tmp_path)
+
+
 def test_wav_input_is_checked():
     with pytest.raises(AsrError, match="not a PCM WAV"):
         read_wav(b"hello there")
