@@ -56,9 +56,8 @@ def test_the_class_model_puts_every_form_where_tutors_say_values():
 
 
 def test_missing_pronunciations_come_from_the_lexicon_and_bad_ones_are_refused(tmp_path):
-    from robotio.yamlfile import YamlError
-
     from dialogue.asr import pronunciations
+    from robotio.yamlfile import YamlError
 
     assert build_jsgf().unpronounceable == ()  # every word of the shipped grammars can be said
     assert pronunciations()["gluestick"] == "G L UW S T IH K"
