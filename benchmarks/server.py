@@ -22,8 +22,10 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import gc
 import json
 import multiprocessing as mp
+import os
 import shutil
 import socket
 import sys
@@ -67,12 +69,12 @@ def cached_features(objects, synthetic: bool) -> tuple[dict, dict]:
     return rows, categories
 
 
-def run_server(port: int, folder: str, synthetic: bool, ready, dump_now) -> None:
+def run_server(port: int, folder: str, synthetic: bool, loop: str, ready, load_on, dump_now) -> None:
     import uvicorn
 
     from dialogue.config import Config
     from dialogue.frontends import FeatureWorld, open_tour
-    from dialogue.server import Hub, Limits, create_app
+    from dialogue.server import Hub, Limits, create_app, settle
     from vision.eyes import Eyes
 
     rows, categories = cached_features(OBJECTS, synthetic)
@@ -83,17 +85,28 @@ def run_server(port: int, folder: str, synthetic: bool, ready, dump_now) -> None
                      lessons_behind=config.server.lessons_behind)
     hub = Hub(tour, checkpoint_idle_s=config.server.checkpoint_idle_s)
     limits = Limits(rate=1000.0, burst=2000, ws_rate=200.0, ws_burst=400)
+    app = create_app(hub, limits=limits)
+    settle(hub)  # as `python -m dialogue serve` does
     ready.set()
 
-    def dump() -> None:  # the server's side, written when the load is over
+    def dump() -> None:  # the server's side of the load, written when it is over
+        load_on.wait()
+        cpu, batches, served = _cpu_seconds(), len(hub.timings), len(hub.served)
         dump_now.wait()
+        cpu = _cpu_seconds() - cpu
         timings = [[t.steps, t.queued, t.work, t.commit, t.answer, t.deliver or 0.0, t.push or 0.0]
-                   for t in list(hub.timings)]
-        Path(folder, "bench-stats.json").write_text(json.dumps({"timings": timings, "checkpoints": hub.checkpoints}))
+                   for t in list(hub.timings)[batches:]]
+        Path(folder, "bench-stats.json").write_text(json.dumps({
+            "timings": timings, "checkpoints": hub.checkpoints, "cpu_s": cpu, "served": list(hub.served)[served:]}))
 
     threading.Thread(target=dump, daemon=True).start()
-    uvicorn.run(create_app(hub, limits=limits), host="127.0.0.1", port=port, log_level="error",
-                ws_per_message_deflate=False)
+    uvicorn.run(app, host="127.0.0.1", port=port, log_level="error", loop=loop, ws_per_message_deflate=False)
+
+
+def _cpu_seconds() -> float:
+    """This process's CPU time so far, every thread's, user and system."""
+    times = os.times()
+    return times.user + times.system
 
 
 def server_side(folder: str, dump_now, wait: float = 10.0) -> dict:
@@ -110,7 +123,9 @@ def server_side(folder: str, dump_now, wait: float = 10.0) -> dict:
     t = np.array(stats["timings"]).reshape(-1, 7)
     if not len(t):
         return {}
-    side = {"batches": len(t), "steps_per_batch": round(float(t[:, 0].mean()), 1)}
+    served = np.array(stats["served"]) * 1000
+    side = {"batches": len(t), "steps_per_batch": round(float(t[:, 0].mean()), 1), "cpu_s": round(stats["cpu_s"], 2),
+            "served_p50_ms": _ms(served, 50), "served_p99_ms": _ms(served, 99)}
     for column, name in enumerate(("queued", "work", "commit", "answer", "deliver", "push"), start=1):
         side[f"{name}_p50_ms"] = round(1000 * float(np.percentile(t[:, column], 50)), 2)
         side[f"{name}_p99_ms"] = round(1000 * float(np.percentile(t[:, column], 99)), 2)
@@ -234,6 +249,8 @@ def main() -> dict:
     parser.add_argument("--think-ms", type=float, default=0.0, help="mean pause before each turn (0: none)")
     parser.add_argument("--timeout", type=float, default=300.0, help="the load's limit (s): partial figures then")
     parser.add_argument("--synthetic", action="store_true", help="random feature rows instead of CNN features")
+    parser.add_argument("--loop", choices=("auto", "asyncio", "uvloop"), default="auto",
+                        help="the server's event loop (auto: uvloop where it is installed, as `serve` runs)")
     args = parser.parse_args()
     if args.clients * args.turns > 20000:
         parser.error("at most 20000 turns in all")
@@ -245,11 +262,13 @@ def main() -> dict:
     folder = tempfile.mkdtemp(prefix="bench-server-")
     port = free_port()
     ctx = mp.get_context("spawn")
-    ready, dump_now = ctx.Event(), ctx.Event()
-    server = ctx.Process(target=run_server, args=(port, folder, args.synthetic, ready, dump_now), daemon=True)
+    ready, load_on, dump_now = ctx.Event(), ctx.Event(), ctx.Event()
+    server = ctx.Process(target=run_server, args=(port, folder, args.synthetic, args.loop, ready, load_on, dump_now), daemon=True)
     server.start()
     log = {"lines": [], "seq": None}
     side: dict = {}
+    clients_cpu = 0.0
+    load_average = (os.getloadavg()[0], 0.0)
     try:
         if not ready.wait(120):
             raise SystemExit("the server did not start within 120 s")
@@ -266,21 +285,28 @@ def main() -> dict:
                    timeout=60)
         start = httpx.post(f"http://127.0.0.1:{port}/v1/next", json={}, timeout=60).json()["state"]
         print(f"warm-up (a lesson and a classification, not timed): {time.perf_counter() - warm:.2f} s")
+        gc.collect()
+        gc.freeze()  # the clients' own garbage collections would stall all fifty of them at once
+        load_on.set()
+        clients_cpu = _cpu_seconds()
         records, wall, stopped = asyncio.run(load(port, args.clients, args.turns, args.next_every, args.think_ms,
                                                   args.timeout))
+        clients_cpu = _cpu_seconds() - clients_cpu
         try:
             log = httpx.get(f"http://127.0.0.1:{port}/v1/log", params={"since": start["seq"]}, timeout=30).json()
         except httpx.HTTPError as exc:
             print(f"could not read the log back: {exc}")
         side = server_side(folder, dump_now)
+        load_average = (load_average[0], os.getloadavg()[0])
     finally:
         server.terminate()
         server.join(10)
         shutil.rmtree(folder, ignore_errors=True)  # the session the load wrote
-    return report(args, records, wall, stopped, log, side)
+    return report(args, records, wall, stopped, log, side, clients_cpu, load_average)
 
 
-def report(args, records: dict, wall: float, stopped: bool, log: dict, side: dict) -> dict:
+def report(args, records: dict, wall: float, stopped: bool, log: dict, side: dict, clients_cpu: float,
+           load_average: tuple[float, float]) -> dict:
     lat = np.array([x for r in records.values() for x in r["latencies"]]) * 1000
     nxt = np.array([x for r in records.values() for x in r["nexts"]]) * 1000
     once = np.array([x for r in records.values() for x in r["at_once"]]) * 1000
@@ -299,7 +325,12 @@ def report(args, records: dict, wall: float, stopped: bool, log: dict, side: dic
         "retries": sum(r["retries"] for r in records.values()), "errors": len(errors),
         "log_lines": len(log["lines"]), "tutor_lines": tutor_lines,
         "lost_lines": max(0, int(len(lat)) - tutor_lines), "clients_missing_lines": len(missed),
-        "features": "synthetic" if args.synthetic else "cnn", "target_p99_ms": 50.0, "server": side,
+        "features": "synthetic" if args.synthetic else "cnn", "loop": args.loop, "target_p99_ms": 50.0,
+        # the machine's other work, from the 1-minute load average before and after the run (2 cores here)
+        "load_average": list(load_average), "clients_cpu_s": round(clients_cpu, 2),
+        "server_cpu_s": side.get("cpu_s"), "server_cpu_ms_per_step": round(1000 * side["cpu_s"] / max(1, len(lat) + len(nxt)), 3)
+        if side else None, "served_p50_ms": side.get("served_p50_ms"), "served_p99_ms": side.get("served_p99_ms"),
+        "server": side,
     }
     print(f"CPU: {figures['cpu']}")
     if not complete:
@@ -311,6 +342,10 @@ def report(args, records: dict, wall: float, stopped: bool, log: dict, side: dic
           f"max {figures['turn_max_ms']} ms; next p50 {figures['next_p50_ms']} ms, p99 {figures['next_p99_ms']} ms; "
           f"{figures['retries']} turns said again after another client's next (turns taken at once: "
           f"p50 {figures['taken_at_once_p50_ms']} ms, p99 {figures['taken_at_once_p99_ms']} ms)")
+    print(f"the server's share (message handed to the app -> reply handed to its connection, turns and nexts): "
+          f"p50 {figures['served_p50_ms']} ms, p99 {figures['served_p99_ms']} ms; CPU during the load: server "
+          f"{figures['server_cpu_s']} s ({figures['server_cpu_ms_per_step']} ms per step), the clients "
+          f"{figures['clients_cpu_s']} s; load average {load_average[0]:.1f} before, {load_average[1]:.1f} after")
     print(f"errors {len(errors)}{': ' + errors[0] if errors else ''}; log lines {len(log['lines'])}, "
           f"tutor lines {tutor_lines} for {figures['turns']} turns; clients that missed a line: {len(missed)}")
     if side:

@@ -43,6 +43,7 @@ per connection (429), and every error is JSON that names the problem:
 from __future__ import annotations
 
 import asyncio
+import gc
 import hmac
 import json
 import math
@@ -67,7 +68,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from dialogue.acts import acts_to_json
 
-__all__ = ["API_VERSION", "BatchTiming", "Guard", "Hub", "Limits", "create_app", "is_loopback", "serve"]
+__all__ = ["API_VERSION", "BatchTiming", "Guard", "Hub", "Limits", "create_app", "is_loopback", "serve", "settle"]
 
 API_VERSION = "v1"
 WEB = Path(__file__).with_name("web")
@@ -396,6 +397,9 @@ class Hub:
         self.checkpoints = 0
         #: the last batches' timings: where a turn's time goes on the server
         self.timings: deque[BatchTiming] = deque(maxlen=100_000)
+        #: the last WebSocket turns' and nexts' seconds from the message handed to the app to the
+        #: reply handed to its connection: the server's share of a turn's latency
+        self.served: deque[float] = deque(maxlen=100_000)
         self._asr = ThreadPoolExecutor(1, thread_name_prefix="robot-asr")
         self.clients: set[_Client] = set()
         self._images: _Images | None = None
@@ -408,7 +412,7 @@ class Hub:
         self._state = None
         if auto_meet and self.session.robot.current is None and tour.next_name() is not None:
             self._meet()
-        self._state = self._snapshot()
+        self._state = self._latest = self._snapshot()  # the loop's (what clients are shown) and the worker's
         self.mark = self.session.log_bytes
         self._worker.start()
 
@@ -590,14 +594,14 @@ class Hub:
             timing = BatchTiming(len(jobs), started - min(job[4] for job in jobs), worked - started, committed - worked)
             self.timings.append(timing)
             if commit.lines:
-                self._state = self._snapshot()
+                self._latest = self._snapshot()
                 message = {"type": "log", "since": commit.since, "seq": commit.mark, "lines": commit.lines,
-                           "state": self._state}
+                           "state": self._latest}
             self.mark = commit.mark
         except BaseException as exc:  # noqa: BLE001 - the commit failed: nobody is told it happened
             outcomes = [(False, exc)] * len(jobs)
         self.batches += 1
-        state = self._state
+        state = self._latest
         answers = []
         for job, (ok, value) in zip(jobs, outcomes, strict=True):
             if ok and isinstance(value, _Answer):
@@ -606,11 +610,17 @@ class Hub:
         handed = time.perf_counter()
         if timing is not None:
             timing.answer = handed - committed
-        jobs[0][3].call_soon_threadsafe(self._deliver, message, answers, timing, handed)
+        jobs[0][3].call_soon_threadsafe(self._deliver, message, answers, timing, handed, state)
 
-    def _deliver(self, message, answers, timing: BatchTiming | None = None, handed: float = 0.0) -> None:
-        """On the event loop: the batch's push first, then its answers (a client sees its line before its reply)."""
+    def _deliver(self, message, answers, timing: BatchTiming | None = None, handed: float = 0.0,
+                 state: dict | None = None) -> None:
+        """On the event loop: the batch's push first, then its answers (a client sees its line before its reply).
+
+        The state clients are shown (:attr:`state`, a new WebSocket's hello) moves on here, with
+        the push, so that no client is greeted with a state whose lines it is then pushed again."""
         taken = time.perf_counter()
+        if state is not None:
+            self._state = state
         if message is not None:
             self.broadcast(message)
         for future, (ok, value) in answers:
@@ -828,11 +838,16 @@ async def _sender(client: _Client) -> None:
 
 
 async def _on_message(hub: Hub, client: _Client, raw: str, limits: Limits) -> None:
+    arrived = time.perf_counter()
+    step = False  # a turn or a next: its answer's time goes into hub.served
+
     def reply(message: dict) -> None:
         try:
             client.queue.put_nowait(json.dumps(message, ensure_ascii=False))
         except asyncio.QueueFull:
             pass
+        if step:
+            hub.served.append(time.perf_counter() - arrived)
 
     if len(raw) > limits.ws_message:
         return reply({"type": "error", "status": 413, "error": "message too large",
@@ -847,6 +862,7 @@ async def _on_message(hub: Hub, client: _Client, raw: str, limits: Limits) -> No
     if not isinstance(message, dict):
         return reply({"type": "error", "status": 400, "error": "bad message", "detail": "send a JSON object"})
     kind, ident = message.get("type"), message.get("id")
+    step = kind in ("turn", "next")
     try:
         if kind == "turn":
             body = {k: v for k, v in message.items() if k not in ("type", "id")}
@@ -854,8 +870,8 @@ async def _on_message(hub: Hub, client: _Client, raw: str, limits: Limits) -> No
             hyps = [(h.transcript, h.confidence) for h in turn.hypotheses] if turn.hypotheses else None
             out = await hub.turn(turn.text, hyps, turn.session, turn.object)
         elif kind == "next":
-            step = NextRequest.model_validate({k: v for k, v in message.items() if k not in ("type", "id")})
-            out = await hub.next(step.session, step.object)
+            moved = NextRequest.model_validate({k: v for k, v in message.items() if k not in ("type", "id")})
+            out = await hub.next(moved.session, moved.object)
         elif kind == "state":
             out = {"state": hub.state}
         elif kind == "ping":
@@ -886,6 +902,29 @@ def resolve_token(host: str, token: str | None = None, environ=None) -> tuple[st
     if token is None and not is_loopback(host):
         return secrets.token_urlsafe(24), True
     return token, False
+
+
+def settle(hub: Hub) -> None:
+    """Ready this process to answer turns at once; call it once, before serving.
+
+    The memory's compiled kernels are loaded now (a throwaway memory learns two lessons
+    and classifies), not during the first lessons a tutor waits for (about 1.5 s); and
+    everything built so far is moved out of the garbage collector's reach
+    (``gc.freeze``): a full collection scans every object the process holds (torch, the
+    grammars, the web app), a pause of 100-400 ms in the middle of someone's turn.
+    """
+    import numpy as np
+
+    from vision.eyes import Eyes, Features
+
+    if isinstance(hub.session.robot.perceiver, Eyes):
+        rows = np.random.default_rng(0).normal(size=(8, 16)).astype(np.float32)
+        spare = Eyes(seed=0)
+        spare.learn(Features(rows), "a")
+        spare.learn(Features(rows + 4.0), "b")  # a memory with nodes takes the other kernels
+        spare.classify(Features(rows))
+    gc.collect()
+    gc.freeze()
 
 
 def serve(config=None, *, host: str = "127.0.0.1", port: int = 8000, folder: str | Path | None = None,
@@ -919,8 +958,9 @@ def serve(config=None, *, host: str = "127.0.0.1", port: int = 8000, folder: str
         url += f"?token={token}"
     print_fn(f"robot-tutor server: session {hub.id} in {tour.folder}; open {url}", flush=True)
     try:
-        uvicorn.run(create_app(hub, token=token, limits=limits), host=host, port=port, log_level=log_level,
-                    ws_max_size=limits.ws_message)
+        app = create_app(hub, token=token, limits=limits)
+        settle(hub)
+        uvicorn.run(app, host=host, port=port, log_level=log_level, ws_max_size=limits.ws_message)
     finally:
         hub.close()
     return 0
