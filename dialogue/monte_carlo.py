@@ -15,8 +15,10 @@ the end. The return from the deviation
 (and from every turn after it, and from every turn of a dialogue without one) is a sample of
 Q^{pi_k}(state, action). A turn before the deviation is not counted: its return is not pi_k's.
 A state the current policy has no action for (never seen) is played at random, which is then
-part of pi_k. Every iteration starts its statistics afresh, so no value is older than the
-policy it describes.
+part of pi_k. Each round's returns are weighed with the previous rounds' times ``memory``
+(0: every round starts afresh, so no value is older than the policy it describes; 0.5: once
+the policy has settled, a rarely reached state keeps about twice the returns, at the price of
+values half a round old).
 
 The next policy ranks each state's actions by a cautious value, the mean return less
 ``caution`` standard errors (the state's pooled spread over the action's count): an action
@@ -60,6 +62,14 @@ class ReturnStats:
         self.total[key][action] += value
         self.squares[key][action] += value * value
 
+    def scaled(self, factor: float) -> ReturnStats:
+        """These statistics with every return weighted by ``factor`` (0: none kept)."""
+        if factor == 0.0:
+            return ReturnStats(self.actions)
+        return ReturnStats(self.actions, {k: v * factor for k, v in self.n.items()},
+                           {k: v * factor for k, v in self.total.items()},
+                           {k: v * factor for k, v in self.squares.items()})
+
     def mean(self, key: str) -> np.ndarray:
         """Mean return per action (NaN where there is none)."""
         n = self.n[key]
@@ -88,7 +98,7 @@ class ReturnStats:
         """The cautious values as a Q-table (untried actions read ``initial`` and have no visits)."""
         table = QTable(self.actions, initial)
         table.set_rows({key: (np.where(self.n[key] > 0, self.cautious(key, caution), initial),
-                              self.n[key].astype(np.int64)) for key in sorted(self.n)})
+                              np.rint(self.n[key]).astype(np.int64)) for key in sorted(self.n)})
         return table
 
 
@@ -99,18 +109,24 @@ def dialogue_levels(info: Mapping) -> tuple[tuple[str, str], ...]:
 
 def monte_carlo_episode(env, table: QTable | None, min_samples: int, stats: ReturnStats, rng: np.random.Generator,
                         deviate_at: int | None, discount: float = 1.0,
-                        levels: Callable[[Mapping], Sequence[tuple[str, str]]] = dialogue_levels) -> float:
+                        levels: Callable[[Mapping], Sequence[tuple[str, str]]] = dialogue_levels,
+                        explore_rare: float = 0.0) -> float:
     """One episode of the policy greedy on ``table`` (:func:`dialogue.policies.control.backoff_choice`
     over ``levels(info)``; random where it has no evidence, or with no table), with the least tried
-    action at turn ``deviate_at`` (None: none); adds its samples to ``stats`` at every level, and
-    returns the episode's return."""
+    action at turn ``deviate_at`` (None: none) and, with probability ``explore_rare``, in a state
+    whose own row has fewer than ``min_samples`` returns for a possible action; adds its samples
+    from the last such exploring action on to ``stats`` at every level, and returns the episode's
+    return."""
     _, info = env.reset()
     steps: list[tuple[tuple[str, ...], int, float]] = []
+    first = 0
     while True:
         mask = np.asarray(info["action_mask"], dtype=bool)
         rows = tuple(levels(info))
-        if len(steps) == deviate_at:
-            action = _least_tried(stats, rows[0][1], mask, rng)
+        own = rows[0][1]
+        rare = explore_rare > 0 and (own not in stats.n or bool(np.any(stats.n[own][mask] < min_samples)))
+        if len(steps) == deviate_at or (rare and rng.random() < explore_rare):
+            action, first = _least_tried(stats, own, mask, rng), len(steps)
         else:
             action, level = backoff_choice(table, rows, mask, min_samples) if table is not None else (0, "untrained")
             if level == "untrained":
@@ -119,7 +135,6 @@ def monte_carlo_episode(env, table: QTable | None, min_samples: int, stats: Retu
         steps.append((tuple(key for _, key in rows), action, float(reward)))
         if terminated or truncated:
             break
-    first = 0 if deviate_at is None or deviate_at >= len(steps) else deviate_at
     value = 0.0
     for t in range(len(steps) - 1, -1, -1):
         keys, action, reward = steps[t]
@@ -145,7 +160,7 @@ def _least_tried(stats: ReturnStats, key: str, mask: np.ndarray, rng: np.random.
 
 def monte_carlo_policy_iteration(env, iterations: int, dialogues: int, *, seed: int = 0, deviate: float = 0.8,
                                  within: int = 4, caution: float = 2.0, min_samples: int = 5, discount: float = 1.0,
-                                 tutors: Sequence | None = None,
+                                 memory: float = 0.0, explore_rare: float = 0.0, tutors: Sequence | None = None,
                                  levels: Callable[[Mapping], Sequence[tuple[str, str]]] = dialogue_levels,
                                  actions: Sequence[str] = ACTIONS,
                                  on_iteration: Callable[[int, ReturnStats, float], None] | None = None) -> QTable:
@@ -162,15 +177,18 @@ def monte_carlo_policy_iteration(env, iterations: int, dialogues: int, *, seed: 
     if not 0.0 <= deviate <= 1.0 or within < 1:
         raise ValueError(f"the deviating share must lie in [0, 1] and within be at least 1, got {deviate}, {within}")
     rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
+    if not 0.0 <= memory < 1.0:
+        raise ValueError(f"memory (the weight of the previous round's returns) must lie in [0, 1), got {memory}")
     table: QTable | None = None
+    stats = ReturnStats(tuple(actions))
     for iteration in range(iterations):
-        stats = ReturnStats(tuple(actions))
+        stats = stats.scaled(memory)
         total = 0.0
         for _ in range(dialogues):
             if tutors:
                 env.tutor = tutors[int(rng.integers(len(tutors)))]
             at = int(rng.integers(within)) if rng.random() < deviate else None
-            total += monte_carlo_episode(env, table, min_samples, stats, rng, at, discount, levels)
+            total += monte_carlo_episode(env, table, min_samples, stats, rng, at, discount, levels, explore_rare)
         if on_iteration is not None:
             on_iteration(iteration, stats, total / dialogues)
         table = stats.table(caution)

@@ -329,7 +329,7 @@ def policy_report(config: Config, corpus, table: str | None = None, *, dialogues
     import time
 
     from dialogue.manager import load_manager
-    from dialogue.policies.control import LearnedDialoguePolicy, load_dialogue_policy
+    from dialogue.policies.control import load_dialogue_policy
     from dialogue.policies.rules import load_rules
     from dialogue.simulator import NgramTutor, TutorSimulator, fit_report, load_corpus_rules
 
@@ -337,7 +337,7 @@ def policy_report(config: Config, corpus, table: str | None = None, *, dialogues
     path = table or folder / "dialogue.json"
     rules = load_rules(folder / "rules.yaml")
     shipped = load_manager(config, path, with_language=False).policy
-    learned = LearnedDialoguePolicy(load_dialogue_policy(path).table, fallback=None)
+    learned = load_dialogue_policy(path)  # alone: no fallback; a backed-off table reads its coarser rows
     policies = {"learned": learned, "rules": rules, "shipped": shipped}
     values = sorted(corpus.values(config.dialogue.attributes[0]))
     coherence = load_corpus_rules(config.paths.resolve("corpora"))
