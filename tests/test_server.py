@@ -8,7 +8,7 @@ import pytest
 from fastapi.testclient import TestClient
 from server_world import tour
 
-from dialogue.server import Hub, Limits, create_app, is_loopback, resolve_token
+from dialogue.server import Hub, Limits, create_app, is_loopback, resolve_token, settle
 
 
 @pytest.fixture
@@ -243,3 +243,22 @@ def test_a_label_heard_with_little_confidence_does_not_teach(made):
     r = c.post("/v1/turn", json={"hypotheses": [{"transcript": "this is an apple", "confidence": 0.6}]}).json()
     assert r["understood"]["acts"] == [{"act": "inform", "slots": {"obj": "apple"}}]
     assert r["state"]["object"]["finished"]
+
+
+def test_settling_the_process_teaches_the_robot_nothing_and_freezes_what_it_holds(made):
+    import gc
+
+    hub, c = made()
+    before = (hub.session.log_bytes, hub.session.robot.memory_version, c.get("/v1/state").json())
+    try:
+        settle(hub)  # its throwaway memory learns two lessons: not the robot's
+        assert gc.get_freeze_count() > 0
+    finally:
+        gc.unfreeze()
+    assert (hub.session.log_bytes, hub.session.robot.memory_version, c.get("/v1/state").json()) == before
+    with c.websocket_connect("/v1/ws") as ws:
+        ws.receive_json()
+        ws.send_text(json.dumps({"type": "turn", "id": 1, "text": "this is an apple"}))
+        assert {ws.receive_json()["type"], ws.receive_json()["type"]} == {"log", "reply"}
+    assert len(hub.served) == 1 and hub.served[0] > 0  # the server's share of that turn, for the benchmark
+    assert c.get("/v1/state").json()["labels"] == ["apple"]
