@@ -23,6 +23,7 @@ from dialogue.policies.control import (
     backoff_keys,
     load_dialogue_policy,
 )
+from dialogue.policies.rules import load_rules
 from dialogue.policies.sarsa import QTable, save_q_table
 from dialogue.policy_study import object_source
 from dialogue.simulator import NgramTutor, TutorSimulator
@@ -30,6 +31,7 @@ from dialogue.state import observe_learner, observe_tutor, start_object
 from robotio.atomic import FormatError
 
 CONFIG = Config()
+RULES = load_rules(CONFIG.paths.resolve("policies") / "rules.yaml")
 
 
 class AskFirst:
@@ -108,6 +110,9 @@ def test_a_rare_state_is_decided_by_the_coarser_row_until_every_action_has_evide
     assert backoff_choice(table, levels, every, min_samples=80) == (ACTIONS.index("listen"), "bare")
     assert backoff_choice(QTable(ACTIONS), levels, every, 3)[1] == "untrained"
     assert LearnedDialoguePolicy(table, backoff=20).decide(s) == ("ack", "learned")
+    # a backed-off table is the policy on its own: a fallback decides only where training saw nothing
+    assert LearnedDialoguePolicy(table, RULES, backoff=20).decide(s) == ("ack", "learned")
+    assert LearnedDialoguePolicy(QTable(ACTIONS), RULES, backoff=20).decide(s) == (RULES.choose(s), "rules")
 
 
 def test_a_backed_off_table_saves_its_acting_rule_and_loads_to_act_identically(tmp_path):

@@ -25,6 +25,8 @@ from pathlib import Path
 #: Monte-Carlo's defaults (measured in policies/README.md).
 DEFAULT_CAUTION = 1.0
 DEFAULT_MIN_SAMPLES = 20
+DEFAULT_MEMORY = 0.0
+DEFAULT_EXPLORE_RARE = 0.5
 DEFAULT_DIALOGUES = {"monte-carlo": 150_000, "sarsa": 200_000}
 
 HELP = "train the dialogue policy alone (Monte-Carlo policy iteration or SARSA) against the coherent simulated tutor"
@@ -58,6 +60,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--caution", type=float, default=None, metavar="Z",
                         help="monte-carlo: a value is its mean return less Z standard errors (default "
                              f"{DEFAULT_CAUTION})")
+    parser.add_argument("--memory", type=float, default=DEFAULT_MEMORY, metavar="M",
+                        help="monte-carlo: weight of the previous rounds' returns (0: each round afresh; default "
+                             f"{DEFAULT_MEMORY})")
+    parser.add_argument("--explore-rare", type=float, default=DEFAULT_EXPLORE_RARE, metavar="P",
+                        help="monte-carlo: chance of an exploring action in a state whose own row lacks --min-samples "
+                             f"returns for a possible action (default {DEFAULT_EXPLORE_RARE})")
     parser.add_argument("--min-samples", type=int, default=None, metavar="K",
                         help="monte-carlo: a state's own row decides once every possible action has K returns there; "
                              f"until then a coarser row does (default {DEFAULT_MIN_SAMPLES})")
@@ -92,6 +100,8 @@ def _check(args: argparse.Namespace) -> None:
             raise ValueError("--within and --min-samples must be at least 1")
         if args.caution < 0:
             raise ValueError("--caution must be at least 0")
+        if not 0 <= args.memory < 1 or not 0 <= args.explore_rare <= 1:
+            raise ValueError("--memory must lie in [0, 1) and --explore-rare in [0, 1]")
     if args.learning_rate_decay is not None and args.learning_rate_decay < 0:
         raise ValueError("--learning-rate-decay must be at least 0")
     if args.visit_decay < 0:
@@ -146,10 +156,12 @@ def run(args: argparse.Namespace, config) -> int:
         means: list[float] = []
         table = monte_carlo_policy_iteration(
             env, args.iterations, args.dialogues // args.iterations, seed=seed, deviate=args.deviate,
-            within=args.within, caution=args.caution, min_samples=args.min_samples,
+            within=args.within, caution=args.caution, min_samples=args.min_samples, memory=args.memory,
+            explore_rare=args.explore_rare,
             discount=config.sarsa.discount, tutors=tutors, on_iteration=lambda i, stats, mean: means.append(mean))
         trained["monte_carlo"] = {"iterations": args.iterations, "dialogues_per_iteration": args.dialogues // args.iterations,
                                   "deviate": args.deviate, "within": args.within, "caution": args.caution,
+                                  "memory": args.memory, "explore_rare": args.explore_rare,
                                   "discount": config.sarsa.discount,
                                   "mean_return_per_iteration": [round(m, 4) for m in means]}
         acting = {"backoff": list(BACKOFF_LEVELS), "min_samples": args.min_samples}

@@ -232,8 +232,10 @@ class LearnedDialoguePolicy:
     the tutor to name the object at the same cost).
 
     With ``backoff`` (a table with coarser rows, :func:`backoff_keys`, as Monte-Carlo
-    training writes it) and no fallback, a state is decided by its finest row in which
-    training tried every possible action at least ``backoff`` times (:func:`backoff_choice`).
+    training writes it), a state is decided by its finest row in which training tried every
+    possible action at least ``backoff`` times (:func:`backoff_choice`); its coarsest rows pool
+    every sample, so the fallback (if any) decides only where training saw nothing at all, and
+    ``min_visits`` and ``min_advantage`` do not apply: such a table is the policy on its own.
     """
 
     name = "learned"
@@ -258,9 +260,11 @@ class LearnedDialoguePolicy:
         ``untrained`` (no fallback, and training never tried a legal action here)."""
         key = state_key(state)
         mask = action_mask(state)
-        if self.fallback is None and self.backoff is not None:
+        if self.backoff is not None:
             action, level = backoff_choice(self.table, backoff_keys(state), mask, self.backoff)
-            return ACTIONS[action], "untrained" if level == "untrained" else "learned"
+            if level != "untrained":
+                return ACTIONS[action], "learned"
+            return (self.fallback.choose(state), "rules") if self.fallback is not None else (ACTIONS[action], level)
         tried = mask & (self.table.visit_counts(key) > 0)
         if self.fallback is None:
             return ACTIONS[self.table.greedy(key, tried if tried.any() else mask)], \
