@@ -137,11 +137,12 @@ def server_side(folder: str, dump_now, wait: float = 10.0) -> dict:
 async def client(index: int, port: int, turns: int, every_next: int, think_ms: float, shared: dict,
                  record: dict) -> None:
     """One tutor: ``turns`` steps, each answered before the next; what it saw goes into ``record`` as it goes."""
+    import orjson
     import websockets
 
     rng = np.random.default_rng(index)
     async with websockets.connect(f"ws://127.0.0.1:{port}/v1/ws", max_size=None, compression=None) as ws:
-        hello = json.loads(await ws.recv())
+        hello = orjson.loads(await ws.recv())
         record["seq"] = hello["state"]["seq"]
         view = {"state": hello["state"]}
 
@@ -157,7 +158,7 @@ async def client(index: int, port: int, turns: int, every_next: int, think_ms: f
         async def read() -> None:
             """Everything the server sends, as it comes (a page keeps its view current while the tutor thinks)."""
             while True:
-                msg = json.loads(await ws.recv())
+                msg = orjson.loads(await ws.recv())  # the clients' own cost, kept small: they share the CPU
                 if msg["type"] == "log":
                     seen(msg)
                 elif msg.get("id") in pending:
@@ -166,7 +167,7 @@ async def client(index: int, port: int, turns: int, every_next: int, think_ms: f
         async def answer(message: dict) -> dict:
             future = asyncio.get_running_loop().create_future()
             pending[message["id"]] = future
-            await ws.send(json.dumps(message))
+            await ws.send(orjson.dumps(message).decode())
             return await future
 
         reader = asyncio.create_task(read())

@@ -59,6 +59,7 @@ from ipaddress import ip_address
 from pathlib import Path
 from typing import Any, Literal
 
+import orjson
 from fastapi import FastAPI, Query, Request, WebSocket, WebSocketDisconnect
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, JSONResponse, Response
@@ -78,6 +79,12 @@ COOKIE = "robot_token"
 SHOWN_VIEWS = 6
 #: At most this many queued steps share one commit.
 MAX_BATCH = 64
+
+
+def _json_text(message: dict) -> str:
+    """A WebSocket message's text. orjson: every push (to every client) and every reply is one, and
+    it writes them about ten times faster than ``json.dumps`` (numpy scalars as numbers)."""
+    return orjson.dumps(message, option=orjson.OPT_SERIALIZE_NUMPY).decode()
 
 
 # ----------------------------------------------------------------------------- the API's shapes
@@ -678,7 +685,7 @@ class Hub:
         return self._state
 
     def broadcast(self, message: dict) -> None:
-        data = json.dumps(message, ensure_ascii=False, allow_nan=False)
+        data = _json_text(message)
         for client in list(self.clients):
             try:
                 client.queue.put_nowait(data)
@@ -802,7 +809,7 @@ def create_app(hub: Hub, *, token: str | None = None, limits: Limits = Limits())
                 except ClientError as exc:
                     hello["error"] = exc.detail
                 hello["type"] = "hello"
-            await websocket.send_text(json.dumps(hello, ensure_ascii=False))
+            await websocket.send_text(_json_text(hello))
             client.task = asyncio.create_task(_sender(client))
             while True:
                 raw = await websocket.receive_text()
@@ -843,7 +850,7 @@ async def _on_message(hub: Hub, client: _Client, raw: str, limits: Limits) -> No
 
     def reply(message: dict) -> None:
         try:
-            client.queue.put_nowait(json.dumps(message, ensure_ascii=False))
+            client.queue.put_nowait(_json_text(message))
         except asyncio.QueueFull:
             pass
         if step:
