@@ -80,7 +80,7 @@ def evaluate(voices=None, which: str = "test", recogniser=None) -> dict:
     errors = words = right = total = right_top1 = right_any = 0
     unseen = unseen_right = 0
     confidences: dict[bool, list[float]] = {True: [], False: []}
-    floors = (0.0, 0.02, 0.05, 0.1, 0.2, 0.3)
+    floors = (0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6)
     by_floor = dict.fromkeys(floors, 0)
     misheard = dict.fromkeys(floors, 0)  # acts understood, and wrong: what could teach the robot a wrong label
     audio_s = decode_s = 0.0

@@ -722,7 +722,7 @@ _shared_lock = threading.Lock()
 
 
 def recogniser() -> Recogniser:
-    """The process's recogniser over the shipped grammars (built on first use, about a second)."""
+    """The process's recogniser over the shipped grammars (built on first use: about 3 s, two decoders)."""
     global _shared
     with _shared_lock:
         if _shared is None:
