@@ -156,11 +156,15 @@ Q15 eq. (1) over a class's nearest nodes (ours: ``class_nodes``, 2)
     its former 3 folds, unseen objects after 3/4/5 taught instances): all nodes
     0.719/0.693/0.763, k = 1 0.754/0.781/0.789, 2 0.772/0.798/0.798, 3 0.746/0.781/0.798,
     5 0.772/0.746/0.789, 8 0.737/0.772/0.781 (version 1's memory 0.754/0.746/0.754,
-    1-NN over every view 0.807/0.825/0.825); seen instances 0.967 against 0.925; the
-    trust the dialogue sees does not suffer (objects of never-taught classes trusted at
-    0.98: 0.105 against 0.188 for version 1's memory; unseen instances of taught classes
-    wrongly trusted: 0.009 against 0.011). k = 1 is not the nearest-node decision: the
-    vote shares still come from eq. (2)'s normalised scores per view.
+    1-NN over every view 0.807/0.825/0.825); seen instances 0.967 against 0.925. At 6
+    folds 0.781/0.820/0.816 (all nodes 0.759/0.763/0.763, version 1 0.776/0.750/0.763,
+    1-NN 0.820/0.846/0.855). Other teaching orders (3 folds, ``--seed`` 1 and 2): 0.781/
+    0.798/0.789 and 0.711/0.772/0.798 against 0.728/0.772/0.781 and 0.702/0.746/0.781 with
+    all nodes. The trust the dialogue sees does not suffer (6 folds: objects of
+    never-taught classes trusted at 0.98: 0.111, against 0.126 with all nodes and 0.194
+    for version 1's memory; unseen instances of taught classes wrongly trusted 0.0064
+    against 0.0079 and 0.0083). k = 1 is not the nearest-node decision: the vote shares
+    still come from eq. (2)'s normalised scores per view.
 
 Speed: learning works on mini-batches ("chunks", never crossing a period boundary).
 A chunk's dot products with every node come from one matrix product (oneDNN's inner
