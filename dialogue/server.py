@@ -353,6 +353,23 @@ class _Client:
     task: asyncio.Task | None = None
 
 
+@dataclass(eq=False)
+class _Call:
+    """A function to run on the session's worker thread, outside any batch (:meth:`Hub.on_worker`)."""
+
+    fn: Callable
+    args: tuple
+    done: threading.Event = field(default_factory=threading.Event)
+    outcome: tuple[bool, Any] = (False, None)
+
+    def run(self) -> None:
+        try:
+            self.outcome = (True, self.fn(*self.args))
+        except BaseException as exc:  # noqa: BLE001 - raised again in the caller's thread
+            self.outcome = (False, exc)
+        self.done.set()
+
+
 @dataclass(frozen=True)
 class _Answer:
     """A step's answer before its batch is committed (the worker adds ``seq`` and ``state``)."""
@@ -567,14 +584,17 @@ class Hub:
                 continue
             if first is None:
                 return
+            if isinstance(first, _Call):
+                first.run()
+                continue
             jobs = [first]
             while len(jobs) < self.max_batch:
                 try:
                     job = self._jobs.get_nowait()
                 except queue.Empty:
                     break
-                if job is None:
-                    self._jobs.put(None)
+                if job is None or isinstance(job, _Call):  # after this batch
+                    self._jobs.put(job)
                     break
                 jobs.append(job)
             self._batch(jobs)
@@ -639,6 +659,18 @@ class Hub:
                 future.set_exception(value)
         if timing is not None:
             timing.deliver, timing.push = taken - handed, time.perf_counter() - taken
+
+    def on_worker(self, fn: Callable, *args, timeout: float = 60.0) -> Any:
+        """Run ``fn(*args)`` on the session's worker thread, between batches, and return what it
+        returns (for a setting that is the thread's own, as torch's thread count is)."""
+        call = _Call(fn, args)
+        self._jobs.put(call)
+        if not call.done.wait(timeout):
+            raise TimeoutError(f"the session's worker did not run {fn!r} within {timeout:g} s")
+        ok, value = call.outcome
+        if not ok:
+            raise value
+        return value
 
     async def run(self, step: Callable, *args) -> dict:
         """Queue a step for the session's worker; its answer comes once its batch is committed and pushed."""
@@ -915,15 +947,22 @@ def settle(hub: Hub) -> None:
     """Ready this process to answer turns at once; call it once, before serving.
 
     The memory's compiled kernels are loaded now (a throwaway memory learns two lessons
-    and classifies), not during the first lessons a tutor waits for (about 1.5 s); and
+    and classifies), not during the first lessons a tutor waits for (about 1.5 s); torch
+    computes with one thread: the memory's products are small (a lesson's views against
+    its nodes), and on a busy machine each one waited for a second OpenMP thread the
+    kernel had put aside (a classification took 16-19 ms instead of 1.2 ms, a lesson up to
+    70 ms instead of 7, at load 7 on 2 cores; the CNN runtimes keep their own threads); and
     everything built so far is moved out of the garbage collector's reach
     (``gc.freeze``): a full collection scans every object the process holds (torch, the
     grammars, the web app), a pause of 100-400 ms in the middle of someone's turn.
     """
     import numpy as np
+    import torch
 
     from vision.eyes import Eyes, Features
 
+    torch.set_num_threads(1)
+    hub.on_worker(torch.set_num_threads, 1)  # a thread's own setting (OpenMP): where the memory's work runs
     if isinstance(hub.session.robot.perceiver, Eyes):
         rows = np.random.default_rng(0).normal(size=(8, 16)).astype(np.float32)
         spare = Eyes(seed=0)

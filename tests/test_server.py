@@ -247,14 +247,23 @@ def test_a_label_heard_with_little_confidence_does_not_teach(made):
 
 def test_settling_the_process_teaches_the_robot_nothing_and_freezes_what_it_holds(made):
     import gc
+    import threading
+
+    import torch
 
     hub, c = made()
     before = (hub.session.log_bytes, hub.session.robot.memory_version, c.get("/v1/state").json())
+    threads = torch.get_num_threads()
     try:
         settle(hub)  # its throwaway memory learns two lessons: not the robot's
         assert gc.get_freeze_count() > 0
+        assert hub.on_worker(lambda: (threading.current_thread().name, torch.get_num_threads())) == \
+            ("robot-session", 1)  # the memory's work runs there, on one thread
+        with pytest.raises(ZeroDivisionError):
+            hub.on_worker(lambda: 1 / 0)  # raised in the caller's thread, the worker goes on
     finally:
         gc.unfreeze()
+        torch.set_num_threads(threads)
     assert (hub.session.log_bytes, hub.session.robot.memory_version, c.get("/v1/state").json()) == before
     with c.websocket_connect("/v1/ws") as ws:
         ws.receive_json()
