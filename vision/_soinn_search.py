@@ -19,14 +19,16 @@ rounded to bfloat16 (``1 + u``), ``|p~ - x.w| <= ((1+u)^3 (1+gamma_d) - 1) sum |
 from __future__ import annotations
 
 import functools
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
 
 from vision._torch import products, torch
 
-__all__ = ["MIN_NODES", "SEARCHES", "bfloat16_native", "error_factor", "search_products", "to_bfloat16",
-           "uses_bfloat16"]
+__all__ = ["MIN_NODES", "SEARCHES", "bfloat16_native", "error_factor", "one_torch_thread", "search_products",
+           "to_bfloat16", "uses_bfloat16"]
 
 #: How the chunk's products with the nodes are taken: "auto" (bfloat16 where native and the
 #: network is large enough to gain), or one of the two always.
@@ -77,3 +79,23 @@ def search_products(X: np.ndarray, sqx: np.ndarray, W: np.ndarray, sq: np.ndarra
     bound = np.sqrt(sqx, dtype=np.float32)[:, None] * (np.float32(error_factor(X.shape[1])) * np.sqrt(
         sq[:k], dtype=np.float32))[None, :]
     return bound
+
+
+@contextmanager
+def one_torch_thread() -> Iterator[None]:
+    """torch's products on one thread inside the block (the calling thread's count; put back
+    after). Learning's products are small (a lesson's 60 views against the nodes), and two
+    threads meeting at every product's barrier lose when the cores are shared: on the
+    project's 2-core Xeon under load 6, the robot's regime (lessons back to back) learned
+    11,100 samples/s with two threads against 12,900 with one for the lessons (means of
+    three interleaved runs each; 8,500 against 12,200 with torch on one thread throughout);
+    with a classification (two threads) after every lesson, 6,500 either way."""
+    before = torch.get_num_threads()
+    if before == 1:
+        yield
+        return
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)

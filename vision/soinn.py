@@ -213,7 +213,7 @@ import numpy as np
 
 from robotio.atomic import FormatError, atomic_write_bytes, npz_header, read_npz
 from vision import _soinn_kernel as kernel
-from vision._soinn_search import search_products, to_bfloat16, uses_bfloat16
+from vision._soinn_search import one_torch_thread, search_products, to_bfloat16, uses_bfloat16
 from vision._torch import PackedRows, products
 
 __all__ = ["DECISIONS", "FORMAT", "FORMAT_VERSION", "LBSOINN", "DataConversionWarning", "NotFittedError",
@@ -922,6 +922,10 @@ class LBSOINN:
         return self
 
     def _learn(self, X: np.ndarray, labels: list[int]) -> None:
+        with one_torch_thread():
+            self._learn_chunks(X, labels)
+
+    def _learn_chunks(self, X: np.ndarray, labels: list[int]) -> None:
         start = 0
         while start < len(X):
             # a chunk never crosses a period boundary, so periodic passes see a clean state
