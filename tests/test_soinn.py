@@ -797,3 +797,22 @@ def test_spare_node_rows_never_reach_an_answer():
     more = manifolds(9, 100, 4, 32, 0.1)
     clean = LBSOINN().partial_fit(X, y).partial_fit(*more)
     assert net.partial_fit(*more).edges_() == clean.edges_()
+
+
+def test_learning_leaves_the_caller_s_torch_threads_as_they_were():
+    """Learning runs its products on one thread (vision._soinn_search.one_torch_thread) and
+    puts the caller's count back, also when learning fails half way."""
+    from vision._torch import torch
+
+    before = torch.get_num_threads()
+    try:
+        torch.set_num_threads(2)
+        X, y = manifolds(1, 200, 3, 16, 0.1)
+        net = LBSOINN().partial_fit(X, y)
+        assert torch.get_num_threads() == 2
+        net._W = None  # a failure inside the learning loop
+        with pytest.raises(TypeError):
+            net.partial_fit(X[:5], y[:5])
+        assert torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(before)
