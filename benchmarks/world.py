@@ -9,7 +9,7 @@ named correctly is the accuracy on *unseen* instances after k taught instances
 per category. After the last round, the taught instances' own test views give
 the accuracy on *seen* instances (the paper's setting, where the robot meets
 objects again). Two memories side by side: today's defaults and version 1's
-("esoinn": ESOINN's thresholds, no denoising, which kept nearly every view), both
+("esoinn": ESOINN's thresholds, no denoising, eq. (1) over all of a class's nodes, which kept nearly every view), both
 with the novelty rule off here (it is measured below); with their nodes per view
 learned and bytes. A 1-nearest-neighbour vote over every view learned is the reference.
 
@@ -44,7 +44,7 @@ from vision.classifier import ObjectClassifier  # noqa: E402
 from vision.config import FeatureConfig, SoinnConfig  # noqa: E402
 from vision.datasets import default_world  # noqa: E402
 
-#: Version 1's memory, before issue 15: ESOINN's thresholds, no denoising, no novelty rule.
+#: Version 1's memory, before issue 15: ESOINN's thresholds, no denoising, no novelty rule, eq. (1) over all nodes.
 ESOINN = {"threshold_scale": 1.0, "denoise": False, "unknown_beyond": None, "class_nodes": None}
 #: The novelty cut of today's defaults (vision.soinn Q13).
 UNKNOWN_BEYOND = SoinnConfig().unknown_beyond
