@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from collections import Counter
 
 import numpy as np
@@ -207,7 +208,13 @@ def test_train_dialogue_writes_a_policy_the_robot_loads(tmp_path, capsys):
     args = ["train-dialogue", "--dialogues", "300", "--wer", "0,0.2", "--seed", "3", "--out", str(out), "--no-progress"]
     assert main(args) == 0
     policy = load_dialogue_policy(out)
-    assert sum(map(policy.table.visits, policy.table.states)) > 300
+    assert sum(map(policy.table.visits, policy.table.states)) > 300 // 6  # the last of 6 rounds' returns
     assert main(args) == 2 and "exists; --force" in capsys.readouterr().err
     assert main([*args, "--force"]) == 0
     assert load_dialogue_policy(out).table.to_json() == policy.table.to_json()  # same seed, same table
+    document = json.loads(out.read_text())  # Monte-Carlo by default: a backed-off table, acted on alone
+    assert document["version"] == 2 and document["acting"]["min_samples"] == policy.backoff == 8
+    assert document["trained"]["method"] == "monte-carlo" and any("|*|" in s for s in document["q"])
+    assert main([*args, "--force", "--method", "sarsa"]) == 0
+    sarsa = json.loads(out.read_text())
+    assert sarsa["version"] == 1 and "acting" not in sarsa and load_dialogue_policy(out).backoff is None

@@ -25,6 +25,7 @@ from pathlib import Path
 #: Monte-Carlo's defaults (measured in policies/README.md).
 DEFAULT_CAUTION = 1.0
 DEFAULT_MIN_SAMPLES = 20
+DEFAULT_TRUST_SAMPLES = 8
 DEFAULT_MEMORY = 0.0
 DEFAULT_EXPLORE_RARE = 0.5
 DEFAULT_DIALOGUES = {"monte-carlo": 150_000, "sarsa": 200_000}
@@ -67,10 +68,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="monte-carlo: chance of an exploring action in a state whose own row lacks --min-samples "
                              f"returns for a possible action (default {DEFAULT_EXPLORE_RARE})")
     parser.add_argument("--min-samples", type=int, default=None, metavar="K",
-                        help="monte-carlo: a state's own row decides once every possible action has K returns there; "
-                             f"until then a coarser row does (default {DEFAULT_MIN_SAMPLES})")
-    parser.add_argument("--wer", type=parse_rates, default=(0.0, 0.1, 0.2, 0.3),
-                        help="simulated ASR word error rates, one drawn per dialogue (default 0,0.1,0.2,0.3)")
+                        help="monte-carlo, in training: a state's own row decides once every possible action has K "
+                             f"returns there (until then a coarser row does), and is explored until then (default "
+                             f"{DEFAULT_MIN_SAMPLES})")
+    parser.add_argument("--trust-samples", type=int, default=DEFAULT_TRUST_SAMPLES, metavar="K",
+                        help="monte-carlo, in the written table: the K its rows need to decide when the robot acts "
+                             f"(default {DEFAULT_TRUST_SAMPLES})")
+    parser.add_argument("--wer", type=parse_rates, default=(0.0, 0.0, 0.1, 0.2, 0.3),
+                        help="simulated ASR word error rates, one drawn per dialogue; a rate named twice is drawn "
+                             "twice as often (default 0,0,0.1,0.2,0.3: two dialogues in five on a clean channel, as "
+                             "typed text is, so that actions tied under noise are told apart by the clean case; "
+                             "policies/README.md)")
     parser.add_argument("--seed", type=int, default=None, help="random seed (default: the config's)")
     parser.add_argument("--learning-rate", type=float, default=None, metavar="A",
                         help="sarsa: learning rate (default: sarsa.learning_rate); the next four are sarsa's too")
@@ -96,8 +104,8 @@ def _check(args: argparse.Namespace) -> None:
             raise ValueError("--iterations must be at least 1 and at most --dialogues")
         if not 0 <= args.deviate <= 1:
             raise ValueError("--deviate must lie in [0, 1]")
-        if args.within < 1 or args.min_samples < 1:
-            raise ValueError("--within and --min-samples must be at least 1")
+        if args.within < 1 or args.min_samples < 1 or args.trust_samples < 1:
+            raise ValueError("--within, --min-samples and --trust-samples must be at least 1")
         if args.caution < 0:
             raise ValueError("--caution must be at least 0")
         if not 0 <= args.memory < 1 or not 0 <= args.explore_rare <= 1:
@@ -162,9 +170,10 @@ def run(args: argparse.Namespace, config) -> int:
         trained["monte_carlo"] = {"iterations": args.iterations, "dialogues_per_iteration": args.dialogues // args.iterations,
                                   "deviate": args.deviate, "within": args.within, "caution": args.caution,
                                   "memory": args.memory, "explore_rare": args.explore_rare,
+                                  "min_samples": args.min_samples,
                                   "discount": config.sarsa.discount,
                                   "mean_return_per_iteration": [round(m, 4) for m in means]}
-        acting = {"backoff": list(BACKOFF_LEVELS), "min_samples": args.min_samples}
+        acting = {"backoff": list(BACKOFF_LEVELS), "min_samples": args.trust_samples}
         curve = f"mean return (with exploring actions) first/last iteration {means[0]:.3f} / {means[-1]:.3f}"
     else:
         from dialogue.training import train_dialogue_policy
