@@ -86,7 +86,7 @@ dataset:        # view sampling (section 4.2)
   sampling_seed: 0
   world_workers: 0
 asr:            # speech input (ours; the paper's tablet used Google's recogniser)
-  min_confidence: 0.05    # an n-best understanding less confident than this is not understood: it teaches nothing
+  min_confidence: 0.3     # an n-best understanding less confident than this is not understood: it teaches nothing (benchmarks/asr.py)
 server:         # python -m dialogue serve (ours)
   lessons_behind: 64      # lessons the memory file may lag (kept in session.json, learned again on load)
   checkpoint_idle_s: 1.0  # idle seconds after which they are written to the memory file

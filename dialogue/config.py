@@ -138,9 +138,11 @@ class ProtocolConfig(StrictModel):
 class AsrConfig(StrictModel):
     """Speech input: the n-best lists of a recogniser (the tablet's, or the offline one of dialogue/asr.py)."""
 
-    min_confidence: float = Field(0.05, ge=0, le=1, description=(
+    min_confidence: float = Field(0.3, ge=0, le=1, description=(
         "an n-best understanding less confident than this is not understood (it teaches nothing; "
-        "the learner answers as to words it could not parse); 0 accepts any"))
+        "the learner answers as to words it could not parse); 0 accepts any. 0.3: chosen on the offline "
+        "recogniser's dev set (benchmarks/asr.py), and below the top rank weight of an unscored "
+        "10-best list (0.34), so a client that sends no scores is understood"))
 
 
 class ServerConfig(StrictModel):
