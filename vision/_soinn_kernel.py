@@ -477,38 +477,39 @@ def class_scores(dots, sq_x, sq_w, inv_w, labels, n_classes, a, b, c, floor, k):
     sums = np.zeros((R, n_classes))
     nearest = np.empty(R, dtype=np.int64)
     inv = np.empty(N, dtype=np.float32)
-    top = np.zeros((n_classes, max(k, 1)), dtype=np.float32)  # per class, its k largest, descending
-    held = np.zeros(n_classes, dtype=np.int64)
+    top = np.empty((n_classes, max(k, 1)), dtype=np.float32)  # per class, its k largest, descending
     a32, b32, c32, floor32 = np.float32(a), np.float32(b), np.float32(c), np.float32(floor)
     for r in range(R):
         _inverse_distances(dots[r], sq_x[r], sq_w, inv_w, a32, b32, c32, floor32, inv)
         best = np.float32(-1.0)
         arg = 0
         if k > 0:
-            held[:] = 0
-        for j in range(N):
-            v = inv[j]
-            if k > 0:
+            top[:, :] = -1.0  # below every inverse distance (they are positive)
+            last = k - 1
+            for j in range(N):
+                v = inv[j]
                 cl = labels[j]
-                h = held[cl]
-                if h < k or v > top[cl, k - 1]:
-                    q = h if h < k else k - 1  # insert v in the class's descending list
+                if v > top[cl, last]:  # insert v in the class's descending list
+                    q = last
                     while q > 0 and top[cl, q - 1] < v:
                         top[cl, q] = top[cl, q - 1]
                         q -= 1
                     top[cl, q] = v
-                    if h < k:
-                        held[cl] = h + 1
-            else:
-                sums[r, labels[j]] += v
-            if v > best:
-                best = v
-                arg = j
-        if k > 0:
+                if v > best:
+                    best = v
+                    arg = j
             for cl in range(n_classes):
                 total = 0.0
-                for q in range(held[cl]):
-                    total += top[cl, q]
+                for q in range(k):
+                    if top[cl, q] > 0.0:
+                        total += top[cl, q]
                 sums[r, cl] = total
+        else:
+            for j in range(N):
+                v = inv[j]
+                sums[r, labels[j]] += v
+                if v > best:
+                    best = v
+                    arg = j
         nearest[r] = arg
     return sums, nearest
