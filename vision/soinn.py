@@ -176,7 +176,13 @@ AVX512-BF16) and the network has at least 512 nodes, that product is taken in bf
 against a copy of the node rows kept in bfloat16 (only rows changed since are converted
 again), with a bound on every entry's error; the kernel makes an entry exact (one float32
 dot product) only where the bound leaves a decision open, so the network learned is the
-float32 one (``vision._soinn_search``; tested against the float32 search). The per-input rules run compiled
+float32 one (``vision._soinn_search``; tested against the float32 search). Measured
+(``benchmarks/soinn.py``, the shared 2-core Xeon at load 3-5): the robot's regime, 24,000
+views, 21,900 samples/s against 19,100 with the float32 search (version 1's memory:
+3,600); the long life, at 100,000 views (6,964 nodes), 7,200 against 3,250 (last
+session's float32 code: 3,700). Learning's products run on one torch thread
+(``one_torch_thread``): two threads lose at every small product's barrier when the cores
+are shared. The per-input rules run compiled
 (``vision._soinn_kernel``, numba): O(N) on the input's row plus O(degree x d) for the
 winners' thresholds and the moves; an isolated winner's threshold (its nearest node)
 comes from the chunk row while the node still sits on its input, else from probes (the
