@@ -18,8 +18,9 @@ form :meth:`dialogue.robot.Robot.hear` takes. Each utterance is decoded at two
 frequency warps and the n-best lists pooled; confidences are the hypotheses'
 posterior shares of the pooled list (the decoder's log path scores, scaled by
 ``POSTERIOR_SCALE`` and softmaxed), so they sum to 1. Each utterance gets a fresh
-search (the decoder's live cepstral mean is reset), so a file's result never
-depends on what was heard before it.
+search (the decoder's front end is rebuilt: its noise estimate, cepstral mean and
+frequency warp), so a file's result never depends on what was heard before it, in
+this recogniser or another of the process.
 
 >>> report = build_jsgf()
 >>> report.jsgf.startswith("#JSGF V1.0;")
@@ -600,7 +601,7 @@ def read_wav(source: str | Path | bytes) -> np.ndarray:
 
 
 class Recogniser:
-    """pocketsphinx over the language of the NLU's patterns; one utterance at a time (thread-safe).
+    """pocketsphinx over the language of the NLU's patterns; one utterance at a time in the process (thread-safe).
 
     ``mode="lm"`` (default) decodes with a trigram class model of sentences drawn from
     the grammar and of the corpus's tutor turns (:func:`build_lm`): pocketsphinx's grammar
@@ -637,7 +638,9 @@ class Recogniser:
         else:
             arpa = build_lm(grammars)
         for warp in self.warps:
-            warping = {} if warp == 1.0 else {"warp_type": "inverse_linear", "warp_params": f"{warp:g}"}
+            # Named even when neutral: the C library keeps the warp in one global that every
+            # decoder's front end rebuild (reinit_feat, in _decode) sets from its own config.
+            warping = {"warp_type": "inverse_linear", "warp_params": f"{warp:g}"}
             decoder = Decoder(samprate=RATE, loglevel="FATAL", bestpath=True, **search, **warping)
             for word, phones in lexicon.items():
                 decoder.add_word(word, phones, False)
@@ -647,11 +650,15 @@ class Recogniser:
                 _add_lm(decoder, arpa)
             decoder.activate_search("tutor")
             self._decoders.append((decoder, decoder.get_cmn(False)))
-        self._lock = threading.Lock()
 
     def _decode(self, decoder, cmn, samples: np.ndarray) -> list[tuple[str, float]]:
         """One pass: up to ``NBEST_PER_PASS`` distinct transcripts with their natural-log path scores."""
-        decoder.set_cmn(cmn)  # every utterance from the same start: no order effects
+        # Every utterance from the same start: the front end's noise estimate and cepstral mean
+        # (and, in the C library, the frequency warp, which is global) carry over from the last
+        # utterance decoded by any decoder of the process; rebuilt, a file's result never depends
+        # on what was heard before it.
+        decoder.reinit_feat()
+        decoder.set_cmn(cmn)
         decoder.start_utt()
         decoder.process_raw(samples.tobytes(), full_utt=True)
         decoder.end_utt()
@@ -687,7 +694,7 @@ class Recogniser:
             raise AsrError("samples must be 16 kHz mono int16")
         if len(samples) == 0:
             return []
-        with self._lock:
+        with _DECODING:
             passes = [self._decode(decoder, cmn, samples) for decoder, cmn in self._decoders]
         pooled: dict[str, float] = {}
         for hyps in passes:
@@ -702,6 +709,11 @@ class Recogniser:
         shares = np.exp(logs - logs.max())
         shares /= shares.sum()
         return [(text, round(float(share), 4)) for (text, _), share in zip(ranked, shares, strict=True)]
+
+
+#: One decoding pass at a time in the process, whichever recogniser: the front end's frequency
+#: warp is global state of the C library (see _decode).
+_DECODING = threading.Lock()
 
 
 def _add_lm(decoder, arpa: str) -> None:

@@ -90,7 +90,9 @@ def test_the_recogniser_hears_espeak_speech_and_the_cli_prints_json(tmp_path):
     assert small.transcribe(path)[0][0] in ("this is an apple", "it is an apple", "that is an apple")
     assert small.transcribe(speak("good job", "en-us+f3", 140))[0][0] == "good job"
     hyps = transcribe(path)  # the shipped recogniser: how well it hears is benchmarks/asr.py's figure
-    assert hyps and all(0.0 <= c <= 1.0 for _, c in hyps)
+    confidences = [c for _, c in hyps]
+    assert hyps and all(0.0 <= c <= 1.0 for c in confidences)
+    assert confidences == sorted(confidences, reverse=True) and sum(confidences) <= 1.0 + 1e-3  # posterior shares
     out = subprocess.run([sys.executable, "-m", "dialogue", "transcribe", "--json", str(path), str(path)],
                          capture_output=True, text=True, timeout=120)
     rows = [json.loads(line) for line in out.stdout.splitlines()]
@@ -108,4 +110,4 @@ def test_synthesised_tutor_utterances_are_understood():
     spec.loader.exec_module(bench)
     figures = bench.evaluate(voices=("en-us",))
     assert figures["utterances"] >= 40
-    assert figures["act_accuracy"] >= 0.5  # measured and reported by benchmarks/asr.py
+    assert figures["act_accuracy"] >= 0.6  # en-us: 79% at floor 0.05 (benchmarks/asr.py); the floor is the shipped one
