@@ -23,9 +23,11 @@ under ``/v1``; its OpenAPI schema is at ``/openapi.json`` (``/docs`` shows it):
 
 One session, one worker. Every step that touches the session (a turn, the next
 object, a read of its log) runs on the hub's single worker thread, in arrival
-order (the steps queued together run as one batch, with one commit; a batch's
-``next`` requests come after its turns), so turns are serialised and each is saved (:class:`~dialogue.session.RobotSession`)
-before its answer leaves; what the log gained is pushed to the WebSocket clients in
+order (the steps queued together run as one batch, with one journal record; a batch's
+``next`` requests come after its turns), so turns are serialised and each is on disk
+(:class:`~dialogue.session.RobotSession`) before its answer leaves: a second thread,
+the flusher, flushes the journal once for every batch written meanwhile and only then
+hands their answers out, in order, while the worker goes on with the next batch; what the log gained is pushed to the WebSocket clients in
 commit order, each line tagged with the log mark after it (``seq``), so a client
 that reconnects with ``?since=<seq>`` gets exactly the lines it missed, across
 server restarts too (the mark is the log's committed length).
@@ -417,6 +419,10 @@ class Hub:
         self.started = time.time()
         self._jobs: queue.SimpleQueue = queue.SimpleQueue()
         self._worker = threading.Thread(target=self._work, name="robot-session", daemon=True)
+        # the disk's side: batches written by the worker wait here for one flush (all of them), then
+        # their answers go out, in order, while the worker goes on with the next batch
+        self._written: queue.SimpleQueue = queue.SimpleQueue()
+        self._flusher = threading.Thread(target=self._flush, name="robot-session-flush", daemon=True)
         self.batches = 0
         self.checkpoints = 0
         #: the last batches' timings: where a turn's time goes on the server
@@ -438,6 +444,7 @@ class Hub:
             self._meet()
         self._state = self._latest = self._snapshot()  # the loop's (what clients are shown) and the worker's
         self.mark = self.session.log_bytes
+        self._flusher.start()
         self._worker.start()
 
     # -- reading (worker thread)
@@ -609,8 +616,9 @@ class Hub:
         started = time.perf_counter()
         worked = committed = started
         timing = None
+        commit = None
         try:
-            with self.session.batch() as commit:
+            with self.session.batch(sync=False) as commit:
                 for step, args, *_ in jobs:
                     try:
                         outcomes.append((True, step(*args)))
@@ -637,7 +645,37 @@ class Hub:
         handed = time.perf_counter()
         if timing is not None:
             timing.answer = handed - committed
-        jobs[0][3].call_soon_threadsafe(self._deliver, message, answers, timing, handed, state)
+        self._written.put((jobs[0][3], message, answers, timing, state, commit is None or commit.durable, handed))
+
+    def _flush(self) -> None:
+        """The flusher: one disk flush for every batch written meanwhile, then their answers, in order."""
+        while True:
+            first = self._written.get()
+            if first is None:
+                return
+            written = [first]
+            while True:
+                try:
+                    more = self._written.get_nowait()
+                except queue.Empty:
+                    break
+                if more is None:
+                    self._written.put(None)
+                    break
+                written.append(more)
+            failed = None
+            if not all(item[5] for item in written):
+                try:
+                    self.session.flush()
+                except BaseException as exc:  # noqa: BLE001 - not on disk: nobody is told it happened
+                    failed = exc
+            flushed = time.perf_counter()
+            for loop, message, answers, timing, state, _, handed in written:
+                if failed is not None:
+                    message, state, answers = None, None, [(future, (False, failed)) for future, _ in answers]
+                if timing is not None:
+                    timing.commit += flushed - handed  # until the batch is on disk
+                loop.call_soon_threadsafe(self._deliver, message, answers, timing, flushed, state)
 
     def _deliver(self, message, answers, timing: BatchTiming | None = None, handed: float = 0.0,
                  state: dict | None = None) -> None:
@@ -729,6 +767,8 @@ class Hub:
     def close(self) -> None:
         self._jobs.put(None)
         self._worker.join(timeout=30)
+        self._written.put(None)  # after the worker's last batch: its answers go out before the files close
+        self._flusher.join(timeout=30)
         self._asr.shutdown(wait=True)
         self.session.release()
 

@@ -165,6 +165,8 @@ class Commit:
     since: int
     mark: int | None = None
     lines: list[dict] = field(default_factory=list)
+    #: False after ``batch(sync=False)``: written, not yet on disk until :meth:`RobotSession.flush`
+    durable: bool = True
 
 
 class RobotSession:
@@ -319,7 +321,7 @@ class RobotSession:
     # -- saving
 
     @contextmanager
-    def batch(self) -> Iterator[Commit]:
+    def batch(self, *, sync: bool = True) -> Iterator[Commit]:
         """Group commit: the steps taken inside the block are written together when it ends.
 
         Their log lines go to ``log.jsonl`` with one fsync, the memory (if it changed)
@@ -329,6 +331,11 @@ class RobotSession:
         block commits even when it raises (its steps did change the robot). The
         :class:`Commit` yielded is filled in then. A batch inside a batch is part of
         the outer one.
+
+        ``sync=False``: the batch's journal record is written but not flushed (unless it
+        names a new memory file), so that the caller may take its next steps while the
+        disk works; its ``Commit.durable`` is False until :meth:`flush`, which another
+        thread may call. Answer no one about such a batch before the flush returns.
         """
         if self._held is not None:
             yield Commit(self._log_bytes)
@@ -339,7 +346,7 @@ class RobotSession:
             yield commit
         finally:
             lines, self._held = self._held, None
-            self._commit(lines)
+            commit.durable = self._commit(lines, sync=sync)
             commit.lines, commit.mark = lines, self._log_bytes
 
     def _save(self, lines: Sequence[dict]) -> None:
@@ -349,7 +356,8 @@ class RobotSession:
             return
         self._commit(lines)
 
-    def _commit(self, lines: Sequence[dict], *, checkpoint: bool = False) -> None:
+    def _commit(self, lines: Sequence[dict], *, checkpoint: bool = False, sync: bool = True) -> bool:
+        """Write a step's (or batch's) lines, memory and journal record; True once it is on disk."""
         data = "".join(json.dumps(line, ensure_ascii=False, allow_nan=False) + "\n" for line in lines)
         since = self._log_bytes
         if data:
@@ -369,19 +377,32 @@ class RobotSession:
             self._relearn = []
         self._commits += 1
         document = {"format": FORMAT, "version": VERSION_JOURNAL, **self._document()}
-        self._append_journal({"commit": self._commits, "since": since, "data": data, "session": document})
-        if old_memory is not None and old_memory != self.memory_file:
+        replaced = old_memory is not None and old_memory != self.memory_file
+        sync = sync or replaced  # the old memory file goes only once a synced record names the new one
+        self._append_journal({"commit": self._commits, "since": since, "data": data, "session": document}, sync)
+        if replaced:
             (self.folder / old_memory).unlink(missing_ok=True)
         if self._journal_bytes > JOURNAL_LIMIT:
             self._fold()
+            sync = True
+        return sync
 
-    def _append_journal(self, record: dict) -> None:
+    def _append_journal(self, record: dict, sync: bool = True) -> None:
         """The commit point: one record, synced (the memory file it names is already on disk)."""
         encoded = (json.dumps(record, ensure_ascii=False, allow_nan=False) + "\n").encode("utf-8")
         self._journal.write(encoded)
         self._journal.flush()
-        _datasync(self._journal.fileno())
+        if sync:
+            _datasync(self._journal.fileno())
         self._journal_bytes += len(encoded)
+
+    def flush(self) -> None:
+        """Put every commit written so far on disk (one flush for all the ``batch(sync=False)`` ones).
+
+        Safe from a thread other than the one taking the steps: it only syncs the journal's file."""
+        journal = self._journal
+        if journal is not None:
+            _datasync(journal.fileno())
 
     def _fold(self, final: bool = False) -> None:
         """Make the log and ``session.json`` durable, then empty the journal (whose records they now hold).

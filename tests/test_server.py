@@ -271,3 +271,24 @@ def test_settling_the_process_teaches_the_robot_nothing_and_freezes_what_it_hold
         assert {ws.receive_json()["type"], ws.receive_json()["type"]} == {"log", "reply"}
     assert len(hub.served) == 1 and hub.served[0] > 0  # the server's share of that turn, for the benchmark
     assert c.get("/v1/state").json()["labels"] == ["apple"]
+
+
+def test_no_answer_leaves_before_its_batch_is_on_disk(made):
+    hub, c = made()
+    flushed, real = [], hub.session.flush
+    hub.session.flush = lambda: (flushed.append(hub.session.log_bytes), real())[1]
+    r = c.post("/v1/turn", json={"text": "this is an apple"})
+    assert r.status_code == 200 and flushed and flushed[-1] >= r.json()["seq"]  # flushed, then answered
+
+    def broken():
+        raise OSError(28, "No space left on device")
+
+    hub.session.flush = broken
+    c = TestClient(create_app(hub), raise_server_exceptions=False)
+    with c.websocket_connect("/v1/ws") as ws:
+        ws.receive_json()
+        r = c.post("/v1/next")
+        assert r.status_code == 500 and "No space left" in r.json()["detail"]  # not told it happened
+        hub.session.flush = real
+        assert c.post("/v1/turn", json={"text": "yes"}).status_code == 200
+        assert ws.receive_json()["type"] == "log"  # the first push a client gets is of a batch on disk
