@@ -353,3 +353,26 @@ def test_a_journal_that_disagrees_with_the_session_is_refused_by_name(tmp_path):
     with pytest.raises(SessionError, match=f"journal.jsonl: its first record after commit {folded} is commit "
                                            f"{folded + 2}: the journal and session.json disagree"):
         session_driver.open_session(tmp_path)
+
+
+def test_an_unsynced_batch_waits_for_a_flush_unless_it_replaced_the_memory_file(tmp_path, monkeypatch):
+    import dialogue.session as session_module
+
+    session = session_driver.open_session(tmp_path)
+    flushed, real = [], session_module._datasync
+    monkeypatch.setattr(session_module, "_datasync", lambda fd: (flushed.append(fd), real(fd))[1])
+    first, second = session_driver.ORDER[:2]
+    with session.batch(sync=False) as commit:
+        session.meet(first.test_views, first.object_id, views_id=first.object_id)
+        session.hear(parse_acts(f"inform(obj={first.label})"))  # the first memory file: none to replace
+    assert not commit.durable and flushed == []  # written, the disk not waited for
+    session.flush()
+    assert flushed == [session._journal.fileno()]
+    with session.batch(sync=False) as commit:
+        session.meet(second.test_views, second.object_id, views_id=second.object_id)
+        session.hear(parse_acts(f"inform(obj={second.label})"))  # a new memory file replaces the first
+    assert commit.durable and len(flushed) == 2  # the record naming it is on disk before the old one goes
+    assert len(list(tmp_path.glob("memory-*.npz"))) == 1
+    session.release()
+    with session_driver.open_session(tmp_path) as again:
+        assert again.robot.perceiver.learned == [first.label, second.label]
