@@ -15,6 +15,17 @@ Checks: no error; no lost log line (every client saw every line the server's log
 committed, in order, and the log has one tutor line per turn). Reports p50/p99 turn
 latency (send to answer) and steps/s, beside the CPU model. Target: p99 under 50 ms.
 
+How it measures: the server runs in its own process, set up as ``python -m dialogue
+serve`` sets it up (:func:`dialogue.server.settle`); the fifty clients share one asyncio
+loop in this process (orjson, their garbage collector frozen, so that they take as
+little of the CPU as they can). On one machine both still share its cores, so beside
+the clients' latency it reports the server's share of each step (the message handed to
+the app to the reply handed to its connection, timed in the server), the CPU seconds
+each side spent during the load, the load average before and after (the machine's other
+work), and where a batch's time went (queued, work, commit until on disk, delivery).
+With no pause between turns the load is closed: each client waits for its answer, so the
+latency is about clients / steps-per-second, a figure of throughput as much as of delay.
+
 Run: .venv/bin/python benchmarks/server.py [--clients 50] [--turns 100] [--think-ms 0]
 """
 
