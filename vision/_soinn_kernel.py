@@ -188,22 +188,31 @@ def _make_exact(W, X, P, G, r, j):
 def _nearest_in_row(W, X, P, G, sqx, invx, sq, invn, r, node, n, a, b):
     """Smallest D (less its constant) of chunk input r to any node but ``node``: the
     entries that may hold it made exact first, the others ruled out by their bounds."""
+    sx = float(sqx[r])
+    ix = float(invx[r])
     ceiling = np.inf
-    for j in range(n):
+    for j in range(n):  # the smallest upper bound (one root per node)
         if j != node:
-            eu, co, eu_lo, eu_hi, co_lo, co_hi = _entry(P, G, sqx, invx, sq, invn, r, j)
-            ceiling = min(ceiling, a * eu_hi + b * co_hi)
+            p = float(P[r, j]) - float(G[r, j])
+            eu_hi = math.sqrt(max(sx + float(sq[j]) - 2.0 * p, 0.0))
+            ceiling = min(ceiling, a * eu_hi + b * (1.0 - p * ix * invn[j]))
     nearest = np.inf
     for j in range(n):
         if j == node:
             continue
-        eu, co, eu_lo, eu_hi, co_lo, co_hi = _entry(P, G, sqx, invx, sq, invn, r, j)
-        if G[r, j] != 0.0:
-            if a * eu_lo + b * co_lo > ceiling:
+        e = float(G[r, j])
+        inv = ix * invn[j]
+        if e != 0.0:
+            p = float(P[r, j]) + e
+            co_lo = 1.0 - p * inv
+            if b * co_lo > ceiling:  # ruled out by the cosine part alone (no root needed)
+                continue
+            if a * math.sqrt(max(sx + float(sq[j]) - 2.0 * p, 0.0)) + b * co_lo > ceiling:
                 continue
             _make_exact(W, X, P, G, r, j)
-            eu, co, eu_lo, eu_hi, co_lo, co_hi = _entry(P, G, sqx, invx, sq, invn, r, j)
-        nearest = min(nearest, a * eu + b * co)
+        p = float(P[r, j])
+        eu = math.sqrt(max(sx + float(sq[j]) - 2.0 * p, 0.0))
+        nearest = min(nearest, a * eu + b * (1.0 - p * inv))
     return nearest
 
 
