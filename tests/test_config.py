@@ -51,7 +51,7 @@ def test_empty_file_gives_defaults(tmp_path):
         ("costs:\n  inform: [5\n", "c.yaml:3: YAML syntax error"),
         ("threshold:\n  minimum: 0.95\n  initial: 0.9\n", "c.yaml:1: threshold: Value error, need 0 <= minimum"),
         ("threshold:\n  setting: XT\n", "c.yaml:2: threshold.setting: Input should be 'FT', 'RT' or 'RLT'"),
-        ("- a\n- b\n", "c.yaml:1: (top level): Input should be a valid dictionary"),
+        ("- a\n- b\n", "c.yaml:1: (top level): expected a mapping of keys to values"),
     ],
 )
 def test_broken_file_names_file_line_and_key(tmp_path, text, expected):
