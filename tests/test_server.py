@@ -292,3 +292,26 @@ def test_no_answer_leaves_before_its_batch_is_on_disk(made):
         hub.session.flush = real
         assert c.post("/v1/turn", json={"text": "yes"}).status_code == 200
         assert ws.receive_json()["type"] == "log"  # the first push a client gets is of a batch on disk
+
+
+def test_the_state_clients_are_shown_moves_on_with_its_push_not_before(made):
+    """A WebSocket's hello shows ``hub.state``: were it ahead of the pushes still on their way, the
+    new client would be pushed lines its hello already counted (the benchmark saw it as lost lines)."""
+    import asyncio
+    import time
+
+    hub, c = made()
+    before = hub.state["seq"]
+    loop = asyncio.new_event_loop()  # not running: the batch's delivery waits in it
+    try:
+        future = loop.create_future()
+        hub._jobs.put((hub._turn, ("this is an apple", None, None, None), future, loop, time.perf_counter()))
+        deadline = time.time() + 10
+        while hub.session.log_bytes == before and time.time() < deadline:
+            time.sleep(0.01)
+        time.sleep(0.2)  # written, flushed and handed to the loop
+        assert hub.session.log_bytes > before and hub.state["seq"] == before  # not shown yet
+        answer = loop.run_until_complete(future)
+        assert hub.state["seq"] == answer["seq"] == hub.session.log_bytes  # shown with its push
+    finally:
+        loop.close()
