@@ -36,9 +36,11 @@ drops when the process dies); a second one is refused with a clear message. A
 folder written by another format version is refused too.
 
 Group commit (:meth:`RobotSession.batch`): inside ``with session.batch():`` the
-steps' lines are held and written together at the end, with one fsync and one
-``session.json``; a caller that answers nobody before the block ends keeps the
-same guarantee per batch (a server answers a turn only once it is on disk).
+steps' lines are held and written together at the end, in one journal record with
+one flush; a caller that answers nobody before the block ends keeps the same
+guarantee per batch (a server answers a turn only once it is on disk). With
+``batch(sync=False)`` the flush is left to :meth:`RobotSession.flush`, which
+another thread may call for every batch written meanwhile.
 
 A memory that may lag (``lessons_behind=k``): writing the whole memory file for
 every lesson costs more the more the robot knows, so a session may leave up to
@@ -324,8 +326,8 @@ class RobotSession:
     def batch(self, *, sync: bool = True) -> Iterator[Commit]:
         """Group commit: the steps taken inside the block are written together when it ends.
 
-        Their log lines go to ``log.jsonl`` with one fsync, the memory (if it changed)
-        and ``session.json`` once, in the usual order, so the folder holds the state
+        Their log lines go to ``log.jsonl``, the memory (if it changed) and one journal
+        record with one flush, in the usual order, so the folder holds the state
         after the whole block or, after a crash, the state before it. Until the block
         ends nothing of it is on disk: answer no one about its steps before then. The
         block commits even when it raises (its steps did change the robot). The
