@@ -70,6 +70,7 @@ BAD = [
     ("vision", ["forget", "--memory", "{tmp}/mem.npz", "--lesson", "7"], "no lesson 7 (lessons: [0])"),
     ("dialogue", ["train", "--episodes", "0"], "--episodes"),
     ("dialogue", ["train", "--checkpoint-every", "-5", "--out", "{tmp}/p"], "--checkpoint-every"),
+    ("dialogue", ["train", "--jobs", "0", "--out", "{tmp}/p"], "--jobs must be at least 1"),
     ("dialogue", ["train", "--out", "{tmp}/notes.txt"], "not a folder"),
     ("dialogue", ["train", "--out", "{tmp}/user", "--resume"], "no checkpoint.json"),
     ("dialogue", ["train", "--out", "{tmp}/p", "--dataset", "{tmp}/notes.txt"], "not a folder"),
