@@ -382,14 +382,15 @@ class _Answer:
 @dataclass(slots=True)
 class BatchTiming:
     """Where one batch's time went (seconds): the oldest step's wait in the queue, the steps' work,
-    the commit (fsyncs), and the wait for the event loop to push it and hand out the answers."""
+    the commit (its journal record written, then flushed by the flusher: until it is on disk), and
+    the wait for the event loop to push it and hand out the answers."""
 
     steps: int
     queued: float
     work: float
     commit: float
     answer: float = 0.0  # the state snapshot and the answers, after the commit
-    deliver: float | None = None  # from the hand-over to the event loop's taking it up
+    deliver: float | None = None  # from the flush to the event loop's taking it up
     push: float | None = None  # the loop's time to queue the push to every client and the answers
 
 
