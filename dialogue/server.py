@@ -426,6 +426,9 @@ class Hub:
         self._flusher = threading.Thread(target=self._flush, name="robot-session-flush", daemon=True)
         self.batches = 0
         self.checkpoints = 0
+        #: set when a disk flush failed: what is on disk is then unknown (the robot in memory has
+        #: moved on past it), so no further step is taken; a restart goes on from what the disk kept
+        self.storage_failed: ClientError | None = None
         #: the last batches' timings: where a turn's time goes on the server
         self.timings: deque[BatchTiming] = deque(maxlen=100_000)
         #: the last WebSocket turns' and nexts' seconds from the message handed to the app to the
@@ -585,6 +588,8 @@ class Hub:
                 idle = self.checkpoint_idle_s if pending else None
                 first = self._jobs.get(timeout=idle)
             except queue.Empty:  # nobody is waiting: a good time to write the memory file and fold the journal
+                if self.storage_failed is not None:
+                    continue  # the disk failed: nothing more is written until a restart
                 try:
                     self.checkpoints += self.session.checkpoint()
                 except Exception:  # noqa: BLE001 - the lessons stay listed; the next commit tries again
@@ -608,6 +613,10 @@ class Hub:
             self._batch(jobs)
 
     def _batch(self, jobs: list) -> None:
+        if self.storage_failed is not None:
+            answers = [(job[2], (False, self.storage_failed)) for job in jobs]
+            self._written.put((jobs[0][3], None, answers, None, None, True, time.perf_counter()))
+            return
         # The batch's requests were all sent before any of them was answered: the robot hears
         # every turn among them before it moves on to the next object (a WebSocket client has
         # one request in flight at a time, so no client's own order changes).
@@ -664,12 +673,15 @@ class Hub:
                     self._written.put(None)
                     break
                 written.append(more)
-            failed = None
-            if not all(item[5] for item in written):
+            failed = self.storage_failed
+            if failed is None and not all(item[5] for item in written):
                 try:
                     self.session.flush()
                 except BaseException as exc:  # noqa: BLE001 - not on disk: nobody is told it happened
-                    failed = exc
+                    failed = self.storage_failed = ClientError(
+                        503, "storage failed",
+                        f"the session's last steps could not be written to disk ({type(exc).__name__}: {exc}); "
+                        "the server takes no more turns: restart it to go on from what the disk kept")
             flushed = time.perf_counter()
             for loop, message, answers, timing, state, _, handed in written:
                 if failed is not None:

@@ -288,10 +288,15 @@ def test_no_answer_leaves_before_its_batch_is_on_disk(made):
     with c.websocket_connect("/v1/ws") as ws:
         ws.receive_json()
         r = c.post("/v1/next")
-        assert r.status_code == 500 and "No space left" in r.json()["detail"]  # not told it happened
+        assert r.status_code == 503 and "No space left" in r.json()["detail"]  # not told it happened
+        # what the disk kept is unknown, and the robot in memory is past it: no further step is
+        # taken (it would be told as done on top of one that may be lost), even with the disk back
         hub.session.flush = real
-        assert c.post("/v1/turn", json={"text": "yes"}).status_code == 200
-        assert ws.receive_json()["type"] == "log"  # the first push a client gets is of a batch on disk
+        r = c.post("/v1/turn", json={"text": "yes"})
+        assert r.status_code == 503 and "restart it" in r.json()["detail"]
+        ws.send_text(json.dumps({"type": "turn", "id": 7, "text": "yes"}))
+        reply = ws.receive_json()
+        assert reply["type"] == "error" and reply.get("id") == 7 and "storage failed" in json.dumps(reply)
 
 
 def test_the_state_clients_are_shown_moves_on_with_its_push_not_before(made):
