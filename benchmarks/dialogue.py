@@ -7,7 +7,8 @@
   (:mod:`dialogue.coherence`) in 10,000 simulated dialogues with the shipped learner and with a
   learner that picks any possible action, for the coherent tutor and the plain n-gram; and the
   distinct tutor act sequences per 1000 of them (diversity);
-* act-level dialogues per second in the dialogue-control MDP (SARSA learning);
+* act-level dialogues per second in the dialogue-control MDP (SARSA learning, and Monte-Carlo
+  policy iteration, the shipped table's learner);
 * text turns per second through the full ``turn`` (NLU, state, policy, NLG);
 * seconds per training episode of the joint training with the real LB-SOINN classifier on
   synthetic 1280-d features (48 instances of 10 classes, 60 learn / 30 test views, met twice).
@@ -30,6 +31,7 @@ from dialogue.config import Config  # noqa: E402
 from dialogue.corpus import load_corpus  # noqa: E402
 from dialogue.envs import DialogueEnv, WorldObject  # noqa: E402
 from dialogue.manager import load_manager  # noqa: E402
+from dialogue.monte_carlo import monte_carlo_policy_iteration  # noqa: E402
 from dialogue.perception import Perception  # noqa: E402
 from dialogue.policies.control import ACTIONS, action_mask  # noqa: E402
 from dialogue.policy_study import diversity, draw_objects, play  # noqa: E402
@@ -104,6 +106,11 @@ def main() -> dict:
     train_dialogue_policy(env, n, config, seed=0)
     figures["sarsa_dialogues_per_s"] = round(n / (time.perf_counter() - started), 1)
     print(f"SARSA act-level dialogues per second: {figures['sarsa_dialogues_per_s']}")
+    started = time.perf_counter()
+    # the shipped learner's settings (train-dialogue's defaults); the first round plays at random
+    monte_carlo_policy_iteration(env, 3, n // 3, seed=0, caution=1.0, min_samples=20, explore_rare=0.5)
+    figures["monte_carlo_dialogues_per_s"] = round(n / (time.perf_counter() - started), 1)
+    print(f"Monte-Carlo policy iteration act-level dialogues per second: {figures['monte_carlo_dialogues_per_s']}")
 
     manager = load_manager(config)
     state = manager.open(start_object("o", Perception("lemon", 0.7), 1.0)).state

@@ -379,8 +379,11 @@ def policy_report(config: Config, corpus, table: str | None = None, *, dialogues
             f"dialogues, {d['incoherent_tutor_turns']} incoherent tutor turns in {d['dialogues']}"
             for name, d in spread.items()),
         f"policies: learned = {path} alone (no rules fallback); rules = {folder / 'rules.yaml'}; shipped = the "
-        f"table with the rules fallback (min_visits {config.dialogue.min_visits}, min_advantage "
-        f"{config.dialogue.min_advantage}). {dialogues} objects per cell, the same for every policy; prediction "
+        f"table as the robot loads it ("
+        + (f"backed off, rows deciding from {learned.backoff} returns per action: the rules decide only where "
+           "training saw nothing" if learned.backoff is not None else
+           f"rules fallback: min_visits {config.dialogue.min_visits}, min_advantage {config.dialogue.min_advantage}")
+        + f"). {dialogues} objects per cell, the same for every policy; prediction "
         f"right with probability {'= its confidence' if right is None else right}; threshold "
         f"{summary['setup']['threshold']:.2f}. R_glob ± 95% CI; pen% = dialogues penalised; turns = learner turns; "
         f"wrong% = final label not the truth; rules% = learner turns the rules decided; incoh T/L = turns the "

@@ -91,22 +91,28 @@ def state_after(tutor, confidence=0.7, learner="polar(obj=lemon)"):
 def test_a_misheard_turn_backs_off_to_its_act_names_then_to_nothing():
     s = state_after("inform(obj=lime); reject(obj=lemon)")
     assert backoff_keys(s) == (("state", "1|inform(obj); reject(obj)|C|taught"),
-                               ("acts", "1|inform+reject|C|taught"), ("bare", "1|*|C|taught"))
-    assert [level for level, _ in backoff_keys(state_after("ack()"))] == ["state", "bare"]  # nothing to coarsen
+                               ("acts", "1|inform+reject|C|taught"), ("each act", "1|has:inform|C|taught"),
+                               ("each act", "1|has:reject|C|taught"), ("bare", "1|*|C|taught"))
+    assert [level for level, _ in backoff_keys(state_after("ack()"))] == ["state", "each act", "bare"]
+    assert [level for level, _ in backoff_keys(start_object("o", Perception("lemon", 0.7), 1.0))] == ["state", "bare"]
 
 
 def test_a_rare_state_is_decided_by_the_coarser_row_until_every_action_has_evidence():
     s = state_after("inform(obj=lime); reject(obj=lemon)")
-    (_, full), (_, acts), (_, bare) = backoff_keys(s)
+    (_, full), (_, acts), (_, has_inform), (_, has_reject), (_, bare) = backoff_keys(s)
     table = QTable(ACTIONS)
     # wh, polar, dont_know, ack, listen, inform: a lucky 9.0 for polar from three returns in the state's own row
     table.set_rows({full: ([1.0, 9.0, 0.0, 5.0, 1.0, 0.0], [40, 3, 40, 40, 40, 40]),
                     acts: ([1.0, 2.0, 0.0, 8.0, 1.0, 0.0], [60] * 6),
+                    # each act: "ack" is fine after an inform, poor after a reject; "wh" middling after both
+                    has_inform: ([4.0, 0.0, 0.0, 9.0, 0.0, 0.0], [70] * 6),
+                    has_reject: ([3.0, 0.0, 0.0, 1.0, 0.0, 0.0], [75] * 6),
                     bare: ([0.0, 0.0, 0.0, 0.0, 7.0, 0.0], [90] * 6)})
     levels = backoff_keys(s)
     every = np.ones(len(ACTIONS), dtype=bool)
     assert backoff_choice(table, levels, every, min_samples=20) == (ACTIONS.index("ack"), "acts")
     assert backoff_choice(table, levels, every, min_samples=3) == (ACTIONS.index("polar"), "state")
+    assert backoff_choice(table, levels, every, min_samples=65) == (ACTIONS.index("wh"), "each act")
     assert backoff_choice(table, levels, every, min_samples=80) == (ACTIONS.index("listen"), "bare")
     assert backoff_choice(QTable(ACTIONS), levels, every, 3)[1] == "untrained"
     assert LearnedDialoguePolicy(table, backoff=20).decide(s) == ("ack", "learned")
@@ -119,6 +125,7 @@ def test_a_backed_off_table_saves_its_acting_rule_and_loads_to_act_identically(t
     s = state_after("inform(obj=lime); reject(obj=lemon)")
     table = QTable(ACTIONS)
     table.set_rows({key: (np.arange(len(ACTIONS), dtype=float), np.full(len(ACTIONS), 30)) for _, key in backoff_keys(s)})
+    assert list(BACKOFF_LEVELS) == ["state", "acts", "each act", "bare"]
     path = tmp_path / "dialogue.json"
     save_q_table(path, table, MDP_NAME, STATE_FEATURES, {"method": "monte-carlo"},
                  {"backoff": list(BACKOFF_LEVELS), "min_samples": 20})

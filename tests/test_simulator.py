@@ -213,7 +213,7 @@ def test_train_dialogue_writes_a_policy_the_robot_loads(tmp_path, capsys):
     assert main([*args, "--force"]) == 0
     assert load_dialogue_policy(out).table.to_json() == policy.table.to_json()  # same seed, same table
     document = json.loads(out.read_text())  # Monte-Carlo by default: a backed-off table, acted on alone
-    assert document["version"] == 2 and document["acting"]["min_samples"] == policy.backoff == 8
+    assert document["version"] == 2 and document["acting"]["min_samples"] == policy.backoff == 6
     assert document["trained"]["method"] == "monte-carlo" and any("|*|" in s for s in document["q"])
     assert main([*args, "--force", "--method", "sarsa"]) == 0
     sarsa = json.loads(out.read_text())

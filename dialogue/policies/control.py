@@ -99,7 +99,7 @@ def state_key(state: InformationState) -> str:
 
 
 #: The rows a backed-off table has for a state, finest first (:func:`backoff_keys`).
-BACKOFF_LEVELS = ("state", "acts", "bare")
+BACKOFF_LEVELS = ("state", "acts", "each act", "bare")
 
 
 def backoff_keys(state: InformationState) -> tuple[tuple[str, str], ...]:
@@ -108,8 +108,10 @@ def backoff_keys(state: InformationState) -> tuple[tuple[str, str], ...]:
     Under ASR noise the learner hears act combinations no tutor said ("inform(obj); reject(obj);
     inform(obj)"), each too rare for its own row. The first coarsening (``acts``) keeps the
     names of the tutor's acts as a set (``1|inform+reject|C|taught``), as the hand-written rules
-    read them; the second (``bare``) keeps nothing of the tutor's turn (``1|*|C|taught``). A
-    turn with nothing to coarsen (``none``, ``silent``, one act without slots) skips the level.
+    read them; the second (``each act``) is one row per act name, each pooling every turn that
+    holds it (``1|has:inform|C|taught``, ``1|has:reject|C|taught``); the last (``bare``) keeps
+    nothing of the tutor's turn (``1|*|C|taught``). A turn with nothing to coarsen (``none``,
+    ``silent``) has neither act level, and one act without slots no ``acts`` level.
     """
     full = state_key(state)
     status, signature, context, taught = full.split("|")
@@ -118,6 +120,10 @@ def backoff_keys(state: InformationState) -> tuple[tuple[str, str], ...]:
         names = "+".join(sorted({a.name for a in state.tutor_acts}))
         if f"{names}()" != signature:
             levels.append(("acts", f"{status}|{names}|{context}|{taught}"))
+        # one row per act name heard, pooling every turn that holds it: a rare combination is
+        # judged by each of its acts (backoff_choice takes the worst of them per action)
+        levels.extend(("each act", f"{status}|has:{name}|{context}|{taught}")
+                      for name in sorted({a.name for a in state.tutor_acts}))
     levels.append(("bare", f"{status}|*|{context}|{taught}"))
     return tuple(levels)
 
@@ -206,16 +212,26 @@ def backoff_choice(table, levels, mask: np.ndarray, min_samples: int) -> tuple[i
     :func:`backoff_keys`) whose row has evidence.
 
     A row decides once training has tried every possible action there at least ``min_samples``
-    times; until then a coarser row decides (the bare row, which pools every sample of its
+    times (the ``each act`` rows together, an action valued at its worst among them); until then
+    a coarser row decides (the bare row, which pools every sample of its
     cStatus, context and taught, decides whatever it has). Among the possible actions only
     those tried in the deciding row compete. ``level`` is ``untrained`` where no row tried any
     (the first possible action is taken).
     """
-    for i, (level, key) in enumerate(levels):
-        counts = table.visit_counts(key)
-        tried = mask & (counts > 0)
-        if tried.any() and (i == len(levels) - 1 or np.all(counts[mask] >= min_samples)):
-            return table.greedy(key, tried), level
+    groups: list[tuple[str, list[str]]] = []
+    for level, key in levels:
+        if groups and groups[-1][0] == level:
+            groups[-1][1].append(key)
+        else:
+            groups.append((level, [key]))
+    for i, (level, keys) in enumerate(groups):
+        counts = np.array([table.visit_counts(key) for key in keys])
+        tried = mask & np.all(counts > 0, axis=0)
+        if tried.any() and (i == len(groups) - 1 or np.all(counts[:, mask] >= min_samples)):
+            if len(keys) == 1:
+                return table.greedy(keys[0], tried), level
+            worst = np.min([table.row(key) for key in keys], axis=0)  # an action is as good as its worst row
+            return int(np.argmax(np.where(tried, worst, -np.inf))), level
     return int(np.flatnonzero(mask)[0]), "untrained"
 
 
