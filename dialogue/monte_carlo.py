@@ -8,28 +8,29 @@ well, but the table rated it 1.02, because it had rarely taken it since its earl
 episodes. Monte-Carlo evaluation has neither bias: it averages whole returns.
 
 One iteration plays ``dialogues`` dialogues with the current policy pi_k; a share
-``deviate`` of them has one *deviation*: at a turn drawn uniformly from the first
+``deviate`` of them has one exploring action: at a turn drawn uniformly from the first
 ``within`` (so that later turns' states are explored too, not only the opening), the learner
 takes the possible action with the fewest returns so far in that state, then follows pi_k to
-the end. The return from the deviation
-(and from every turn after it, and from every turn of a dialogue without one) is a sample of
-Q^{pi_k}(state, action). A turn before the deviation is not counted: its return is not pi_k's.
-A state the current policy has no action for (never seen) is played at random, which is then
-part of pi_k. Each round's returns are weighed with the previous rounds' times ``memory``
-(0: every round starts afresh, so no value is older than the policy it describes; 0.5: once
-the policy has settled, a rarely reached state keeps about twice the returns, at the price of
-values half a round old).
+the end. With ``explore_rare``, a state whose own row still lacks ``min_samples`` returns for a
+possible action is explored the same way with that probability (count-based exploring: noise
+makes hundreds of rarely heard states). The return from the last exploring action (and from
+every turn after it, and from every turn of a dialogue without one) is a sample of
+Q^{pi_k}(state, action), added to the state's row and to its coarser rows
+(:func:`dialogue.policies.control.backoff_keys`). A turn before it is not counted: its return
+is not pi_k's. Each round's returns are weighed with the previous rounds' times ``memory``
+(0: every round starts afresh, so no value is older than the policy it describes).
 
-The next policy ranks each state's actions by a cautious value, the mean return less
-``caution`` standard errors (the state's pooled spread over the action's count): an action
-tried a handful of times is not preferred on the luck of those few (measured: without it,
-"listen" at 8.25 from 6 returns beat "ack" at 8.12 from 154). The incumbent stays first
-unless the best beats its mean by ``margin`` standard errors of the difference: near-equal
-actions' values are noise, and flipping between them only adds variance.
+pi_k acts greedily (:func:`dialogue.policies.control.backoff_choice`) on the previous round's
+cautious values: the mean return less ``caution`` standard errors (the state's pooled spread
+over the action's count), so that an action tried a handful of times is not preferred on the
+luck of those few (measured: without it, "listen" at 8.25 from 6 returns beat "ack" at 8.12
+from 154); where it has no evidence at all (the first round) it acts at random.
 
-The result is a :class:`dialogue.policies.sarsa.QTable` of the last iteration's cautious
-values (its visits are the sample counts): the same readable file, acted on greedily by
-:class:`dialogue.policies.control.LearnedDialoguePolicy`, with no rules anywhere in training.
+The result is a :class:`dialogue.policies.sarsa.QTable` of the last round's cautious values
+(its visits are the return counts): the same readable file, acted on by
+:class:`dialogue.policies.control.LearnedDialoguePolicy` with ``backoff``, with no rules
+anywhere in training. Measured (``policies/README.md``): such a table alone is never
+significantly below the hand-written rules in ``simulate --report`` and better at WER 0.2.
 """
 
 from __future__ import annotations
