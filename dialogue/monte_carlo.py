@@ -29,8 +29,9 @@ from 154); where it has no evidence at all (the first round) it acts at random.
 The result is a :class:`dialogue.policies.sarsa.QTable` of the last round's cautious values
 (its visits are the return counts): the same readable file, acted on by
 :class:`dialogue.policies.control.LearnedDialoguePolicy` with ``backoff``, with no rules
-anywhere in training. Measured (``policies/README.md``): such a table alone is never
-significantly below the hand-written rules in ``simulate --report`` and better at WER 0.2.
+anywhere in training. Measured (``policies/README.md``): the shipped table alone is never
+significantly below the hand-written rules in ``simulate --report`` (two seeds), and better at
+WER 0.2 on its default seed.
 """
 
 from __future__ import annotations
