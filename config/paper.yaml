@@ -26,8 +26,8 @@ dialogue:       # dialogue-control MDP (section 3.3.2)
   penalty_unanswered: 5.0
   penalty_incoherent: 2.0
   penalty_wild_guess: 2.0
-  min_visits: 10          # fewer training visits: the hand-written rules decide
-  min_advantage: 0.5      # the learned action must beat the rules' by this much
+  min_visits: 10          # version 1 (SARSA) tables: fewer training visits, the rules decide
+  min_advantage: 0.5      # version 1 tables: the learned action must beat the rules' by this much
 sarsa:          # both policies (section 3.3)
   epsilon: 0.1
   discount: 1.0
