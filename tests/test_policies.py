@@ -378,6 +378,27 @@ def test_train_command_writes_loadable_reproducible_policies(tmp_path, monkeypat
     assert main(["train", "--episodes", "0", "--out", str(tmp_path / "c")]) == 2
 
 
+def test_train_command_labels_the_threshold_table_with_the_state_it_learned(tmp_path, monkeypatch):
+    import json
+
+    from stub_perception import gaussian_world
+
+    from dialogue.__main__ import main
+    from dialogue.commands import train
+
+    monkeypatch.setattr(train, "load_training_objects",
+                        lambda config, dataset=None, show_progress=None: (gaussian_world(classes=3, instances=4), "test-world"))
+    (tmp_path / "c.yaml").write_text("threshold: {state: [curThreshold, levelRel, known]}\n")
+    assert main(["--config", str(tmp_path / "c.yaml"), "train", "--episodes", "1", "--out", str(tmp_path / "p"),
+                 "--no-progress"]) == 0
+    saved = json.loads((tmp_path / "p" / "threshold.json").read_text())
+    assert saved["state_features"] == ["curThreshold", "levelRel", "known"]
+    assert all(key.count("|") == 2 for key in saved["q"])
+    threshold_policy("RLT", ThresholdConfig(state=("curThreshold", "levelRel", "known")), tmp_path / "p" / "threshold.json")
+    with pytest.raises(ValueError, match="trained on the state"):
+        threshold_policy("RLT", ThresholdConfig(), tmp_path / "p" / "threshold.json")
+
+
 def test_train_command_checkpoints_so_a_killed_run_keeps_its_work(tmp_path, monkeypatch):
     import json
 

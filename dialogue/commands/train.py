@@ -147,7 +147,7 @@ def _train(args: argparse.Namespace, config, episodes: int, seed: int, out: Path
     from dialogue.corpus import load_corpus
     from dialogue.policies import control
     from dialogue.policies.sarsa import QTable, save_q_table
-    from dialogue.policies.threshold import THRESHOLD_FEATURES, THRESHOLD_MDP
+    from dialogue.policies.threshold import THRESHOLD_MDP
     from dialogue.simulator import TutorSimulator
     from dialogue.training import EpisodeSummary, fresh_eyes, train_policies
     from robotio.atomic import atomic_write_text, write_versioned_json
@@ -199,7 +199,7 @@ def _train(args: argparse.Namespace, config, episodes: int, seed: int, out: Path
         save_q_table(out / "dialogue.json", QTable.from_json(state["dialogue"]), control.MDP_NAME,
                      control.STATE_FEATURES, trained)
         save_q_table(out / "threshold.json", QTable.from_json(state["threshold"]), THRESHOLD_MDP,
-                     THRESHOLD_FEATURES, trained)
+                     config.threshold.state, trained)  # the state it was trained on: a mismatch is refused on load
         rows = ["episode,cost,mean_acc_loc,final_threshold,trusted"]
         rows += [f"{e.episode},{e.cost:g},{e.accuracy:.4f},{e.final_threshold:.2f},{e.trusted}" for e in curve]
         atomic_write_text(out / "training.csv", "\n".join(rows) + "\n")
