@@ -15,9 +15,9 @@ threshold:      # adaptive confidence threshold (section 3.3.1)
   fixed: 1.0
   setting: RLT
   cost_weight: 1.0        # RLT reward: rescaled Acc_loc x (1 - cost share); 0 = the printed accuracy-only reward
-  state: [curThreshold, levelRel]  # the printed state; may add known, step, confidence (reliability signals)
+  state: [curThreshold, levelRel, confidence]  # the printed state is [curThreshold, levelRel]; confidence met more of the claim (docs/experiment-batched); known, step also possible
   learning_rate_decay: 0.005  # the threshold MDP's SARSA alpha decay (ours)
-  discount: 1.0               # the threshold MDP's SARSA discount (the paper names 1 for the dialogue MDP only)
+  discount: 0.5               # the threshold MDP's SARSA discount (ours; the paper names 1 for the dialogue MDP only)
 dialogue:       # dialogue-control MDP (section 3.3.2)
   unconfident_below: 0.5
   max_turns: 10

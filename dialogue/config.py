@@ -58,18 +58,20 @@ class ThresholdConfig(StrictModel):
         "RLT reward = rescaled Acc_loc x (1 - cost_weight x the bin's cost share), the cost share being "
         "the bin's tutoring cost over one inform per object, at most 1; 0 = the printed accuracy-only reward"))
 
-    state: tuple[str, ...] = Field(("curThreshold", "levelRel"), min_length=2, description=(
-        "the threshold MDP's state features: curThreshold and levelRel (the paper's), optionally followed by "
+    state: tuple[str, ...] = Field(("curThreshold", "levelRel", "confidence"), min_length=2, description=(
+        "the threshold MDP's state features: curThreshold and levelRel (the paper's; [curThreshold, levelRel] is "
+        "the printed state), by default followed by confidence, which met more of the paper's claim "
+        "(docs/experiment-batched); optionally followed by "
         "known (classes the eyes know), step (the bin's index) or confidence (the last bin's mean object "
         "confidence), each in a few buckets (dialogue.policies.threshold.SIGNALS)"))
 
     learning_rate_decay: float = Field(0.005, ge=0, description=(
         "SARSA learning-rate decay of the threshold MDP (alpha_t = sarsa.learning_rate / (1 + decay x episode)); "
         "its returns are noisy, and with a constant alpha the greedy action at 1.00|1 flipped between checkpoints"))
-    discount: float = Field(1.0, ge=0, le=1, description=(
+    discount: float = Field(0.5, ge=0, le=1, description=(
         "SARSA discount of the threshold MDP (the paper gives 1 for the dialogue MDP only): its state has no "
         "time, so with 1 a state's value is mostly the bins left after it, and lower thresholds, reached later "
-        "in an episode, look worse for that alone"))
+        "in an episode, look worse for that alone; 0.5 weighs about two bins"))
 
     @model_validator(mode="after")
     def _ordered(self) -> ThresholdConfig:

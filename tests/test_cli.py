@@ -88,7 +88,7 @@ DIALOGUE_LAYERS = [
     {"dialogue.manager"},
     {"dialogue.robot"},
     {"dialogue.envs", "dialogue.session"},
-    {"dialogue.training", "dialogue.monte_carlo"},
+    {"dialogue.training", "dialogue.monte_carlo", "dialogue.actors"},
     {"dialogue.experiment", "dialogue.policy_study"},
     {"dialogue.server", "dialogue.frontends", "dialogue.web"},
     {"dialogue.commands", "dialogue.__main__", "dialogue"},

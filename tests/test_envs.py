@@ -122,7 +122,8 @@ def test_object_session_learns_only_what_the_tutor_labelled():
 
 
 def make_threshold_env(perceiver=CentroidPerceiver, seed=0, config=None, **kw):
-    config = config or Config()
+    # the paper's printed state (the default adds the last bin's confidence): the keys below are its
+    config = config or Config(threshold=ThresholdConfig(state=("curThreshold", "levelRel")))
     rules = load_rules(config.paths.resolve("policies") / "rules.yaml")
     return ThresholdEnv(gaussian_world(), lambda seed: perceiver(), CORPUS_TUTOR, DialogueManager(rules, config),
                         config, seed=seed, **kw)

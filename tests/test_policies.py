@@ -31,6 +31,7 @@ from dialogue.policies.threshold import (
     load_threshold_policy,
     threshold_key,
     threshold_policy,
+    threshold_state,
 )
 from dialogue.simulator import NgramTutor, TutorSimulator
 from dialogue.state import observe_learner, observe_tutor, start_object
@@ -38,6 +39,8 @@ from dialogue.training import train_dialogue_policy
 from robotio.yamlfile import YamlError
 
 CONFIG = Config()
+#: the paper's printed threshold state (the default adds the last bin's confidence)
+PRINTED = ThresholdConfig(state=("curThreshold", "levelRel"))
 POLICIES = CONFIG.paths.resolve("policies")
 RULES = load_rules(POLICIES / "rules.yaml")
 CORPUS = load_corpus()
@@ -95,12 +98,14 @@ def threshold_table(choices):
 
 
 def thresholds_over_a_pass(policy, seed=0):
-    """The threshold of every bin of one pass over a small stub world (12 object sessions, bins of 2)."""
+    """The threshold of every bin of one pass over a small stub world (12 object sessions, bins of 2),
+    on the paper's printed state (the tables below are keyed by it)."""
     from stub_perception import FixedPerceiver, gaussian_world
 
+    config = CONFIG.model_copy(update={"threshold": PRINTED})
     env = ThresholdEnv(gaussian_world(classes=3, instances=6, seed=seed), lambda seed: FixedPerceiver("class0", 0.7),
-                       TutorSimulator(NgramTutor.fit(CORPUS.dialogues, 3, ["obj"])), DialogueManager(RULES, CONFIG),
-                       CONFIG, bin_size=2, repeats=2, seed=seed)
+                       TutorSimulator(NgramTutor.fit(CORPUS.dialogues, 3, ["obj"])), DialogueManager(RULES, config),
+                       config, bin_size=2, repeats=2, seed=seed)
     return [round(b.threshold, 4) for b in run_threshold_episode(env, policy=policy, seed=seed)]
 
 
@@ -120,7 +125,7 @@ def test_shipped_tables_load_for_their_own_mdp():
     rlt = threshold_policy("RLT", ThresholdConfig(), POLICIES / "threshold.json")
     assert len(rlt.table) > 0
     _, meta = load_q_table(POLICIES / "threshold.json")
-    assert meta["mdp"] == THRESHOLD_MDP and meta["state_features"] == ["curThreshold", "levelRel"]
+    assert meta["mdp"] == THRESHOLD_MDP and meta["state_features"] == list(ThresholdConfig().state)
     dialogue = shipped()
     assert len(dialogue.table) > 0
     _, meta = load_q_table(POLICIES / "dialogue.json")
@@ -374,7 +379,7 @@ def test_train_command_writes_loadable_reproducible_policies(tmp_path, monkeypat
     policy = load_dialogue_policy(tmp_path / "a" / "dialogue.json", RULES)
     assert policy.table.to_json()["q"] == a["q"] and sum(map(policy.table.visits, policy.table.states)) > 0
     rlt = threshold_policy("RLT", ThresholdConfig(), tmp_path / "a" / "threshold.json")
-    assert rlt.table.to_json()["q"] == ta["q"] and rlt.table.visits(threshold_key(1.0, 0)) >= 3  # each episode opens there
+    assert rlt.table.to_json()["q"] == ta["q"] and rlt.table.visits(threshold_state(ThresholdConfig(), 1.0, None)) >= 3  # each episode opens there
     assert main(["train", "--episodes", "0", "--out", str(tmp_path / "c")]) == 2
 
 
@@ -396,7 +401,7 @@ def test_train_command_labels_the_threshold_table_with_the_state_it_learned(tmp_
     assert all(key.count("|") == 2 for key in saved["q"])
     threshold_policy("RLT", ThresholdConfig(state=("curThreshold", "levelRel", "known")), tmp_path / "p" / "threshold.json")
     with pytest.raises(ValueError, match="trained on the state"):
-        threshold_policy("RLT", ThresholdConfig(), tmp_path / "p" / "threshold.json")
+        threshold_policy("RLT", PRINTED, tmp_path / "p" / "threshold.json")
 
 
 def test_train_command_checkpoints_so_a_killed_run_keeps_its_work(tmp_path, monkeypatch):
@@ -432,9 +437,9 @@ def test_train_command_checkpoints_so_a_killed_run_keeps_its_work(tmp_path, monk
 
 
 def test_reliability_signals_extend_the_threshold_state_and_a_table_must_match_them(tmp_path):
-    from dialogue.policies.threshold import threshold_state, threshold_state_keys
+    from dialogue.policies.threshold import threshold_state_keys
 
-    printed = ThresholdConfig()
+    printed = PRINTED
     assert threshold_state(printed, 0.96, 0.75, known=7) == threshold_key(0.96, 1)  # the paper's state, unchanged
     richer = ThresholdConfig(state=("curThreshold", "levelRel", "known", "step", "confidence"))
     assert threshold_state(richer, 1.0, None) == "1.00|0|k0|s0|c0"
