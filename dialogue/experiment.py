@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from dialogue.config import Config
-from dialogue.envs import DialogueEnv, ThresholdEnv, WorldObject, run_threshold_episode
+from dialogue.envs import ThresholdEnv, WorldObject, run_threshold_episode
 from dialogue.manager import DialogueManager
 from dialogue.significance import compare, mean_ci, mean_ci_per_bin
 from robotio.atomic import atomic_write_text, read_versioned_json, write_versioned_json
@@ -334,16 +334,23 @@ def _policies_digest(folder: Path) -> str:
     return digest.hexdigest()[:16]
 
 
+#: What the dialogue phase plays (in its resume digest: a phase saved by another version is played again).
+DIALOGUE_PHASE = "robot-engine-2"
+
+
 def dialogue_phase(plan: Plan, out: Path, policies: Path) -> dict:
-    """The learned policy alone, the rules alone, and the shipped combination, in the same dialogues."""
+    """The learned policy alone, the rules alone, and the shipped combination, on the same objects.
+
+    Each dialogue is the robot's own (:func:`dialogue.policy_study.play`, as ``simulate --report``
+    plays them): R_glob pays the success reward only for the tutor's own label settled.
+    """
     from dialogue.corpus import load_corpus
-    from dialogue.perception import Perception
-    from dialogue.policies.control import ACTIONS, LearnedDialoguePolicy
+    from dialogue.policies.control import load_dialogue_policy
+    from dialogue.policy_study import draw_objects, play
     from dialogue.simulator import TutorSimulator
-    from dialogue.state import start_object
 
     path = out / "dialogue_policies.json"
-    digest = plan.digest("dialogues", str(plan.dialogues), _policies_digest(policies))
+    digest = plan.digest("dialogues", str(plan.dialogues), DIALOGUE_PHASE, _policies_digest(policies))
     if path.exists():
         saved = read_versioned_json(path, FORMAT + "/dialogues", {VERSION})
         if saved.get("digest") == digest:
@@ -352,32 +359,14 @@ def dialogue_phase(plan: Plan, out: Path, policies: Path) -> dict:
     corpus = load_corpus(config.paths.resolve("corpora"))
     tutor = TutorSimulator.from_config(config, corpus, with_text=False)
     combined, rules, _ = _policies(config, policies)
-    learned = LearnedDialoguePolicy(combined.table, fallback=None)
+    learned = load_dialogue_policy(policies / "dialogue.json")  # alone: no rules; a backed-off table's own rows
     values = sorted(corpus.values(config.dialogue.attributes[0]))
-    attribute = config.dialogue.attributes[0]
-
-    def draw(rng: np.random.Generator):
-        truth = values[int(rng.integers(len(values)))]
-        confidence = float(rng.random())
-        label = truth if rng.random() < confidence else values[int(rng.integers(len(values)))]
-        return start_object("o", Perception(label, confidence), 1.0), {attribute: truth}
-
+    objects = draw_objects(values, plan.dialogues, np.random.default_rng([config.seed, 1]))
     results = {}
     for name, policy in (("learned", learned), ("rules", rules), ("shipped", combined)):
-        env = DialogueEnv(tutor, config, draw, seed=config.seed)
-        rewards, costs, penalties = [], [], []
-        for _ in range(plan.dialogues):
-            _, info = env.reset()
-            while True:
-                action = ACTIONS.index(policy.choose(info["state"]))
-                _, _, terminated, truncated, info = env.step(action)
-                if terminated or truncated:
-                    break
-            state = info["state"]
-            rewards.append((config.dialogue.success_reward if terminated else 0.0) - state.cost - state.penalty)
-            costs.append(state.cost)
-            penalties.append(state.penalty)
-        results[name] = {"r_glob": rewards, "cost": costs, "penalty": penalties}
+        records = play(name, policy, tutor, objects, config, threshold=1.0, seed=config.seed)
+        results[name] = {"r_glob": [r.reward for r in records], "cost": [r.cost for r in records],
+                         "penalty": [r.penalty for r in records]}
     write_versioned_json(path, FORMAT + "/dialogues", VERSION, {"digest": digest, "policies": results})
     return results
 

@@ -100,6 +100,11 @@ def test_outputs_hold_the_curves_the_tests_and_figure5(tmp_path, small_plan):
     for metric in ("local_accuracy", "cumulative_cost"):
         assert set(saved["stats"][metric]["pairs"]) == {"FT vs RT", "FT vs RLT", "RT vs RLT"}
     assert set(saved["dialogue_policies"]["r_glob"]["means"]) == {"learned", "rules", "shipped"}
+    success = plan.config.dialogue.success_reward
+    for name, played in dialogues.items():  # the robot's reward: the 10 only for the tutor's label settled
+        paid = [r + c + p for r, c, p in zip(played["r_glob"], played["cost"], played["penalty"], strict=True)]
+        assert all(x == pytest.approx(0) or x == pytest.approx(success) for x in paid), name
+        assert any(x == pytest.approx(success) for x in paid), name
     assert (tmp_path / "acc_loc.csv").read_text().splitlines()[0].startswith("bin,FT_mean,FT_ci95")
     assert len((tmp_path / "cumulative_cost.csv").read_text().splitlines()) == 5
     png = (tmp_path / "figure5.png").read_bytes()
