@@ -101,7 +101,8 @@ def test_precision_is_named_in_the_cache_key(extractor):
         resolve_precision("half")
     fp32, bf16 = (pipeline_key(FeatureConfig(precision=p), "net-0") for p in ("float32", "bfloat16"))
     assert fp32 != bf16 and "bf16" in bf16
-    assert fp32 == "net-0-224px-676593983dd8"  # the key from before precision existed: fp32 caches stay valid
+    # pinned: a new key is a decision (pipeline 2: views that show nothing have zero features)
+    assert fp32 == "net-0-224px-30632054234d"
     assert extractor.precision == "float32" and extractor.runtime == "torch"
     assert extractor.key == pipeline_key(FeatureConfig(precision="float32"), extractor.backbone_id)
     assert FeatureExtractor(on_torch(precision="bfloat16")).key != extractor.key
@@ -213,3 +214,10 @@ def test_bad_backbones_give_clear_errors(tmp_path):
 def test_bad_image_batches_are_refused(extractor):
     with pytest.raises(ValueError, match="uint8"):
         extractor.embed(np.zeros((1, 224, 224, 3), np.float32))
+
+
+def test_what_shows_nothing_is_named_in_the_cache_key():
+    """The settings that zero a view's features change what is cached: they are in the key."""
+    base = on_torch()
+    keys = {pipeline_key(config, "b") for config in (base, on_torch(min_contrast=2.0), on_torch(min_structure=0.4))}
+    assert len(keys) == 3

@@ -57,7 +57,8 @@ log = logging.getLogger(__name__)
 
 DEFAULT_BACKBONE = "efficientnet-lite0"
 #: Bumped whenever preprocessing changes what a view's features are (invalidates caches).
-PIPELINE_VERSION = 1
+#: 2: a view that shows nothing (vision.preprocess.shows_nothing) has zero features.
+PIPELINE_VERSION = 2
 
 
 #: Under bfloat16, EfficientNet-Lite0's stem and first blocks still run in float32. Rounding
@@ -231,13 +232,15 @@ def pipeline_key(config: FeatureConfig, backbone_id: str) -> str:
     """Identity of everything that shapes a view's features: the cache namespace.
 
     The precision is the resolved one ("auto" names what this CPU runs), so float32 and
-    bfloat16 features never share a cache; float32 keys are those from before the setting
-    existed, so float32 caches stay valid. The runtime is not named: every runtime's float32
-    features are torch's to rounding (tests/test_runtimes.py), and bfloat16 runs on torch only.
+    bfloat16 features never share a cache (float32 keys carry no precision tag). The runtime
+    is not named: every runtime's float32 features are torch's to rounding
+    (tests/test_runtimes.py), and bfloat16 runs on torch only. What makes a view show nothing
+    (``min_contrast``, ``min_structure``) is named: it zeroes features.
     """
     precision = resolve_precision(config.precision, config, backbone_id)
     settings = {"pipeline": PIPELINE_VERSION, "backbone": backbone_id, "size": config.image_size,
-                "mean": list(config.input_mean), "std": list(config.input_std), "blur": config.normals_blur}
+                "mean": list(config.input_mean), "std": list(config.input_std), "blur": config.normals_blur,
+                "min_contrast": config.min_contrast, "min_structure": config.min_structure}
     tag = ""
     if precision != "float32":
         settings["precision"] = precision
