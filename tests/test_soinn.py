@@ -338,13 +338,8 @@ def test_neighbour_rows_widen_when_a_node_needs_more(monkeypatch, tmp_path):
 def _eq1(net, queries, k):
     """Eq. (1)-(2) in float64: each class's mean inverse D over its k nodes nearest the query
     (k None: all of them), normalised over the classes."""
-    W, labels = net.nodes_.astype(np.float64), net._label[: net.n_nodes_]
-    a, b, c = net._bounds.mix(net.alpha_)
-    Q = queries.astype(np.float64)
-    dots = Q @ W.T
-    sq_q, sq_w = (Q**2).sum(1)[:, None], (W**2).sum(1)[None]
-    D = a * np.sqrt(np.maximum(sq_q + sq_w - 2 * dots, 0)) + b * (1 - dots / np.sqrt(sq_q * sq_w)) + c
-    inv = 1 / np.maximum(D, net.distance_floor)
+    labels = net._label[: net.n_nodes_]
+    inv = 1 / np.maximum(_eq3(net, queries, net.nodes_), net.distance_floor)
     score = np.stack([np.sort(inv[:, labels == cl], axis=1)[:, ::-1][:, :k].mean(axis=1)
                       for cl in range(len(net.classes_))], axis=1)
     return score / score.sum(axis=1, keepdims=True)
