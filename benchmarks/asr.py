@@ -49,7 +49,7 @@ def evaluate(voices=None, which: str = "test", recogniser=None) -> dict:
     from rapidfuzz.distance import Levenshtein
 
     from dialogue.acts import format_acts, parse_acts
-    from dialogue.asr import RATE, Recogniser, corpus_sentences, speak
+    from dialogue.asr import RATE, Recogniser, corpus_sentences, speak, spoken_words
     from dialogue.config import Config
     from dialogue.nlu import load_nlu
 
@@ -57,11 +57,6 @@ def evaluate(voices=None, which: str = "test", recogniser=None) -> dict:
     nlu = load_nlu(ROOT / "grammars", min_confidence=floor)
     in_corpus = set(corpus_sentences())
     language = nlu.grammar.language
-
-    def clean_words(text: str) -> list[str]:  # as corpus_sentences spells a turn
-        import re
-
-        return re.sub(r"[^a-z' ]+", " ", text.lower()).split()
 
     def clean(text: str) -> list[str]:
         out = []
@@ -104,7 +99,7 @@ def evaluate(voices=None, which: str = "test", recogniser=None) -> dict:
                 passed = tuple(heard.acts) if heard is not None and heard.confidence >= f else ()
                 by_floor[f] += passed == want
                 misheard[f] += bool(passed) and passed != want
-            if " ".join(clean_words(u["text"])) not in in_corpus:
+            if " ".join(spoken_words(u["text"])) not in in_corpus:
                 unseen += 1
                 unseen_right += ok
             top1 = nlu.parse(hyps[0][0], context) if hyps else ()

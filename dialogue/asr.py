@@ -411,11 +411,16 @@ def grammar_sentences(grammars: str | Path | None = None, per_pattern: int = 3, 
     return sentences
 
 
+def spoken_words(text: str) -> list[str]:
+    """``text``'s words as the decoder spells them: lower case, punctuation dropped."""
+    return re.sub(r"[^a-z' ]+", " ", text.lower()).split()
+
+
 def corpus_sentences(corpora: str | Path | None = None, grammars: str | Path | None = None,
                      dictionary: str | Path | None = None) -> list[str]:
     """The tutor's turns of the dialogue corpus (``corpora/``), cleaned as the decoder spells words.
 
-    Lower case, punctuation dropped; a turn with a word the dictionary cannot
+    Lower case, punctuation dropped (:func:`spoken_words`); a turn with a word the dictionary cannot
     pronounce is left out. These are how tutors actually word their turns, which
     the grammar's patterns alone cannot tell (every alternative of a pattern line
     is equally likely there).
@@ -428,7 +433,7 @@ def corpus_sentences(corpora: str | Path | None = None, grammars: str | Path | N
     corpus = load_corpus(corpora, list(grammar.attributes))
     out = []
     for _, turn in corpus.turns("T"):
-        words = re.sub(r"[^a-z' ]+", " ", turn.text.lower()).split()
+        words = spoken_words(turn.text)
         if words and all(w in known for w in words):
             out.append(" ".join(words))
     return out
