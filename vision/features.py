@@ -480,14 +480,6 @@ class FeatureExtractor:
         views = list(views)
         if not views:
             return self.embed(np.zeros((0, self.config.image_size, self.config.image_size, 3), np.uint8))
-        empty = [shows_nothing(view, self.config.min_contrast, self.config.min_structure) for view in views]
-        if any(empty):  # nothing to describe: zero features (no direction), and no forward pass
-            seen = [view for view, nothing in zip(views, empty, strict=True) if not nothing]
-            rows = self.features(seen) if seen else None
-            out = np.zeros((len(views), self.dim), np.float32)
-            if rows is not None:
-                out[~np.asarray(empty)] = rows
-            return out
         per_task = max(1, self._batch_size(2 * len(views), self._run) // 2)
         groups = [views[start:start + per_task] for start in range(0, len(views), per_task)]
         if len(groups) == 1 or self.config.threads == 1:
@@ -495,14 +487,22 @@ class FeatureExtractor:
         return np.concatenate(list(self._workers().map(self._group_features, groups)))
 
     def _group_features(self, views: Sequence[RGBDView], parallel: bool = False) -> np.ndarray:
-        images, owner = self.prepare(views)
+        # a view that shows nothing gets zero features (no direction) and no forward pass; judged
+        # here, in the workers, like the rest of preprocessing
+        seen = [i for i, view in enumerate(views)
+                if not shows_nothing(view, self.config.min_contrast, self.config.min_structure)]
+        if not seen:
+            return np.zeros((len(views), self.dim), np.float32)
+        images, owner = self.prepare([views[i] for i in seen])
         # one group alone (a single view, say) still spreads its images over the workers
         embedded = self._embed(images, self._run) if parallel else self._run(images)
-        sums = np.zeros((len(views), embedded.shape[1]), np.float32)
+        sums = np.zeros((len(seen), embedded.shape[1]), np.float32)
         np.add.at(sums, owner, embedded)
-        counts = np.bincount(owner, minlength=len(views)).astype(np.float32)
+        counts = np.bincount(owner, minlength=len(seen)).astype(np.float32)
         self._dim = embedded.shape[1]
-        return sums / counts[:, None]
+        rows = np.zeros((len(views), embedded.shape[1]), np.float32)
+        rows[seen] = sums / counts[:, None]
+        return rows
 
     def __repr__(self) -> str:
         return f"FeatureExtractor({self.key})"

@@ -343,17 +343,21 @@ def shows_nothing(view: RGBDView, min_contrast: float = 1.0, min_structure: floa
     Such a view (a blank, grey or black frame, a frame of noise) gives the CNN nothing to
     describe; its features are set to zero, which the memory treats as seeing nothing.
     """
-    rgb = view.rgb if view.mask is None else view.rgb[_box(view.mask)]
+    box = (slice(None), slice(None)) if view.mask is None else _box(view.mask)
+    rgb = view.rgb[box]
     if rgb.size == 0:
         return True
-    contrast, structure = _content(rgb)
-    if contrast >= min_contrast and structure >= min_structure:
+
+    def shows(image: np.ndarray, valid: np.ndarray | None = None) -> bool:
+        contrast, structure = _content(image, valid)
+        return contrast >= min_contrast and structure >= min_structure
+
+    if shows(rgb):
         return False
     if view.depth is None:
         return True
-    depth = view.depth if view.mask is None else view.depth[_box(view.mask)]
-    contrast, structure = _content(depth, np.isfinite(depth) & (depth > 0))
-    return not (contrast >= min_contrast and structure >= min_structure)
+    depth = view.depth[box]
+    return not shows(depth, np.isfinite(depth) & (depth > 0))
 
 
 def _box(mask: np.ndarray) -> tuple[slice, slice]:
