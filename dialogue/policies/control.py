@@ -51,6 +51,9 @@ Penalties (the *Penal* of R_glob = 10 - Cost - Penal), sizes in
 
 from __future__ import annotations
 
+from itertools import groupby
+from operator import itemgetter
+
 import numpy as np
 
 from dialogue.acts import Act
@@ -117,13 +120,13 @@ def backoff_keys(state: InformationState) -> tuple[tuple[str, str], ...]:
     status, signature, context, taught = full.split("|")
     levels = [("state", full)]
     if state.tutor_acts:
-        names = "+".join(sorted({a.name for a in state.tutor_acts}))
-        if f"{names}()" != signature:
-            levels.append(("acts", f"{status}|{names}|{context}|{taught}"))
+        names = sorted({a.name for a in state.tutor_acts})
+        joined = "+".join(names)
+        if f"{joined}()" != signature:
+            levels.append(("acts", f"{status}|{joined}|{context}|{taught}"))
         # one row per act name heard, pooling every turn that holds it: a rare combination is
         # judged by each of its acts (backoff_choice takes the worst of them per action)
-        levels.extend(("each act", f"{status}|has:{name}|{context}|{taught}")
-                      for name in sorted({a.name for a in state.tutor_acts}))
+        levels.extend(("each act", f"{status}|has:{name}|{context}|{taught}") for name in names)
     levels.append(("bare", f"{status}|*|{context}|{taught}"))
     return tuple(levels)
 
@@ -218,12 +221,7 @@ def backoff_choice(table, levels, mask: np.ndarray, min_samples: int) -> tuple[i
     those tried in the deciding row compete. ``level`` is ``untrained`` where no row tried any
     (the first possible action is taken).
     """
-    groups: list[tuple[str, list[str]]] = []
-    for level, key in levels:
-        if groups and groups[-1][0] == level:
-            groups[-1][1].append(key)
-        else:
-            groups.append((level, [key]))
+    groups = [(level, [key for _, key in pairs]) for level, pairs in groupby(levels, key=itemgetter(0))]
     for i, (level, keys) in enumerate(groups):
         counts = np.array([table.visit_counts(key) for key in keys])
         tried = mask & np.all(counts > 0, axis=0)
