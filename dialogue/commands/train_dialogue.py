@@ -58,7 +58,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="monte-carlo: share of dialogues with one exploring action (default 0.8)")
     parser.add_argument("--within", type=int, default=4, metavar="T",
                         help="monte-carlo: the exploring action falls on one of the first T learner turns (default 4)")
-    parser.add_argument("--caution", type=float, default=None, metavar="Z",
+    parser.add_argument("--caution", type=float, default=DEFAULT_CAUTION, metavar="Z",
                         help="monte-carlo: a value is its mean return less Z standard errors (default "
                              f"{DEFAULT_CAUTION})")
     parser.add_argument("--memory", type=float, default=DEFAULT_MEMORY, metavar="M",
@@ -67,7 +67,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--explore-rare", type=float, default=DEFAULT_EXPLORE_RARE, metavar="P",
                         help="monte-carlo: chance of an exploring action in a state whose own row lacks --min-samples "
                              f"returns for a possible action (default {DEFAULT_EXPLORE_RARE})")
-    parser.add_argument("--min-samples", type=int, default=None, metavar="K",
+    parser.add_argument("--min-samples", type=int, default=DEFAULT_MIN_SAMPLES, metavar="K",
                         help="monte-carlo, in training: a state's own row decides once every possible action has K "
                              f"returns there (until then a coarser row does), and is explored until then (default "
                              f"{DEFAULT_MIN_SAMPLES})")
@@ -131,8 +131,6 @@ def run(args: argparse.Namespace, config) -> int:
     from dialogue.simulator import TutorSimulator
 
     args.dialogues = DEFAULT_DIALOGUES[args.method] if args.dialogues is None else args.dialogues
-    args.caution = DEFAULT_CAUTION if args.caution is None else args.caution
-    args.min_samples = DEFAULT_MIN_SAMPLES if args.min_samples is None else args.min_samples
     _check(args)
     out = Path(args.out) if args.out else config.paths.resolve("policies") / "dialogue.json"
     if out.is_dir() or not out.parent.is_dir():
