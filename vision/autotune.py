@@ -174,12 +174,14 @@ class ChoiceStore:
                 log.warning("%s: unreadable (%s); measuring again", self.path, exc)
             return {}
 
-    def get(self, key: str) -> Plan | None:
+    def get(self, key: str, pairs: Sequence[Candidate]) -> Plan | None:
+        """The plan stored under ``key``, if it is one of ``pairs`` (else None: measure again)."""
         entry = self._read().get(key)
         try:
-            return Plan(str(entry["runtime"]), str(entry["precision"]), dict(entry.get("seconds") or {}))
+            plan = Plan(str(entry["runtime"]), str(entry["precision"]), dict(entry.get("seconds") or {}))
         except (TypeError, KeyError):
             return None
+        return plan if (plan.runtime, plan.precision) in pairs else None
 
     def lock(self):
         from robotio.lock import StoreLock
@@ -222,8 +224,8 @@ def choose(config: FeatureConfig, backbone_id: str, *, exportable: bool, folder:
         return Plan(*pairs[0])
     key = choice_key(config, backbone_id, cpu, pairs, installed)
     store = ChoiceStore(folder) if folder is not None else None
-    stored = store.get(key) if store is not None else None
-    if stored is not None and (stored.runtime, stored.precision) in pairs:
+    stored = store.get(key, pairs) if store is not None else None
+    if stored is not None:
         return stored
     if measure is None:
         return None
@@ -231,8 +233,8 @@ def choose(config: FeatureConfig, backbone_id: str, *, exportable: bool, folder:
         return _measured(pairs, measure)
     try:
         with store.lock():
-            stored = store.get(key)  # another process may have measured while we waited
-            if stored is not None and (stored.runtime, stored.precision) in pairs:
+            stored = store.get(key, pairs)  # another process may have measured while we waited
+            if stored is not None:
                 return stored
             plan = _measured(pairs, measure)
             store.put(key, plan)
