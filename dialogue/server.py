@@ -372,6 +372,19 @@ class _Call:
         self.done.set()
 
 
+@dataclass(frozen=True, slots=True)
+class _Written:
+    """A batch the worker has written, waiting for the flusher (its answers go out once it is on disk)."""
+
+    loop: asyncio.AbstractEventLoop
+    message: dict | None  # the push to the WebSocket clients (None: the batch logged nothing)
+    answers: list
+    timing: BatchTiming | None
+    state: dict | None
+    durable: bool  # on disk already: the flusher need not flush for it
+    handed: float  # when the worker handed it over (perf_counter)
+
+
 @dataclass(frozen=True)
 class _Answer:
     """A step's answer before its batch is committed (the worker adds ``seq`` and ``state``)."""
@@ -615,7 +628,7 @@ class Hub:
     def _batch(self, jobs: list) -> None:
         if self.storage_failed is not None:
             answers = [(job[2], (False, self.storage_failed)) for job in jobs]
-            self._written.put((jobs[0][3], None, answers, None, None, True, time.perf_counter()))
+            self._written.put(_Written(jobs[0][3], None, answers, None, None, True, time.perf_counter()))
             return
         # The batch's requests were all sent before any of them was answered: the robot hears
         # every turn among them before it moves on to the next object (a WebSocket client has
@@ -655,7 +668,8 @@ class Hub:
         handed = time.perf_counter()
         if timing is not None:
             timing.answer = handed - committed
-        self._written.put((jobs[0][3], message, answers, timing, state, commit is None or commit.durable, handed))
+        self._written.put(_Written(jobs[0][3], message, answers, timing, state, commit is None or commit.durable,
+                                   handed))
 
     def _flush(self) -> None:
         """The flusher: one disk flush for every batch written meanwhile, then their answers, in order."""
@@ -674,7 +688,7 @@ class Hub:
                     break
                 written.append(more)
             failed = self.storage_failed
-            if failed is None and not all(item[5] for item in written):
+            if failed is None and not all(item.durable for item in written):
                 try:
                     self.session.flush()
                 except BaseException as exc:  # noqa: BLE001 - not on disk: nobody is told it happened
@@ -683,12 +697,13 @@ class Hub:
                         f"the session's last steps could not be written to disk ({type(exc).__name__}: {exc}); "
                         "the server takes no more turns: restart it to go on from what the disk kept")
             flushed = time.perf_counter()
-            for loop, message, answers, timing, state, _, handed in written:
+            for item in written:
+                message, answers, state, timing = item.message, item.answers, item.state, item.timing
                 if failed is not None:
                     message, state, answers = None, None, [(future, (False, failed)) for future, _ in answers]
                 if timing is not None:
-                    timing.commit += flushed - handed  # until the batch is on disk
-                loop.call_soon_threadsafe(self._deliver, message, answers, timing, flushed, state)
+                    timing.commit += flushed - item.handed  # until the batch is on disk
+                item.loop.call_soon_threadsafe(self._deliver, message, answers, timing, flushed, state)
 
     def _deliver(self, message, answers, timing: BatchTiming | None = None, handed: float = 0.0,
                  state: dict | None = None) -> None:
