@@ -19,6 +19,7 @@ import re
 import tempfile
 import time
 import zipfile
+from collections.abc import Collection
 from pathlib import Path
 from typing import Any
 
@@ -185,8 +186,11 @@ def read_npz(path: str | Path, what: str) -> dict[str, np.ndarray]:
         raise FormatError(f"{p}: not {what} ({exc})") from None
 
 
-def npz_header(path: str | Path, arrays: dict[str, np.ndarray], entry: str, fmt: str, version: int) -> dict:
-    """The JSON header an ``.npz`` archive keeps under ``entry``, checked for ``fmt`` and ``version``."""
+def npz_header(path: str | Path, arrays: dict[str, np.ndarray], entry: str, fmt: str,
+               version: int | Collection[int]) -> dict:
+    """The JSON header an ``.npz`` archive keeps under ``entry``, checked for ``fmt`` and
+    ``version`` (one version, or every version this build reads)."""
+    versions = sorted({version} if isinstance(version, int) else set(version))
     if entry not in arrays:
         raise FormatError(f"{path}: no '{entry}' entry: not a {fmt} file")
     try:
@@ -196,9 +200,10 @@ def npz_header(path: str | Path, arrays: dict[str, np.ndarray], entry: str, fmt:
     if not isinstance(meta, dict) or meta.get("format") != fmt:
         found = meta.get("format") if isinstance(meta, dict) else None
         raise FormatError(f"{path}: format is {found!r}, expected {fmt!r}")
-    if meta.get("version") != version:
-        raise FormatError(f"{path}: {fmt} version {meta.get('version')!r} is not supported "
-                          f"(this build reads [{version}])")
+    found = meta.get("version")
+    if isinstance(found, bool) or found not in versions:
+        raise FormatError(f"{path}: {fmt} version {found!r} is not supported "
+                          f"(this build reads {versions})")
     return meta
 
 

@@ -391,16 +391,6 @@ def _rows_in_steps(W: np.ndarray, n: int) -> np.ndarray:
     return W[: min(-(-n // _SHAPE_STEP) * _SHAPE_STEP, len(W))]
 
 
-def _stated_version(arrays: dict[str, np.ndarray]) -> int:
-    """The version a file's header names, when this build reads it (else the current one,
-    so that :func:`robotio.atomic.npz_header` refuses the file in its words)."""
-    try:
-        version = json.loads(str(arrays["meta"])).get("version")
-    except (KeyError, ValueError, AttributeError):
-        return FORMAT_VERSION
-    return version if version in READABLE_VERSIONS and not isinstance(version, bool) else FORMAT_VERSION
-
-
 def _upgraded_params(params: dict[str, Any]) -> dict[str, Any]:
     """A version-1 file's parameters: ``threshold_scale``, which it predates, keeps the
     behaviour it was learned with (1); ``denoise`` stays as saved (switching it on would
@@ -1289,7 +1279,7 @@ class LBSOINN:
         def fail(msg: str) -> FormatError:
             return FormatError(f"{p}: {msg}")
 
-        meta = npz_header(p, arrays, "meta", FORMAT, _stated_version(arrays))
+        meta = npz_header(p, arrays, "meta", FORMAT, READABLE_VERSIONS)
         missing = [k for k in (*_ARRAYS, "meta") if k not in arrays]
         if missing:
             raise fail(f"missing arrays: {', '.join(missing)}")
