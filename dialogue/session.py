@@ -88,6 +88,7 @@ from dialogue.robot import BinRecord, CurrentObject, ObjectOutcome, Robot
 from dialogue.state import state_from_json, state_to_json
 from robotio.atomic import (
     FormatError,
+    TornFile,
     _fsync_dir,
     read_versioned_json,
     remove_leftovers,
@@ -504,7 +505,7 @@ class RobotSession:
         except FormatError as exc:
             # only a machine that lost power mid-rename leaves a torn session.json; its journal then
             # holds every commit since the last fold, each with the whole document
-            if not (records and ("corrupt JSON" in str(exc) or "not found" in str(exc))):
+            if not (records and isinstance(exc, TornFile)):
                 raise SessionError(f"{exc}; this folder was written by another version of robot-tutor "
                                    "(or is damaged): open another folder, or move this one away") from None
             document = None

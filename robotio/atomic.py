@@ -96,6 +96,11 @@ class FormatError(ValueError):
     """A saved file that is corrupt, of another format, or of an unsupported version."""
 
 
+class TornFile(FormatError):
+    """A saved document that is missing or whose JSON is cut short: what a power loss during its
+    rename can leave, unlike a file of another format or version."""
+
+
 def _fsync_dir(folder: Path) -> None:
     try:
         fd = os.open(folder, os.O_RDONLY)
@@ -149,13 +154,13 @@ def read_versioned_json(path: str | Path, fmt: str, supported: set[int] | frozen
     try:
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise FormatError(f"{p}: file not found") from None
+        raise TornFile(f"{p}: file not found") from None
     except UnicodeDecodeError:
         raise FormatError(f"{p}: not a UTF-8 JSON file") from None
     try:
         document = json.loads(text)
     except json.JSONDecodeError as exc:
-        raise FormatError(f"{p}:{exc.lineno}: corrupt JSON ({exc.msg})") from None
+        raise TornFile(f"{p}:{exc.lineno}: corrupt JSON ({exc.msg})") from None
     if not isinstance(document, dict):
         raise FormatError(f"{p}: expected a JSON object with 'format' and 'version'")
     if document.get("format") != fmt:
