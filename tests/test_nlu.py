@@ -136,3 +136,21 @@ def test_nbest_rejects_bad_scores(nlu):
     with pytest.raises(NluError, match="confidence"):
         nlu.parse_nbest([("yes", 1.5)])
     assert nlu.parse_nbest([]).acts == ()
+
+
+def test_parse_remembers_acts_without_changing_them(monkeypatch):
+    """Repeated utterances are parsed once; the cache is bounded and keyed by the context too."""
+    import dialogue.nlu as nlu_module
+    from dialogue.acts import format_acts, parse_acts
+
+    nlu = nlu_module.load_nlu()
+    fresh = nlu_module.load_nlu()
+    monkeypatch.setattr(nlu_module, "PARSE_CACHE", 3)
+    asked = parse_acts("ask(attr=color)")
+    first = nlu.parse("orange", asked)
+    assert nlu.parse("orange", asked) is first  # from the cache
+    assert format_acts(first) == "inform(color=orange)"
+    assert nlu.parse("orange") == fresh._parse("orange", (), None)  # another context, another parse
+    for text in ("yes", "no", "this is a kettle", "good job"):
+        assert nlu.parse(text) == fresh._parse(text, (), None)
+    assert len(nlu._parsed) <= 3

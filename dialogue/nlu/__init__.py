@@ -43,6 +43,9 @@ from dialogue.nlu.vocabulary import Vocabulary
 
 __all__ = ["NLU", "Interpretation", "NluError", "check_grammars", "load_nlu"]
 
+#: how many distinct (text, context) pairs :meth:`NLU.parse` remembers the acts of
+PARSE_CACHE = 4096
+
 
 class NluError(ValueError):
     """Input the NLU refuses: not text, not UTF-8, a bad n-best list."""
@@ -72,6 +75,10 @@ class NLU:
         self._combiner = Combiner(grammar.language.combine, attribute_order(grammar.attributes),
                                   grammar.default_attribute)
         self.problems: list[Problem] = list(self._matcher.problems)
+        # A parse is a pure function of the text and the context (the grammar and vocabulary never
+        # change after loading), and tutors repeat themselves ("yes", "no", "this is a ..."): the
+        # acts of the last PARSE_CACHE distinct (text, context) pairs are kept (acts are immutable).
+        self._parsed: dict[tuple[str, tuple[Act, ...]], tuple[Act, ...]] = {}
 
     # ------------------------------------------------------------------ what it knows
 
@@ -102,7 +109,15 @@ class NLU:
 
     def parse(self, text: str | bytes, context: Sequence[Act] = ()) -> tuple[Act, ...]:
         """The acts of one utterance, given the other speaker's previous acts."""
-        return self._parse(_as_text(text), tuple(context), None)
+        text, context = _as_text(text), tuple(context)
+        key = (text, context)
+        acts = self._parsed.get(key)
+        if acts is None:
+            acts = self._parse(text, context, None)
+            if len(self._parsed) >= PARSE_CACHE:
+                self._parsed.pop(next(iter(self._parsed)), None)  # the oldest entry
+            self._parsed[key] = acts
+        return acts
 
     def explain(self, text: str | bytes, context: Sequence[Act] = ()) -> tuple[tuple[Act, ...], list]:
         """The acts of one utterance and the matches that made them: ``[(intent, matched words), ...]``."""
