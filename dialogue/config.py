@@ -95,8 +95,8 @@ class DialogueConfig(StrictModel):
     penalty_unanswered: float = Field(5.0, ge=0, description="Penal for leaving a tutor question unanswered (listening, asking back)")
     penalty_incoherent: float = Field(2.0, ge=0, description="Penal for an act that does not fit, e.g. acknowledging when nothing was taught")
     penalty_wild_guess: float = Field(2.0, ge=0, description="Penal for offering a label (polar, inform) with confidence under unconfident_below")
-    min_visits: int = Field(10, ge=0, description="the learned policy decides states trained at least this often; the hand-written rules decide the rest")
-    min_advantage: float = Field(0.5, ge=0, description="the learned policy overrides the hand-written rules only where its action's value beats theirs by this much (near-equal values are noise)")
+    min_visits: int = Field(10, ge=0, description="version 1 (SARSA) tables without backoff: the learned policy decides states trained at least this often, the hand-written rules the rest; a version 2 table with an 'acting' section ignores it (its coarser rows decide; the rules only where training saw nothing)")
+    min_advantage: float = Field(0.5, ge=0, description="version 1 tables without backoff: the learned policy overrides the hand-written rules only where its action's value beats theirs by this much (near-equal values are noise); a version 2 table with an 'acting' section ignores it")
 
 
 class SarsaConfig(StrictModel):

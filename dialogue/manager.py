@@ -218,10 +218,14 @@ def _reopens(state: InformationState, understood: Sequence[Act]) -> bool:
 
 def load_manager(config: Config = DEFAULT_CONFIG, policy_path: str | Path | None = None,
                  with_language: bool = True, rules_only: bool = False) -> DialogueManager:
-    """The shipped learner: the trained dialogue policy (rules where it never trained), NLU, NLG.
+    """The shipped learner: the trained dialogue policy, NLU, NLG.
 
     ``policy_path`` defaults to ``policies/dialogue.json``; ``rules_only`` uses the
-    hand-written policy instead.
+    hand-written policy instead. The hand-written rules are the table's fallback: a
+    version 2 table with an ``acting`` section (the shipped one) decides alone on its own and
+    coarser rows, and the rules decide only in a state where training saw nothing at all;
+    a table without one (version 1, SARSA) leaves to the rules the states trained fewer than
+    ``dialogue.min_visits`` times and the near-ties of ``dialogue.min_advantage``.
     """
     from dialogue.policies.control import load_dialogue_policy
     from dialogue.policies.rules import load_rules

@@ -47,7 +47,10 @@ every lesson costs more the more the robot knows, so a session may leave up to
 ``k`` lessons out of it. Each is recorded in ``session.json`` instead (its views'
 identity and its label: the ``relearn`` list) and learned again from those views
 when the folder is loaded; :meth:`RobotSession.checkpoint` writes the memory and
-empties the list (a clean :meth:`~RobotSession.release` does). Only a plain lesson
+empties the list (a clean :meth:`~RobotSession.release` does). When the list
+passes ``k``, a perceiver with ``saver()`` has its memory written behind the steps,
+on a thread of its own, while the list goes on growing; the first commit after the
+file is on disk names it and keeps only the lessons it lacks. Only a plain lesson
 is deferred (the current object's first, from the views it was classified by);
 a forgotten or replaced lesson rewrites the memory at once. A folded
 ``session.json`` with a ``relearn`` list is version 2; without one it is version 1,
@@ -76,6 +79,7 @@ import json
 import os
 import time
 from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import Future, wait
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -138,6 +142,9 @@ def policy_identity(policy: Any) -> str | None:
         parts.append(policy_identity(fallback))
     for name in ("value", "min_visits", "min_advantage"):
         if hasattr(policy, name):
+            parts.append([name, getattr(policy, name)])
+    for name in ("backoff", "levels"):  # how a backed-off table reads its rows (None: no backoff, as before)
+        if getattr(policy, name, None) is not None:
             parts.append([name, getattr(policy, name)])
     digest = hashlib.sha256(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()[:16]
     return f"{parts[0]}:{digest}"
@@ -208,6 +215,8 @@ class RobotSession:
         self.memory_file: str | None = None
         self._file_version = robot.memory_version  # the memory version the memory file holds ...
         self._relearn: list[dict] = []  # ... and the lessons after it, one version each
+        self._writer = None  # the thread that writes memory files behind the steps (made on first use)
+        self._writing: tuple[int, str, Future] | None = None  # (version, file, its write) in progress
         self.policies = {"dialogue": policy_identity(robot.manager.policy),
                          "threshold": policy_identity(robot.threshold_policy)}
         self.policies_changed: dict[str, tuple[str | None, str | None]] = {}
@@ -369,15 +378,23 @@ class RobotSession:
             self._log.flush()  # not synced: the journal's record holds these lines until the next fold
             self._log_bytes += len(encoded)
         old_memory = self.memory_file
+        if checkpoint:
+            self._wait_writing()
+        self._adopt_written()
         version = self.robot.memory_version
-        covered = self._file_version + len(self._relearn) == version and len(self._relearn) <= self.lessons_behind
+        listed = self._file_version + len(self._relearn) == version  # every lesson since the file is listed
+        covered = listed and len(self._relearn) <= self.lessons_behind
         if version != self._file_version and (checkpoint or not covered):
-            if self._can_save_memory():  # a new file: session.json still names the old one until step 3
-                name = f"memory-{version:06d}.npz"
-                self.robot.perceiver.save(self.folder / name)
-                self.memory_file = name
-            self._file_version = version
-            self._relearn = []
+            if listed and not checkpoint and hasattr(self.robot.perceiver, "saver"):
+                self._write_behind(version)  # the list stands in until that file is on disk
+            else:
+                self._drop_writing()
+                if self._can_save_memory():  # a new file: session.json still names the old one until step 3
+                    name = f"memory-{version:06d}.npz"
+                    self.robot.perceiver.save(self.folder / name)
+                    self.memory_file = name
+                self._file_version = version
+                self._relearn = []
         self._commits += 1
         document = {"format": FORMAT, "version": VERSION_JOURNAL, **self._document()}
         replaced = old_memory is not None and old_memory != self.memory_file
@@ -389,6 +406,51 @@ class RobotSession:
             self._fold()
             sync = True
         return sync
+
+    # -- the memory file written behind the steps (lessons_behind > 0)
+
+    def _write_behind(self, version: int) -> None:
+        """Start writing the memory as it is now (``version``) on a thread of its own.
+
+        Used when the listed lessons pass ``lessons_behind``: the whole memory file costs more
+        with every lesson kept (measured: 20 ms at 30 lessons, 140 ms at 200), and a step that
+        waited for it kept everyone waiting. Meanwhile the list goes on growing and the journal
+        keeps naming the old file, so a crash at any moment loads as before; the first commit
+        after the file is on disk names it (:meth:`_adopt_written`). One file at a time."""
+        if self._writing is not None:
+            return
+        from concurrent.futures import ThreadPoolExecutor
+
+        if self._writer is None:
+            self._writer = ThreadPoolExecutor(1, thread_name_prefix="robot-memory")
+        name = f"memory-{version:06d}.npz"
+        write = self.robot.perceiver.saver()  # the memory's arrays copied here, between steps
+        self._writing = (version, name, self._writer.submit(write, self.folder / name))
+
+    def _adopt_written(self) -> None:
+        """A memory file written behind the steps and on disk becomes the session's memory file."""
+        if self._writing is None or not self._writing[2].done():
+            return
+        version, name, done = self._writing
+        self._writing = None
+        held = version - self._file_version
+        if done.exception() is not None or not 0 <= held <= len(self._relearn):
+            (self.folder / name).unlink(missing_ok=True)  # not written (the next commit tries again)
+            return
+        self.memory_file, self._file_version = name, version
+        self._relearn = self._relearn[held:]  # the lessons the new file does not hold yet
+
+    def _wait_writing(self) -> None:
+        if self._writing is not None:
+            wait([self._writing[2]])
+
+    def _drop_writing(self) -> None:
+        """A memory file being written behind is not needed (the memory is written now): let it go."""
+        if self._writing is not None:
+            version, name, done = self._writing
+            self._writing = None
+            wait([done])
+            (self.folder / name).unlink(missing_ok=True)
 
     def _append_journal(self, record: dict, sync: bool = True) -> None:
         """The commit point: one record, synced (the memory file it names is already on disk)."""
@@ -672,6 +734,10 @@ class RobotSession:
             if self._log is not None and self._lock is not None:
                 self.checkpoint(final=True)
         finally:
+            if self._writer is not None:
+                self._drop_writing()  # a released session's file is named by session.json already
+                self._writer.shutdown(wait=True)
+                self._writer = None
             if self._journal is not None:
                 self._journal.close()
                 self._journal = None
