@@ -449,6 +449,8 @@ class Hub:
         self.served: deque[float] = deque(maxlen=100_000)
         self._asr = ThreadPoolExecutor(1, thread_name_prefix="robot-asr")
         self.clients: set[_Client] = set()
+        #: requests about an object the worker has moved past, until the push that says so (the loop's)
+        self._overtaken: list[tuple[str, tuple]] = []
         self._images: _Images | None = None
         self._images_lock = threading.Lock()
         first = self.session.log_since(0)[:1] if self.session.log_bytes else []
@@ -549,8 +551,7 @@ class Hub:
         current = state.object_id if state is not None else None
         if obj is not None and obj != current:
             # another client moved the robot on: this turn's words were about what it saw before
-            raise ClientError(409, "object changed", f"this request is about {obj!r}, but the robot is now "
-                              f"looking at {current!r}: nothing was done (reload the state and say it again)")
+            raise _object_changed(obj, current)
 
     def _turn(self, text: str | None, hypotheses: list[tuple[str, float | None]] | None, session: str | None,
               obj: str | None = None):
@@ -725,6 +726,8 @@ class Hub:
                 future.set_exception(value)
         if timing is not None:
             timing.deliver, timing.push = taken - handed, time.perf_counter() - taken
+        if self._overtaken:
+            self._refuse_overtaken()
 
     def on_worker(self, fn: Callable, *args, timeout: float = 60.0) -> Any:
         """Run ``fn(*args)`` on the session's worker thread, between batches, and return what it
@@ -738,18 +741,49 @@ class Hub:
             raise value
         return value
 
-    async def run(self, step: Callable, *args) -> dict:
-        """Queue a step for the session's worker; its answer comes once its batch is committed and pushed."""
+    async def run(self, step: Callable, *args, about: str | None = None) -> dict:
+        """Queue a step for the session's worker; its answer comes once its batch is committed and pushed.
+
+        ``about``: the object the request names. When the worker has already moved the robot
+        past it (another client's ``next``, not yet on disk), no batch can take the step: it
+        waits, off the worker's queue, for the push that moves the clients on too, and is
+        refused with it (:meth:`_refuse_overtaken`), a batch earlier than the worker could."""
         loop = asyncio.get_running_loop()
         future = loop.create_future()
-        self._jobs.put((step, args, future, loop, time.perf_counter()))
+        job = (step, args, future, loop, time.perf_counter())
+        if about is not None and about != _object_id(self._latest):
+            self._overtaken.append((about, job))
+            self._refuse_overtaken()
+        else:
+            self._jobs.put(job)
         return await future
 
+    def _refuse_overtaken(self) -> None:
+        """On the event loop: refuse the requests about an object the clients have been moved past."""
+        waiting, self._overtaken = self._overtaken, []
+        shown, latest = _object_id(self._state), _object_id(self._latest)
+        for about, job in waiting:
+            future = job[2]
+            if future.done():
+                continue
+            if self.storage_failed is not None:
+                future.set_exception(self.storage_failed)
+            elif about == latest:  # the tour came back to it (an object may be met again)
+                self._jobs.put(job)
+            elif about != shown:
+                future.set_exception(_object_changed(about, shown))
+            else:  # the push that moves past it is not out yet
+                self._overtaken.append((about, job))
+
     async def turn(self, text=None, hypotheses=None, session=None, obj=None) -> dict:
-        return await self.run(self._turn, text, hypotheses, session, obj)
+        return await self.run(self._turn, text, hypotheses, session, obj, about=self._about(session, obj))
 
     async def next(self, session=None, obj=None) -> dict:
-        return await self.run(self._next, session, obj)
+        return await self.run(self._next, session, obj, about=self._about(session, obj))
+
+    def _about(self, session: str | None, obj: str | None) -> str | None:
+        """The object a step names, when only the object can refuse it (a wrong session is the worker's to say)."""
+        return obj if session is None or session == self.id else None
 
     async def log(self, since: int) -> dict:
         def read():
@@ -799,6 +833,17 @@ class Hub:
         self._flusher.join(timeout=30)
         self._asr.shutdown(wait=True)
         self.session.release()
+
+
+def _object_id(state: dict | None) -> str | None:
+    """The id of the object a state shows (None: none)."""
+    obj = state.get("object") if state is not None else None
+    return obj["id"] if obj else None
+
+
+def _object_changed(obj: str, current: str | None) -> ClientError:
+    return ClientError(409, "object changed", f"this request is about {obj!r}, but the robot is now "
+                       f"looking at {current!r}: nothing was done (reload the state and say it again)")
 
 
 def _spread(count: int, k: int) -> list[int]:

@@ -320,3 +320,38 @@ def test_the_state_clients_are_shown_moves_on_with_its_push_not_before(made):
         assert hub.state["seq"] == answer["seq"] == hub.session.log_bytes  # shown with its push
     finally:
         loop.close()
+
+
+def test_a_turn_about_an_object_already_left_is_refused_with_the_push_that_moves_on(made, monkeypatch):
+    """A turn sent before its client heard of another's ``next`` never reaches the worker: it is
+    refused (409) once that ``next`` is on disk and pushed, not a batch later."""
+    import asyncio
+    import threading
+
+    from dialogue.server import ClientError
+
+    hub, _ = made()
+    first = hub.state["object"]["id"]
+    on_disk, flush = threading.Event(), hub.session.flush
+    monkeypatch.setattr(hub.session, "flush", lambda: (on_disk.wait(10), flush()))
+    heard: list[str] = []
+    monkeypatch.setattr(hub, "broadcast", lambda message: heard.append(message["state"]["object"]["id"]))
+
+    async def scenario():
+        moved = asyncio.ensure_future(hub.next(obj=first))
+        while hub._latest["object"]["id"] == first:  # the worker has moved on; the disk has not yet
+            await asyncio.sleep(0.005)
+        batches = hub.batches
+        late = asyncio.ensure_future(hub.turn("this is an apple", obj=first))
+        await asyncio.sleep(0.1)
+        assert not late.done() and hub.state["object"]["id"] == first  # nothing is said before the disk has it
+        on_disk.set()
+        await moved
+        with pytest.raises(ClientError, match="robot is now looking at") as refused:
+            await late
+        assert (refused.value.status, refused.value.error) == (409, "object changed") and heard and heard[-1] != first  # the push went out first
+        assert hub.batches == batches  # no step was taken for it
+        again = await hub.turn("this is a lime", obj=hub.state["object"]["id"])  # said again: taken
+        assert again["understood"]["acts"] == [{"act": "inform", "slots": {"obj": "lime"}}]
+
+    asyncio.run(scenario())

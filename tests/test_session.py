@@ -376,3 +376,60 @@ def test_an_unsynced_batch_waits_for_a_flush_unless_it_replaced_the_memory_file(
     session.release()
     with session_driver.open_session(tmp_path) as again:
         assert again.robot.perceiver.learned == [first.label, second.label]
+
+
+def test_a_memory_file_past_the_lag_is_written_behind_the_steps_and_a_crash_meanwhile_loses_nothing(
+        tmp_path, monkeypatch):
+    """Past ``lessons_behind`` the memory file is written on a thread of its own: the steps go on
+    (listing their lessons) and the first commit after it is on disk names it."""
+    import shutil
+    import threading
+
+    from server_world import tour
+
+    from vision.eyes import Eyes
+
+    gate, started = threading.Event(), threading.Event()
+    saver = Eyes.saver
+
+    def held_saver(self):
+        write = saver(self)
+
+        def slow(path):
+            started.set()
+            assert gate.wait(30)
+            return write(path)
+        return slow
+
+    monkeypatch.setattr(Eyes, "saver", held_saver)
+    folder = tmp_path / "session"
+    t = tour(folder, lessons_behind=2)
+    session, labels = t.session, []
+
+    def teach():
+        name = t.next_name()
+        label = name.rsplit("_", 1)[0]
+        session.meet(t.world.views(name), name, views_id=t.world.identity(name))
+        session.hear(f"this is a {label.replace('_', ' ')}")
+        labels.append(label)
+
+    for _ in range(3):
+        teach()
+    assert started.wait(10)  # the third lesson passed the lag: its file is being written ...
+    teach()  # ... and a step does not wait for it
+    assert session.memory_file is None and session.pending_lessons == 4
+    assert not list(folder.glob("memory-*.npz"))
+    crashed = tmp_path / "crashed"  # the folder as a kill now would leave it (the write not done)
+    shutil.copytree(folder, crashed, ignore=shutil.ignore_patterns("lock"))
+    gate.set()
+    session._wait_writing()
+    teach()  # the next commit names the file written (the memory as of the third lesson)
+    assert session.memory_file == "memory-000003.npz" and session.pending_lessons == 2
+    assert last_commit(folder)["memory"] == "memory-000003.npz"
+    assert [e["label"] for e in last_commit(folder)["relearn"]] == labels[3:]
+    session.release()
+    for where in (folder, crashed):
+        again = tour(where, lessons_behind=2)
+        assert list(again.session.robot.perceiver.classes_) == list(dict.fromkeys(labels if where == folder
+                                                                                  else labels[:4]))
+        again.session.release()

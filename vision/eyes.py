@@ -64,7 +64,7 @@ from __future__ import annotations
 import hashlib
 import io
 import json
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -502,8 +502,15 @@ class Eyes:
     def save(self, path: str | Path) -> Path:
         """Write the memory and the lessons to ``path`` (a folder: ``<folder>/eyes.npz``),
         atomically; returns the file written."""
-        target = self._file(path)
-        lessons = self._lessons
+        return self.saver()(path)
+
+    def saver(self) -> Callable[[str | Path], Path]:
+        """:meth:`save` of the memory as it is now, to call later, from any thread.
+
+        The memory's arrays are copied now (a few milliseconds); the call builds and writes
+        the file (the slow part, growing with every lesson kept), so a caller can go on
+        learning meanwhile (the robot's session writes its memory in the background)."""
+        lessons = tuple(self._lessons)  # a lesson's rows are never changed once learned
         dim = self.network.n_features_in_ if self.network.__sklearn_is_fitted__() else 0
         meta = {
             "format": FORMAT, "version": FORMAT_VERSION, "seed": self.seed, "lesson_dtype": self.lesson_dtype,
@@ -511,14 +518,18 @@ class Eyes:
             "features": self.feature_config.model_dump(mode="json"),
             "lessons": [{"id": x.id, "label": x.label, "views": x.views, "identity": x.identity} for x in lessons],
         }
-        rows = (np.concatenate([x.rows for x in lessons]) if lessons
-                else np.zeros((0, dim), dtype=self.lesson_dtype))
-        arrays = {"eyes": np.array(json.dumps(meta, allow_nan=False)), "lessons": rows}
-        arrays.update({f"memory.{k}": v for k, v in self.network.to_arrays().items()})
-        buffer = io.BytesIO()
-        np.savez(buffer, **arrays)
-        atomic_write_bytes(target, buffer.getvalue())
-        return target
+        memory = {f"memory.{k}": np.array(v, copy=True) for k, v in self.network.to_arrays().items()}
+        dtype = self.lesson_dtype
+
+        def write(path: str | Path) -> Path:
+            target = self._file(path)
+            rows = np.concatenate([x.rows for x in lessons]) if lessons else np.zeros((0, dim), dtype=dtype)
+            buffer = io.BytesIO()
+            np.savez(buffer, eyes=np.array(json.dumps(meta, allow_nan=False)), lessons=rows, **memory)
+            atomic_write_bytes(target, buffer.getbuffer())  # no copy of the whole file
+            return target
+
+        return write
 
     @classmethod
     def load(cls, path: str | Path, features: FeatureConfig | None = None, **options: Any) -> Eyes:
