@@ -44,7 +44,8 @@ import numpy as np
 from dialogue.policies.control import ACTIONS, backoff_choice, backoff_keys
 from dialogue.policies.sarsa import QTable
 
-__all__ = ["ReturnStats", "dialogue_levels", "monte_carlo_episode", "monte_carlo_policy_iteration"]
+__all__ = ["ReturnStats", "dialogue_levels", "greedy_return", "held_out_score", "monte_carlo_episode",
+           "monte_carlo_policy_iteration", "round_sizes"]
 
 
 @dataclass
@@ -147,6 +148,36 @@ def monte_carlo_episode(env, table: QTable | None, min_samples: int, stats: Retu
     return value
 
 
+def greedy_return(env, table: QTable, min_samples: int, seed: int,
+                  levels: Callable[[Mapping], Sequence[tuple[str, str]]] = dialogue_levels) -> float:
+    """The return of one dialogue played greedily on ``table`` (no exploring) from ``env.reset(seed=seed)``."""
+    _, info = env.reset(seed=seed)
+    total = 0.0
+    while True:
+        action, _ = backoff_choice(table, tuple(levels(info)), np.asarray(info["action_mask"], dtype=bool), min_samples)
+        _, reward, terminated, truncated, info = env.step(action)
+        total += float(reward)
+        if terminated or truncated:
+            return total
+
+
+def held_out_score(env, table: QTable, min_samples: int, seeds: Sequence[int], tutors: Sequence | None = None,
+                   levels: Callable[[Mapping], Sequence[tuple[str, str]]] = dialogue_levels) -> float:
+    """Mean greedy return over the dialogues ``env.reset(seed=s)`` for ``s`` in ``seeds`` (the i-th with
+    ``tutors[i % len(tutors)]``); the same dialogues for every table, so tables compare paired.
+    ``env``'s random stream is left as it was."""
+    saved, tutor = env.np_random, env.tutor
+    try:
+        total = 0.0
+        for i, s in enumerate(seeds):
+            if tutors:
+                env.tutor = tutors[i % len(tutors)]
+            total += greedy_return(env, table, min_samples, int(s), levels)
+        return total / len(seeds)
+    finally:
+        env.np_random, env.tutor = saved, tutor
+
+
 def _least_tried(stats: ReturnStats, key: str, mask: np.ndarray, rng: np.random.Generator) -> int:
     """The deviation: the possible action with the fewest returns so far in this state (ties at random).
 
@@ -160,38 +191,76 @@ def _least_tried(stats: ReturnStats, key: str, mask: np.ndarray, rng: np.random.
     return int(fewest[0] if len(fewest) == 1 else rng.choice(fewest))
 
 
-def monte_carlo_policy_iteration(env, iterations: int, dialogues: int, *, seed: int = 0, deviate: float = 0.8,
+def round_sizes(total: int, iterations: int, growth: float = 1.0) -> list[int]:
+    """``total`` dialogues split over ``iterations`` rounds, each ``growth`` times the one before (whole
+    numbers summing to ``total``; growth 1: equal rounds). A later round's policy is better and its
+    table is the one kept, so it is where more dialogues buy precision.
+
+    >>> round_sizes(150_000, 6), round_sizes(1000, 3, 2.0)
+    ([25000, 25000, 25000, 25000, 25000, 25000], [142, 285, 573])
+    """
+    if iterations < 1 or total < iterations or growth <= 0:
+        raise ValueError(f"need 1 <= iterations <= total and growth > 0, got {iterations}, {total}, {growth}")
+    weights = np.asarray([growth ** k for k in range(iterations)], dtype=float)
+    sizes = np.maximum(1, np.floor(total * weights / weights.sum())).astype(int)
+    sizes[-1] += total - int(sizes.sum())
+    return [int(n) for n in sizes]
+
+
+def monte_carlo_policy_iteration(env, iterations: int, dialogues: int | Sequence[int], *, seed: int = 0, deviate: float = 0.8,
                                  within: int = 4, caution: float = 2.0, min_samples: int = 5, discount: float = 1.0,
                                  memory: float = 0.0, explore_rare: float = 0.0, tutors: Sequence | None = None,
                                  levels: Callable[[Mapping], Sequence[tuple[str, str]]] = dialogue_levels,
-                                 actions: Sequence[str] = ACTIONS,
-                                 on_iteration: Callable[[int, ReturnStats, float], None] | None = None) -> QTable:
-    """``iterations`` rounds of evaluation (``dialogues`` each) and improvement, from a random policy.
+                                 actions: Sequence[str] = ACTIONS, select: int = 0, acting_samples: int | None = None,
+                                 on_iteration: Callable[[int, ReturnStats, float], None] | None = None,
+                                 on_held_out: Callable[[int, float], None] | None = None) -> QTable:
+    """``iterations`` rounds of evaluation (``dialogues`` each, or ``dialogues[i]`` in round i:
+    :func:`round_sizes`) and improvement, from a random policy.
 
     With ``tutors``, each dialogue's tutor is drawn from them (the simulated tutor at several
     ASR word error rates), so one policy learns to talk to all of them. ``levels(info)`` names a
     step's rows, finest first (default: the dialogue MDP's backoff; any environment whose
     ``info`` has ``action_mask`` will do). ``on_iteration(i, stats, mean_return)`` is told each
     round's statistics and its dialogues' mean return (with exploring actions).
+
+    With ``select`` > 0 every round's table is also played greedily (acting on rows with
+    ``acting_samples`` returns per action, default ``min_samples``) in the same ``select``
+    held-out dialogues (:func:`held_out_score`: their own seeds, drawn from ``seed`` apart from
+    training's, each tutor in turn), told to ``on_held_out(i, score)``, and the round of the best
+    mean return is the result (a later round on a tie): policy iteration under sampling noise
+    does not improve every round, and the last round is one draw of it.
     """
-    if iterations < 1 or dialogues < 1:
+    sizes = [int(dialogues)] * iterations if np.ndim(dialogues) == 0 else [int(n) for n in dialogues]
+    if iterations < 1 or len(sizes) != iterations or min(sizes) < 1:
         raise ValueError(f"need at least one iteration of at least one dialogue, got {iterations} x {dialogues}")
     if not 0.0 <= deviate <= 1.0 or within < 1:
         raise ValueError(f"the deviating share must lie in [0, 1] and within be at least 1, got {deviate}, {within}")
-    rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
+    training, held = np.random.SeedSequence(seed).spawn(2)
+    rng = np.random.default_rng(training)
     if not 0.0 <= memory < 1.0:
         raise ValueError(f"memory (the weight of the previous round's returns) must lie in [0, 1), got {memory}")
+    if select < 0:
+        raise ValueError(f"select (held-out dialogues per round) must be at least 0, got {select}")
+    held_out = np.random.default_rng(held).integers(2**63, size=select)
+    acting = min_samples if acting_samples is None else acting_samples
+    best: tuple[float, QTable] | None = None
     table: QTable | None = None
     stats = ReturnStats(tuple(actions))
     for iteration in range(iterations):
         stats = stats.scaled(memory)
         total = 0.0
-        for _ in range(dialogues):
+        for _ in range(sizes[iteration]):
             if tutors:
                 env.tutor = tutors[int(rng.integers(len(tutors)))]
             at = int(rng.integers(within)) if rng.random() < deviate else None
             total += monte_carlo_episode(env, table, min_samples, stats, rng, at, discount, levels, explore_rare)
         if on_iteration is not None:
-            on_iteration(iteration, stats, total / dialogues)
+            on_iteration(iteration, stats, total / sizes[iteration])
         table = stats.table(caution)
-    return table
+        if select:
+            score = held_out_score(env, table, acting, held_out, tutors, levels)
+            if on_held_out is not None:
+                on_held_out(iteration, score)
+            if best is None or score >= best[0]:
+                best = (score, table)
+    return table if best is None else best[1]

@@ -11,7 +11,7 @@ from dialogue.acts import parse_acts
 from dialogue.config import Config, CostConfig
 from dialogue.corpus import load_corpus
 from dialogue.envs import DialogueEnv
-from dialogue.monte_carlo import ReturnStats, monte_carlo_policy_iteration
+from dialogue.monte_carlo import ReturnStats, monte_carlo_policy_iteration, round_sizes
 from dialogue.perception import Perception
 from dialogue.policies.control import (
     ACTIONS,
@@ -92,14 +92,18 @@ def test_a_misheard_turn_backs_off_to_its_act_names_then_to_nothing():
     s = state_after("inform(obj=lime); reject(obj=lemon)")
     assert backoff_keys(s) == (("state", "1|inform(obj); reject(obj)|C|taught"),
                                ("acts", "1|inform+reject|C|taught"), ("each act", "1|has:inform|C|taught"),
-                               ("each act", "1|has:reject|C|taught"), ("bare", "1|*|C|taught"))
-    assert [level for level, _ in backoff_keys(state_after("ack()"))] == ["state", "each act", "bare"]
+                               ("each act", "1|has:reject|C|taught"), ("question", "1|q:none|C|taught"),
+                               ("bare", "1|*|C|taught"))
+    assert [level for level, _ in backoff_keys(state_after("ack()"))] == ["state", "each act", "question", "bare"]
+    # a table trained without the question level reads its rows without it
+    old = ("state", "acts", "each act", "bare")
+    assert [level for level, _ in backoff_keys(s, old)] == ["state", "acts", "each act", "each act", "bare"]
     assert [level for level, _ in backoff_keys(start_object("o", Perception("lemon", 0.7), 1.0))] == ["state", "bare"]
 
 
 def test_a_rare_state_is_decided_by_the_coarser_row_until_every_action_has_evidence():
     s = state_after("inform(obj=lime); reject(obj=lemon)")
-    (_, full), (_, acts), (_, has_inform), (_, has_reject), (_, bare) = backoff_keys(s)
+    (_, full), (_, acts), (_, has_inform), (_, has_reject), (_, question), (_, bare) = backoff_keys(s)
     table = QTable(ACTIONS)
     # wh, polar, dont_know, ack, listen, inform: a lucky 9.0 for polar from three returns in the state's own row
     table.set_rows({full: ([1.0, 9.0, 0.0, 5.0, 1.0, 0.0], [40, 3, 40, 40, 40, 40]),
@@ -107,13 +111,15 @@ def test_a_rare_state_is_decided_by_the_coarser_row_until_every_action_has_evide
                     # each act: "ack" is fine after an inform, poor after a reject; "wh" middling after both
                     has_inform: ([4.0, 0.0, 0.0, 9.0, 0.0, 0.0], [70] * 6),
                     has_reject: ([3.0, 0.0, 0.0, 1.0, 0.0, 0.0], [75] * 6),
+                    question: ([0.0, 0.0, 6.0, 0.0, 0.0, 0.0], [85] * 6),
                     bare: ([0.0, 0.0, 0.0, 0.0, 7.0, 0.0], [90] * 6)})
     levels = backoff_keys(s)
     every = np.ones(len(ACTIONS), dtype=bool)
     assert backoff_choice(table, levels, every, min_samples=20) == (ACTIONS.index("ack"), "acts")
     assert backoff_choice(table, levels, every, min_samples=3) == (ACTIONS.index("polar"), "state")
     assert backoff_choice(table, levels, every, min_samples=65) == (ACTIONS.index("wh"), "each act")
-    assert backoff_choice(table, levels, every, min_samples=80) == (ACTIONS.index("listen"), "bare")
+    assert backoff_choice(table, levels, every, min_samples=80) == (ACTIONS.index("dont_know"), "question")
+    assert backoff_choice(table, levels, every, min_samples=88) == (ACTIONS.index("listen"), "bare")
     assert backoff_choice(QTable(ACTIONS), levels, every, 3)[1] == "untrained"
     assert LearnedDialoguePolicy(table, backoff=20).decide(s) == ("ack", "learned")
     # a backed-off table is the policy on its own: a fallback decides only where training saw nothing
@@ -125,7 +131,7 @@ def test_a_backed_off_table_saves_its_acting_rule_and_loads_to_act_identically(t
     s = state_after("inform(obj=lime); reject(obj=lemon)")
     table = QTable(ACTIONS)
     table.set_rows({key: (np.arange(len(ACTIONS), dtype=float), np.full(len(ACTIONS), 30)) for _, key in backoff_keys(s)})
-    assert list(BACKOFF_LEVELS) == ["state", "acts", "each act", "bare"]
+    assert list(BACKOFF_LEVELS) == ["state", "acts", "each act", "question", "bare"]
     path = tmp_path / "dialogue.json"
     save_q_table(path, table, MDP_NAME, STATE_FEATURES, {"method": "monte-carlo"},
                  {"backoff": list(BACKOFF_LEVELS), "min_samples": 20})
@@ -133,6 +139,17 @@ def test_a_backed_off_table_saves_its_acting_rule_and_loads_to_act_identically(t
     assert document["version"] == 2 and document["acting"]["min_samples"] == 20
     loaded = load_dialogue_policy(path)
     assert loaded.backoff == 20 and loaded.choose(s) == LearnedDialoguePolicy(table, backoff=20).choose(s)
+    # a table of issue 18's second pass (no question level) loads and reads its rows as it was trained
+    second_pass = ["state", "acts", "each act", "bare"]
+    path.write_text(json.dumps(document | {"acting": {"backoff": second_pass, "min_samples": 20}}))
+    old = load_dialogue_policy(path)
+    assert old.levels == tuple(second_pass) and old.choose(s) == "inform"
+    table.set_rows({question: (np.eye(len(ACTIONS))[ACTIONS.index("dont_know")], np.full(len(ACTIONS), 30))
+                    for level, question in backoff_keys(s) if level == "question"})
+    table.set_rows({key: (np.zeros(len(ACTIONS)), np.zeros(len(ACTIONS), dtype=np.int64))
+                    for level, key in backoff_keys(s) if level not in ("question", "bare")})
+    assert LearnedDialoguePolicy(table, backoff=20).decide(s) == ("dont_know", "learned")  # the question row
+    assert LearnedDialoguePolicy(table, backoff=20, levels=tuple(second_pass)).decide(s) == ("inform", "learned")
     path.write_text(json.dumps(document | {"acting": {"backoff": ["state"], "min_samples": 20}}))
     with pytest.raises(FormatError, match="dialogue.json: 'acting' must be"):
         load_dialogue_policy(path)
@@ -152,3 +169,32 @@ def test_policy_iteration_on_the_dialogue_mdp_learns_to_ask_when_unsure_and_gues
     assert policy.decide(unsure) == ("wh", "learned")  # no wild guess below 0.5
     assert policy.decide(fairly_sure) == ("polar", "learned")  # a guess is cheaper than being told
     assert policy.choose(state_after("ack()")) == "ack"  # the guess was confirmed: settle it
+
+
+def test_held_out_selection_keeps_the_round_of_the_best_greedy_return_and_leaves_training_as_it_was():
+    corpus = load_corpus()
+    tutor = TutorSimulator(NgramTutor.fit(corpus.dialogues, 3, ["obj"]))
+
+    def train(rounds, select=0, scores=None):
+        env = DialogueEnv(tutor, CONFIG, object_source(sorted(corpus.values("obj")), CONFIG), seed=0)
+        return monte_carlo_policy_iteration(env, rounds, [150, 150, 300][:rounds], seed=4, caution=1.0, min_samples=5,
+                                            select=select, acting_samples=3,
+                                            on_held_out=None if scores is None else lambda i, v: scores.append(v))
+
+    scores: list[float] = []
+    chosen = train(3, select=60, scores=scores)
+    assert len(scores) == 3 and len(set(scores)) > 1
+    best = max(i for i, v in enumerate(scores) if v == max(scores))
+    assert best == 1  # on this seed the last round is not the best: the selection is what keeps the second
+    # the held-out dialogues draw from their own seeds: the kept table is that round's of a run without them
+    assert chosen.to_json() == train(best + 1).to_json()
+    with pytest.raises(ValueError, match="select"):
+        train(1, select=-1)
+
+
+def test_round_sizes_grow_and_sum_to_the_dialogues_asked_for():
+    assert round_sizes(150_000, 6) == [25_000] * 6
+    sizes = round_sizes(150_000, 6, 1.5)
+    assert sum(sizes) == 150_000 and all(b > a for a, b in zip(sizes, sizes[1:], strict=False))
+    with pytest.raises(ValueError, match="iterations"):
+        round_sizes(3, 4)

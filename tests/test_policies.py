@@ -493,6 +493,29 @@ def test_the_learner_never_listens_a_third_time_in_a_row():
     assert mask_of(s)["listen"]  # it spoke in between
 
 
+def test_the_learner_does_not_answer_a_wh_question_with_a_bare_okay(tmp_path):
+    """policies/coherence.yaml: "okay" answers "is this a lime?" but not "what is this?", also once taught."""
+    taught = observe_tutor(state(0.7, learner="polar(obj=lemon)", tutor="reject(); inform(obj=lime)"),
+                           parse_acts("ask(attr=shape); inform(obj=lime)"), CostConfig())  # a misheard turn
+    assert taught.taught == "lime"
+    assert not mask_of(taught)["ack"] and mask_of(taught)["inform"] and mask_of(taught)["polar"]
+    assert not mask_of(state(0.3, tutor="ask()"))["ack"]
+    assert mask_of(state(0.7, tutor="polar(obj=lime)"))["ack"]  # "yes" answers a polar question
+    assert mask_of(state(0.7, tutor="ask(); polar(obj=lime)"))["ack"]
+    assert RULES.choose(taught) == "inform"
+    # the rules are data, validated: unknown actions, or leaving the learner no way to answer, are refused
+    from dialogue.policies.control import load_coherence
+
+    assert load_coherence().not_an_answer == {"wh": ("ack",)}
+    bad = tmp_path / "coherence.yaml"
+    bad.write_text("version: 1\nnot_an_answer:\n  wh: [ack, shrug]\n")
+    with pytest.raises(YamlError, match="coherence.yaml:2: .*unknown dialogue actions \\['shrug'\\]"):
+        load_coherence(bad)
+    bad.write_text("version: 1\nnot_an_answer:\n  why: [ack]\n")
+    with pytest.raises(YamlError, match="coherence.yaml"):
+        load_coherence(bad)
+
+
 # ----------------------------------------------------------------------------- training in batches of episodes
 
 

@@ -28,6 +28,8 @@ DEFAULT_MIN_SAMPLES = 20
 DEFAULT_TRUST_SAMPLES = 6
 DEFAULT_MEMORY = 0.0
 DEFAULT_EXPLORE_RARE = 0.5
+DEFAULT_SELECT = 0
+DEFAULT_GROWTH = 1.0
 DEFAULT_DIALOGUES = {"monte-carlo": 150_000, "sarsa": 200_000}
 
 HELP = "train the dialogue policy alone (Monte-Carlo policy iteration or SARSA) against the coherent simulated tutor"
@@ -54,6 +56,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--iterations", type=int, default=6,
                         help="monte-carlo: rounds of evaluation and improvement, the dialogues split among them "
                              "(default 6)")
+    parser.add_argument("--growth", type=float, default=DEFAULT_GROWTH, metavar="G",
+                        help="monte-carlo: each round has G times the dialogues of the one before (1: equal rounds; "
+                             f"default {DEFAULT_GROWTH})")
     parser.add_argument("--deviate", type=float, default=0.8, metavar="P",
                         help="monte-carlo: share of dialogues with one exploring action (default 0.8)")
     parser.add_argument("--within", type=int, default=4, metavar="T",
@@ -74,6 +79,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--trust-samples", type=int, default=DEFAULT_TRUST_SAMPLES, metavar="K",
                         help="monte-carlo, in the written table: the K its rows need to decide when the robot acts "
                              f"(default {DEFAULT_TRUST_SAMPLES})")
+    parser.add_argument("--select", type=int, default=DEFAULT_SELECT, metavar="N",
+                        help="monte-carlo: play every round's table greedily in the same N held-out dialogues (their "
+                             "own seeds, not the report's) and keep the round of the best mean return; 0: the last "
+                             f"round (default {DEFAULT_SELECT})")
     parser.add_argument("--wer", type=parse_rates, default=(0.0, 0.0, 0.1, 0.2, 0.3),
                         help="simulated ASR word error rates, one drawn per dialogue; a rate named twice is drawn "
                              "twice as often (default 0,0,0.1,0.2,0.3: two dialogues in five on a clean channel, as "
@@ -110,6 +119,10 @@ def _check(args: argparse.Namespace) -> None:
             raise ValueError("--caution must be at least 0")
         if not 0 <= args.memory < 1 or not 0 <= args.explore_rare <= 1:
             raise ValueError("--memory must lie in [0, 1) and --explore-rare in [0, 1]")
+        if args.select < 0:
+            raise ValueError("--select must be at least 0")
+        if args.growth <= 0:
+            raise ValueError("--growth must be above 0")
     if args.learning_rate_decay is not None and args.learning_rate_decay < 0:
         raise ValueError("--learning-rate-decay must be at least 0")
     if args.visit_decay < 0:
@@ -157,22 +170,33 @@ def run(args: argparse.Namespace, config) -> int:
     started = time.perf_counter()
     acting = None
     if args.method == "monte-carlo":
-        from dialogue.monte_carlo import monte_carlo_policy_iteration
+        from dialogue.monte_carlo import monte_carlo_policy_iteration, round_sizes
 
+        sizes = round_sizes(args.dialogues, args.iterations, args.growth)
         means: list[float] = []
+        held_out: list[float] = []
         table = monte_carlo_policy_iteration(
-            env, args.iterations, args.dialogues // args.iterations, seed=seed, deviate=args.deviate,
+            env, args.iterations, sizes, seed=seed, deviate=args.deviate,
             within=args.within, caution=args.caution, min_samples=args.min_samples, memory=args.memory,
-            explore_rare=args.explore_rare,
-            discount=config.sarsa.discount, tutors=tutors, on_iteration=lambda i, stats, mean: means.append(mean))
-        trained["monte_carlo"] = {"iterations": args.iterations, "dialogues_per_iteration": args.dialogues // args.iterations,
+            explore_rare=args.explore_rare, select=args.select, acting_samples=args.trust_samples,
+            discount=config.sarsa.discount, tutors=tutors, on_iteration=lambda i, stats, mean: means.append(mean),
+            on_held_out=lambda i, score: held_out.append(score))
+        trained["monte_carlo"] = {"iterations": args.iterations,
+                                  "dialogues_per_iteration": sizes if args.growth != 1 else sizes[0],
                                   "deviate": args.deviate, "within": args.within, "caution": args.caution,
                                   "memory": args.memory, "explore_rare": args.explore_rare,
                                   "min_samples": args.min_samples,
                                   "discount": config.sarsa.discount,
                                   "mean_return_per_iteration": [round(m, 4) for m in means]}
+        if held_out:
+            chosen = max(i for i, v in enumerate(held_out) if v == max(held_out))
+            trained["monte_carlo"] |= {"select": args.select, "held_out_return_per_iteration":
+                                       [round(v, 4) for v in held_out], "chosen_iteration": chosen}
         acting = {"backoff": list(BACKOFF_LEVELS), "min_samples": args.trust_samples}
         curve = f"mean return (with exploring actions) first/last iteration {means[0]:.3f} / {means[-1]:.3f}"
+        if held_out:
+            curve += (f"; held-out greedy return per iteration {', '.join(f'{v:.3f}' for v in held_out)}, kept "
+                      f"iteration {trained['monte_carlo']['chosen_iteration'] + 1}")
     else:
         from dialogue.training import train_dialogue_policy
 

@@ -17,8 +17,9 @@ INFORM need a label, so they are masked out while the classifier's memory is
 empty and nothing was taught.
 
 The learner stays coherent by mask (issue 18): it never says the same
-acknowledgement twice in a row ("okay, got it." "okay, got it."), and never
-listens a third time in a row. (It says nothing after its own closing
+acknowledgement twice in a row ("okay, got it." "okay, got it."), never
+listens a third time in a row, and never answers a WH-question with a bare "okay"
+(``policies/coherence.yaml``, data: :func:`load_coherence`). (It says nothing after its own closing
 acknowledgement: that ends the dialogue, :func:`dialogue.state.observe_learner`.)
 
 Penalties (the *Penal* of R_glob = 10 - Cost - Penal), sizes in
@@ -51,21 +52,27 @@ Penalties (the *Penal* of R_glob = 10 - Cost - Penal), sizes in
 
 from __future__ import annotations
 
+from functools import lru_cache
 from itertools import groupby
 from operator import itemgetter
+from pathlib import Path
+from typing import Literal
 
 import numpy as np
+from pydantic import Field, field_validator
 
 from dialogue.acts import Act
 from dialogue.config import DialogueConfig
 from dialogue.corpus import act_signature
 from dialogue.state import InformationState
+from robotio.yamlfile import StrictModel, load_yaml_model
 
 __all__ = [
-    "ACTIONS", "BACKOFF_LEVELS", "MDP_NAME", "STATE_FEATURES", "LearnedDialoguePolicy", "action_mask", "backoff_choice",
+    "ACTIONS", "BACKOFF_LEVELS", "KNOWN_BACKOFFS", "MDP_NAME", "STATE_FEATURES", "CoherenceFile", "LearnedDialoguePolicy",
+    "action_mask", "backoff_choice", "coherence_path", "load_coherence",
     "backoff_keys", "dialogue_state_keys",
     "load_dialogue_policy",
-    "penalty", "realise_action", "state_key",
+    "penalty", "question_kind", "realise_action", "state_key",
 ]
 
 MDP_NAME = "dialogue-control"
@@ -101,53 +108,105 @@ def state_key(state: InformationState) -> str:
     return f"{state.c_status}|{tutor_signature(state.tutor_acts)}|{state.pre_context}|{taught}"
 
 
-#: The rows a backed-off table has for a state, finest first (:func:`backoff_keys`).
-BACKOFF_LEVELS = ("state", "acts", "each act", "bare")
+#: The rows a backed-off table has for a state, finest first (:func:`backoff_keys`); a table names
+#: the levels it was trained with (its ``acting`` section), one of :data:`KNOWN_BACKOFFS`.
+BACKOFF_LEVELS = ("state", "acts", "each act", "question", "bare")
+#: The level lists a table may have been written with: today's, and issue 18's second pass
+#: (without ``question``), so that such a table still loads and acts exactly as it did.
+KNOWN_BACKOFFS = (BACKOFF_LEVELS, ("state", "acts", "each act", "bare"))
 
 
-def backoff_keys(state: InformationState) -> tuple[tuple[str, str], ...]:
+def question_kind(acts) -> str:
+    """What the tutor's turn asks of the learner: ``polar`` (a yes/no question in it), ``wh`` (a
+    WH-question and no polar one: "okay" does not answer it) or ``none``."""
+    names = {a.name for a in acts or ()}
+    return "polar" if "polar" in names else "wh" if "ask" in names else "none"
+
+
+def backoff_keys(state: InformationState, levels: tuple[str, ...] = BACKOFF_LEVELS) -> tuple[tuple[str, str], ...]:
     """``(level, key)`` pairs: the state's key, then coarser keys for a state too rare to have its own evidence.
 
     Under ASR noise the learner hears act combinations no tutor said ("inform(obj); reject(obj);
     inform(obj)"), each too rare for its own row. The first coarsening (``acts``) keeps the
     names of the tutor's acts as a set (``1|inform+reject|C|taught``), as the hand-written rules
     read them; the second (``each act``) is one row per act name, each pooling every turn that
-    holds it (``1|has:inform|C|taught``, ``1|has:reject|C|taught``); the last (``bare``) keeps
-    nothing of the tutor's turn (``1|*|C|taught``). A turn with nothing to coarsen (``none``,
-    ``silent``) has neither act level, and one act without slots no ``acts`` level.
+    holds it (``1|has:inform|C|taught``, ``1|has:reject|C|taught``); the third (``question``)
+    keeps only what the turn asks of the learner (:func:`question_kind`: ``1|q:wh|C|taught``),
+    which is what every rare turn holding a question has in common (measured, issue 18: after
+    being taught, "what shape is it? it's a lime" misheard fell to the bare row and was
+    acknowledged instead of answered); the last (``bare``) keeps nothing of the tutor's turn
+    (``1|*|C|taught``). A turn with nothing to coarsen (``none``, ``silent``) has no act or
+    question level, and one act without slots no ``acts`` level. ``levels`` picks the levels
+    (a table trained without ``question`` reads its rows without it).
     """
     full = state_key(state)
     status, signature, context, taught = full.split("|")
-    levels = [("state", full)]
+    keys = [("state", full)]
     if state.tutor_acts:
         names = sorted({a.name for a in state.tutor_acts})
         joined = "+".join(names)
         if f"{joined}()" != signature:
-            levels.append(("acts", f"{status}|{joined}|{context}|{taught}"))
+            keys.append(("acts", f"{status}|{joined}|{context}|{taught}"))
         # one row per act name heard, pooling every turn that holds it: a rare combination is
         # judged by each of its acts (backoff_choice takes the worst of them per action)
-        levels.extend(("each act", f"{status}|has:{name}|{context}|{taught}") for name in names)
-    levels.append(("bare", f"{status}|*|{context}|{taught}"))
-    return tuple(levels)
+        keys.extend(("each act", f"{status}|has:{name}|{context}|{taught}") for name in names)
+        keys.append(("question", f"{status}|q:{question_kind(state.tutor_acts)}|{context}|{taught}"))
+    keys.append(("bare", f"{status}|*|{context}|{taught}"))
+    return tuple((level, key) for level, key in keys if level in levels)
 
 
 #: The most listens in a row (the learner lets the tutor speak, but not forever).
 MAX_LISTENS = 2
 
 
+class CoherenceFile(StrictModel):
+    """``policies/coherence.yaml``: the learner's coherence rules stated as data."""
+
+    version: Literal[1]
+    not_an_answer: dict[Literal["wh", "polar"], tuple[str, ...]] = Field(
+        default_factory=dict, description="question kind (question_kind) -> actions that do not answer it")
+
+    @field_validator("not_an_answer")
+    @classmethod
+    def _known_actions(cls, value: dict[str, tuple[str, ...]]) -> dict[str, tuple[str, ...]]:
+        for kind, names in value.items():
+            unknown = sorted(set(names) - set(ACTIONS))
+            if unknown:
+                raise ValueError(f"{kind}: unknown dialogue actions {unknown}; actions: {', '.join(ACTIONS)}")
+            if {"dont_know", "inform"} <= set(names) or {"dont_know", "polar"} <= set(names):
+                raise ValueError(f"{kind}: the learner must keep a way to answer (dont_know, or a label)")
+        return value
+
+
+def coherence_path() -> Path:
+    """The learner's coherence rules of the default configuration's ``policies`` folder."""
+    from dialogue.config import Config
+
+    return Config().paths.resolve("policies") / "coherence.yaml"
+
+
+@lru_cache(maxsize=4)
+def load_coherence(path: str | Path | None = None) -> CoherenceFile:
+    """Read (once) the learner's coherence rules (errors name the file, the line and the key)."""
+    return load_yaml_model(Path(path) if path is not None else coherence_path(), CoherenceFile, empty_ok=False)
+
+
 def action_mask(state: InformationState) -> np.ndarray:
     """Which actions are possible and coherent now.
 
     A guess or an answer needs a label (predicted or taught); an acknowledgement is not said
-    twice in a row in the same words; a third listen in a row is not an option.
+    twice in a row in the same words; a third listen in a row is not an option; and what does
+    not answer the tutor's question (``policies/coherence.yaml``: "okay" to "what is this?") is
+    not said to it.
     """
     no_label = state.label is None and state.taught is None
+    unanswering = load_coherence().not_an_answer.get(question_kind(state.tutor_acts), ())
     learner_turns = [t.acts for t in state.history if t.speaker == "L"]
     listened_out = len(learner_turns) >= MAX_LISTENS and all(
         acts == (Act("listen"),) for acts in learner_turns[-MAX_LISTENS:])
     same_ack = bool(learner_turns) and learner_turns[-1] == realise_action(state, "ack")
     return np.array([not ((a in _NEEDS_LABEL and no_label) or (a == "listen" and listened_out)
-                          or (a == "ack" and same_ack)) for a in ACTIONS], dtype=bool)
+                          or (a == "ack" and same_ack) or a in unanswering) for a in ACTIONS], dtype=bool)
 
 
 def realise_action(state: InformationState, action: str) -> tuple[Act, ...]:
@@ -255,7 +314,7 @@ class LearnedDialoguePolicy:
     name = "learned"
 
     def __init__(self, table, fallback=None, min_visits: int = 10, min_advantage: float = 0.5,
-                 backoff: int | None = None):
+                 backoff: int | None = None, levels: tuple[str, ...] | None = None):
         if tuple(table.actions) != ACTIONS:
             raise ValueError(f"a dialogue Q-table must have the actions {list(ACTIONS)}, got {list(table.actions)}")
         if backoff is not None and backoff < 1:
@@ -265,6 +324,10 @@ class LearnedDialoguePolicy:
         self.min_visits = min_visits
         self.min_advantage = min_advantage
         self.backoff = backoff
+        if backoff is not None and levels is not None and tuple(levels) not in KNOWN_BACKOFFS:
+            raise ValueError(f"backoff levels must be one of {[list(k) for k in KNOWN_BACKOFFS]}, got {list(levels)}")
+        #: the backoff levels its rows were trained with (None: no backoff)
+        self.levels = None if backoff is None else tuple(levels or BACKOFF_LEVELS)
 
     def choose(self, state: InformationState) -> str:
         return self.decide(state)[0]
@@ -275,7 +338,7 @@ class LearnedDialoguePolicy:
         key = state_key(state)
         mask = action_mask(state)
         if self.backoff is not None:
-            action, level = backoff_choice(self.table, backoff_keys(state), mask, self.backoff)
+            action, level = backoff_choice(self.table, backoff_keys(state, self.levels), mask, self.backoff)
             if level != "untrained":
                 return ACTIONS[action], "learned"
             return (self.fallback.choose(state), "rules") if self.fallback is not None else (ACTIONS[action], level)
@@ -297,7 +360,8 @@ def load_dialogue_policy(path, fallback=None, min_visits: int = 10,
     """Load a trained dialogue Q-table file (see ``policies/README.md``).
 
     A version 2 file's ``acting`` section says how its rows are read: ``{"backoff":
-    ["state", "acts", "bare"], "min_samples": k}`` (:func:`backoff_choice`).
+    ["state", "acts", "each act", "question", "bare"], "min_samples": k}`` (:func:`backoff_choice`;
+    the levels are one of :data:`KNOWN_BACKOFFS`).
     """
     from dialogue.policies.sarsa import load_q_table
     from robotio.atomic import FormatError
@@ -311,8 +375,12 @@ def load_dialogue_policy(path, fallback=None, min_visits: int = 10,
     acting = meta.get("acting")
     if acting is not None:
         samples = acting.get("min_samples")
-        if acting.get("backoff") != list(BACKOFF_LEVELS) or not isinstance(samples, int) or samples < 1:
-            raise FormatError(f"{path}: 'acting' must be {{\"backoff\": {list(BACKOFF_LEVELS)}, \"min_samples\": "
+        levels = acting.get("backoff")
+        if (not isinstance(levels, list) or tuple(levels) not in KNOWN_BACKOFFS or not isinstance(samples, int)
+                or samples < 1):
+            raise FormatError(f"{path}: 'acting' must be {{\"backoff\": one of "
+                              f"{' or '.join(str(list(k)) for k in KNOWN_BACKOFFS)}, \"min_samples\": "
                               f"a whole number >= 1}}, got {acting!r}")
         backoff = samples
+        return LearnedDialoguePolicy(table, fallback, min_visits, min_advantage, backoff, tuple(levels))
     return LearnedDialoguePolicy(table, fallback, min_visits, min_advantage, backoff)

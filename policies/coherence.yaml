@@ -1,0 +1,11 @@
+# The learner's coherence rules (issue 18, item 2), read by dialogue.policies.control.action_mask:
+# actions the learner never takes, whatever decides (the learned table, the rules, training's
+# exploring). They are rules of the dialogue, not a policy: each removes an act that does not fit
+# what the tutor's last turn, as heard, asked of the learner; every other choice is learned.
+version: 1
+not_an_answer:
+  # kind of question in the tutor's turn (dialogue.policies.control.question_kind) -> learner actions
+  # that do not answer it. "okay" (ack) answers "is this a lime?" but not "what is this?":
+  # measured, a table that could acknowledge a misheard "what shape is it? it's a lime" after
+  # being taught did so in rare act combinations, at 3x the rules' penalties (issue 18).
+  wh: [ack]
