@@ -146,6 +146,7 @@ class NLG:
         self._nlu = nlu
         self.unmatched: list[tuple[str, str]] = []  # (signature, corpus text) credited to no template
         self._regexes = {sig: [self._template_regex(t.text) for t in ts] for sig, ts in templates.items()}
+        self._drawn: dict[tuple[str, frozenset[str]], tuple[int, np.ndarray]] = {}  # :meth:`_choices`
 
     # ------------------------------------------------------------------ statistics
 
@@ -155,6 +156,7 @@ class NLG:
             for t in ts:
                 t.count = 0
         self.unmatched = []
+        self._drawn.clear()  # the draw probabilities follow the counts
         code = SPEAKER_CODES[self.speaker]
         for dialogue in corpus.dialogues:
             previous: frozenset[str] = frozenset()
@@ -209,19 +211,29 @@ class NLG:
         previous = frozenset(a.name for a in after)
         pieces = []
         for signature, part in self._plan(tuple(acts)):
+            likeliest, cdf = self._choices(signature, previous)
+            # rng.choice(len, p=p) draws exactly this (numpy: the cdf of p, one uniform, searchsorted)
+            index = likeliest if rng is None else int(cdf.searchsorted(rng.random(), side="right"))
+            pieces.append(self.fill(self.templates[signature][index].text, part))
+        return " ".join(p for p in pieces if p)
+
+    def _choices(self, signature: str, previous: frozenset[str]) -> tuple[int, np.ndarray]:
+        """The most frequent template of ``signature`` that fits after ``previous``, and the
+        cumulative draw probabilities of them all (remembered: the robot says them every turn)."""
+        key = (signature, previous)
+        known = self._drawn.get(key)
+        if known is None:
             templates = self.templates[signature]
             fits = np.array([t.fits(previous) for t in templates])
             if not fits.any():  # every template is bound to other contexts: say one anyway
                 fits[:] = True
-            if rng is None:
-                counts = [t.count if ok else -1 for t, ok in zip(templates, fits, strict=True)]
-                index = counts.index(max(counts))
-            else:
-                p = self.probabilities(signature) * fits
-                p = p / p.sum() if p.sum() > 0 else fits / fits.sum()
-                index = int(rng.choice(len(templates), p=p))
-            pieces.append(self.fill(templates[index].text, part))
-        return " ".join(p for p in pieces if p)
+            counts = [t.count if ok else -1 for t, ok in zip(templates, fits, strict=True)]
+            p = self.probabilities(signature) * fits
+            p = p / p.sum() if p.sum() > 0 else fits / fits.sum()
+            cdf = p.cumsum()
+            cdf /= cdf[-1]
+            known = self._drawn[key] = (counts.index(max(counts)), cdf)
+        return known
 
     def _plan(self, acts: tuple[Act, ...]) -> list[tuple[str, tuple[Act, ...]]]:
         """Split acts into pieces that have templates: the whole turn, else act by act, else slot by slot."""

@@ -210,3 +210,21 @@ def test_template_with_unknown_slot_is_reported_with_its_line(tmp_path, nlu):
     """))
     with pytest.raises(YamlError, match=r"learner.yml:6: .*slot \{colour\}"):
         load_nlg(tmp_path, load_corpus(), "learner", nlu)
+
+
+def test_a_seeded_realisation_draws_the_template_rng_choice_would():
+    """Remembering each signature's draw probabilities changes no words: the template drawn is
+    the one ``rng.choice(len(templates), p=p)`` draws from the same generator."""
+    nlg = load_nlg(speaker="learner")
+    previous_turns = [(), parse_acts("reject()"), parse_acts("inform(obj=apple)"), parse_acts("polar(obj=lime)")]
+    for signature, templates in list(nlg.templates.items())[:40]:
+        for after in previous_turns:
+            names = frozenset(a.name for a in after)
+            fits = np.array([t.fits(names) for t in templates])
+            fits = fits if fits.any() else np.ones(len(templates), bool)
+            p = nlg.probabilities(signature) * fits
+            p = p / p.sum() if p.sum() > 0 else fits / fits.sum()
+            for seed in range(25):
+                expected = int(np.random.default_rng(seed).choice(len(templates), p=p))
+                _, cdf = nlg._choices(signature, names)
+                assert int(cdf.searchsorted(np.random.default_rng(seed).random(), side="right")) == expected
