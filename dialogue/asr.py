@@ -621,7 +621,7 @@ class Recogniser:
     """
 
     def __init__(self, jsgf: str | None = None, *, grammars: str | Path | None = None, nbest: int = NBEST,
-                 mode: str = "lm", warps: Sequence[float] = WARPS):
+                 mode: str = "lm", warps: Sequence[float] = WARPS, enrolment: str | Path | None = "shipped"):
         try:
             from pocketsphinx import Decoder
         except ImportError:  # pragma: no cover - the asr extra is part of the install
@@ -637,24 +637,32 @@ class Recogniser:
         # strings of short words ("you got the you got")
         search = {"wip": WORD_INSERTION, "lw": LANGUAGE_WEIGHT} if self.mode == "lm" else {}
         self._decoders = []
+        self.enrolment = None if enrolment is None else default_enrolment() if enrolment == "shipped" else Path(enrolment)
+        model: dict[str, str] = {}
+        if self.enrolment is not None:
+            model["mean"] = _means_file(self.enrolment)
         lexicon = pronunciations(grammars)
         if self.mode == "jsgf":
             self.jsgf = jsgf if jsgf is not None else build_jsgf(grammars).jsgf
         else:
             arpa = build_lm(grammars)
-        for warp in self.warps:
-            # Named even when neutral: the C library keeps the warp in one global that every
-            # decoder's front end rebuild (reinit_feat, in _decode) sets from its own config.
-            warping = {"warp_type": "inverse_linear", "warp_params": f"{warp:g}"}
-            decoder = Decoder(samprate=RATE, loglevel="FATAL", bestpath=True, **search, **warping)
-            for word, phones in lexicon.items():
-                decoder.add_word(word, phones, False)
-            if self.mode == "jsgf":
-                decoder.add_jsgf_string("tutor", self.jsgf)
-            else:
-                _add_lm(decoder, arpa)
-            decoder.activate_search("tutor")
-            self._decoders.append((decoder, decoder.get_cmn(False)))
+        try:
+            for warp in self.warps:
+                # Named even when neutral: the C library keeps the warp in one global that every
+                # decoder's front end rebuild (reinit_feat, in _decode) sets from its own config.
+                warping = {"warp_type": "inverse_linear", "warp_params": f"{warp:g}"}
+                decoder = Decoder(samprate=RATE, loglevel="FATAL", bestpath=True, **search, **warping, **model)
+                for word, phones in lexicon.items():
+                    decoder.add_word(word, phones, False)
+                if self.mode == "jsgf":
+                    decoder.add_jsgf_string("tutor", self.jsgf)
+                else:
+                    _add_lm(decoder, arpa)
+                decoder.activate_search("tutor")
+                self._decoders.append((decoder, decoder.get_cmn(False)))
+        finally:
+            if "mean" in model:
+                Path(model["mean"]).unlink(missing_ok=True)
 
     def _decode(self, decoder, cmn, samples: np.ndarray) -> list[tuple[str, float]]:
         """One pass: up to ``NBEST_PER_PASS`` distinct transcripts with their natural-log path scores."""
@@ -684,6 +692,11 @@ class Recogniser:
         # log score); its log is the log-domain score, scaled down by the decoder.
         return [(text, math.log(score) if score > 0 else -math.inf) for text, score in out]
 
+    def _sound(self, text: str) -> tuple[str, ...]:
+        """``text``'s words as phones (the decoder's dictionary; a word it lacks stays as it is)."""
+        decoder = self._decoders[0][0]
+        return tuple(decoder.lookup_word(word) or word for word in text.split())
+
     def transcribe(self, audio: str | Path | bytes | np.ndarray) -> list[tuple[str, float]]:
         """The n-best hypotheses of one utterance, ``[(transcript, confidence)]``, best first ([] for silence).
 
@@ -701,11 +714,21 @@ class Recogniser:
             return []
         with _DECODING:
             passes = [self._decode(decoder, cmn, samples) for decoder, cmn in self._decoders]
-        pooled: dict[str, float] = {}
+        # Transcripts that sound the same ("i don't know", "i don't no": every word with the same
+        # phones) are one hypothesis of what was said: their weights pool under the spelling the
+        # decoder scored best. Apart, the homophones' reject() ("no") could outweigh dont_know().
+        pooled: dict[tuple[str, ...], list] = {}  # sound -> [spelling, its scaled log score, pooled]
         for hyps in passes:
             for text, log_score in hyps:
-                pooled[text] = float(np.logaddexp(pooled.get(text, -math.inf), POSTERIOR_SCALE * log_score))
-        ranked = sorted(pooled.items(), key=lambda kv: -kv[1])[: self.nbest]
+                scaled = POSTERIOR_SCALE * log_score
+                entry = pooled.get(sound := self._sound(text))
+                if entry is None:
+                    pooled[sound] = [text, scaled, scaled]
+                    continue
+                if scaled > entry[1]:
+                    entry[0], entry[1] = text, scaled
+                entry[2] = float(np.logaddexp(entry[2], scaled))
+        ranked = sorted(((text, total) for text, _, total in pooled.values()), key=lambda kv: -kv[1])[: self.nbest]
         if not ranked:
             return []
         logs = np.array([v for _, v in ranked])
@@ -719,6 +742,21 @@ class Recogniser:
 #: One decoding pass at a time in the process, whichever recogniser: the front end's frequency
 #: warp is global state of the C library (see _decode).
 _DECODING = threading.Lock()
+
+
+def _means_file(enrolment: Path) -> str:
+    """A temporary Sphinx-3 means file of the model adapted by ``enrolment`` (the caller removes it)."""
+    import os
+    import tempfile
+
+    if not enrolment.exists():
+        raise AsrError(f"{enrolment}: no such enrolment file (python -m dialogue.asr enrol makes it)")
+    stat = enrolment.stat()
+    means = _enrolled_means(enrolment.resolve(), (stat.st_mtime_ns, stat.st_size))
+    fd, path = tempfile.mkstemp(suffix=".means")
+    os.close(fd)
+    _s3_write_means(Path(path), means)
+    return path
 
 
 def _add_lm(decoder, arpa: str) -> None:
@@ -790,3 +828,312 @@ def write_wav(path: str | Path, samples: np.ndarray, rate: int = RATE) -> Path:
         fh.setframerate(rate)
         fh.writeframes(np.asarray(samples, dtype="<i2").tobytes())
     return path
+
+
+# ----------------------------------------------------------------------------- enrolment
+
+#: The voices the shipped enrolment was fitted on: espeak-ng's, at the rates benchmarks/asr.py speaks.
+ENROLMENT_VOICES = (("en-us", 150), ("en-gb", 150), ("en-us+f3", 140))
+#: Decimals of the mean changes written to an enrolment file (MFCC means are of order 1-10).
+ENROLMENT_DECIMALS = 3
+_ENROLMENT_SHAPE = (42, 3, 128, 13)  # the en-us model's codebooks, feature streams, Gaussians, cepstra
+#: Debian's packages holding the tools :func:`enrol` runs (none is needed to decode).
+ENROLMENT_TOOLS = {"bw": "sphinxtrain", "map_adapt": "sphinxtrain", "sphinx_fe": "sphinxbase-utils",
+                   "pocketsphinx_mdef_convert": "pocketsphinx"}
+
+
+def default_enrolment() -> Path:
+    """The shipped enrolment file, ``recogniser/espeak-enrolment.txt``."""
+    from dialogue.config import PROJECT_ROOT
+
+    return PROJECT_ROOT / "recogniser" / "espeak-enrolment.txt"
+
+
+def _model_dir() -> Path:
+    from pocketsphinx import get_model_path
+
+    return Path(get_model_path()) / "en-us" / "en-us"
+
+
+def _s3_read(path: Path) -> tuple[tuple[int, ...], np.ndarray]:
+    """A Sphinx-3 Gaussian parameter file (``means``): its shape and float32 values."""
+    import struct
+
+    raw = path.read_bytes()
+    end = raw.index(b"endhdr\n") + 7
+    if struct.unpack("<i", raw[end:end + 4])[0] != 0x11223344:
+        raise AsrError(f"{path}: not a little-endian Sphinx-3 parameter file")
+    p = end + 4
+    n_mgau, n_feat, n_density = struct.unpack("<III", raw[p:p + 12])
+    p += 12
+    veclen = struct.unpack(f"<{n_feat}I", raw[p:p + 4 * n_feat])
+    p += 4 * n_feat
+    total = struct.unpack("<I", raw[p:p + 4])[0]
+    if len(set(veclen)) != 1 or total != n_mgau * n_feat * n_density * veclen[0]:
+        raise AsrError(f"{path}: unexpected layout {n_mgau}x{n_feat}x{n_density}x{veclen}")
+    data = np.frombuffer(raw[p + 4:p + 4 + 4 * total], "<f4")
+    return (n_mgau, n_feat, n_density, veclen[0]), data.reshape(n_mgau, n_feat, n_density, veclen[0])
+
+
+def _s3_head() -> bytes:
+    # No chksum0 attribute: sphinxtrain expects a checksum whenever the attribute is there, even "no".
+    head = b"s3\nversion 1.0\n"
+    return head + b" " * ((4 - (len(head) + 7) % 4) % 4) + b"endhdr\n" + (0x11223344).to_bytes(4, "little")
+
+
+def _s3_write_means(path: Path, values: np.ndarray) -> None:
+    """``values`` (codebooks x streams x Gaussians x length) as a Sphinx-3 Gaussian file."""
+    import struct
+
+    n_mgau, n_feat, n_density, veclen = values.shape
+    body = struct.pack("<III", n_mgau, n_feat, n_density) + struct.pack(f"<{n_feat}I", *[veclen] * n_feat)
+    body += struct.pack("<I", values.size) + np.ascontiguousarray(values, "<f4").tobytes()
+    path.write_bytes(_s3_head() + body)
+
+
+def _write_mixw(path: Path, weights: np.ndarray) -> None:
+    """Mixture weights (senones x streams x Gaussians) as a Sphinx-3 file."""
+    import struct
+
+    body = struct.pack("<IIII", *weights.shape, weights.size) + np.ascontiguousarray(weights, "<f4").tobytes()
+    path.write_bytes(_s3_head() + body)
+
+
+def _sha256(path: Path) -> str:
+    import hashlib
+
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+@dataclass(frozen=True)
+class Enrolment:
+    """An enrolment file: the acoustic model's means, adapted to the voices it was fitted on."""
+
+    path: Path
+    header: dict[str, str]
+    means: np.ndarray  # the adapted means, shaped like the model's
+
+
+def load_enrolment(path: str | Path) -> Enrolment:
+    """Read and check an enrolment file (:func:`enrol` writes them); bad ones raise :class:`AsrError`.
+
+    The file holds a header of ``key: value`` lines (``version``, ``model``: the sha256
+    of the stock means it changes, ``shape``, ``utterances``, ``voices``, ``made_by``), then
+    after ``data:`` one line per changed Gaussian: codebook, stream, Gaussian, and the
+    change of each of its mean's components. An error names the file and line.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise AsrError(f"{path}: no such enrolment file (python -m dialogue.asr enrol makes it)")
+    header: dict[str, str] = {}
+    lines = path.read_text(encoding="utf-8").splitlines()
+    n = 0
+    for n, line in enumerate(lines, 1):
+        if not line.strip() or line.startswith("#"):
+            continue
+        if line.strip() == "data:":
+            break
+        key, sep, value = line.partition(":")
+        if not sep or not key.strip():
+            raise AsrError(f"{path}:{n}: expected 'key: value' or 'data:', got {line!r}")
+        header[key.strip()] = value.strip()
+    else:
+        raise AsrError(f"{path}: no 'data:' line")
+    missing = [k for k in ("version", "model", "shape", "utterances", "voices", "made_by") if k not in header]
+    if missing:
+        raise AsrError(f"{path}: header lacks {', '.join(missing)}")
+    if header["version"] != "1":
+        raise AsrError(f"{path}: version {header['version']!r}; this build reads version 1")
+    shape = tuple(int(x) for x in header["shape"].split() if x.isdigit())
+    if shape != _ENROLMENT_SHAPE:
+        raise AsrError(f"{path}: shape {header['shape']!r}; the en-us model's means are "
+                       f"{' '.join(map(str, _ENROLMENT_SHAPE))}")
+    stock = _model_dir() / "means"
+    if header["model"] != _sha256(stock):
+        raise AsrError(f"{path}: made for another acoustic model (means sha256 {header['model'][:12]}..., "
+                       f"installed {_sha256(stock)[:12]}...); run python -m dialogue.asr enrol again")
+    _, means = _s3_read(stock)
+    means = means.copy()
+    seen: set[tuple[int, int, int]] = set()
+    for m, line in enumerate(lines[n:], n + 1):
+        if not line.strip():
+            continue
+        fields = line.split()
+        try:
+            if len(fields) != 3 + shape[3]:
+                raise ValueError(f"expected 3 indices and {shape[3]} changes, got {len(fields)} fields")
+            index = tuple(int(f) for f in fields[:3])
+            change = np.array([float(f) for f in fields[3:]], dtype=np.float64)
+            if not all(0 <= i < s for i, s in zip(index, shape[:3], strict=True)):
+                raise ValueError(f"index {index} outside {shape[:3]}")
+            if not np.isfinite(change).all():
+                raise ValueError("a change is not a finite number")
+            if index in seen:
+                raise ValueError(f"Gaussian {index} given twice")
+        except ValueError as exc:
+            raise AsrError(f"{path}:{m}: {exc}") from None
+        seen.add(index)
+        means[index] += change.astype(np.float32)
+    if not seen:
+        raise AsrError(f"{path}: no Gaussian is changed")
+    return Enrolment(path, header, means)
+
+
+@functools.lru_cache(maxsize=4)
+def _enrolled_means(path: Path, stamp: tuple[int, int]) -> np.ndarray:
+    return load_enrolment(path).means
+
+
+def _tool(name: str) -> str:
+    import os
+    import shutil
+
+    found = shutil.which(name, path=os.pathsep.join([os.environ.get("PATH", ""), "/usr/lib/sphinxtrain"]))
+    if found is None:
+        raise AsrError(f"{name} is not installed (Debian's {ENROLMENT_TOOLS[name]} package); "
+                       "enrolment needs it, decoding does not")
+    return found
+
+
+def _mixture_weights(sendump: Path) -> np.ndarray:
+    """The model's mixture weights (senones x streams x Gaussians) from its 8-bit ``sendump``.
+
+    pocketsphinx ships only the quantised weights; sphinxtrain's ``bw`` reads float ones. A
+    byte b is the weight 1.0001 ** -(b << 10) (pocketsphinx's ptm_mgau), renormalised.
+    """
+    import struct
+
+    with open(sendump, "rb") as fh:
+        def text() -> bytes | None:
+            size = struct.unpack("<I", fh.read(4))[0]
+            return fh.read(size) if size else None
+
+        text()
+        while text() is not None:
+            pass
+        n_density, n_senone = struct.unpack("<II", fh.read(8))
+        weights = np.empty((n_senone, 3, n_density))
+        for stream in range(3):
+            for k in range(n_density):
+                codes = np.frombuffer(fh.read(n_senone), "B").astype(np.float64)
+                weights[:, stream, k] = np.power(1.0001, -codes * 1024)
+    return weights / weights.sum(axis=2, keepdims=True)
+
+
+def enrol(utterances: str | Path | None = None, voices: Sequence[tuple[str, int]] = ENROLMENT_VOICES,
+          out: str | Path | None = None, grammars: str | Path | None = None) -> Path:
+    """Fit the acoustic model to the voices that speak ``utterances``: MAP adaptation of its means.
+
+    Each utterance of the YAML file (``benchmarks/asr_dev_utterances.yml`` by default: the
+    recogniser's DEV set, never its test set) is spoken by every voice (:func:`speak`); Debian's
+    sphinxtrain aligns the audio to the text (``bw``, Baum-Welch counts under the stock model) and
+    moves the means of the Gaussians it saw towards what it heard (``map_adapt``, maximum a
+    posteriori, each Gaussian as far as its data outweigh the model). The changes are written to
+    ``out`` (:func:`load_enrolment`), deterministic for the same inputs. This is speaker
+    enrolment: the recogniser learns the voices, not the sentences.
+    """
+    import subprocess
+    import tempfile
+
+    import yaml
+
+    from dialogue.config import PROJECT_ROOT
+
+    utterances = Path(utterances or PROJECT_ROOT / "benchmarks" / "asr_dev_utterances.yml")
+    out = Path(out or default_enrolment())
+    tools = {name: _tool(name) for name in ENROLMENT_TOOLS}
+    texts = [u["text"] for u in yaml.safe_load(utterances.read_text())["utterances"]]
+    model = _model_dir()
+    lexicon = pronunciations(grammars)
+    known = _sayable(grammars)
+    with tempfile.TemporaryDirectory(prefix="enrol-") as tmp:
+        work = Path(tmp)
+        (work / "wav").mkdir()
+        ids, transcripts = [], []
+        for voice, wpm in voices:
+            for i, text in enumerate(texts):
+                words = spoken_words(text)
+                unknown = [w for w in words if w not in known]
+                if unknown:
+                    raise AsrError(f"{utterances}: {text!r}: no pronunciation for {', '.join(unknown)}")
+                name = f"{re.sub(r'[^a-z0-9]+', '_', voice)}_{i:03d}"
+                write_wav(work / "wav" / f"{name}.wav", speak(text, voice, wpm))
+                ids.append(f"wav/{name}")
+                transcripts.append(f"<s> {' '.join(words)} </s> ({name})")
+        (work / "fileids").write_text("\n".join(ids) + "\n")
+        (work / "transcription").write_text("\n".join(transcripts) + "\n")
+        dictionary = _model_dictionary().read_text(encoding="utf-8", errors="replace")
+        (work / "dict").write_text(dictionary + "".join(f"{w} {p}\n" for w, p in lexicon.items()))
+        shape, stock = _s3_read(model / "means")
+        _write_mixw(work / "mixture_weights", _mixture_weights(model / "sendump"))
+
+        def run(*cmd: str) -> None:
+            done = subprocess.run(cmd, cwd=work, capture_output=True, text=True)
+            if done.returncode != 0:
+                tail = "\n".join((done.stdout + done.stderr).splitlines()[-5:])
+                raise AsrError(f"{Path(cmd[0]).name} failed (exit {done.returncode}):\n{tail}")
+
+        run(tools["pocketsphinx_mdef_convert"], "-text", str(model / "mdef"), "mdef.txt")
+        run(tools["sphinx_fe"], "-argfile", str(model / "feat.params"), "-samprate", str(RATE), "-c", "fileids",
+            "-di", ".", "-do", ".", "-ei", "wav", "-eo", "mfc", "-mswav", "yes")
+        (work / "acc").mkdir()
+        common = ["-moddeffn", "mdef.txt", "-ts2cbfn", ".ptm.", "-meanfn", str(model / "means"),
+                  "-varfn", str(model / "variances"), "-mixwfn", "mixture_weights",
+                  "-tmatfn", str(model / "transition_matrices")]
+        run(tools["bw"], *common, "-feat", "1s_c_d_dd", "-svspec", "0-12/13-25/26-38", "-cmn", "current",
+            "-agc", "none", "-dictfn", "dict", "-fdictfn", str(model / "noisedict"), "-ctlfn", "fileids",
+            "-lsnfn", "transcription", "-accumdir", "acc", "-timing", "no")
+        run(tools["map_adapt"], *common, "-accumdir", "acc", "-mapmeanfn", "means.map",
+            "-mapvarfn", "variances.map", "-mapmixwfn", "mixw.map", "-maptmatfn", "tmat.map")
+        _, adapted = _s3_read(work / "means.map")
+    change = np.round(adapted.astype(np.float64) - stock, ENROLMENT_DECIMALS)
+    rows = [f"{c} {s} {g} " + " ".join(f"{x:.{ENROLMENT_DECIMALS}f}".replace("-0.000", "0.000") for x in change[c, s, g])
+            for c, s, g in np.ndindex(*shape[:3]) if np.any(change[c, s, g] != 0)]
+    source = str(utterances.relative_to(PROJECT_ROOT)) if utterances.is_relative_to(PROJECT_ROOT) else str(utterances)
+    made_by = " ".join(["python -m dialogue.asr enrol", source] + [f"--voice {v}:{w}" for v, w in voices])
+    head = ["# The recogniser's enrolment: the en-us acoustic model's means, adapted (MAP) to the voices below",
+            "# speaking the utterances below. Written by dialogue.asr.enrol; read by dialogue.asr.load_enrolment.",
+            "# Data lines: codebook stream Gaussian, then the change of each component of that Gaussian's mean.",
+            "version: 1",
+            f"model: {_sha256(model / 'means')}",
+            f"shape: {' '.join(map(str, shape))}",
+            f"utterances: {source} ({len(texts)}, sha256 {_sha256(utterances)})",
+            f"voices: {', '.join(f'{v} {w} wpm' for v, w in voices)}",
+            f"made_by: {made_by}",
+            "data:"]
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text("\n".join(head + rows) + "\n", encoding="utf-8")
+    return out
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m dialogue.asr enrol [UTTERANCES] [--voice VOICE:WPM]... [--out FILE]``."""
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m dialogue.asr", description="The offline recogniser's tools.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("enrol", help="fit the acoustic model to voices (MAP adaptation; needs Debian's sphinxtrain, "
+                                     "sphinxbase-utils, pocketsphinx and espeak-ng)")
+    p.add_argument("utterances", nargs="?", help="YAML file of utterances (default: benchmarks/asr_dev_utterances.yml)")
+    p.add_argument("--voice", action="append", metavar="VOICE:WPM",
+                   help="an espeak-ng voice and its rate (repeatable; default: "
+                        + ", ".join(f"{v}:{w}" for v, w in ENROLMENT_VOICES) + ")")
+    p.add_argument("--out", help="the enrolment file to write (default: recogniser/espeak-enrolment.txt)")
+    args = parser.parse_args(argv)
+    voices = ENROLMENT_VOICES
+    if args.voice:
+        try:
+            voices = tuple((v, int(w)) for v, w in (item.rsplit(":", 1) for item in args.voice))
+        except ValueError:
+            parser.error(f"--voice takes VOICE:WPM, e.g. en-us:150 (got {args.voice})")
+    try:
+        out = enrol(args.utterances, voices, args.out)
+    except AsrError as exc:
+        print(f"error: {exc}", file=__import__("sys").stderr)
+        return 2
+    print(f"wrote {out} ({load_enrolment(out).header['utterances']})")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -66,6 +66,57 @@ def test_missing_pronunciations_come_from_the_lexicon_and_bad_ones_are_refused(t
         pronunciations(tmp_path)
 
 
+def test_the_shipped_enrolment_fits_the_installed_model_and_was_made_from_the_dev_set_only():
+    from dialogue.asr import _model_dir, _s3_read, default_enrolment, load_enrolment
+
+    enrolment = load_enrolment(default_enrolment())
+    _, stock = _s3_read(_model_dir() / "means")
+    assert enrolment.means.shape == stock.shape and (enrolment.means != stock).any()
+    # made from the current dev set, never from the test set: a changed dev set needs a new enrolment
+    utterances = enrolment.header["utterances"]
+    assert utterances.startswith("benchmarks/asr_dev_utterances.yml") and "tests/" not in enrolment.header["made_by"]
+    import hashlib
+    from pathlib import Path
+
+    assert hashlib.sha256(Path("benchmarks/asr_dev_utterances.yml").read_bytes()).hexdigest() in utterances
+
+
+def test_bad_enrolment_files_are_refused_with_their_line(tmp_path):
+    from dialogue.asr import default_enrolment, load_enrolment
+
+    lines = default_enrolment().read_text().splitlines()
+    data = lines.index("data:")
+    head, rows = lines[: data + 1], lines[data + 1:]
+
+    def refused(text: str, match: str) -> None:
+        path = tmp_path / "enrolment.txt"
+        path.write_text(text)
+        with pytest.raises(AsrError, match=match):
+            load_enrolment(path)
+
+    refused("\n".join(head + [rows[0], "1 2 3 4"]), rf"enrolment.txt:{data + 3}: expected 3 indices and 13 changes")
+    refused("\n".join(head + [rows[0], rows[0]]), r"given twice")
+    refused("\n".join(head + ["0 0 999 " + " ".join(["0.1"] * 13)]), r"outside \(42, 3, 128\)")
+    refused("\n".join(head + ["0 0 0 " + " ".join(["nan"] * 13)]), r"not a finite number")
+    refused("\n".join(h.replace("model: ", "model: 00") for h in head) + "\n" + rows[0], r"another acoustic model")
+    refused("\n".join(h for h in head if not h.startswith("voices")) + "\n" + rows[0], r"header lacks voices")
+    refused("\n".join(head[:-1]), r"no 'data:' line")
+    with pytest.raises(AsrError, match="no such enrolment file"):
+        load_enrolment(tmp_path / "none.txt")
+
+
+def test_transcripts_that_sound_the_same_are_one_hypothesis():
+    from dialogue.asr import Recogniser
+
+    small = Recogniser("#JSGF V1.0;\ngrammar t;\npublic <t> = i (don't | do not) (know | no);\n", enrolment=None)
+    assert small._sound("i don't no") == small._sound("i don't know") != small._sound("i do not know")
+    small._decode = lambda decoder, cmn, samples: [("i don't know", -0.1), ("i don't no", -0.11),
+                                                     ("i do not know", -0.12)]
+    hyps = small.transcribe(np.ones(1600, np.int16))
+    assert [t for t, _ in hyps] == ["i don't know", "i do not know"]  # the best-scored spelling stands for both
+    assert hyps[0][1] > 2 * hyps[1][1] and abs(sum(c for _, c in hyps) - 1) < 1e-3
+
+
 def test_wav_input_is_checked():
     with pytest.raises(AsrError, match="not a PCM WAV"):
         read_wav(b"hello there")
@@ -110,4 +161,23 @@ def test_synthesised_tutor_utterances_are_understood():
     spec.loader.exec_module(bench)
     figures = bench.evaluate(voices=("en-us",))
     assert figures["utterances"] >= 40
-    assert figures["act_accuracy"] >= 0.6  # en-us: 79% at floor 0.05 (benchmarks/asr.py); the floor is the shipped one
+    assert figures["act_accuracy"] >= 0.8  # en-us, enrolled on the dev set (benchmarks/asr.py); the shipped floor
+
+
+@needs_espeak
+@pytest.mark.skipif(any(__import__("shutil").which(t, path="/usr/bin:/usr/lib/sphinxtrain") is None
+                        for t in ("bw", "map_adapt", "sphinx_fe", "pocketsphinx_mdef_convert")),
+                    reason="enrolment needs Debian's sphinxtrain, sphinxbase-utils and pocketsphinx")
+def test_enrolment_fits_the_model_to_a_voice_and_the_recogniser_decodes_with_it(tmp_path):
+    from dialogue.asr import Recogniser, enrol, load_enrolment, speak
+
+    utterances = tmp_path / "enrol.yml"
+    utterances.write_text("version: 1\nutterances:\n" + "".join(
+        f"  - {{text: \"{t}\", acts: \"ack()\"}}\n" for t in ("this is a pear", "it's a stapler", "good job")))
+    out = enrol(utterances, (("en-us", 150),), tmp_path / "enrolment.txt")
+    enrolment = load_enrolment(out)
+    assert enrolment.header["voices"] == "en-us 150 wpm" and "(3, sha256 " in enrolment.header["utterances"]
+    assert out.read_text() == enrol(utterances, (("en-us", 150),), tmp_path / "again.txt").read_text()  # deterministic
+    small = Recogniser("#JSGF V1.0;\ngrammar t;\npublic <t> = (this | it) is (a | an) (pear | stapler | apple);\n",
+                       enrolment=out)
+    assert small.transcribe(speak("this is an apple"))[0][0] == "this is an apple"
