@@ -581,3 +581,22 @@ def test_training_in_worker_processes_is_the_training_in_this_one():
     for name in ("dialogue", "threshold"):
         assert getattr(parallel, name).to_json() == getattr(serial, name).to_json()
     assert parallel.episodes == serial.episodes
+
+
+def test_a_tables_remembered_decisions_follow_its_changes():
+    """backoff_choice remembers what it decided, and forgets it when the table learns."""
+    import numpy as np
+
+    from dialogue.policies.control import backoff_choice
+    from dialogue.policies.sarsa import QTable
+
+    table = QTable(["a", "b", "c"])
+    levels = [("state", "s1"), ("bare", "s0")]
+    mask = np.array([True, True, False])
+    table.set_rows({"s1": (np.array([1.0, 2.0, 9.0]), np.array([5, 5, 5])),
+                    "s0": (np.array([3.0, 0.0, 0.0]), np.array([5, 5, 5]))})
+    assert backoff_choice(table, levels, mask, 3) == (1, "state") and table.decisions
+    assert backoff_choice(table, levels, mask, 6) == (0, "bare")  # another evidence bar, another decision
+    for _ in range(2):
+        table.add("s1", 0, 5.0)  # "a" becomes the better action in s1
+    assert not table.decisions and backoff_choice(table, levels, mask, 3) == (0, "state")

@@ -279,7 +279,27 @@ def backoff_choice(table, levels, mask: np.ndarray, min_samples: int) -> tuple[i
     cStatus, context and taught, decides whatever it has). Among the possible actions only
     those tried in the deciding row compete. ``level`` is ``untrained`` where no row tried any
     (the first possible action is taken).
+
+    A table's decisions are remembered until it changes (:attr:`QTable.decisions`): acting
+    meets the same few hundred states over and over, and each decision reads up to a dozen rows.
     """
+    memo = getattr(table, "decisions", None)
+    if memo is None:
+        return _backoff_choice(table, levels, mask, min_samples)
+    key = (tuple(levels), mask.tobytes(), min_samples)
+    decided = memo.get(key)
+    if decided is None:
+        if len(memo) >= MAX_REMEMBERED:
+            memo.clear()
+        decided = memo[key] = _backoff_choice(table, levels, mask, min_samples)
+    return decided
+
+
+#: decisions a table remembers (:func:`backoff_choice`) before it forgets them all
+MAX_REMEMBERED = 65536
+
+
+def _backoff_choice(table, levels, mask: np.ndarray, min_samples: int) -> tuple[int, str]:
     groups = [(level, [key for _, key in pairs]) for level, pairs in groupby(levels, key=itemgetter(0))]
     for i, (level, keys) in enumerate(groups):
         counts = np.array([table.visit_counts(key) for key in keys])

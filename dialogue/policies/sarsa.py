@@ -50,6 +50,9 @@ class QTable:
         self._index = {a: i for i, a in enumerate(self.actions)}
         self._q: dict[str, np.ndarray] = {}
         self._visits: dict[str, np.ndarray] = {}
+        #: what acting on the table decided (:func:`dialogue.policies.control.backoff_choice`);
+        #: emptied at every change of a value or a count
+        self.decisions: dict = {}
 
     def __len__(self) -> int:
         return len(self._q)
@@ -92,6 +95,8 @@ class QTable:
             self._visits[state] = np.zeros(len(self.actions), dtype=np.int64)
         self._q[state][action] += delta
         self._visits[state][action] += 1
+        if self.decisions:
+            self.decisions.clear()
 
     def set_rows(self, rows: Mapping[str, tuple[np.ndarray, np.ndarray]]) -> None:
         """Set whole rows: ``{state: (values, visit counts)}`` (a Monte-Carlo table's means and sample counts)."""
@@ -100,6 +105,7 @@ class QTable:
             if values.shape != (len(self.actions),) or counts.shape != values.shape:
                 raise ValueError(f"state {state!r}: a row needs {len(self.actions)} values and visit counts")
             self._q[state], self._visits[state] = values.copy(), counts.copy()
+        self.decisions.clear()
 
     def greedy(self, state: str, mask: np.ndarray | None = None) -> int:
         """The best legal action; ties go to the first listed, so acting is deterministic."""
