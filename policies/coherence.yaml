@@ -9,3 +9,8 @@ not_an_answer:
   # measured, a table that could acknowledge a misheard "what shape is it? it's a lime" after
   # being taught did so in rare act combinations, at 3x the rules' penalties (issue 18).
   wh: [ack]
+# Offer again the label the tutor's last turn rejected ("this is a lemon, right?" "no." "a lemon,
+# right?")? A learner that follows the dialogue takes the "no" as said (it may ask, listen, or say
+# it does not know); measured: a table free to re-guess did so after a plain "no" at confidence
+# 0.5-1, 0.07-0.13 R_glob below the rules at WER 0.1 in that regime (issue 18).
+repeat_rejected_guess: false

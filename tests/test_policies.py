@@ -506,7 +506,7 @@ def test_the_learner_does_not_answer_a_wh_question_with_a_bare_okay(tmp_path):
     # the rules are data, validated: unknown actions, or leaving the learner no way to answer, are refused
     from dialogue.policies.control import load_coherence
 
-    assert load_coherence().not_an_answer == {"wh": ("ack",)}
+    assert load_coherence().not_an_answer == {"wh": ("ack",)} and not load_coherence().repeat_rejected_guess
     bad = tmp_path / "coherence.yaml"
     bad.write_text("version: 1\nnot_an_answer:\n  wh: [ack, shrug]\n")
     with pytest.raises(YamlError, match="coherence.yaml:2: .*unknown dialogue actions \\['shrug'\\]"):
@@ -514,6 +514,17 @@ def test_the_learner_does_not_answer_a_wh_question_with_a_bare_okay(tmp_path):
     bad.write_text("version: 1\nnot_an_answer:\n  why: [ack]\n")
     with pytest.raises(YamlError, match="coherence.yaml"):
         load_coherence(bad)
+
+
+def test_the_learner_does_not_offer_again_the_guess_just_rejected():
+    guessed = state(0.7, learner="polar(obj=lemon)", tutor=None)
+    for no in ("reject()", "reject(obj=lemon)"):
+        after = observe_tutor(guessed, parse_acts(no), CostConfig())
+        assert not mask_of(after)["polar"] and not mask_of(after)["inform"] and mask_of(after)["wh"]
+    assert mask_of(observe_tutor(guessed, parse_acts("reject(obj=lime)"), CostConfig()))["polar"]  # not its guess
+    corrected = observe_tutor(guessed, parse_acts("reject(); inform(obj=lime)"), CostConfig())
+    assert mask_of(corrected)["polar"]  # checking the taught label is no re-guess
+    assert RULES.choose(observe_tutor(guessed, parse_acts("reject()"), CostConfig())) == "wh"
 
 
 # ----------------------------------------------------------------------------- training in batches of episodes

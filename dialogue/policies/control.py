@@ -165,6 +165,8 @@ class CoherenceFile(StrictModel):
     version: Literal[1]
     not_an_answer: dict[Literal["wh", "polar"], tuple[str, ...]] = Field(
         default_factory=dict, description="question kind (question_kind) -> actions that do not answer it")
+    repeat_rejected_guess: bool = Field(
+        True, description="may the learner offer again (polar, inform) the label the tutor's last turn rejected?")
 
     @field_validator("not_an_answer")
     @classmethod
@@ -197,16 +199,29 @@ def action_mask(state: InformationState) -> np.ndarray:
     A guess or an answer needs a label (predicted or taught); an acknowledgement is not said
     twice in a row in the same words; a third listen in a row is not an option; and what does
     not answer the tutor's question (``policies/coherence.yaml``: "okay" to "what is this?") is
-    not said to it.
+    not said to it, nor (by the same file) a guess the tutor's last turn rejected.
     """
     no_label = state.label is None and state.taught is None
-    unanswering = load_coherence().not_an_answer.get(question_kind(state.tutor_acts), ())
+    rules = load_coherence()
+    unanswering = rules.not_an_answer.get(question_kind(state.tutor_acts), ())
+    if not rules.repeat_rejected_guess and _rejected_guess_again(state):
+        unanswering = (*unanswering, *_NEEDS_LABEL)
     learner_turns = [t.acts for t in state.history if t.speaker == "L"]
     listened_out = len(learner_turns) >= MAX_LISTENS and all(
         acts == (Act("listen"),) for acts in learner_turns[-MAX_LISTENS:])
     same_ack = bool(learner_turns) and learner_turns[-1] == realise_action(state, "ack")
     return np.array([not ((a in _NEEDS_LABEL and no_label) or (a == "listen" and listened_out)
                           or (a == "ack" and same_ack) or a in unanswering) for a in ACTIONS], dtype=bool)
+
+
+def _rejected_guess_again(state: InformationState) -> bool:
+    """Would a guess now (polar, inform: the prediction, nothing being taught) offer the label the
+    tutor's last turn rejected ("no", or "it's not a lemon" about the learner's own guess)?"""
+    if state.taught is not None or state.label is None:
+        return False
+    offered = {a.get(state.attribute) for a in state.learner_acts if a.name in ("polar", "inform", "ack")}
+    return any(a.name == "reject" and a.get(state.attribute) in (None, state.label) for a in state.tutor_acts or ()) \
+        and state.label in offered
 
 
 def realise_action(state: InformationState, action: str) -> tuple[Act, ...]:
