@@ -17,8 +17,8 @@ latency (send to answer) and steps/s, beside the CPU model. Target: p99 under 50
 
 How it measures: the server runs in its own process, set up as ``python -m dialogue
 serve`` sets it up (:func:`dialogue.server.settle`); the fifty clients share one asyncio
-loop in this process (orjson, their garbage collector frozen, so that they take as
-little of the CPU as they can). On one machine both still share its cores, so beside
+loop in this process (uvloop, orjson, their garbage collector frozen, so that they take
+as little of the CPU as they can). On one machine both still share its cores, so beside
 the clients' latency it reports the server's share of each step (the message handed to
 the app to the reply handed to its connection, timed in the server), the CPU seconds
 each side spent during the load, the load average before and after (the machine's other
@@ -243,6 +243,16 @@ async def load(port: int, clients: int, turns: int, every_next: int, think_ms: f
     return records, time.perf_counter() - started, bool(pending)
 
 
+def _run_clients(coroutine):
+    """The clients' event loop: uvloop where it is installed (the server extra), as the server's is,
+    so that the fifty clients take less of the CPU they share with the server."""
+    try:
+        import uvloop
+    except ImportError:
+        return asyncio.run(coroutine)
+    return uvloop.run(coroutine)
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -301,8 +311,8 @@ def main() -> dict:
         gc.freeze()  # the clients' own garbage collections would stall all fifty of them at once
         load_on.set()
         clients_cpu = _cpu_seconds()
-        records, wall, stopped = asyncio.run(load(port, args.clients, args.turns, args.next_every, args.think_ms,
-                                                  args.timeout))
+        records, wall, stopped = _run_clients(load(port, args.clients, args.turns, args.next_every, args.think_ms,
+                                                   args.timeout))
         clients_cpu = _cpu_seconds() - clients_cpu
         try:
             log = httpx.get(f"http://127.0.0.1:{port}/v1/log", params={"since": start["seq"]}, timeout=30).json()
