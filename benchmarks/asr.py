@@ -14,7 +14,13 @@ Target: act accuracy at least 85%. The recogniser is tuned on a separate DEV set
 (``benchmarks/asr_dev_utterances.yml``, 69 utterances in other wording); the reported set is
 never tuned on. Both are reported, per voice; ``--set test|dev`` runs one.
 
-Run: .venv/bin/python benchmarks/asr.py [--set test|dev|both]
+The recogniser's acoustic model is enrolled on the same three voices speaking the DEV set
+(``recogniser/espeak-enrolment.txt``, :func:`dialogue.asr.enrol`): the figures are those of a
+recogniser that has heard its speakers before, on sentences it has not heard. On the dev set
+itself they are in-sample; ``--enrolment none`` measures the stock model, ``--enrolment FILE``
+another enrolment (e.g. one fitted on half the dev set, to score the other half).
+
+Run: .venv/bin/python benchmarks/asr.py [--set test|dev|both] [--enrolment none|FILE]
 """
 
 from __future__ import annotations
@@ -68,6 +74,13 @@ def evaluate(voices=None, which: str = "test", recogniser=None) -> dict:
     started = time.perf_counter()
     recogniser = recogniser or Recogniser(grammars=ROOT / "grammars")
     build_s = time.perf_counter() - started
+    enrolment = None
+    if recogniser.enrolment is not None:
+        from dialogue.asr import load_enrolment
+
+        header = load_enrolment(recogniser.enrolment).header
+        where = Path(recogniser.enrolment).resolve()
+        enrolment = {"file": str(where.relative_to(ROOT) if where.is_relative_to(ROOT) else where), "utterances": header["utterances"], "voices": header["voices"]}
     text_right = sum(tuple(nlu.parse(u["text"], parse_acts(u.get("context", "")))) == tuple(parse_acts(u["acts"]))
                      for u in utterances)
     per_voice: dict[str, list[int]] = {}
@@ -115,6 +128,7 @@ def evaluate(voices=None, which: str = "test", recogniser=None) -> dict:
             if not ok:
                 misses.append(f"{voice}: {u['text']!r} -> {hyps[0][0] if hyps else ''!r} = {format_acts(acts)}")
     return {"set": which, "file": str(SETS[which].relative_to(ROOT)), "cpu": cpu_model(), "utterances": len(utterances),
+            "enrolment": enrolment, "warps": list(recogniser.warps),
             "act_accuracy_of_the_text": round(text_right / len(utterances), 4),
             "act_accuracy_by_voice": {v: round(a / n, 4) for v, (a, n) in per_voice.items()}, "voices": [v for v, _ in chosen], "decoded": total,
             "wer": round(errors / words, 4), "act_accuracy": round(right / total, 4),
@@ -145,6 +159,10 @@ def _report(figures: dict) -> None:
           f"recogniser built in {figures['recogniser_build_s']} s")
     print("with each confidence floor, understood right / understood wrong (the rest: not understood): " + ", ".join(
         f"{f}: {a:.1%} / {figures['misunderstood_by_floor'][f]:.1%}" for f, a in figures["act_accuracy_by_floor"].items()))
+    enrolment = figures["enrolment"]
+    print("acoustic model: " + ("stock en-us (no enrolment)" if enrolment is None else
+                                f"enrolled ({enrolment['file']}: {enrolment['voices']} speaking "
+                                f"{enrolment['utterances']})") + f"; frequency warps {figures['warps']}")
     for miss in figures["misses"][:10]:
         print("  miss:", miss)
 
@@ -156,12 +174,16 @@ def main(argv=None) -> dict:
     parser.add_argument("--set", choices=("test", "dev", "both"), default="both",
                         help="the reported set (tests/asr_utterances.yml), the tuning set "
                              "(benchmarks/asr_dev_utterances.yml) or both (default)")
+    parser.add_argument("--enrolment", default="shipped", metavar="none|FILE",
+                        help="the acoustic enrolment: the shipped one (default, recogniser/espeak-enrolment.txt), "
+                             "'none' for the stock model, or an enrolment file")
     args = parser.parse_args(argv)
     from dialogue.asr import Recogniser
 
     print(f"CPU: {cpu_model()}")
     started = time.perf_counter()
-    recogniser = Recogniser(grammars=ROOT / "grammars")
+    recogniser = Recogniser(grammars=ROOT / "grammars",
+                            enrolment=None if args.enrolment == "none" else args.enrolment)
     build_s = round(time.perf_counter() - started, 2)
     sets = ("test", "dev") if args.set == "both" else (args.set,)
     results = {}

@@ -14,10 +14,13 @@ lists them.
 
 :class:`Recogniser` decodes 16 kHz mono 16-bit WAV (other rates and stereo are
 converted) into an n-best list ``[(transcript, confidence)]``, best first, the
-form :meth:`dialogue.robot.Robot.hear` takes. Each utterance is decoded at two
-frequency warps and the n-best lists pooled; confidences are the hypotheses'
-posterior shares of the pooled list (the decoder's log path scores, scaled by
-``POSTERIOR_SCALE`` and softmaxed), so they sum to 1. Each utterance gets a fresh
+form :meth:`dialogue.robot.Robot.hear` takes. The acoustic model is the stock en-us
+one enrolled on the voices the recogniser is to hear (:func:`enrol`: MAP adaptation of
+its means, fitted on the dev set's espeak-ng speech, shipped as
+``recogniser/espeak-enrolment.txt``). Each utterance is decoded at each frequency warp of
+``WARPS`` and the n-best lists pooled, transcripts that sound the same as one;
+confidences are the hypotheses' posterior shares of the pooled list (the decoder's log
+path scores, scaled by ``POSTERIOR_SCALE`` and softmaxed), so they sum to 1. Each utterance gets a fresh
 search (the decoder's front end is rebuilt: its noise estimate, cepstral mean and
 frequency warp), so a file's result never depends on what was heard before it, in
 this recogniser or another of the process.
@@ -52,16 +55,20 @@ MAX_SECONDS = 30.0
 NBEST = 10
 NBEST_PER_PASS = 10
 #: The frequency warps each utterance is decoded with (1.0: the acoustic model's own; 1.1 fits
-#: higher voices). Pooling both passes: act accuracy 64.3% -> 67.1% on the dev set, at twice the CPU.
-WARPS = (1.0, 1.1)
+#: higher voices), their n-best lists pooled. Before enrolment, (1.0, 1.1) raised act accuracy on the
+#: dev set from 64.3% to 67.1%; enrolled, the second pass adds one utterance in 207 (two-fold
+#: cross-validation on the dev set: 92.3% against 91.8%) at twice the CPU, so one pass.
+WARPS = (1.0,)
 #: The scale of the decoder's log path scores in the n-best posterior (module docstring): the
 #: scores are scaled down by the decoder; 20 made confidence match accuracy on the dev set
 #: (expected calibration error 0.04 over five bins).
 POSTERIOR_SCALE = 20.0
-#: The n-gram search's word insertion penalty (pocketsphinx's default is 0.65) and language
-#: weight (default 6.5): the model's word order counts a little more against the acoustics.
-WORD_INSERTION = 0.1
-LANGUAGE_WEIGHT = 8.0
+#: The n-gram search's word insertion penalty and language weight: pocketsphinx's defaults. The
+#: stock model wanted 0.1 and 8.0 (espeak speech decoded as strings of short words); enrolled, the
+#: defaults do as well or better (dev set, two-fold cross-validated act accuracy: 91.8% at 0.1 / 8.0,
+#: 92.8% at 0.1 / 6.5 and at 0.65 / 6.5, 92.3% at 0.1 / 5.0, 90.9% at 0.1 / 10).
+WORD_INSERTION = 0.65
+LANGUAGE_WEIGHT = 6.5
 
 _TOKEN = re.compile(r"\(|\)|\[|\]|\||\{[^{}]*\}|[^\s()\[\]|{}]+")
 
@@ -618,6 +625,11 @@ class Recogniser:
     Every utterance is decoded once per frequency warp of ``warps`` (vocal tract length:
     1.0 is the acoustic model's own, 1.1 fits higher, shorter voices), and the n-best
     lists are pooled (:meth:`transcribe`).
+
+    ``enrolment``: an enrolment file (:func:`load_enrolment`) whose adapted means replace the
+    stock model's; ``"shipped"`` (default) is ``recogniser/espeak-enrolment.txt``, fitted on
+    espeak-ng's voices (act accuracy on the dev set, cross-validated: 63% -> 92%); None
+    decodes with the stock model, which may suit human voices better (not measured).
     """
 
     def __init__(self, jsgf: str | None = None, *, grammars: str | Path | None = None, nbest: int = NBEST,
@@ -633,9 +645,12 @@ class Recogniser:
         self.mode = "jsgf" if jsgf is not None else mode
         self.nbest = nbest
         self.warps = tuple(warps)
-        # wip: a word costs more than the default 0.65; espeak-like speech otherwise decodes as
-        # strings of short words ("you got the you got")
         search = {"wip": WORD_INSERTION, "lw": LANGUAGE_WEIGHT} if self.mode == "lm" else {}
+        from dialogue.nlu.grammar import load_grammar
+
+        vocabulary = load_grammar(grammars or _default_grammars())
+        self._forms = frozenset(f for at in vocabulary.attributes.values() for fs in at.values.values() for f in fs)
+        self._longest = max((len(f.split()) for f in self._forms), default=1)
         self._decoders = []
         self.enrolment = None if enrolment is None else default_enrolment() if enrolment == "shipped" else Path(enrolment)
         model: dict[str, str] = {}
@@ -692,6 +707,12 @@ class Recogniser:
         # log score); its log is the log-domain score, scaled down by the decoder.
         return [(text, math.log(score) if score > 0 else -math.inf) for text, score in out]
 
+    def _values_named(self, text: str) -> int:
+        """How many vocabulary forms ``text`` says, word for word."""
+        words = text.split()
+        return sum(" ".join(words[i:i + n]) in self._forms for i in range(len(words))
+                   for n in range(1, min(self._longest, len(words) - i) + 1))
+
     def _sound(self, text: str) -> tuple[str, ...]:
         """``text``'s words as phones (the decoder's dictionary; a word it lacks stays as it is)."""
         decoder = self._decoders[0][0]
@@ -715,20 +736,22 @@ class Recogniser:
         with _DECODING:
             passes = [self._decode(decoder, cmn, samples) for decoder, cmn in self._decoders]
         # Transcripts that sound the same ("i don't know", "i don't no": every word with the same
-        # phones) are one hypothesis of what was said: their weights pool under the spelling the
-        # decoder scored best. Apart, the homophones' reject() ("no") could outweigh dont_know().
-        pooled: dict[tuple[str, ...], list] = {}  # sound -> [spelling, its scaled log score, pooled]
+        # phones) are one hypothesis of what was said: their weights pool under one spelling, the
+        # one naming the most vocabulary values ("a pear", not "a pair"), then the best scored.
+        # Apart, the homophones' reject() ("no") could outweigh dont_know().
+        pooled: dict[tuple[str, ...], list] = {}  # sound -> [(values named, scaled log score), spelling, pooled]
         for hyps in passes:
             for text, log_score in hyps:
                 scaled = POSTERIOR_SCALE * log_score
+                rank = (self._values_named(text), scaled)
                 entry = pooled.get(sound := self._sound(text))
                 if entry is None:
-                    pooled[sound] = [text, scaled, scaled]
+                    pooled[sound] = [rank, text, scaled]
                     continue
-                if scaled > entry[1]:
-                    entry[0], entry[1] = text, scaled
+                if rank > entry[0]:
+                    entry[0], entry[1] = rank, text
                 entry[2] = float(np.logaddexp(entry[2], scaled))
-        ranked = sorted(((text, total) for text, _, total in pooled.values()), key=lambda kv: -kv[1])[: self.nbest]
+        ranked = sorted(((text, total) for _, text, total in pooled.values()), key=lambda kv: -kv[1])[: self.nbest]
         if not ranked:
             return []
         logs = np.array([v for _, v in ranked])
