@@ -8,9 +8,13 @@ not_an_answer:
   # that do not answer it. "okay" (ack) answers "is this a lime?" but not "what is this?":
   # measured, a table that could acknowledge a misheard "what shape is it? it's a lime" after
   # being taught did so in rare act combinations, at 3x the rules' penalties (issue 18).
-  wh: [ack]
+  # Silence (listen) answers no question: measured, a table free to listen to "is this a lemon?" at
+  # confidence under 0.5 did so in a rare state, for the 5 of an unanswered question.
+  wh: [ack, listen]
+  polar: [listen]
 # Offer again the label the tutor's last turn rejected ("this is a lemon, right?" "no." "a lemon,
 # right?")? A learner that follows the dialogue takes the "no" as said (it may ask, listen, or say
 # it does not know); measured: a table free to re-guess did so after a plain "no" at confidence
-# 0.5-1, 0.07-0.13 R_glob below the rules at WER 0.1 in that regime (issue 18).
+# 0.5-1, 0.07-0.13 R_glob below the rules at WER 0.1 in that regime (issue 18). A turn that also
+# asks something ("no. is it a lemon?") is answered as the question kind above allows.
 repeat_rejected_guess: false

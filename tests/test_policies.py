@@ -506,7 +506,9 @@ def test_the_learner_does_not_answer_a_wh_question_with_a_bare_okay(tmp_path):
     # the rules are data, validated: unknown actions, or leaving the learner no way to answer, are refused
     from dialogue.policies.control import load_coherence
 
-    assert load_coherence().not_an_answer == {"wh": ("ack",)} and not load_coherence().repeat_rejected_guess
+    assert load_coherence().not_an_answer == {"wh": ("ack", "listen"), "polar": ("listen",)}
+    assert not load_coherence().repeat_rejected_guess
+    assert not mask_of(state(0.3, tutor="polar(obj=lime)"))["listen"]  # silence answers no question
     bad = tmp_path / "coherence.yaml"
     bad.write_text("version: 1\nnot_an_answer:\n  wh: [ack, shrug]\n")
     with pytest.raises(YamlError, match="coherence.yaml:2: .*unknown dialogue actions \\['shrug'\\]"):
@@ -525,6 +527,8 @@ def test_the_learner_does_not_offer_again_the_guess_just_rejected():
     corrected = observe_tutor(guessed, parse_acts("reject(); inform(obj=lime)"), CostConfig())
     assert mask_of(corrected)["polar"]  # checking the taught label is no re-guess
     assert RULES.choose(observe_tutor(guessed, parse_acts("reject()"), CostConfig())) == "wh"
+    asked = observe_tutor(guessed, parse_acts("reject(); ask()"), CostConfig())  # "no. so what is it?"
+    assert mask_of(asked)["polar"] and RULES.choose(asked) == "polar"  # answered as the rules did before
 
 
 # ----------------------------------------------------------------------------- training in batches of episodes

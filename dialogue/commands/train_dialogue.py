@@ -23,12 +23,12 @@ import time
 from pathlib import Path
 
 #: Monte-Carlo's defaults (measured in policies/README.md).
-DEFAULT_CAUTION = 1.0
+DEFAULT_CAUTION = 2.0
 DEFAULT_MIN_SAMPLES = 20
 DEFAULT_TRUST_SAMPLES = 6
 DEFAULT_MEMORY = 0.0
 DEFAULT_EXPLORE_RARE = 0.5
-DEFAULT_SELECT = 0
+DEFAULT_SELECT = 2000
 DEFAULT_GROWTH = 1.0
 DEFAULT_DIALOGUES = {"monte-carlo": 150_000, "sarsa": 200_000}
 

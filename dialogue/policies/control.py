@@ -204,7 +204,7 @@ def action_mask(state: InformationState) -> np.ndarray:
     no_label = state.label is None and state.taught is None
     rules = load_coherence()
     unanswering = rules.not_an_answer.get(question_kind(state.tutor_acts), ())
-    if not rules.repeat_rejected_guess and _rejected_guess_again(state):
+    if not rules.repeat_rejected_guess and question_kind(state.tutor_acts) == "none" and _rejected_guess_again(state):
         unanswering = (*unanswering, *_NEEDS_LABEL)
     learner_turns = [t.acts for t in state.history if t.speaker == "L"]
     listened_out = len(learner_turns) >= MAX_LISTENS and all(
@@ -216,7 +216,8 @@ def action_mask(state: InformationState) -> np.ndarray:
 
 def _rejected_guess_again(state: InformationState) -> bool:
     """Would a guess now (polar, inform: the prediction, nothing being taught) offer the label the
-    tutor's last turn rejected ("no", or "it's not a lemon" about the learner's own guess)?"""
+    tutor's last turn rejected ("no", or "it's not a lemon" about the learner's own guess)? (Masked
+    only where that turn asks nothing: a question is answered, :data:`CoherenceFile.not_an_answer`.)"""
     if state.taught is not None or state.label is None:
         return False
     offered = {a.get(state.attribute) for a in state.learner_acts if a.name in ("polar", "inform", "ack")}
