@@ -420,7 +420,9 @@ class Hub:
     ``checkpoint_idle_s``: after this long without a request, the worker writes the
     memory lessons the session still lists to learn again and folds the session's journal
     into ``session.json`` (:meth:`RobotSession.checkpoint`), so that turns never wait for
-    the whole memory file, nor for more than one disk flush, while they keep coming.
+    the whole memory file, nor for more than one disk flush, while they keep coming. The
+    memory file is written on a thread of its own (``behind``): a turn that comes while it is
+    written does not wait for it; the next idle moment names it and folds.
     """
 
     def __init__(self, tour, *, recognise: Callable[[bytes], list[tuple[str, float]]] | None = None,
@@ -605,7 +607,7 @@ class Hub:
                 if self.storage_failed is not None:
                     continue  # the disk failed: nothing more is written until a restart
                 try:
-                    self.checkpoints += self.session.checkpoint()
+                    self.checkpoints += self.session.checkpoint(behind=True)  # a turn need not wait for it
                 except Exception:  # noqa: BLE001 - the lessons stay listed; the next commit tries again
                     pass
                 continue

@@ -508,18 +508,27 @@ class RobotSession:
         """Save now (every step already did; for a caller that changed the robot directly)."""
         self._save(())
 
-    def checkpoint(self, *, final: bool = False) -> bool:
+    def checkpoint(self, *, final: bool = False, behind: bool = False) -> bool:
         """Write the memory the ``relearn`` list stands in for and fold the journal into
         ``session.json``, now (False: it had nothing to write).
 
         For a caller with time to spare (a server between turns): the next load then has
         nothing to learn again nor to replay. Inside a batch it waits for the batch's end.
         ``final``: the last one before a release (module docstring: versions).
+        ``behind``: the memory file is written on its own thread (as past ``lessons_behind``),
+        so that a step asked for meanwhile does not wait for it: this call starts it and
+        answers False while it is being written; a call after it is on disk names it and folds.
         """
         if not (self._relearn or self._journal_bytes or (final and not self._folded_final)) \
                 or self._held is not None:
             return False
-        if self._relearn:
+        if self._relearn and behind and hasattr(self.robot.perceiver, "saver"):
+            if self._writing is None:
+                self._write_behind(self.robot.memory_version)
+            if not self._writing[2].done():
+                return False
+            self._commit(())  # names the file written and removes the one before it
+        elif self._relearn:
             self._commit((), checkpoint=True)
         self._fold(final)
         return True

@@ -378,14 +378,10 @@ def test_an_unsynced_batch_waits_for_a_flush_unless_it_replaced_the_memory_file(
         assert again.robot.perceiver.learned == [first.label, second.label]
 
 
-def test_a_memory_file_past_the_lag_is_written_behind_the_steps_and_a_crash_meanwhile_loses_nothing(
-        tmp_path, monkeypatch):
-    """Past ``lessons_behind`` the memory file is written on a thread of its own: the steps go on
-    (listing their lessons) and the first commit after it is on disk names it."""
-    import shutil
+@pytest.fixture
+def held_writes(monkeypatch):
+    """Memory files written behind the steps wait for ``gate``; ``started`` says one began."""
     import threading
-
-    from server_world import tour
 
     from vision.eyes import Eyes
 
@@ -402,17 +398,38 @@ def test_a_memory_file_past_the_lag_is_written_behind_the_steps_and_a_crash_mean
         return slow
 
     monkeypatch.setattr(Eyes, "saver", held_saver)
-    folder = tmp_path / "session"
-    t = tour(folder, lessons_behind=2)
-    session, labels = t.session, []
+    return gate, started
+
+
+def _teaching(folder, lessons_behind=2):
+    """A real-eyes tour of feature rows, and a step that teaches its next object (its labels so far)."""
+    from server_world import tour
+
+    t = tour(folder, lessons_behind=lessons_behind)
+    labels: list[str] = []
 
     def teach():
         name = t.next_name()
         label = name.rsplit("_", 1)[0]
-        session.meet(t.world.views(name), name, views_id=t.world.identity(name))
-        session.hear(f"this is a {label.replace('_', ' ')}")
+        t.session.meet(t.world.views(name), name, views_id=t.world.identity(name))
+        t.session.hear(f"this is a {label.replace('_', ' ')}")
         labels.append(label)
 
+    return t, teach, labels
+
+
+def test_a_memory_file_past_the_lag_is_written_behind_the_steps_and_a_crash_meanwhile_loses_nothing(
+        tmp_path, held_writes):
+    """Past ``lessons_behind`` the memory file is written on a thread of its own: the steps go on
+    (listing their lessons) and the first commit after it is on disk names it."""
+    import shutil
+
+    from server_world import tour
+
+    gate, started = held_writes
+    folder = tmp_path / "session"
+    t, teach, labels = _teaching(folder)
+    session = t.session
     for _ in range(3):
         teach()
     assert started.wait(10)  # the third lesson passed the lag: its file is being written ...
@@ -433,3 +450,23 @@ def test_a_memory_file_past_the_lag_is_written_behind_the_steps_and_a_crash_mean
         assert list(again.session.robot.perceiver.classes_) == list(dict.fromkeys(labels if where == folder
                                                                                   else labels[:4]))
         again.session.release()
+
+
+def test_an_idle_checkpoint_writes_the_memory_behind_and_folds_once_it_is_on_disk(tmp_path, held_writes):
+    gate, started = held_writes
+    folder = tmp_path / "session"
+    t, teach, labels = _teaching(folder, lessons_behind=8)
+    session = t.session
+    teach()
+    teach()
+    assert session.pending_lessons == 2 and not session.checkpoint(behind=True)  # started, not on disk yet
+    assert started.wait(10)
+    teach()  # a turn meanwhile does not wait for the file
+    assert session.pending_lessons == 3 and session.memory_file is None
+    gate.set()
+    session._wait_writing()
+    assert session.checkpoint(behind=True)  # on disk: named, and the journal folded into session.json
+    folded = json.loads((folder / "session.json").read_text())
+    assert folded["memory"] == session.memory_file == "memory-000002.npz"
+    assert [e["label"] for e in folded["relearn"]] == labels[2:] and session.pending_journal == 0
+    session.release()
