@@ -51,7 +51,7 @@ def _median(values: list[float]) -> float | None:
 SETS = {"test": ROOT / "tests" / "asr_utterances.yml", "dev": ROOT / "benchmarks" / "asr_dev_utterances.yml"}
 
 
-def evaluate(voices=None, which: str = "test", recogniser=None) -> dict:
+def evaluate(voices=None, which: str = "test", recogniser=None, keep=None) -> dict:
     from rapidfuzz.distance import Levenshtein
 
     from dialogue.acts import format_acts, parse_acts
@@ -71,6 +71,8 @@ def evaluate(voices=None, which: str = "test", recogniser=None) -> dict:
         return out
 
     utterances = yaml.safe_load(SETS[which].read_text())["utterances"]
+    if keep is not None:  # only these utterances' positions (cross-validation's held-out half)
+        utterances = [u for i, u in enumerate(utterances) if keep(i)]
     started = time.perf_counter()
     recogniser = recogniser or Recogniser(grammars=ROOT / "grammars")
     build_s = time.perf_counter() - started
@@ -167,6 +169,42 @@ def _report(figures: dict) -> None:
         print("  miss:", miss)
 
 
+def cross_validate() -> dict:
+    """Dev-set act accuracy of an enrolment on sentences it has not heard: enrol on the even
+    utterances, score the odd ones, and the other way round (the shipped enrolment heard them all)."""
+    import tempfile
+
+    from dialogue.asr import Recogniser, enrol
+
+    utterances = yaml.safe_load(SETS["dev"].read_text())["utterances"]
+    folds = []
+    with tempfile.TemporaryDirectory(prefix="asr-cv-") as tmp:
+        for fold in (0, 1):
+            half = Path(tmp) / f"half{fold}.yml"
+            half.write_text(yaml.safe_dump({"version": 1, "utterances": utterances[fold::2]}))
+            out = enrol(half, out=Path(tmp) / f"enrolment{fold}.txt")
+            recogniser = Recogniser(grammars=ROOT / "grammars", enrolment=out)
+            figures = evaluate(which="dev", recogniser=recogniser, keep=lambda i, f=fold: i % 2 != f)
+            figures["enrolment"]["file"] = f"the dev set's {'even' if fold == 0 else 'odd'} utterances"
+            _report(figures)
+            folds.append(figures)
+    n = sum(f["decoded"] for f in folds)
+
+    def mean(key, sub=None):
+        return round(sum((f[key][sub] if sub else f[key]) * f["decoded"] for f in folds) / n, 4)
+
+    out = {"set": "dev, two-fold cross-validated enrolment", "cpu": cpu_model(), "decoded": n,
+           "wer": mean("wer"), "act_accuracy": mean("act_accuracy"), "min_confidence": folds[0]["min_confidence"],
+           "act_accuracy_by_voice": {v: mean("act_accuracy_by_voice", v) for v in folds[0]["act_accuracy_by_voice"]},
+           "act_accuracy_by_floor": {f: mean("act_accuracy_by_floor", f) for f in folds[0]["act_accuracy_by_floor"]},
+           "misunderstood_by_floor": {f: mean("misunderstood_by_floor", f) for f in folds[0]["misunderstood_by_floor"]},
+           "rtf": mean("rtf"), "folds": [{k: f[k] for k in ("decoded", "wer", "act_accuracy")} for f in folds]}
+    print(f"cross-validated on the dev set: WER {out['wer']:.1%}, act accuracy {out['act_accuracy']:.1%} "
+          f"(floor {out['min_confidence']}), understood wrong {out['misunderstood_by_floor'][str(out['min_confidence'])]:.1%}")
+    print(json.dumps(out))
+    return out
+
+
 def main(argv=None) -> dict:
     import argparse
 
@@ -177,6 +215,9 @@ def main(argv=None) -> dict:
     parser.add_argument("--enrolment", default="shipped", metavar="none|FILE",
                         help="the acoustic enrolment: the shipped one (default, recogniser/espeak-enrolment.txt), "
                              "'none' for the stock model, or an enrolment file")
+    parser.add_argument("--cross-validate", action="store_true",
+                        help="the dev set two-fold: enrol on half its utterances, score the other half (needs "
+                             "Debian's sphinxtrain, sphinxbase-utils and pocketsphinx; the test set is not used)")
     args = parser.parse_args(argv)
     from dialogue.asr import Recogniser
 
@@ -185,6 +226,8 @@ def main(argv=None) -> dict:
     recogniser = Recogniser(grammars=ROOT / "grammars",
                             enrolment=None if args.enrolment == "none" else args.enrolment)
     build_s = round(time.perf_counter() - started, 2)
+    if args.cross_validate:
+        return cross_validate()
     sets = ("test", "dev") if args.set == "both" else (args.set,)
     results = {}
     for which in sets:
