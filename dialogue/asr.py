@@ -800,7 +800,7 @@ _shared_lock = threading.Lock()
 
 
 def recogniser() -> Recogniser:
-    """The process's recogniser over the shipped grammars (built on first use: about 3 s, two decoders)."""
+    """The process's recogniser over the shipped grammars (built on first use: about 4 s on a busy machine)."""
     global _shared
     with _shared_lock:
         if _shared is None:
