@@ -440,15 +440,20 @@ def test_a_memory_file_past_the_lag_is_written_behind_the_steps_and_a_crash_mean
     shutil.copytree(folder, crashed, ignore=shutil.ignore_patterns("lock"))
     gate.set()
     session._wait_writing()
+    written = tmp_path / "written"  # a kill after the file was written, before a commit named it
+    shutil.copytree(folder, written, ignore=shutil.ignore_patterns("lock"))
+    (crashed / ".memory-000003.npz.1234.abcd.tmp").write_bytes(b"PK\x03\x04 cut short")  # killed mid-write
     teach()  # the next commit names the file written (the memory as of the third lesson)
     assert session.memory_file == "memory-000003.npz" and session.pending_lessons == 2
     assert last_commit(folder)["memory"] == "memory-000003.npz"
     assert [e["label"] for e in last_commit(folder)["relearn"]] == labels[3:]
     session.release()
-    for where in (folder, crashed):
+    assert (written / "memory-000003.npz").exists()
+    for where, taught in ((folder, labels), (crashed, labels[:4]), (written, labels[:4])):
         again = tour(where, lessons_behind=2)
-        assert list(again.session.robot.perceiver.classes_) == list(dict.fromkeys(labels if where == folder
-                                                                                  else labels[:4]))
+        assert list(again.session.robot.perceiver.classes_) == list(dict.fromkeys(taught))
+        assert [p.name for p in where.glob("memory-*.npz")] == [again.session.memory_file]  # strays removed
+        assert not list(where.glob(".*.tmp"))
         again.session.release()
 
 
