@@ -187,6 +187,10 @@ class Health(BaseModel):
     session: str
     api: str
     uptime_s: float
+    pending_lessons: int = Field(description="lessons not yet in the memory file (listed in the session, "
+                                 "learned again on a restart)")
+    memory_error: str | None = Field(None, description="why the last memory file could not be written "
+                                     "(the lessons stay listed; the next commit tries again)")
 
 
 class ErrorBody(BaseModel):
@@ -906,7 +910,8 @@ def create_app(hub: Hub, *, token: str | None = None, limits: Limits = Limits())
 
     @app.get("/healthz", response_model=Health, tags=["service"])
     async def healthz() -> dict:
-        return {"status": "ok", "session": hub.id, "api": API_VERSION, "uptime_s": round(time.time() - hub.started, 3)}
+        return {"status": "ok", "session": hub.id, "api": API_VERSION, "uptime_s": round(time.time() - hub.started, 3),
+                "pending_lessons": hub.session.pending_lessons, "memory_error": hub.session.memory_error}
 
     @app.get("/v1/state", response_model=State, responses=errors, tags=["session"])
     async def get_state() -> dict:

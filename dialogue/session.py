@@ -217,6 +217,9 @@ class RobotSession:
         self._relearn: list[dict] = []  # ... and the lessons after it, one version each
         self._writer = None  # the thread that writes memory files behind the steps (made on first use)
         self._writing: tuple[int, str, Future] | None = None  # (version, file, its write) in progress
+        #: why the last memory file written behind the steps is not on disk (None: it is); its
+        #: lessons stay listed, so nothing is lost, but the list grows until a write succeeds
+        self.memory_error: str | None = None
         self.policies = {"dialogue": policy_identity(robot.manager.policy),
                          "threshold": policy_identity(robot.threshold_policy)}
         self.policies_changed: dict[str, tuple[str | None, str | None]] = {}
@@ -434,9 +437,13 @@ class RobotSession:
         version, name, done = self._writing
         self._writing = None
         held = version - self._file_version
-        if done.exception() is not None or not 0 <= held <= len(self._relearn):
-            (self.folder / name).unlink(missing_ok=True)  # not written (the next commit tries again)
+        failed = done.exception()
+        if failed is not None or not 0 <= held <= len(self._relearn):
+            (self.folder / name).unlink(missing_ok=True)  # not written: the list still holds its lessons
+            if failed is not None:  # the next commit tries again; until then the folder's reader is told
+                self.memory_error = f"{name}: {type(failed).__name__}: {failed}"
             return
+        self.memory_error = None
         self.memory_file, self._file_version = name, version
         self._relearn = self._relearn[held:]  # the lessons the new file does not hold yet
 

@@ -355,3 +355,42 @@ def test_a_turn_about_an_object_already_left_is_refused_with_the_push_that_moves
         assert again["understood"]["acts"] == [{"act": "inform", "slots": {"obj": "lime"}}]
 
     asyncio.run(scenario())
+
+
+def test_a_memory_file_that_cannot_be_written_is_reported_and_nothing_is_lost(made, tmp_path, monkeypatch):
+    """A full disk under the memory file: turns go on (their lessons stay listed), /healthz says
+    why, and the first write that works names the file and clears it."""
+    import errno
+
+    from vision.eyes import Eyes
+
+    saver, full = Eyes.saver, [True]
+
+    def failing_saver(self):
+        write = saver(self)
+
+        def attempt(path):
+            if full[0]:
+                raise OSError(errno.ENOSPC, "No space left on device")
+            return write(path)
+        return attempt
+
+    monkeypatch.setattr(Eyes, "saver", failing_saver)
+    folder = tmp_path / "full"
+    hub, c = made(folder=folder, lessons_behind=1)
+    for label in ("an apple", "a lime", "a coffee mug"):
+        assert c.post("/v1/turn", json={"text": f"this is {label}"}).status_code == 200
+        hub.session._wait_writing()
+        c.post("/v1/next")
+    health = c.get("/healthz").json()
+    assert "No space left on device" in health["memory_error"] and health["pending_lessons"] == 3
+    assert not list(folder.glob("memory-*.npz"))
+    full[0] = False
+    c.post("/v1/turn", json={"text": "this is a banana"})
+    hub.session._wait_writing()
+    c.post("/v1/next")  # the commit after the write names the file
+    health = c.get("/healthz").json()
+    assert health["memory_error"] is None and health["pending_lessons"] < 4 and list(folder.glob("memory-*.npz"))
+    hub.close()
+    _, again = made(folder=folder, lessons_behind=1)
+    assert again.get("/v1/state").json()["labels"] == ["apple", "lime", "coffee_mug", "banana"]
