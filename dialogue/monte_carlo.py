@@ -27,11 +27,11 @@ luck of those few (measured: without it, "listen" at 8.25 from 6 returns beat "a
 from 154); where it has no evidence at all (the first round) it acts at random.
 
 The result is a :class:`dialogue.policies.sarsa.QTable` of the last round's cautious values
-(its visits are the return counts): the same readable file, acted on by
+(its visits are the return counts), or with ``select`` the round whose greedy policy did best in
+held-out dialogues of its own seeds (:func:`held_out_score`): the same readable file, acted on by
 :class:`dialogue.policies.control.LearnedDialoguePolicy` with ``backoff``, with no rules
-anywhere in training. Measured (``policies/README.md``): the shipped table alone is never
-significantly below the hand-written rules in ``simulate --report`` (two seeds), and better at
-WER 0.2 on its default seed.
+anywhere in training (the learner's coherence masks, ``policies/coherence.yaml``, are rules of
+the dialogue, not a policy). Measured over several training seeds: ``policies/README.md``.
 """
 
 from __future__ import annotations

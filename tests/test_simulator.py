@@ -202,10 +202,12 @@ def test_simulate_report_compares_the_policies(tmp_path, capsys):
 
 def test_train_dialogue_writes_a_policy_the_robot_loads(tmp_path, capsys):
     from dialogue.__main__ import main
+    from dialogue.commands.train_dialogue import DEFAULT_TRUST_SAMPLES
     from dialogue.policies.control import load_dialogue_policy
 
     out = tmp_path / "dialogue.json"
-    args = ["train-dialogue", "--dialogues", "300", "--wer", "0,0.2", "--seed", "3", "--out", str(out), "--no-progress"]
+    args = ["train-dialogue", "--dialogues", "300", "--wer", "0,0.2", "--seed", "3", "--out", str(out), "--no-progress",
+            "--select", "30"]
     assert main(args) == 0
     policy = load_dialogue_policy(out)
     assert sum(map(policy.table.visits, policy.table.states)) > 300 // 6  # the last of 6 rounds' returns
@@ -213,8 +215,12 @@ def test_train_dialogue_writes_a_policy_the_robot_loads(tmp_path, capsys):
     assert main([*args, "--force"]) == 0
     assert load_dialogue_policy(out).table.to_json() == policy.table.to_json()  # same seed, same table
     document = json.loads(out.read_text())  # Monte-Carlo by default: a backed-off table, acted on alone
-    assert document["version"] == 2 and document["acting"]["min_samples"] == policy.backoff == 6
+    assert document["version"] == 2 and document["acting"]["min_samples"] == policy.backoff == DEFAULT_TRUST_SAMPLES
     assert document["trained"]["method"] == "monte-carlo" and any("|*|" in s for s in document["q"])
+    held_out = document["trained"]["monte_carlo"]["held_out_return_per_iteration"]  # --select: one score a round
+    assert len(held_out) == 6 and held_out[document["trained"]["monte_carlo"]["chosen_iteration"]] == max(held_out)
+    assert document["acting"]["backoff"] == ["state", "acts", "each act", "question", "bare"]
+    assert main([*args, "--force", "--penalty-weight", "-1"]) == 2 and "--penalty-weight" in capsys.readouterr().err
     assert main([*args, "--force", "--method", "sarsa"]) == 0
     sarsa = json.loads(out.read_text())
     assert sarsa["version"] == 1 and "acting" not in sarsa and load_dialogue_policy(out).backoff is None

@@ -30,6 +30,7 @@ DEFAULT_MEMORY = 0.0
 DEFAULT_EXPLORE_RARE = 0.5
 DEFAULT_SELECT = 2000
 DEFAULT_GROWTH = 1.0
+DEFAULT_PENALTY_WEIGHT = 1.0
 DEFAULT_DIALOGUES = {"monte-carlo": 150_000, "sarsa": 200_000}
 
 HELP = "train the dialogue policy alone (Monte-Carlo policy iteration or SARSA) against the coherent simulated tutor"
@@ -83,6 +84,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="monte-carlo: play every round's table greedily in the same N held-out dialogues (their "
                              "own seeds, not the report's) and keep the round of the best mean return; 0: the last "
                              f"round (default {DEFAULT_SELECT})")
+    parser.add_argument("--penalty-weight", type=float, default=DEFAULT_PENALTY_WEIGHT, metavar="W",
+                        help="train on R_glob with the penalties (dialogue.penalty_*) weighed W times: a penalised act "
+                             "must then be worth W times its penalty to be chosen, since the target is R_glob with "
+                             f"penalties at most the rules' (the report still pays them once; default "
+                             f"{DEFAULT_PENALTY_WEIGHT})")
     parser.add_argument("--wer", type=parse_rates, default=(0.0, 0.0, 0.1, 0.2, 0.3),
                         help="simulated ASR word error rates, one drawn per dialogue; a rate named twice is drawn "
                              "twice as often (default 0,0,0.1,0.2,0.3: two dialogues in five on a clean channel, as "
@@ -123,6 +129,8 @@ def _check(args: argparse.Namespace) -> None:
             raise ValueError("--select must be at least 0")
         if args.growth <= 0:
             raise ValueError("--growth must be above 0")
+    if args.penalty_weight < 0:
+        raise ValueError("--penalty-weight must be at least 0")
     if args.learning_rate_decay is not None and args.learning_rate_decay < 0:
         raise ValueError("--learning-rate-decay must be at least 0")
     if args.visit_decay < 0:
@@ -158,13 +166,19 @@ def run(args: argparse.Namespace, config) -> int:
     tutors = [TutorSimulator.from_config(config.model_copy(update={"simulator": config.simulator.model_copy(
         update={"asr_noise": wer})}), corpus, with_text=False) for wer in args.wer]
     values = sorted(corpus.values(config.dialogue.attributes[0]))
-    env = DialogueEnv(tutors[0], config, object_source(values, config), seed=seed)
+    weighed = config
+    if args.penalty_weight != 1.0:
+        d = config.dialogue
+        weighed = config.model_copy(update={"dialogue": d.model_copy(update={
+            name: getattr(d, name) * args.penalty_weight
+            for name in ("penalty_unanswered", "penalty_incoherent", "penalty_wild_guess")})})
+    env = DialogueEnv(tutors[0], weighed, object_source(values, config), seed=seed)
     trained = {
         "procedure": "train-dialogue", "method": args.method, "dialogues": args.dialogues, "seed": seed,
         "wer": list(args.wer),
         "objects": "truth uniform over the corpus labels, confidence uniform in [0, 1), prediction right "
                    "with probability = confidence; threshold 1",
-        "corpus_dialogues": len(corpus), "costs": config.costs.model_dump(),
+        "corpus_dialogues": len(corpus), "costs": config.costs.model_dump(), "penalty_weight": args.penalty_weight,
         "dialogue": config.dialogue.model_dump(mode="json"),
     }
     started = time.perf_counter()
