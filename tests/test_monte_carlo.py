@@ -177,7 +177,7 @@ def test_held_out_selection_keeps_the_round_of_the_best_greedy_return_and_leaves
 
     def train(rounds, select=0, scores=None):
         env = DialogueEnv(tutor, CONFIG, object_source(sorted(corpus.values("obj")), CONFIG), seed=0)
-        return monte_carlo_policy_iteration(env, rounds, [150, 150, 300][:rounds], seed=4, caution=1.0, min_samples=5,
+        return monte_carlo_policy_iteration(env, rounds, [150, 150, 300][:rounds], seed=22, caution=1.0, min_samples=5,
                                             select=select, acting_samples=3,
                                             on_held_out=None if scores is None else lambda i, v: scores.append(v))
 
