@@ -705,16 +705,20 @@ class Hub:
                         "the server takes no more turns: restart it to go on from what the disk kept")
             flushed = time.perf_counter()
             for item in written:
-                message, answers, state, timing = item.message, item.answers, item.state, item.timing
-                if failed is not None:
-                    message, state, answers = None, None, [(future, (False, failed)) for future, _ in answers]
-                if timing is not None:
-                    timing.commit += flushed - item.handed  # until the batch is on disk
-                item.loop.call_soon_threadsafe(self._deliver, message, answers, timing, flushed, state)
+                if item.timing is not None:
+                    item.timing.commit += flushed - item.handed  # until the batch is on disk
+            start = 0
+            for end in range(1, len(written) + 1):  # the batches of one event loop, in order, go out as one
+                if end == len(written) or written[end].loop is not written[start].loop:
+                    group = written[start:end]
+                    message, answers, timings, state = _pushed_together(group, failed)
+                    group[0].loop.call_soon_threadsafe(self._deliver, message, answers, timings, flushed, state)
+                    start = end
 
-    def _deliver(self, message, answers, timing: BatchTiming | None = None, handed: float = 0.0,
+    def _deliver(self, message, answers, timings: Sequence[BatchTiming] = (), handed: float = 0.0,
                  state: dict | None = None) -> None:
-        """On the event loop: the batch's push first, then its answers (a client sees its line before its reply).
+        """On the event loop: the batches' push first, then their answers (a client sees its line
+        before its reply).
 
         The state clients are shown (:attr:`state`, a new WebSocket's hello) moves on here, with
         the push, so that no client is greeted with a state whose lines it is then pushed again."""
@@ -730,8 +734,9 @@ class Hub:
                 future.set_result(value)
             else:
                 future.set_exception(value)
-        if timing is not None:
-            timing.deliver, timing.push = taken - handed, time.perf_counter() - taken
+        pushed = time.perf_counter()
+        for timing in timings:
+            timing.deliver, timing.push = taken - handed, pushed - taken
         if self._overtaken:
             self._refuse_overtaken()
 
@@ -839,6 +844,28 @@ class Hub:
         self._flusher.join(timeout=30)
         self._asr.shutdown(wait=True)
         self.session.release()
+
+
+def _pushed_together(written: Sequence[_Written], failed: ClientError | None) -> tuple:
+    """``(message, answers, timings, state)`` of batches flushed together: one push (their lines,
+    the last one's state) to every client instead of one per batch, and each answer shows the
+    state the push just did. After a failed flush nothing is pushed and every answer is the failure."""
+    timings = [item.timing for item in written if item.timing is not None]
+    answers = [answer for item in written for answer in item.answers]
+    if failed is not None:
+        return None, [(future, (False, failed)) for future, _ in answers], timings, None
+    messages = [item.message for item in written if item.message is not None]
+    state = next((item.state for item in reversed(written) if item.state is not None), None)
+    if len(written) == 1:
+        return written[0].message, answers, timings, state
+    message = None if not messages else {
+        "type": "log", "since": messages[0]["since"], "seq": messages[-1]["seq"],
+        "lines": [line for m in messages for line in m["lines"]], "state": messages[-1]["state"]}
+    if state is not None:
+        answers = [(future, (ok, {**value, "seq": state["seq"], "state": state}
+                             if ok and isinstance(value, dict) and "state" in value else value))
+                   for future, (ok, value) in answers]
+    return message, answers, timings, state
 
 
 def _object_id(state: dict | None) -> str | None:

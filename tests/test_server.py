@@ -394,3 +394,43 @@ def test_a_memory_file_that_cannot_be_written_is_reported_and_nothing_is_lost(ma
     hub.close()
     _, again = made(folder=folder, lessons_behind=1)
     assert again.get("/v1/state").json()["labels"] == ["apple", "lime", "coffee_mug", "banana"]
+
+
+def test_batches_flushed_together_go_out_as_one_push(made, monkeypatch):
+    """Batches written while the disk was flushing are flushed at once and pushed as one message
+    (their lines in order, the last state); every answer shows the state that push did."""
+    import asyncio
+    import threading
+
+    hub, _ = made()
+    obj = hub.state["object"]["id"]
+    on_disk, flush, flushing = threading.Event(), hub.session.flush, threading.Event()
+
+    def slow_flush():
+        flushing.set()
+        on_disk.wait(10)
+        flush()
+
+    monkeypatch.setattr(hub.session, "flush", slow_flush)
+    pushed: list[dict] = []
+    monkeypatch.setattr(hub, "broadcast", pushed.append)
+
+    async def scenario():
+        first = asyncio.ensure_future(hub.turn("what is this?", obj=obj))
+        while not flushing.is_set():  # the first batch is being flushed ...
+            await asyncio.sleep(0.005)
+        later = []
+        for text in ("um", "hello"):  # ... while two more are worked, one after the other
+            batches = hub.batches
+            later.append(asyncio.ensure_future(hub.turn(text, obj=obj)))
+            while hub.batches == batches:
+                await asyncio.sleep(0.005)
+        on_disk.set()
+        answers = [await first] + [await t for t in later]
+        assert len(pushed) == 2 and pushed[1]["since"] == pushed[0]["seq"]
+        assert [line["text"] for line in pushed[1]["lines"] if line["speaker"] == "T"] == ["um", "hello"]
+        assert answers[0]["seq"] == pushed[0]["seq"]
+        assert answers[1]["seq"] == answers[2]["seq"] == pushed[1]["seq"] == hub.state["seq"]
+        assert answers[1]["state"] == answers[2]["state"] == pushed[1]["state"]
+
+    asyncio.run(scenario())
