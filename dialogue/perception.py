@@ -6,7 +6,9 @@ views and, when the tutor gave a label, to learn them. :class:`vision.eyes.Eyes`
 (CNN features + LB-SOINN) is the real perceiver; tests may pass any object with
 the same two methods. A perceiver that also has ``forget(lesson)`` lets the robot
 replace a lesson the tutor took back; one with ``save(path)`` and a ``load``
-classmethod is kept by a saved session (:mod:`dialogue.session`).
+classmethod is kept by a saved session (:mod:`dialogue.session`), and one that also has
+``saver()`` (``save`` of the memory as it is now, callable later from another thread) has
+its memory file written behind the robot's steps.
 """
 
 from __future__ import annotations
