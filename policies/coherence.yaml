@@ -8,10 +8,11 @@ not_an_answer:
   # that do not answer it. "okay" (ack) answers "is this a lime?" but not "what is this?":
   # measured, a table that could acknowledge a misheard "what shape is it? it's a lime" after
   # being taught did so in rare act combinations, at 3x the rules' penalties (issue 18).
-  # Silence (listen) answers no question: measured, a table free to listen to "is this a lemon?" at
-  # confidence under 0.5 did so in a rare state, for the 5 of an unanswered question.
-  wh: [ack, listen]
-  polar: [listen]
+  # Neither silence (listen) nor a question back (wh) answers a question: measured, tables free to
+  # do so listened to, or asked "what is this?" back to, "is this a lemon?" at confidence under
+  # 0.5 in rare states, for the 5 of an unanswered question.
+  wh: [ack, listen, wh]
+  polar: [listen, wh]
 # Offer again the label the tutor's last turn rejected ("this is a lemon, right?" "no." "a lemon,
 # right?")? A learner that follows the dialogue takes the "no" as said (it may ask, listen, or say
 # it does not know); measured: a table free to re-guess did so after a plain "no" at confidence

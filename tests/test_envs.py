@@ -16,7 +16,7 @@ from dialogue.corpus import load_corpus
 from dialogue.envs import DialogueEnv, ThresholdEnv, run_threshold_episode
 from dialogue.manager import DialogueManager
 from dialogue.perception import Perception
-from dialogue.policies.control import ACTIONS
+from dialogue.policies.control import ACTIONS, penalty
 from dialogue.policies.rules import load_rules
 from dialogue.policies.threshold import threshold_reward
 from dialogue.simulator import NgramTutor, TutorSimulator
@@ -75,9 +75,10 @@ def test_leaving_a_tutor_question_unanswered_is_penalised():
     env.reset(options=options())
     _, _, _, _, info = env.step("listen")
     assert info["key"] == "1|ask()|U|-"
-    assert not env.action_mask()[ACTIONS.index("listen")]  # silence answers no question (policies/coherence.yaml)
-    _, reward, _, _, info = env.step("wh")  # asking back leaves it unanswered
-    assert info["penalty"] == Config().dialogue.penalty_unanswered
+    # silence, a question back or a bare "okay" answer no question: masked (policies/coherence.yaml) ...
+    assert [a for a, ok in zip(ACTIONS, env.action_mask(), strict=True) if not ok] == ["wh", "ack", "listen"]
+    # ... and still penalised, for a policy that ignored the mask
+    assert penalty(env.state, "listen", Config().dialogue) == Config().dialogue.penalty_unanswered
     env.reset(options=options())
     env.step("listen")
     _, _, _, _, info = env.step("dont_know")

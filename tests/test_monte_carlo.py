@@ -171,23 +171,27 @@ def test_policy_iteration_on_the_dialogue_mdp_learns_to_ask_when_unsure_and_gues
     assert policy.choose(state_after("ack()")) == "ack"  # the guess was confirmed: settle it
 
 
-def test_held_out_selection_keeps_the_round_of_the_best_greedy_return_and_leaves_training_as_it_was():
+def test_held_out_selection_keeps_the_round_of_the_best_greedy_return_and_leaves_training_as_it_was(monkeypatch):
+    import dialogue.monte_carlo as mc
+
     corpus = load_corpus()
     tutor = TutorSimulator(NgramTutor.fit(corpus.dialogues, 3, ["obj"]))
 
     def train(rounds, select=0, scores=None):
         env = DialogueEnv(tutor, CONFIG, object_source(sorted(corpus.values("obj")), CONFIG), seed=0)
-        return monte_carlo_policy_iteration(env, rounds, [150, 150, 300][:rounds], seed=22, caution=1.0, min_samples=5,
+        return monte_carlo_policy_iteration(env, rounds, [150, 150, 300][:rounds], seed=4, caution=1.0, min_samples=5,
                                             select=select, acting_samples=3,
                                             on_held_out=None if scores is None else lambda i, v: scores.append(v))
 
     scores: list[float] = []
-    chosen = train(3, select=60, scores=scores)
-    assert len(scores) == 3 and len(set(scores)) > 1
-    best = max(i for i, v in enumerate(scores) if v == max(scores))
-    assert best == 1  # on this seed the last round is not the best: the selection is what keeps the second
-    # the held-out dialogues draw from their own seeds: the kept table is that round's of a run without them
-    assert chosen.to_json() == train(best + 1).to_json()
+    train(3, select=60, scores=scores)  # real held-out play: one greedy mean return a round
+    assert len(scores) == 3 and len(set(scores)) > 1 and all(-30 < v < 10 for v in scores)
+    # the kept table is the best round's (a later one on a tie), and the held-out dialogues draw
+    # from their own seeds: it is that round's table of a run without them
+    for scripted, best in (([1.0, 3.0, 2.0], 1), ([2.0, 1.0, 2.0], 2), ([5.0, 1.0, 2.0], 0)):
+        told = iter(scripted)
+        monkeypatch.setattr(mc, "held_out_score", lambda *args, told=told, **kw: next(told))
+        assert train(3, select=60).to_json() == train(best + 1).to_json()
     with pytest.raises(ValueError, match="select"):
         train(1, select=-1)
 

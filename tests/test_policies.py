@@ -506,7 +506,7 @@ def test_the_learner_does_not_answer_a_wh_question_with_a_bare_okay(tmp_path):
     # the rules are data, validated: unknown actions, or leaving the learner no way to answer, are refused
     from dialogue.policies.control import load_coherence
 
-    assert load_coherence().not_an_answer == {"wh": ("ack", "listen"), "polar": ("listen",)}
+    assert load_coherence().not_an_answer == {"wh": ("ack", "listen", "wh"), "polar": ("listen", "wh")}
     assert not load_coherence().repeat_rejected_guess
     assert not mask_of(state(0.3, tutor="polar(obj=lime)"))["listen"]  # silence answers no question
     bad = tmp_path / "coherence.yaml"

@@ -106,7 +106,9 @@ class RulePolicy:
         for rule in self.rules:
             if rule.when.holds(state) and mask[rule.do]:
                 return rule.do
-        raise AssertionError("unreachable: the last rule always matches")  # pragma: no cover
+        # the catch-all's action is masked here (policies/coherence.yaml: "what is this?" does not
+        # answer a question): the first possible action that needs no label, "I don't know" first
+        return next(a for a in ("dont_know", "wh", "ack", "listen") if mask[a])
 
 
 def load_rules(path: str | Path) -> RulePolicy:
