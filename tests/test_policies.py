@@ -518,6 +518,14 @@ def test_the_learner_does_not_answer_a_wh_question_with_a_bare_okay(tmp_path):
         load_coherence(bad)
 
 
+def test_rules_whose_catch_all_is_masked_say_they_do_not_know(tmp_path):
+    path = tmp_path / "rules.yaml"
+    path.write_text("version: 1\nrules:\n  - do: wh\n")
+    only_ask = load_rules(path)
+    assert only_ask.choose(state(0.7)) == "wh"
+    assert only_ask.choose(state(0.7, tutor="ask()")) == "dont_know"  # "what is this?" back answers nothing
+
+
 def test_the_learner_does_not_offer_again_the_guess_just_rejected():
     guessed = state(0.7, learner="polar(obj=lemon)", tutor=None)
     for no in ("reject()", "reject(obj=lemon)"):
