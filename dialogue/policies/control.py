@@ -18,8 +18,9 @@ empty and nothing was taught.
 
 The learner stays coherent by mask (issue 18): it never says the same
 acknowledgement twice in a row ("okay, got it." "okay, got it."), never
-listens a third time in a row, and never answers a WH-question with a bare "okay"
-(``policies/coherence.yaml``, data: :func:`load_coherence`). (It says nothing after its own closing
+listens a third time in a row, answers a question it heard (no bare "okay" to "what is
+this?", no silence and no question back to any question) and does not offer again the guess the
+tutor has just rejected (``policies/coherence.yaml``, data: :func:`load_coherence`). (It says nothing after its own closing
 acknowledgement: that ends the dialogue, :func:`dialogue.state.observe_learner`.)
 
 Penalties (the *Penal* of R_glob = 10 - Cost - Penal), sizes in
@@ -198,8 +199,9 @@ def action_mask(state: InformationState) -> np.ndarray:
 
     A guess or an answer needs a label (predicted or taught); an acknowledgement is not said
     twice in a row in the same words; a third listen in a row is not an option; and what does
-    not answer the tutor's question (``policies/coherence.yaml``: "okay" to "what is this?") is
-    not said to it, nor (by the same file) a guess the tutor's last turn rejected.
+    not answer the tutor's question (``policies/coherence.yaml``: "okay" to "what is this?",
+    silence or a question back to any question) is not said to it, nor (by the same file) a
+    guess the tutor's last turn rejected.
     """
     no_label = state.label is None and state.taught is None
     rules = load_coherence()
