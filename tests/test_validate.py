@@ -156,3 +156,15 @@ def test_a_broken_coherence_table_is_named_with_its_line(copy, capsys, root):
     code, out, _ = validate(copy, capsys)
     assert code == 1
     assert f"tutor.yml:{line_number(table, 'acts: [greeting]')}: rules.6.acts: Value error, unknown tutor act 'greeting'" in out
+
+
+def test_a_broken_learner_coherence_file_is_named_with_its_line(copy, capsys, root, monkeypatch):
+    import dialogue.policies.control as control
+
+    rules = copy / "coherence.yaml"
+    shutil.copy(root / "policies" / "coherence.yaml", rules)
+    monkeypatch.setattr(control, "coherence_path", lambda: rules)
+    edit(rules, "  polar: [listen, wh]\n", "  polar: [listen, shrug]\n")
+    code, out, _ = validate(copy, capsys)
+    assert code == 1
+    assert f"coherence.yaml:{line_number(rules, 'not_an_answer:')}: not_an_answer: " in out and "['shrug']" in out

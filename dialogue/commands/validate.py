@@ -8,7 +8,7 @@ simulator could not say; a template whose words the NLU does not understand as
 its act; a corpus utterance the NLU does not parse to its annotated acts
 (read with the acts of the two turns before it as context, as in a live dialogue);
 the simulated tutor's coherence table (``corpora/coherence/tutor.yml``, issue 18) and
-every corpus tutor turn that breaks it.
+every corpus tutor turn that breaks it; the learner's coherence rules (``policies/coherence.yaml``).
 Exit status 0 when all is clean, 1 when there are problems, 2 when a folder named
 on the command line is not there.
 
@@ -147,9 +147,11 @@ def validate_all(grammars: Path, templates: Path, corpora: Path) -> Report:
                         + (f" (after {format_acts(context)!r})" if context else "")))
             earlier, previous = previous, turn.acts
 
-    # The simulated tutor's coherence table, and every tutor turn of the corpus against it.
+    # The simulated tutor's coherence table, and every tutor turn of the corpus against it;
+    # the learner's coherence rules (policies/coherence.yaml), which every dialogue policy obeys.
     report.problems.extend(_coherence_problems(corpora, dialogues, nlu.default_attribute))
-    report.files += 1
+    report.problems.extend(_learner_coherence_problems())
+    report.files += 2
 
     # Templates: schema, slots, coverage, and that each one says what it means.
     sample = {a: nlu.values(a)[0] for a in nlu.attributes}
@@ -205,6 +207,18 @@ def _coherence_problems(corpora: Path, dialogues, default_attribute: str) -> lis
             problems.append((dialogue.source, turn.line, f"{dialogue.id}: tutor turn {turn.text!r} breaks the "
                              f"coherence rule(s) {', '.join(broken)} of {_relative(rules.source)}"))
     return problems
+
+
+def _learner_coherence_problems() -> list[tuple[str, int | None, str]]:
+    """Schema problems of the learner's coherence rules (``policies/coherence.yaml``)."""
+    from dialogue.policies.control import CoherenceFile, coherence_path
+    from robotio.yamlfile import YamlError, load_yaml_model
+
+    try:
+        load_yaml_model(coherence_path(), CoherenceFile, empty_ok=False)
+    except YamlError as exc:
+        return [(exc.path, line, msg) for line, msg in exc.problems]
+    return []
 
 
 def _rejected_differ(acts: tuple, nlu) -> tuple:
