@@ -178,17 +178,21 @@ def test_hand_written_policy(s, action):
     assert RULES.choose(s) == action
 
 
+def refused(load, path, text: str, match: str) -> None:
+    """``load`` refuses the file ``path`` holding ``text``, with a YamlError matching ``match``."""
+    path.write_text(text)
+    with pytest.raises(YamlError, match=match):
+        load(path)
+
+
 def test_rule_files_are_validated_with_lines(tmp_path):
     bad = tmp_path / "rules.yaml"
-    bad.write_text("version: 1\nrules:\n  - when: {taught: true}\n    do: shout\n  - do: listen\n")
-    with pytest.raises(YamlError, match=r"rules.yaml:4: rules.0.do: .*unknown dialogue action 'shout'"):
-        load_rules(bad)
-    bad.write_text("version: 1\nrules:\n  - when: {c_status: [0]}\n    do: wh\n")
-    with pytest.raises(YamlError, match="last rule must have no conditions"):
-        load_rules(bad)
-    bad.write_text("version: 1\nrules:\n  - when: {tutor: [shout]}\n    do: wh\n  - do: wh\n")
-    with pytest.raises(YamlError, match="unknown tutor act 'shout'"):
-        load_rules(bad)
+    refused(load_rules, bad, "version: 1\nrules:\n  - when: {taught: true}\n    do: shout\n  - do: listen\n",
+            r"rules.yaml:4: rules.0.do: .*unknown dialogue action 'shout'")
+    refused(load_rules, bad, "version: 1\nrules:\n  - when: {c_status: [0]}\n    do: wh\n",
+            "last rule must have no conditions")
+    refused(load_rules, bad, "version: 1\nrules:\n  - when: {tutor: [shout]}\n    do: wh\n  - do: wh\n",
+            "unknown tutor act 'shout'")
 
 
 # ----------------------------------------------------------------------------- the learned dialogue policy
@@ -510,12 +514,9 @@ def test_the_learner_does_not_answer_a_wh_question_with_a_bare_okay(tmp_path):
     assert not load_coherence().repeat_rejected_guess
     assert not mask_of(state(0.3, tutor="polar(obj=lime)"))["listen"]  # silence answers no question
     bad = tmp_path / "coherence.yaml"
-    bad.write_text("version: 1\nnot_an_answer:\n  wh: [ack, shrug]\n")
-    with pytest.raises(YamlError, match="coherence.yaml:2: .*unknown dialogue actions \\['shrug'\\]"):
-        load_coherence(bad)
-    bad.write_text("version: 1\nnot_an_answer:\n  why: [ack]\n")
-    with pytest.raises(YamlError, match="coherence.yaml"):
-        load_coherence(bad)
+    refused(load_coherence, bad, "version: 1\nnot_an_answer:\n  wh: [ack, shrug]\n",
+            "coherence.yaml:2: .*unknown dialogue actions \\['shrug'\\]")
+    refused(load_coherence, bad, "version: 1\nnot_an_answer:\n  why: [ack]\n", "coherence.yaml")
 
 
 def test_rules_whose_catch_all_is_masked_say_they_do_not_know(tmp_path):
