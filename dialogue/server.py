@@ -1153,7 +1153,10 @@ def serve(config=None, *, host: str = "127.0.0.1", port: int = 8000, folder: str
     try:
         app = create_app(hub, token=token, limits=limits)
         settle(hub)
-        uvicorn.run(app, host=host, port=port, log_level=log_level, ws_max_size=limits.ws_message)
+        # no per-message deflate: every push goes to every client, and compressing it once per
+        # client costs the robot's CPU more than the few kilobytes save on its own network
+        uvicorn.run(app, host=host, port=port, log_level=log_level, ws_max_size=limits.ws_message,
+                    ws_per_message_deflate=False)
     finally:
         hub.close()
     return 0

@@ -319,6 +319,11 @@ def test_serve_starts_the_robot_s_server(root, tmp_path):
                 assert server.poll() is None, server.stderr.read()
                 assert time.monotonic() < deadline, "the server did not come up"
                 time.sleep(0.3)
+        from websockets.sync.client import connect
+
+        with connect(f"ws://127.0.0.1:{port}/v1/ws") as ws:  # a client offering per-message deflate
+            assert json.loads(ws.recv())["type"] == "hello"
+            assert "permessage-deflate" not in (ws.response.headers.get("Sec-WebSocket-Extensions") or "")
     finally:
         server.send_signal(signal.SIGINT)
         server.wait(timeout=60)
