@@ -78,9 +78,7 @@ def evaluate(voices=None, which: str = "test", recogniser=None, keep=None) -> di
     build_s = time.perf_counter() - started
     enrolment = None
     if recogniser.enrolment is not None:
-        from dialogue.asr import load_enrolment
-
-        header = load_enrolment(recogniser.enrolment).header
+        header = recogniser.enrolment_header
         where = Path(recogniser.enrolment).resolve()
         enrolment = {"file": str(where.relative_to(ROOT) if where.is_relative_to(ROOT) else where), "utterances": header["utterances"], "voices": header["voices"]}
     text_right = sum(tuple(nlu.parse(u["text"], parse_acts(u.get("context", "")))) == tuple(parse_acts(u["acts"]))
@@ -222,12 +220,12 @@ def main(argv=None) -> dict:
     from dialogue.asr import Recogniser
 
     print(f"CPU: {cpu_model()}")
+    if args.cross_validate:  # it builds its own recognisers, one per fold's enrolment
+        return cross_validate()
     started = time.perf_counter()
     recogniser = Recogniser(grammars=ROOT / "grammars",
                             enrolment=None if args.enrolment == "none" else args.enrolment)
     build_s = round(time.perf_counter() - started, 2)
-    if args.cross_validate:
-        return cross_validate()
     sets = ("test", "dev") if args.set == "both" else (args.set,)
     results = {}
     for which in sets:

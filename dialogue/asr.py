@@ -38,6 +38,7 @@ import functools
 import io
 import math
 import re
+import sys
 import threading
 import wave
 from collections.abc import Sequence
@@ -654,8 +655,12 @@ class Recogniser:
         self._decoders = []
         self.enrolment = None if enrolment is None else default_enrolment() if enrolment == "shipped" else Path(enrolment)
         model: dict[str, str] = {}
+        #: the enrolment's header (its voices, utterances, the command that made it; None: stock model)
+        self.enrolment_header: dict[str, str] | None = None
         if self.enrolment is not None:
-            model["mean"] = _means_file(self.enrolment)
+            enrolled = cached_enrolment(self.enrolment)
+            self.enrolment_header = enrolled.header
+            model["mean"] = _means_file(enrolled.means)
         lexicon = pronunciations(grammars)
         if self.mode == "jsgf":
             self.jsgf = jsgf if jsgf is not None else build_jsgf(grammars).jsgf
@@ -767,15 +772,11 @@ class Recogniser:
 _DECODING = threading.Lock()
 
 
-def _means_file(enrolment: Path) -> str:
-    """A temporary Sphinx-3 means file of the model adapted by ``enrolment`` (the caller removes it)."""
+def _means_file(means: np.ndarray) -> str:
+    """A temporary Sphinx-3 means file of an enrolled model's ``means`` (the caller removes it)."""
     import os
     import tempfile
 
-    if not enrolment.exists():
-        raise AsrError(f"{enrolment}: no such enrolment file (python -m dialogue.asr enrol makes it)")
-    stat = enrolment.stat()
-    means = _enrolled_means(enrolment.resolve(), (stat.st_mtime_ns, stat.st_size))
     fd, path = tempfile.mkstemp(suffix=".means")
     os.close(fd)
     _s3_write_means(Path(path), means)
@@ -1002,9 +1003,18 @@ def load_enrolment(path: str | Path) -> Enrolment:
     return Enrolment(path, header, means)
 
 
+def cached_enrolment(path: str | Path) -> Enrolment:
+    """:func:`load_enrolment`, read once per process while the file stays as it is."""
+    path = Path(path)
+    if not path.exists():
+        raise AsrError(f"{path}: no such enrolment file (python -m dialogue.asr enrol makes it)")
+    stat = path.stat()
+    return _enrolment(path.resolve(), (stat.st_mtime_ns, stat.st_size))
+
+
 @functools.lru_cache(maxsize=4)
-def _enrolled_means(path: Path, stamp: tuple[int, int]) -> np.ndarray:
-    return load_enrolment(path).means
+def _enrolment(path: Path, stamp: tuple[int, int]) -> Enrolment:
+    return load_enrolment(path)
 
 
 def _tool(name: str) -> str:
@@ -1152,7 +1162,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         out = enrol(args.utterances, voices, args.out)
     except AsrError as exc:
-        print(f"error: {exc}", file=__import__("sys").stderr)
+        print(f"error: {exc}", file=sys.stderr)
         return 2
     print(f"wrote {out} ({load_enrolment(out).header['utterances']})")
     return 0

@@ -58,6 +58,8 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from ipaddress import ip_address
+from itertools import groupby
+from operator import attrgetter
 from pathlib import Path
 from typing import Any, Literal
 
@@ -707,13 +709,9 @@ class Hub:
             for item in written:
                 if item.timing is not None:
                     item.timing.commit += flushed - item.handed  # until the batch is on disk
-            start = 0
-            for end in range(1, len(written) + 1):  # the batches of one event loop, in order, go out as one
-                if end == len(written) or written[end].loop is not written[start].loop:
-                    group = written[start:end]
-                    message, answers, timings, state = _pushed_together(group, failed)
-                    group[0].loop.call_soon_threadsafe(self._deliver, message, answers, timings, flushed, state)
-                    start = end
+            for loop, group in groupby(written, key=attrgetter("loop")):  # one event loop's batches go out as one
+                message, answers, timings, state = _pushed_together(list(group), failed)
+                loop.call_soon_threadsafe(self._deliver, message, answers, timings, flushed, state)
 
     def _deliver(self, message, answers, timings: Sequence[BatchTiming] = (), handed: float = 0.0,
                  state: dict | None = None) -> None:

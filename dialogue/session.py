@@ -79,7 +79,7 @@ import json
 import os
 import time
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import Future, wait
+from concurrent.futures import Future, ThreadPoolExecutor, wait
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -422,8 +422,6 @@ class RobotSession:
         after the file is on disk names it (:meth:`_adopt_written`). One file at a time."""
         if self._writing is not None:
             return
-        from concurrent.futures import ThreadPoolExecutor
-
         if self._writer is None:
             self._writer = ThreadPoolExecutor(1, thread_name_prefix="robot-memory")
         name = f"memory-{version:06d}.npz"

@@ -205,8 +205,9 @@ def action_mask(state: InformationState) -> np.ndarray:
     """
     no_label = state.label is None and state.taught is None
     rules = load_coherence()
-    unanswering = rules.not_an_answer.get(question_kind(state.tutor_acts), ())
-    if not rules.repeat_rejected_guess and question_kind(state.tutor_acts) == "none" and _rejected_guess_again(state):
+    asked = question_kind(state.tutor_acts)
+    unanswering = rules.not_an_answer.get(asked, ())
+    if not rules.repeat_rejected_guess and asked == "none" and _rejected_guess_again(state):
         unanswering = (*unanswering, *_NEEDS_LABEL)
     learner_turns = [t.acts for t in state.history if t.speaker == "L"]
     listened_out = len(learner_turns) >= MAX_LISTENS and all(
@@ -409,7 +410,7 @@ def load_dialogue_policy(path, fallback=None, min_visits: int = 10,
     if features != list(STATE_FEATURES):
         raise FormatError(f"{path}: a dialogue Q-table trained on the state {features}, but this code's dialogue "
                           f"state is {list(STATE_FEATURES)}; retrain it (python -m dialogue train-dialogue)")
-    backoff = None
+    backoff = levels = None
     acting = meta.get("acting")
     if acting is not None:
         samples = acting.get("min_samples")
@@ -419,6 +420,5 @@ def load_dialogue_policy(path, fallback=None, min_visits: int = 10,
             raise FormatError(f"{path}: 'acting' must be {{\"backoff\": one of "
                               f"{' or '.join(str(list(k)) for k in KNOWN_BACKOFFS)}, \"min_samples\": "
                               f"a whole number >= 1}}, got {acting!r}")
-        backoff = samples
-        return LearnedDialoguePolicy(table, fallback, min_visits, min_advantage, backoff, tuple(levels))
-    return LearnedDialoguePolicy(table, fallback, min_visits, min_advantage, backoff)
+        backoff, levels = samples, tuple(levels)
+    return LearnedDialoguePolicy(table, fallback, min_visits, min_advantage, backoff, levels)
