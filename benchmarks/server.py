@@ -91,24 +91,36 @@ def run_server(port: int, folder: str, synthetic: bool, loop: str, ready, load_o
     rows, categories = cached_features(OBJECTS, synthetic)
     world = FeatureWorld(rows, categories, tag="bench-features")
     order = [OBJECTS[i % len(OBJECTS)] for i in range(len(OBJECTS))]
-    config = Config()  # the shipped settings: server.lessons_behind, checkpoint_idle_s
+    config = Config()  # the shipped settings: server.lessons_behind, checkpoint_idle_s, gather_ms
     tour = open_tour(config, folder, objects=order * 40, world=world, eyes=Eyes(seed=0),
                      lessons_behind=config.server.lessons_behind)
-    hub = Hub(tour, checkpoint_idle_s=config.server.checkpoint_idle_s)
+    hub = Hub(tour, checkpoint_idle_s=config.server.checkpoint_idle_s, gather_s=config.server.gather_ms / 1000,
+              gather_max_s=config.server.gather_max_ms / 1000)
     limits = Limits(rate=1000.0, burst=2000, ws_rate=200.0, ws_burst=400)
     app = create_app(hub, limits=limits)
     settle(hub)  # as `python -m dialogue serve` does
     ready.set()
+
+    pauses: list[tuple[int, float]] = []  # the garbage collector's, during the load: (generation, seconds)
+
+    def timed(phase: str, info: dict, began=[0.0]) -> None:  # noqa: B006 - the start's time, kept between calls
+        if phase == "start":
+            began[0] = time.perf_counter()
+        elif load_on.is_set():
+            pauses.append((info["generation"], time.perf_counter() - began[0]))
+
+    gc.callbacks.append(timed)
 
     def dump() -> None:  # the server's side of the load, written when it is over
         load_on.wait()
         cpu, batches, served = _cpu_seconds(), len(hub.timings), len(hub.served)
         dump_now.wait()
         cpu = _cpu_seconds() - cpu
-        timings = [[t.steps, t.queued, t.work, t.commit, t.answer, t.deliver or 0.0, t.push or 0.0]
+        timings = [[t.steps, t.queued, t.work, t.commit, t.answer, t.deliver or 0.0, t.push or 0.0, t.gather]
                    for t in list(hub.timings)[batches:]]
         Path(folder, "bench-stats.json").write_text(json.dumps({
-            "timings": timings, "checkpoints": hub.checkpoints, "cpu_s": cpu, "served": list(hub.served)[served:]}))
+            "timings": timings, "checkpoints": hub.checkpoints, "cpu_s": cpu, "served": list(hub.served)[served:],
+            "gc": pauses}))
 
     threading.Thread(target=dump, daemon=True).start()
     uvicorn.run(app, host="127.0.0.1", port=port, log_level="error", loop=loop, ws_per_message_deflate=False)
@@ -131,17 +143,22 @@ def server_side(folder: str, dump_now, wait: float = 10.0) -> dict:
         stats = json.loads(path.read_text())
     except (OSError, ValueError):
         return {}
-    t = np.array(stats["timings"]).reshape(-1, 7)
+    t = np.array(stats["timings"]).reshape(-1, 8)
     if not len(t):
         return {}
     served = np.array(stats["served"]) * 1000
     side = {"batches": len(t), "steps_per_batch": round(float(t[:, 0].mean()), 1), "cpu_s": round(stats["cpu_s"], 2),
             "served_p50_ms": _ms(served, 50), "served_p99_ms": _ms(served, 99)}
-    for column, name in enumerate(("queued", "work", "commit", "answer", "deliver", "push"), start=1):
+    for column, name in enumerate(("queued", "work", "commit", "answer", "deliver", "push", "gather"), start=1):
         side[f"{name}_p50_ms"] = round(1000 * float(np.percentile(t[:, column], 50)), 2)
         side[f"{name}_p99_ms"] = round(1000 * float(np.percentile(t[:, column], 99)), 2)
         side[f"{name}_total_s"] = round(float(t[:, column].sum()), 2)
     side["idle_checkpoints"] = stats["checkpoints"]
+    for generation in (0, 1, 2):  # the server's garbage collections during the load
+        pauses = [seconds for g, seconds in stats["gc"] if g == generation]
+        side[f"gc{generation}_count"] = len(pauses)
+        side[f"gc{generation}_max_ms"] = round(1000 * max(pauses, default=0.0), 2)
+        side[f"gc{generation}_total_ms"] = round(1000 * sum(pauses), 1)
     return side
 
 
@@ -372,9 +389,13 @@ def report(args, records: dict, wall: float, stopped: bool, log: dict, side: dic
           f"tutor lines {tutor_lines} for {figures['turns']} turns; clients that missed a line: {len(missed)}")
     if side:
         print(f"server side: {side['batches']} batches of {side['steps_per_batch']} steps on average; "
-              f"{side['idle_checkpoints']} idle checkpoints; per batch (p50 / p99 ms, total s):")
-        for name in ("queued", "work", "commit", "answer", "deliver", "push"):
+              f"{side['idle_checkpoints']} idle checkpoints; per batch (p50 / p99 ms, total s; gather: of work, "
+              f"the waits for the other clients' requests):")
+        for name in ("queued", "work", "gather", "commit", "answer", "deliver", "push"):
             print(f"  {name:8} {side[name + '_p50_ms']:8.2f} {side[name + '_p99_ms']:8.2f} {side[name + '_total_s']:7.2f}")
+        print("  garbage collections during the load: " + "; ".join(
+            f"generation {g}: {side[f'gc{g}_count']}, longest {side[f'gc{g}_max_ms']} ms, "
+            f"{side[f'gc{g}_total_ms']} ms in all" for g in (0, 1, 2)))
     print(json.dumps(figures))
     return figures
 

@@ -90,6 +90,8 @@ asr:            # speech input (ours; the paper's tablet used Google's recognise
 server:         # python -m dialogue serve (ours)
   lessons_behind: 64      # lessons the memory file may lag (kept in session.json, learned again on load)
   checkpoint_idle_s: 1.0  # idle seconds after which they are written to the memory file
+  gather_ms: 2.0          # an open batch waits this long for a connected client's request (clients talking at once share it)
+  gather_max_ms: 25.0     # the longest a batch stays open for such waits
 paths:
   grammars: grammars
   templates: templates

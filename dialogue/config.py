@@ -154,6 +154,10 @@ class ServerConfig(StrictModel):
         "lessons the memory file may lag behind, listed in session.json and learned again on load "
         "(0: the whole memory is rewritten at every lesson)"))
     checkpoint_idle_s: float = Field(1.0, gt=0, description="idle seconds after which those lessons are written")
+    gather_ms: float = Field(2.0, ge=0, description=(
+        "how long an open batch waits for another request while a connected WebSocket client has "
+        "none in (0: no wait); clients talking at once then share one commit and one push"))
+    gather_max_ms: float = Field(25.0, ge=0, description="the longest a batch stays open for those waits")
 
 
 class PathsConfig(StrictModel):

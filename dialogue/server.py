@@ -81,7 +81,7 @@ WEB = Path(__file__).with_name("web")
 COOKIE = "robot_token"
 #: Views of the current object a client is given URLs for (evenly spread over the 30).
 SHOWN_VIEWS = 6
-#: At most this many queued steps share one commit.
+#: At most this many steps share one commit.
 MAX_BATCH = 64
 
 
@@ -359,6 +359,7 @@ class _Client:
     bucket: _Bucket
     name: str
     task: asyncio.Task | None = None
+    loop: asyncio.AbstractEventLoop | None = None  # its connection's (a test client runs one per connection)
 
 
 @dataclass(eq=False)
@@ -406,9 +407,10 @@ class BatchTiming:
 
     steps: int
     queued: float
-    work: float
+    work: float  # from the batch's opening to its closing: its steps, and the waits for more (gather)
     commit: float
     answer: float = 0.0  # the state snapshot and the answers, after the commit
+    gather: float = 0.0  # of ``work``, the waits for a connected client's request while the batch was open
     deliver: float | None = None  # from the flush to the event loop's taking it up
     push: float | None = None  # the loop's time to queue the push to every client and the answers
 
@@ -423,6 +425,14 @@ class _Images:
 class Hub:
     """The tour's session behind one worker thread, and the WebSocket clients it pushes to.
 
+    A batch (one commit, one push) opens with the first request the worker takes and runs
+    its steps as they come; it closes when every connected WebSocket client has a request in
+    it or still on its way back (a client has one at a time), when none has come for
+    ``gather_s``, after ``gather_max_s``, or at ``max_batch`` steps. Its ``next`` steps run
+    last. So clients that talk at once share one batch, hear the object change together and
+    are pushed to once, instead of some of them being refused because another's ``next``
+    overtook what they said; a lone client's batch closes at once.
+
     ``checkpoint_idle_s``: after this long without a request, the worker writes the
     memory lessons the session still lists to learn again and folds the session's journal
     into ``session.json`` (:meth:`RobotSession.checkpoint`), so that turns never wait for
@@ -432,12 +442,14 @@ class Hub:
     """
 
     def __init__(self, tour, *, recognise: Callable[[bytes], list[tuple[str, float]]] | None = None,
-                 auto_meet: bool = True, checkpoint_idle_s: float = 1.0, max_batch: int = MAX_BATCH):
+                 auto_meet: bool = True, checkpoint_idle_s: float = 1.0, max_batch: int = MAX_BATCH,
+                 gather_s: float = 0.002, gather_max_s: float = 0.025):
         self.tour = tour
         self.session = tour.session
         self.recognise = recognise
         self.checkpoint_idle_s = checkpoint_idle_s
         self.max_batch = max_batch
+        self.gather_s, self.gather_max_s = gather_s, gather_max_s
         self.started = time.time()
         self._jobs: queue.SimpleQueue = queue.SimpleQueue()
         self._worker = threading.Thread(target=self._work, name="robot-session", daemon=True)
@@ -457,6 +469,10 @@ class Hub:
         self.served: deque[float] = deque(maxlen=100_000)
         self._asr = ThreadPoolExecutor(1, thread_name_prefix="robot-asr")
         self.clients: set[_Client] = set()
+        #: the connected WebSocket clients with no turn or next outstanding (the event loop's): an
+        #: open batch waits for them (``gather_s``); the worker reads only how many there are
+        self.idle: set[_Client] = set()
+        self._held_back: list = []  # a job that ended a batch, taken before the queue's next
         #: requests about an object the worker has moved past, until the push that says so (the loop's)
         self._overtaken: list[tuple[str, tuple]] = []
         self._images: _Images | None = None
@@ -608,7 +624,7 @@ class Hub:
             try:
                 pending = self.session.pending_lessons or self.session.pending_journal
                 idle = self.checkpoint_idle_s if pending else None
-                first = self._jobs.get(timeout=idle)
+                first = self._held_back.pop() if self._held_back else self._jobs.get(timeout=idle)
             except queue.Empty:  # nobody is waiting: a good time to write the memory file and fold the journal
                 if self.storage_failed is not None:
                     continue  # the disk failed: nothing more is written until a restart
@@ -622,43 +638,76 @@ class Hub:
             if isinstance(first, _Call):
                 first.run()
                 continue
-            jobs = [first]
-            while len(jobs) < self.max_batch:
-                try:
-                    job = self._jobs.get_nowait()
-                except queue.Empty:
-                    break
-                if job is None or isinstance(job, _Call):  # after this batch
-                    self._jobs.put(job)
-                    break
-                jobs.append(job)
-            self._batch(jobs)
+            self._batch(first)
 
-    def _batch(self, jobs: list) -> None:
+    def _more(self, jobs: list, opened: float, waited: list) -> tuple | None:
+        """The open batch's next request, or None: the batch closes (see the class's docstring).
+
+        ``waited``: the seconds spent waiting here, added to. A shutdown or a call for the
+        worker that comes meanwhile closes the batch and is taken after it."""
+        if len(jobs) >= self.max_batch:
+            return None
+        try:
+            job = self._jobs.get_nowait()
+        except queue.Empty:
+            now = time.perf_counter()
+            wait = min(self.gather_s, opened + self.gather_max_s - now)
+            if wait <= 0 or not self.idle:  # every client's request is in (or none is connected)
+                return None
+            try:
+                job = self._jobs.get(timeout=wait)
+            except queue.Empty:  # none came: the others are not talking now
+                return None
+            finally:
+                waited[0] += time.perf_counter() - now
+        if job is None or isinstance(job, _Call):
+            self._held_back.append(job)
+            return None
+        return job
+
+    def _batch(self, first: tuple) -> None:
         if self.storage_failed is not None:
-            answers = [(job[2], (False, self.storage_failed)) for job in jobs]
-            self._written.put(_Written(jobs[0][3], None, answers, None, None, True, time.perf_counter()))
+            answers = [(first[2], (False, self.storage_failed))]
+            self._written.put(_Written(first[3], None, answers, None, None, True, time.perf_counter()))
             return
-        # The batch's requests were all sent before any of them was answered: the robot hears
-        # every turn among them before it moves on to the next object (a WebSocket client has
-        # one request in flight at a time, so no client's own order changes).
-        jobs.sort(key=lambda job: job[0] == self._next)
-        outcomes = []
+        jobs: list = []
+        outcomes: list = []
+        moves: list[int] = []  # the batch's nexts, by place: they run once it closes
         message = None
         started = time.perf_counter()
         worked = committed = started
+        waited = [0.0]
         timing = None
         commit = None
+
+        def run(job) -> tuple:
+            try:
+                return True, job[0](*job[1])
+            except ClientError as exc:  # a refusal: its traceback would hold this batch's frame in a cycle
+                return False, exc.with_traceback(None)
+            except BaseException as exc:  # noqa: BLE001 - answered to its caller
+                return False, exc
+
         try:
             with self.session.batch(sync=False) as commit:
-                for step, args, *_ in jobs:
-                    try:
-                        outcomes.append((True, step(*args)))
-                    except BaseException as exc:  # noqa: BLE001 - answered to its caller
-                        outcomes.append((False, exc))
+                job = first
+                while job is not None:
+                    jobs.append(job)
+                    if job[0] == self._next:
+                        moves.append(len(outcomes))
+                        outcomes.append(None)
+                    else:
+                        outcomes.append(run(job))
+                    job = self._more(jobs, started, waited)
+                # The batch's requests were all sent before any of them was answered: the robot hears
+                # every turn among them before it moves on to the next object (a WebSocket client has
+                # one request in flight at a time, so no client's own order changes).
+                for place in moves:
+                    outcomes[place] = run(jobs[place])
                 worked = time.perf_counter()
             committed = time.perf_counter()
-            timing = BatchTiming(len(jobs), started - min(job[4] for job in jobs), worked - started, committed - worked)
+            timing = BatchTiming(len(jobs), started - first[4], worked - started, committed - worked,
+                                 gather=waited[0])
             self.timings.append(timing)
             if commit.lines:
                 self._latest = self._snapshot()
@@ -725,13 +774,12 @@ class Hub:
             self._state = state
         if message is not None:
             self.broadcast(message)
-        for future, (ok, value) in answers:
-            if future.cancelled():
-                continue
-            if ok:
-                future.set_result(value)
-            else:
-                future.set_exception(value)
+        here = asyncio.get_running_loop()
+        for future, outcome in answers:
+            if future.get_loop() is here:
+                _settle(future, outcome)
+            else:  # a batch may hold requests from other loops (a test client has one per connection)
+                future.get_loop().call_soon_threadsafe(_settle, future, outcome)
         pushed = time.perf_counter()
         for timing in timings:
             timing.deliver, timing.push = taken - handed, pushed - taken
@@ -765,7 +813,10 @@ class Hub:
             self._refuse_overtaken()
         else:
             self._jobs.put(job)
-        return await future
+        try:
+            return await future
+        finally:  # a refusal raised here would hold this frame, and through it the future, in a cycle
+            del future, job
 
     def _refuse_overtaken(self) -> None:
         """On the event loop: refuse the requests about an object the clients have been moved past."""
@@ -827,13 +878,21 @@ class Hub:
 
     def broadcast(self, message: dict) -> None:
         data = _json_text(message)
+        here = asyncio.get_running_loop()
         for client in list(self.clients):
-            try:
-                client.queue.put_nowait(data)
-            except asyncio.QueueFull:  # a client that does not read: let it go, it can reconnect
-                self.clients.discard(client)
-                if client.task is not None:
-                    client.task.cancel()
+            if client.loop is None or client.loop is here:
+                self._push(client, data)
+            else:
+                client.loop.call_soon_threadsafe(self._push, client, data)
+
+    def _push(self, client: _Client, data: str) -> None:
+        try:
+            client.queue.put_nowait(data)
+        except asyncio.QueueFull:  # a client that does not read: let it go, it can reconnect
+            self.clients.discard(client)
+            self.idle.discard(client)
+            if client.task is not None:
+                client.task.cancel()
 
     def close(self) -> None:
         self._jobs.put(None)
@@ -864,6 +923,17 @@ def _pushed_together(written: Sequence[_Written], failed: ClientError | None) ->
                              if ok and isinstance(value, dict) and "state" in value else value))
                    for future, (ok, value) in answers]
     return message, answers, timings, state
+
+
+def _settle(future: asyncio.Future, outcome: tuple[bool, Any]) -> None:
+    """Give a waiting request its answer (or its error), unless it has stopped waiting."""
+    if future.cancelled():
+        return
+    ok, value = outcome
+    if ok:
+        future.set_result(value)
+    else:
+        future.set_exception(value)
 
 
 def _object_id(state: dict | None) -> str | None:
@@ -976,10 +1046,11 @@ def create_app(hub: Hub, *, token: str | None = None, limits: Limits = Limits())
     async def ws(websocket: WebSocket, since: int | None = None):
         await websocket.accept()
         client = _Client(websocket, asyncio.Queue(maxsize=2000), _Bucket(limits.ws_rate, limits.ws_burst),
-                         secrets.token_hex(4))
+                         secrets.token_hex(4), loop=asyncio.get_running_loop())
         try:
             hello: dict[str, Any] = {"type": "hello", "client": client.name, "session": hub.id, "state": hub.state}
             hub.clients.add(client)  # from here on nothing committed is missed: queued behind the hello
+            hub.idle.add(client)
             if since is not None:
                 try:
                     hello.update(await hub.log(min(since, hub.state["seq"])))
@@ -995,6 +1066,7 @@ def create_app(hub: Hub, *, token: str | None = None, limits: Limits = Limits())
             pass
         finally:
             hub.clients.discard(client)
+            hub.idle.discard(client)
             if client.task is not None:
                 client.task.cancel()
 
@@ -1032,6 +1104,8 @@ async def _on_message(hub: Hub, client: _Client, raw: str, limits: Limits) -> No
             pass
         if step:
             hub.served.append(time.perf_counter() - arrived)
+            if client in hub.clients:  # its answer is out: an open batch may wait for its next request
+                hub.idle.add(client)
 
     if len(raw) > limits.ws_message:
         return reply({"type": "error", "status": 413, "error": "message too large",
@@ -1047,6 +1121,8 @@ async def _on_message(hub: Hub, client: _Client, raw: str, limits: Limits) -> No
         return reply({"type": "error", "status": 400, "error": "bad message", "detail": "send a JSON object"})
     kind, ident = message.get("type"), message.get("id")
     step = kind in ("turn", "next")
+    if step:
+        hub.idle.discard(client)
     try:
         if kind == "turn":
             body = {k: v for k, v in message.items() if k not in ("type", "id")}
@@ -1140,7 +1216,8 @@ def serve(config=None, *, host: str = "127.0.0.1", port: int = 8000, folder: str
             recognise = transcribe
         except ImportError:  # pragma: no cover
             recognise = None
-    hub = Hub(tour, recognise=recognise, checkpoint_idle_s=config.server.checkpoint_idle_s)
+    hub = Hub(tour, recognise=recognise, checkpoint_idle_s=config.server.checkpoint_idle_s,
+              gather_s=config.server.gather_ms / 1000, gather_max_s=config.server.gather_max_ms / 1000)
     shown = "localhost" if is_loopback(host) else host
     url = f"http://{shown}:{port}/"
     if token is not None:

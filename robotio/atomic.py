@@ -19,15 +19,17 @@ import re
 import tempfile
 import time
 import zipfile
-from collections.abc import Collection
+from collections.abc import Collection, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 import numpy as np
 
 __all__ = [
-    "FormatError", "atomic_write_bytes", "atomic_write_text", "file_mode", "file_sha256", "npz_header", "read_npz",
-    "read_versioned_json", "remove_leftovers", "umask", "write_versioned_json",
+    "FormatError", "atomic_write_bytes", "atomic_write_npz", "atomic_write_text", "atomic_writer", "file_mode",
+    "file_sha256", "npz_header", "read_npz", "read_versioned_json", "remove_leftovers", "umask",
+    "write_versioned_json",
 ]
 
 #: A temporary file of :func:`atomic_write_bytes`: ``.<target>.<writer pid>.<random>.tmp``.
@@ -114,8 +116,10 @@ def _fsync_dir(folder: Path) -> None:
         os.close(fd)
 
 
-def atomic_write_bytes(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically and durably (temp + fsync + rename)."""
+@contextmanager
+def atomic_writer(path: str | Path) -> Iterator[BinaryIO]:
+    """A binary file that becomes ``path`` when the block ends, atomically and durably (temp +
+    fsync + rename); if the block raises, ``path`` is as it was and the temporary file is gone."""
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
     mode = file_mode(target)
@@ -123,7 +127,7 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
     try:
         os.fchmod(fd, mode)  # mkstemp makes it 0600: the file gets the umask's mode (or the old file's)
         with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
+            yield fh
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, target)
@@ -134,6 +138,51 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
             pass
         raise
     _fsync_dir(target.parent)
+
+
+def atomic_write_bytes(path: str | Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically and durably (temp + fsync + rename)."""
+    with atomic_writer(path) as fh:
+        fh.write(data)
+
+
+def atomic_write_npz(path: str | Path, arrays: Mapping[str, np.ndarray | Sequence[np.ndarray]]) -> None:
+    """Write ``np.savez``'s archive of ``arrays`` to ``path`` atomically (:func:`atomic_writer`).
+
+    A value may also be a non-empty sequence of blocks (arrays of one dtype and one shape
+    but the first axis): the archive then holds their concatenation along the first axis,
+    which is never built in memory. Numeric data goes to the file from the arrays' own
+    memory, so the interpreter lock is let go while it is copied and checksummed: a memory
+    file of tens of MB written on a thread of its own does not stall the threads that serve
+    turns (``np.savez`` into a buffer held the lock for about 40 ms at 200 lessons).
+    """
+    with atomic_writer(path) as fh, zipfile.ZipFile(fh, mode="w", compression=zipfile.ZIP_STORED) as archive:
+        for name, value in arrays.items():
+            with archive.open(f"{name}.npy", "w", force_zip64=True) as member:
+                _write_npy(member, name, value)
+
+
+def _write_npy(member: BinaryIO, name: str, value: np.ndarray | Sequence[np.ndarray]) -> None:
+    """One ``.npy`` entry: a header, then each block's bytes as they lie in memory."""
+    blocks = [np.asarray(value)] if isinstance(value, np.ndarray) else [np.asarray(block) for block in value]
+    if not blocks:
+        raise ValueError(f"{name}: no blocks (give an empty array for no rows)")
+    first = blocks[0]
+    if len(blocks) == 1 and (first.ndim == 0 or first.dtype.kind not in "biufc"):
+        np.lib.format.write_array(member, first, allow_pickle=False)  # small: the JSON header, the labels
+        return
+    for i, block in enumerate(blocks):
+        if block.ndim == 0 or block.dtype != first.dtype or block.shape[1:] != first.shape[1:]:
+            raise ValueError(f"{name}: block {i} is {block.dtype}{block.shape}, not {first.dtype} (n, "
+                             f"{', '.join(map(str, first.shape[1:]))}) as block 0")
+    header = np.lib.format.header_data_from_array_1_0(first)
+    header["fortran_order"] = False
+    header["shape"] = (sum(len(block) for block in blocks), *first.shape[1:])
+    np.lib.format.write_array_header_1_0(member, header)  # a numeric dtype and a shape: a short header
+    for block in blocks:
+        if block.size:
+            member.write(memoryview(np.ascontiguousarray(block)).cast("B"))
+
 
 
 def atomic_write_text(path: str | Path, text: str) -> None:

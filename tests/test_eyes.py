@@ -235,15 +235,24 @@ def test_a_broken_file_is_refused_naming_the_file(tmp_path):
 
 
 def test_save_is_atomic(tmp_path, monkeypatch):
-    import vision.eyes as module
+    import robotio.atomic as module
 
     eyes, _ = taught()
     path = eyes.save(tmp_path / "m.npz")
     before = path.read_bytes()
-    monkeypatch.setattr(module.np, "savez", lambda *a, **k: (_ for _ in ()).throw(OSError("disk full")))
-    with pytest.raises(OSError):
+    eyes.learn(LESSONS[0][0] + 3.0, "plum")  # the next file differs
+    write = module._write_npy
+
+    def fails_midway(member, name, value):  # the disk fills up after the first entries are written
+        if name == "lessons":
+            raise OSError(28, "No space left on device")
+        write(member, name, value)
+
+    monkeypatch.setattr(module, "_write_npy", fails_midway)
+    with pytest.raises(OSError, match="No space left"):
         eyes.save(path)
     assert path.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.npz"]  # no half-written file left behind
 
 
 # ------------------------------------------------------------- imports, the CNN

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import time
 
 import pytest
 from fastapi.testclient import TestClient
@@ -434,3 +435,88 @@ def test_batches_flushed_together_go_out_as_one_push(made, monkeypatch):
         assert answers[1]["state"] == answers[2]["state"] == pushed[1]["state"]
 
     asyncio.run(scenario())
+
+
+def test_clients_talking_at_once_share_a_batch_and_hear_the_object_change_together(made):
+    """One tablet moves the robot on while another is still talking about the object: the open
+    batch waits for the other connected client, so both are in it, the turn is heard before the
+    ``next`` and nobody is refused (before, the turn came a batch late and got 409)."""
+    hub, c = made(gather_s=5.0, gather_max_s=10.0)  # only the second request can close the batch early
+    with c.websocket_connect("/v1/ws") as a, c.websocket_connect("/v1/ws") as b:
+        first = a.receive_json()["state"]["object"]["id"]
+        b.receive_json()
+        batches = hub.batches
+        b.send_text(json.dumps({"type": "next", "id": 1, "object": first}))
+        deadline = time.time() + 10
+        while len(hub.idle) != 1 and time.time() < deadline:  # b's next is in the open batch
+            time.sleep(0.01)
+        assert hub.batches == batches  # ... which waits for a
+        a.send_text(json.dumps({"type": "turn", "id": 2, "object": first, "text": "this is an apple"}))
+        push, said = a.receive_json(), a.receive_json()
+        assert b.receive_json() == push and b.receive_json()["type"] == "reply"
+        assert said["type"] == "reply" and said["understood"]["acts"] == [{"act": "inform", "slots": {"obj": "apple"}}]
+        assert hub.batches == batches + 1 and hub.timings[-1].steps == 2
+        assert hub.timings[-1].gather < 5.0  # a's request closed it, not the wait
+        events = [(line.get("speaker"), line.get("event")) for line in push["lines"]]
+        assert events.index(("T", None)) < events.index(("robot", "meet"))  # the turn about the apple came first
+        assert push["state"]["object"]["id"] != first
+        deadline = time.time() + 10
+        while len(hub.idle) != 2 and time.time() < deadline:  # both answered: both idle again
+            time.sleep(0.01)
+        assert len(hub.idle) == 2
+    deadline = time.time() + 10
+    while hub.idle and time.time() < deadline:
+        time.sleep(0.01)
+    assert not hub.idle and not hub.clients  # gone with their connections
+
+
+def test_a_lone_client_is_not_kept_waiting_and_a_silent_one_only_briefly(made):
+    """The batch closes as soon as every connected client has a request in: a lone tablet's turn
+    waits for nobody. A connected page that says nothing holds a batch open ``gather_s`` at most."""
+    hub, c = made(gather_s=0.2, gather_max_s=0.3)
+    with c.websocket_connect("/v1/ws") as talker:
+        obj = talker.receive_json()["state"]["object"]["id"]
+        talker.send_text(json.dumps({"type": "turn", "id": 1, "object": obj, "text": "what is this?"}))
+        assert {talker.receive_json()["type"], talker.receive_json()["type"]} == {"log", "reply"}
+        assert hub.timings[-1].gather == 0.0
+        with c.websocket_connect("/v1/ws") as watcher:
+            watcher.receive_json()
+            talker.send_text(json.dumps({"type": "turn", "id": 2, "object": obj, "text": "it's an apple"}))
+            assert {talker.receive_json()["type"], talker.receive_json()["type"]} == {"log", "reply"}
+            assert watcher.receive_json()["type"] == "log"
+            assert 0.15 < hub.timings[-1].gather <= 0.35  # one wait for the watcher, then closed
+    r = c.post("/v1/turn", json={"text": "yes", "object": obj})  # no WebSocket client: no wait at all
+    assert r.status_code == 200 and hub.timings[-1].gather == 0.0
+
+
+def test_refused_requests_leave_no_garbage_cycles(made):
+    """A refusal's traceback held the worker's batch (every request and answer in it) or the
+    waiting request's frame in a reference cycle: under load, the full collections those cycles
+    brought paused the server for 40-100 ms. Refused in the worker or on the loop, none is left
+    for the collector to find."""
+    import asyncio
+    import gc
+
+    from dialogue.server import ClientError
+
+    hub, _ = made()
+    first = hub.state["object"]["id"]
+
+    async def refused():
+        for call in (lambda: hub.turn("yes", session="another"),  # refused by the worker
+                     lambda: hub.turn("yes", obj="banana_9")):  # refused on the loop, before the worker
+            with pytest.raises(ClientError):
+                await call()
+
+    gc.collect()
+    gc.disable()
+    gc.set_debug(gc.DEBUG_SAVEALL)  # what a collection finds unreachable is kept in gc.garbage
+    try:
+        asyncio.run(refused())
+        assert hub.state["object"]["id"] == first
+        gc.collect()
+        assert not [o for o in gc.garbage if isinstance(o, ClientError)]
+    finally:
+        gc.set_debug(0)
+        gc.garbage.clear()
+        gc.enable()

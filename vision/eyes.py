@@ -62,7 +62,6 @@ True
 from __future__ import annotations
 
 import hashlib
-import io
 import json
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -71,7 +70,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from robotio.atomic import FormatError, atomic_write_bytes, file_sha256, npz_header, read_npz
+from robotio.atomic import FormatError, atomic_write_npz, file_sha256, npz_header, read_npz
 from vision.classifier import ObjectClassifier, ObjectPrediction
 from vision.config import FeatureConfig, SoinnConfig
 from vision.preprocess import KINECT, Intrinsics, RGBDView, read_view
@@ -523,10 +522,10 @@ class Eyes:
 
         def write(path: str | Path) -> Path:
             target = self._file(path)
-            rows = np.concatenate([x.rows for x in lessons]) if lessons else np.zeros((0, dim), dtype=dtype)
-            buffer = io.BytesIO()
-            np.savez(buffer, eyes=np.array(json.dumps(meta, allow_nan=False)), lessons=rows, **memory)
-            atomic_write_bytes(target, buffer.getbuffer())  # no copy of the whole file
+            # the lessons' rows go to the file block by block: never concatenated, and written
+            # without the interpreter lock (the turns' threads go on meanwhile)
+            rows = [x.rows for x in lessons] if lessons else np.zeros((0, dim), dtype=dtype)
+            atomic_write_npz(target, {"eyes": np.array(json.dumps(meta, allow_nan=False)), "lessons": rows, **memory})
             return target
 
         return write
