@@ -17,8 +17,13 @@ latency (send to answer) and steps/s, beside the CPU model. Target: p99 under 50
 
 How it measures: the server runs in its own process, set up as ``python -m dialogue
 serve`` sets it up (:func:`dialogue.server.settle`); the fifty clients share one asyncio
-loop in this process (uvloop, orjson, their garbage collector frozen, so that they take
-as little of the CPU as they can). On one machine both still share its cores, so beside
+loop in this process, and take as little of the CPU as they can: uvloop, their garbage
+collector frozen, websockets' sans-I/O protocol on bare asyncio transports (the library's
+asyncio client cost several times more per message), and a push, the same bytes to every
+client, is parsed once for all (fifty tablets would each parse it on their own CPU; the
+server still sends it fifty times). The timed turns start once every client is connected
+and has had one untimed turn answered (a warm-up round, reported apart: the connections'
+and the server's first use of each code path). On one machine both sides still share its cores, so beside
 the clients' latency it reports the server's share of each step (the message handed to
 the app to the reply handed to its connection, timed in the server), the CPU seconds
 each side spent during the load, the load average before and after (the machine's other
@@ -43,6 +48,7 @@ import sys
 import tempfile
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -162,43 +168,136 @@ def server_side(folder: str, dump_now, wait: float = 10.0) -> dict:
     return side
 
 
+class Connection(asyncio.Protocol):
+    """A client's WebSocket: websockets' own protocol (its sans-I/O core: the handshake, framing,
+    pings, closing) on a bare asyncio transport. The library's asyncio client spent about five
+    times more of the CPU per message in its own machinery, CPU that the fifty clients take from
+    the server they share the machine with; the frames are the same."""
+
+    def __init__(self, url: str, on_message: Callable[[bytes], None]):
+        from websockets.client import ClientProtocol
+        from websockets.uri import parse_uri
+
+        self.ws = ClientProtocol(parse_uri(url), max_size=None)
+        self.on_message = on_message
+        self.opened = asyncio.get_running_loop().create_future()
+        self.closed = asyncio.get_running_loop().create_future()
+        self.transport: asyncio.Transport | None = None
+        self.parts: list[bytes] = []  # a fragmented message's frames so far
+
+    def connection_made(self, transport) -> None:
+        self.transport = transport
+        self.ws.send_request(self.ws.connect())
+        self._write()
+
+    def data_received(self, data: bytes) -> None:
+        from websockets.frames import Opcode
+        from websockets.http11 import Response
+        from websockets.protocol import State
+
+        self.ws.receive_data(data)
+        for event in self.ws.events_received():
+            if isinstance(event, Response):
+                if self.ws.state is State.OPEN:
+                    self.opened.set_result(None)
+                else:
+                    self.opened.set_exception(ConnectionError(f"handshake refused: {event.status_code}"))
+            elif event.opcode in (Opcode.TEXT, Opcode.BINARY, Opcode.CONT):
+                self.parts.append(event.data)
+                if event.fin:
+                    message, self.parts = b"".join(self.parts), []
+                    self.on_message(message)
+        self._write()  # pongs, a close's answer
+
+    def send(self, text: bytes) -> None:
+        self.ws.send_text(text)
+        self._write()
+
+    def close(self) -> None:
+        from websockets.protocol import State
+
+        if self.ws.state is State.OPEN:
+            self.ws.send_close()
+            self._write()
+        if self.transport is not None:
+            self.transport.close()
+
+    def _write(self) -> None:
+        for chunk in self.ws.data_to_send():
+            if chunk and self.transport is not None and not self.transport.is_closing():
+                self.transport.write(chunk)
+
+    def connection_lost(self, exc) -> None:
+        self.ws.receive_eof()
+        for future in (self.opened, self.closed):
+            if not future.done():
+                future.set_exception(ConnectionError(f"connection lost: {exc or 'closed by the server'}"))
+
+
 async def client(index: int, port: int, turns: int, every_next: int, think_ms: float, shared: dict,
                  record: dict) -> None:
     """One tutor: ``turns`` steps, each answered before the next; what it saw goes into ``record`` as it goes."""
     import orjson
-    import websockets
 
     rng = np.random.default_rng(index)
-    async with websockets.connect(f"ws://127.0.0.1:{port}/v1/ws", max_size=None, compression=None) as ws:
-        hello = orjson.loads(await ws.recv())
-        record["seq"] = hello["state"]["seq"]
-        view = {"state": hello["state"]}
+    loop = asyncio.get_running_loop()
+    pending: dict[int, asyncio.Future] = {}
+    hello = loop.create_future()
+    view: dict = {}
 
-        pending: dict[int, asyncio.Future] = {}
+    def seen(msg: dict) -> None:
+        if msg["since"] != record["seq"]:
+            record["gaps"] += 1
+        record["seq"] = msg["seq"]
+        record["lines"] += len(msg["lines"])
+        view["state"] = msg["state"]
 
-        def seen(msg: dict) -> None:
-            if msg["since"] != record["seq"]:
-                record["gaps"] += 1
-            record["seq"] = msg["seq"]
-            record["lines"] += len(msg["lines"])
-            view["state"] = msg["state"]
+    def received(data: bytes) -> None:
+        """Everything the server sends, as it comes (a page keeps its view current while the tutor thinks)."""
+        last = shared["push"]
+        if data == last[0]:  # the push every client was sent: read once, as fifty tablets would each on its own CPU
+            msg = last[1]
+        else:
+            msg = orjson.loads(data)
+            if msg["type"] == "log":
+                shared["push"] = (data, msg)
+        if msg["type"] == "log":
+            seen(msg)
+        elif msg["type"] == "hello" and not hello.done():
+            hello.set_result(msg)
+        elif msg.get("id") in pending:
+            pending.pop(msg["id"]).set_result(msg)
 
-        async def read() -> None:
-            """Everything the server sends, as it comes (a page keeps its view current while the tutor thinks)."""
-            while True:
-                msg = orjson.loads(await ws.recv())  # the clients' own cost, kept small: they share the CPU
-                if msg["type"] == "log":
-                    seen(msg)
-                elif msg.get("id") in pending:
-                    pending.pop(msg["id"]).set_result(msg)
+    _, connection = await loop.create_connection(lambda: Connection(f"ws://127.0.0.1:{port}/v1/ws", received),
+                                                 "127.0.0.1", port)
+    async def answer(message: dict) -> dict:
+        future = loop.create_future()
+        pending[message["id"]] = future
+        connection.send(orjson.dumps(message))
+        done, _ = await asyncio.wait((future, connection.closed), return_when=asyncio.FIRST_COMPLETED)
+        if future not in done:
+            connection.closed.result()  # raises: the connection is gone
+        return future.result()
 
-        async def answer(message: dict) -> dict:
-            future = asyncio.get_running_loop().create_future()
-            pending[message["id"]] = future
-            await ws.send(orjson.dumps(message).decode())
-            return await future
+    try:
+        await connection.opened
+        first = await hello
+        record["seq"] = first["state"]["seq"]
+        view["state"] = first["state"]
+        # the load starts once every client is connected (the turns' latency, not the handshakes'),
+        # after one round of untimed turns, one per client: the connections' and the server's first
+        # use of each code path (its latency is reported apart, as the warm-up round's)
+        await _all_at(shared, "connected")
+        started = time.perf_counter()
+        said = view["state"]["object"]["id"] if view["state"]["object"] else None
+        warm = await answer({"type": "turn", "id": -1, "object": said, "text": "hello"})
+        record["warm_up"] = time.perf_counter() - started
+        if warm["type"] == "error":
+            record["errors"].append(f"warm-up: {warm['status']} {warm['detail']}")
+        else:
+            shared["final"] = max(shared["final"], warm["seq"])
+        await _all_at(shared, "warmed")
 
-        reader = asyncio.create_task(read())
         for t in range(turns):
             if think_ms > 0:
                 await asyncio.sleep(rng.exponential(think_ms / 1000.0))
@@ -236,17 +335,29 @@ async def client(index: int, port: int, turns: int, every_next: int, think_ms: f
             shared["all_done"].set()
         await shared["all_done"].wait()
         deadline = time.perf_counter() + 10.0
-        while record["seq"] < shared["final"] and time.perf_counter() < deadline and not reader.done():
+        while record["seq"] < shared["final"] and time.perf_counter() < deadline and not connection.closed.done():
             await asyncio.sleep(0.01)
-        reader.cancel()
+    finally:
+        connection.close()
+
+
+async def _all_at(shared: dict, mark: str) -> None:
+    """Wait until every client has reached ``mark``."""
+    shared[mark] += 1
+    if shared[mark] == shared["clients"]:
+        shared[mark + "_all"].set()
+        shared[mark + "_at"] = time.perf_counter()
+    await shared[mark + "_all"].wait()
 
 
 async def load(port: int, clients: int, turns: int, every_next: int, think_ms: float, timeout: float
                ) -> tuple[dict, float, bool]:
     """The clients' records (partial ones too), the wall time and whether the time bound stopped it."""
-    shared = {"counter": 0, "final": 0, "finished": 0, "clients": clients, "all_done": asyncio.Event()}
+    shared = {"counter": 0, "final": 0, "finished": 0, "clients": clients, "all_done": asyncio.Event(),
+              "push": (b"", None), "connected": 0, "connected_all": asyncio.Event(), "warmed": 0,
+              "warmed_all": asyncio.Event()}
     records = {i: {"latencies": [], "at_once": [], "nexts": [], "errors": [], "seq": None, "lines": 0, "gaps": 0,
-                   "retries": 0, "done": False} for i in range(clients)}
+                   "retries": 0, "done": False, "warm_up": None} for i in range(clients)}
     started = time.perf_counter()
     tasks = [asyncio.create_task(client(i, port, turns, every_next, think_ms, shared, records[i]))
              for i in range(clients)]
@@ -257,7 +368,8 @@ async def load(port: int, clients: int, turns: int, every_next: int, think_ms: f
     for i, task in enumerate(tasks):
         if task in done and task.exception() is not None:
             records[i]["errors"].append(f"client failed: {type(task.exception()).__name__}: {task.exception()}")
-    return records, time.perf_counter() - started, bool(pending)
+    timed_from = shared.get("warmed_at", started)  # steps/s of the timed turns only
+    return records, time.perf_counter() - timed_from, bool(pending)
 
 
 def _run_clients(coroutine):
@@ -350,6 +462,7 @@ def report(args, records: dict, wall: float, stopped: bool, log: dict, side: dic
     nxt = np.array([x for r in records.values() for x in r["nexts"]]) * 1000
     once = np.array([x for r in records.values() for x in r["at_once"]]) * 1000
     errors = [e for r in records.values() for e in r["errors"]]
+    warm = np.array([r["warm_up"] for r in records.values() if r["warm_up"] is not None]) * 1000
     tutor_lines = sum(1 for line in log["lines"] if line.get("speaker") == "T")
     complete = not stopped and all(r["done"] for r in records.values())
     # a client missed a line: a gap in its marks, or it did not reach the log's final mark with every line
@@ -363,7 +476,9 @@ def report(args, records: dict, wall: float, stopped: bool, log: dict, side: dic
         "taken_at_once_p50_ms": _ms(once, 50), "taken_at_once_p99_ms": _ms(once, 99),
         "retries": sum(r["retries"] for r in records.values()), "errors": len(errors),
         "log_lines": len(log["lines"]), "tutor_lines": tutor_lines,
-        "lost_lines": max(0, int(len(lat)) - tutor_lines), "clients_missing_lines": len(missed),
+        "warm_up_turns": int(len(warm)), "warm_up_p50_ms": _ms(warm, 50), "warm_up_max_ms": round(float(warm.max()), 2)
+        if len(warm) else None,
+        "lost_lines": max(0, int(len(lat) + len(warm)) - tutor_lines), "clients_missing_lines": len(missed),
         "features": "synthetic" if args.synthetic else "cnn", "loop": args.loop, "target_p99_ms": 50.0,
         # the machine's other work, from the 1-minute load average before and after the run (2 cores here)
         "load_average": list(load_average), "clients_cpu_s": round(clients_cpu, 2),
@@ -376,7 +491,9 @@ def report(args, records: dict, wall: float, stopped: bool, log: dict, side: dic
         print(f"STOPPED at the {args.timeout:g} s bound: the figures below are of the steps done by then")
     pace = f", {args.think_ms:g} ms mean pause before each turn" if args.think_ms else ", no pause between turns"
     print(f"{args.clients} WebSocket clients x {args.turns} turns on one shared session (127.0.0.1{pace}): "
-          f"{figures['turns']} turns + {figures['nexts']} next in {wall:.1f} s ({figures['steps_per_s']} steps/s)")
+          f"{figures['turns']} turns + {figures['nexts']} next in {wall:.1f} s ({figures['steps_per_s']} steps/s), "
+          f"after a warm-up round of one untimed turn per client (p50 {figures['warm_up_p50_ms']} ms, "
+          f"max {figures['warm_up_max_ms']} ms)")
     print(f"turn latency p50 {figures['turn_p50_ms']} ms, p99 {figures['turn_p99_ms']} ms (target < 50), "
           f"max {figures['turn_max_ms']} ms; next p50 {figures['next_p50_ms']} ms, p99 {figures['next_p99_ms']} ms; "
           f"{figures['retries']} turns said again after another client's next (turns taken at once: "
@@ -386,7 +503,8 @@ def report(args, records: dict, wall: float, stopped: bool, log: dict, side: dic
           f"{figures['server_cpu_s']} s ({figures['server_cpu_ms_per_step']} ms per step), the clients "
           f"{figures['clients_cpu_s']} s; load average {load_average[0]:.1f} before, {load_average[1]:.1f} after")
     print(f"errors {len(errors)}{': ' + errors[0] if errors else ''}; log lines {len(log['lines'])}, "
-          f"tutor lines {tutor_lines} for {figures['turns']} turns; clients that missed a line: {len(missed)}")
+          f"tutor lines {tutor_lines} for {figures['turns']} turns and {figures['warm_up_turns']} warm-up turns; "
+          f"clients that missed a line: {len(missed)}")
     if side:
         print(f"server side: {side['batches']} batches of {side['steps_per_batch']} steps on average; "
               f"{side['idle_checkpoints']} idle checkpoints; per batch (p50 / p99 ms, total s; gather: of work, "

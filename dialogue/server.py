@@ -1167,8 +1167,9 @@ def resolve_token(host: str, token: str | None = None, environ=None) -> tuple[st
 def settle(hub: Hub) -> None:
     """Ready this process to answer turns at once; call it once, before serving.
 
-    The memory's compiled kernels are loaded now (a throwaway memory learns two lessons
-    and classifies), not during the first lessons a tutor waits for (about 1.5 s); torch
+    The memory's compiled kernels are loaded now (:func:`vision.eyes.warm_up`), not during
+    the first lessons a tutor waits for (about 1.5 s; a node split's and a node removal's,
+    10-20 ms, came a few objects later, in the middle of a turn); torch
     computes with one thread: the memory's products are small (a lesson's views against
     its nodes), and on a busy machine each one waited for a second OpenMP thread the
     kernel had put aside (a classification took 16-19 ms instead of 1.2 ms, a lesson up to
@@ -1177,19 +1178,14 @@ def settle(hub: Hub) -> None:
     (``gc.freeze``): a full collection scans every object the process holds (torch, the
     grammars, the web app), a pause of 100-400 ms in the middle of someone's turn.
     """
-    import numpy as np
     import torch
 
-    from vision.eyes import Eyes, Features
+    from vision.eyes import Eyes, warm_up
 
     torch.set_num_threads(1)
     hub.on_worker(torch.set_num_threads, 1)  # a thread's own setting (OpenMP): where the memory's work runs
     if isinstance(hub.session.robot.perceiver, Eyes):
-        rows = np.random.default_rng(0).normal(size=(8, 16)).astype(np.float32)
-        spare = Eyes(seed=0)
-        spare.learn(Features(rows), "a")
-        spare.learn(Features(rows + 4.0), "b")  # a memory with nodes takes the other kernels
-        spare.classify(Features(rows))
+        warm_up()
     gc.collect()
     gc.freeze()
 

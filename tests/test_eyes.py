@@ -136,6 +136,27 @@ def test_forgetting_a_lesson_answers_as_if_it_never_happened(forgotten):
         eyes.forget(forgotten)
 
 
+def test_taking_back_the_last_lesson_needs_no_replay(monkeypatch):
+    """A tutor's correction ("no, it's a lime") replaces the object's lesson just taught: the
+    memory goes back to what it was before that lesson, exactly what a replay would build,
+    without replaying every other lesson (230 ms at 200 lessons, and growing)."""
+    eyes, ids = taught()
+    replayed = []
+    real = eyes.replay
+    monkeypatch.setattr(eyes, "replay", lambda lessons: (replayed.append(len(lessons)), real(lessons))[1])
+    eyes.forget(ids[-1])
+    assert replayed == []
+    never, _ = taught(LESSONS[:-1])
+    same_memory(eyes, never)
+    eyes.learn(views(3, 5, 8), "fig")
+    never.learn(views(3, 5, 8), "fig")
+    same_memory(eyes, never)
+    eyes.forget(ids[0])  # not the last: replayed, as before
+    assert replayed == [len(LESSONS) - 1]
+    eyes.forget(ids[2])  # the memory before the last lesson was taken by the replay: replayed again
+    assert replayed == [len(LESSONS) - 1, len(LESSONS) - 2]
+
+
 def test_forgetting_a_label_s_only_lesson_forgets_the_label():
     eyes, ids = taught()
     eyes.forget(ids[3])  # lime's only lesson
@@ -264,6 +285,20 @@ def test_vision_imports_neither_dialogue_nor_sklearn_nor_the_cnn_for_features():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "[]"
+
+
+def test_warming_up_loads_every_kernel_the_memory_calls():
+    """After :func:`vision.eyes.warm_up`, a memory that learns many objects (nodes split and
+    removed) never loads a kernel in the middle of a lesson (a fresh process: no other test's)."""
+    code = ("import numpy as np, vision._soinn_kernel as k; from vision.eyes import Eyes, Features, warm_up\n"
+            "def loaded(): return {n for n, f in vars(k).items() if hasattr(f, 'signatures') and f.signatures}\n"
+            "warm_up(); warm = loaded(); rng = np.random.default_rng(1); eyes = Eyes(seed=0)\n"
+            "for i in range(60): eyes.learn(Features(rng.normal(size=(30, 32)).astype(np.float32) + i % 7), str(i % 7))\n"
+            "eyes.classify(Features(rng.normal(size=(30, 32)).astype(np.float32)))\n"
+            "print(sorted(loaded() - warm), eyes.network.n_nodes_ > 0)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["[]", "True"]
 
 
 def test_images_go_through_the_real_cnn_once_then_come_from_the_cache(tmp_path):

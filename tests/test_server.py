@@ -520,3 +520,23 @@ def test_refused_requests_leave_no_garbage_cycles(made):
         gc.set_debug(0)
         gc.garbage.clear()
         gc.enable()
+
+
+def test_the_load_benchmark_runs_and_checks_that_no_line_is_lost():
+    """benchmarks/server.py, small: its clients (websockets' sans-I/O protocol on bare transports)
+    talk to a real server process; every turn is answered, every line reaches every client."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    out = subprocess.run([sys.executable, str(root / "benchmarks" / "server.py"), "--clients", "3", "--turns", "6",
+                          "--next-every", "4", "--synthetic", "--timeout", "60"],
+                         capture_output=True, text=True, timeout=180, cwd=root)
+    assert out.returncode == 0, out.stderr[-2000:]
+    figures = json.loads(out.stdout.strip().splitlines()[-1])
+    assert figures["complete"] and figures["errors"] == 0
+    assert figures["turns"] + figures["nexts"] == 18 and figures["warm_up_turns"] == 3
+    assert figures["tutor_lines"] == figures["turns"] + figures["warm_up_turns"]
+    assert figures["lost_lines"] == 0 and figures["clients_missing_lines"] == 0
+    assert figures["server"]["batches"] > 0 and figures["turn_p99_ms"] > 0

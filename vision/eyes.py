@@ -61,6 +61,7 @@ True
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import json
 from collections.abc import Callable, Sequence
@@ -78,7 +79,7 @@ from vision.soinn import FORMAT as SOINN_FORMAT
 from vision.soinn import LBSOINN
 from vision.sources import IMAGE_SUFFIXES, CameraSource, FolderSource, ImageSource, open_source
 
-__all__ = ["FORMAT", "FORMAT_VERSION", "Eyes", "Features", "Forgotten", "Lesson"]
+__all__ = ["FORMAT", "FORMAT_VERSION", "Eyes", "Features", "Forgotten", "Lesson", "warm_up"]
 
 FORMAT = "robot-tutor.eyes"
 FORMAT_VERSION = 1
@@ -214,6 +215,9 @@ class Eyes:
         # True while the lesson log holds everything the memory learned (so a replay of it
         # is the memory without what was forgotten)
         self._replayable = keep_lessons and not self.memory.network.__sklearn_is_fitted__()
+        #: (the last lesson's id, the memory as it was before it): forgetting that lesson, a
+        #: tutor's correction of the object just taught, takes it back without a replay
+        self._before_last: tuple[int, ObjectClassifier] | None = None
 
     # ------------------------------------------------------------------ state
     @property
@@ -451,6 +455,9 @@ class Eyes:
         if not np.isfinite(stored).all():
             raise ValueError(f"features too large for {self.lesson_dtype} lessons (use lesson_dtype='float32')")
         lesson = Lesson(self._next_lesson, label, identity, stored)
+        # a copy of the memory (about 1 ms) against a replay of every other lesson if the tutor
+        # takes this one back (230 ms at 200 lessons, and growing with each)
+        self._before_last = (lesson.id, copy.deepcopy(self.memory)) if self._replayable else None
         self._teach(self.memory, lesson)
         self._next_lesson += 1
         if self.keep_lessons:
@@ -467,6 +474,7 @@ class Eyes:
         """Forget a label (a string: the class and its lessons) or a lesson (an int id:
         that one :meth:`learn` call, exactly, by replaying the others). KeyError if unknown."""
         if isinstance(what, str):
+            self._before_last = None
             nodes = self.memory.forget(what)  # KeyError for an unknown label
             gone = tuple(lesson.id for lesson in self._lessons if lesson.label == what)
             self._lessons = [lesson for lesson in self._lessons if lesson.label != what]
@@ -479,8 +487,11 @@ class Eyes:
                 raise ValueError("this memory was not built from recorded lessons alone (loaded from an "
                                  "LB-SOINN file, or lessons not kept): labels can be forgotten, lessons not")
             before = self.network.n_nodes_
+            last = self._lessons[-1].id == what and self._before_last is not None and self._before_last[0] == what
             self._lessons = [lesson for lesson in self._lessons if lesson.id != what]
-            self.memory = self.replay(self._lessons)
+            # the memory before the last lesson is what a replay of the others builds, exactly
+            self.memory = self._before_last[1] if last else self.replay(self._lessons)
+            self._before_last = None
             after = self.network.n_nodes_ if self.network.__sklearn_is_fitted__() else 0
             return Forgotten((what,), before - after)
         raise TypeError(f"forget takes a label (str) or a lesson id (int), not {type(what).__name__}")
@@ -597,3 +608,19 @@ class Eyes:
         eyes._lessons, eyes._next_lesson = lessons, next_lesson
         eyes._replayable = bool(meta.get("replayable", False)) and eyes.keep_lessons
         return eyes
+
+
+def warm_up() -> None:
+    """Load every compiled kernel the memory calls, in this process, by teaching a throwaway one.
+
+    The kernels compile (or load from numba's cache) on first use: 1.5 s in all, and 10-20 ms
+    for each one first needed later, a node split's or a node removal's a few objects into a
+    session. A server calls this before its first turn so that no tutor waits for one. The
+    throwaway memory makes a periodic pass every 6 inputs, so that load balancing splits a
+    node and denoising removes one; two classes give it the kernels of a memory with nodes."""
+    rng = np.random.default_rng(0)
+    spare = Eyes(SoinnConfig(**{"lambda": 6}), seed=0)
+    for lesson in range(4):
+        rows = rng.normal(size=(12, 16)).astype(np.float32) + 4.0 * (lesson % 2)
+        spare.learn(Features(rows), "ab"[lesson % 2])
+    spare.classify(Features(rng.normal(size=(8, 16)).astype(np.float32)))

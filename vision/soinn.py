@@ -314,6 +314,11 @@ class _Memo:
     def __init__(self) -> None:
         self.prediction: _Prediction | None = None
 
+    def __deepcopy__(self, memo: dict) -> _Memo:
+        # a copy's network builds its own: the cache reads the nodes it was made from (a view
+        # of this network's, packed for oneDNN) and would not follow the copy's changes
+        return _Memo()
+
 
 class _Bounds:
     """Widen-only extremes of the Euclidean and cosine distances between node pairs,
