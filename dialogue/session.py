@@ -51,10 +51,12 @@ empties the list (a clean :meth:`~RobotSession.release` does). When the list
 passes ``k``, a perceiver with ``saver()`` has its memory written behind the steps,
 on a thread of its own, while the list goes on growing; the first commit after the
 file is on disk names it and keeps only the lessons it lacks. Only a plain lesson
-is deferred (the current object's first, from the views it was classified by);
-a forgotten or replaced lesson rewrites the memory at once. A folded
-``session.json`` with a ``relearn`` list is version 2; without one it is version 1,
-as before, so older readers refuse exactly the folders they would misread.
+is deferred (the current object's first, from the views it was classified by), or
+one that replaces it (the tutor took its label back: listed with the lesson it
+replaces, forgotten again on load); a lesson forgotten otherwise rewrites the memory
+at once. A folded ``session.json`` with a ``relearn`` list is version 2; without one
+it is version 1, as before; with a replacement in the list, version 4 (open or
+folded): older readers refuse exactly the folders they would misread.
 
 >>> import tempfile
 >>> from dialogue.acts import parse_acts
@@ -108,6 +110,10 @@ VERSION = 1
 VERSION_RELEARN = 2
 #: The version of a session.json whose journal may hold commits past the last fold (replayed on load).
 VERSION_JOURNAL = 3
+#: As VERSION_JOURNAL, with a ``relearn`` list that replaces a lesson (an entry with ``replaces``:
+#: that lesson is forgotten, then the entry's learned): a reader that did not forget it would
+#: hold another memory, so only this version's readers take it.
+VERSION_REPLACE = 4
 STATE_FILE = "session.json"
 LOG_FILE = "log.jsonl"
 JOURNAL_FILE = "journal.jsonl"
@@ -399,7 +405,7 @@ class RobotSession:
                 self._file_version = version
                 self._relearn = []
         self._commits += 1
-        document = {"format": FORMAT, "version": VERSION_JOURNAL, **self._document()}
+        document = {"format": FORMAT, "version": self._version(VERSION_JOURNAL), **self._document()}
         replaced = old_memory is not None and old_memory != self.memory_file
         sync = sync or replaced  # the old memory file goes only once a synced record names the new one
         self._append_journal({"commit": self._commits, "since": since, "data": data, "session": document}, sync)
@@ -482,13 +488,17 @@ class RobotSession:
             return
         self._log.flush()
         os.fsync(self._log.fileno())
-        version = VERSION_JOURNAL if not final else VERSION_RELEARN if self._relearn else VERSION
+        version = self._version(VERSION_JOURNAL if not final else VERSION_RELEARN if self._relearn else VERSION)
         write_versioned_json(self.folder / STATE_FILE, FORMAT, version, self._document())
         self._folded_final = final
         self._journal.seek(0)  # the next record goes at the start (the file may not be in append mode)
         self._journal.truncate(0)
         os.fsync(self._journal.fileno())
         self._journal_bytes = 0
+
+    def _version(self, version: int) -> int:
+        """The version a document is written with: VERSION_REPLACE while a listed lesson replaces one."""
+        return VERSION_REPLACE if any("replaces" in entry for entry in self._relearn) else version
 
     def _can_save_memory(self) -> bool:
         return self.robot.perceiver is not None and hasattr(self.robot.perceiver, "save")
@@ -499,15 +509,19 @@ class RobotSession:
         robot = self.robot
         version, before = robot.memory_version, robot.current
         learned = before.learned if before is not None else None
+        replaced = _jsonable(before.lesson) if before is not None and learned is not None else None
         yield
         current = robot.current
         plain = (self.lessons_behind and robot.memory_version == version + 1 and current is before
-                 and current is not None and learned is None and current.learned is not None
+                 and current is not None and current.learned is not None
                  and current.views_id is not None and current.learn_views is current.views
                  and version == self._file_version + len(self._relearn))
-        if plain:
-            self._relearn.append({"views": current.views_id, "label": current.learned,
-                                  "lesson": _jsonable(current.lesson)})
+        # the tutor took the object's label back: its lesson was forgotten, the new one learned
+        replaces = (learned is not None and replaced is not None and current is not None
+                    and current.learned != learned and hasattr(robot.perceiver, "forget"))
+        if plain and (learned is None or replaces):
+            entry = {"views": current.views_id, "label": current.learned, "lesson": _jsonable(current.lesson)}
+            self._relearn.append({**entry, "replaces": replaced} if learned is not None else entry)
 
     def save(self) -> None:
         """Save now (every step already did; for a caller that changed the robot directly)."""
@@ -577,7 +591,7 @@ class RobotSession:
         path = self.folder / STATE_FILE
         records = self._journal_records()
         try:
-            document = read_versioned_json(path, FORMAT, {VERSION, VERSION_RELEARN, VERSION_JOURNAL})
+            document = read_versioned_json(path, FORMAT, {VERSION, VERSION_RELEARN, VERSION_JOURNAL, VERSION_REPLACE})
         except FormatError as exc:
             # only a machine that lost power mid-rename leaves a torn session.json; its journal then
             # holds every commit since the last fold, each with the whole document
@@ -593,7 +607,7 @@ class RobotSession:
                                    f"commit {newer[0]['commit']}: the journal and session.json disagree")
             if newer:
                 document = newer[-1]["session"]
-                if document.get("format") != FORMAT or document.get("version") != VERSION_JOURNAL:
+                if document.get("format") != FORMAT or document.get("version") not in (VERSION_JOURNAL, VERSION_REPLACE):
                     raise SessionError(f"{self.folder / JOURNAL_FILE}: commit {newer[-1]['commit']} holds a "
                                        f"{document.get('format')!r} document of version {document.get('version')!r}, "
                                        "not one this version of robot-tutor reads")
@@ -716,6 +730,12 @@ class RobotSession:
             except KeyError:
                 raise SessionError(f"{where}: the views {views_id!r} of a lesson to learn again are not in "
                                    "this world") from None
+            if entry.get("replaces") is not None:  # the tutor took that lesson's label back
+                try:
+                    self.robot.perceiver.forget(entry["replaces"])
+                except (KeyError, ValueError) as exc:
+                    raise SessionError(f"{where}: lesson {entry['replaces']!r}, replaced by a lesson to learn "
+                                       f"again, cannot be forgotten ({exc})") from None
             lesson = self.robot.perceiver.learn(views, label)
             if entry.get("lesson") is not None and _jsonable(lesson) != entry["lesson"]:
                 raise SessionError(f"{where}: lesson {entry['lesson']!r} ({label}) learned again as {lesson!r}: "

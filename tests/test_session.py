@@ -475,3 +475,38 @@ def test_an_idle_checkpoint_writes_the_memory_behind_and_folds_once_it_is_on_dis
     assert folded["memory"] == session.memory_file == "memory-000002.npz"
     assert [e["label"] for e in folded["relearn"]] == labels[2:] and session.pending_journal == 0
     session.release()
+
+
+def test_a_corrected_lesson_is_listed_not_written_and_a_crash_then_loses_nothing(tmp_path):
+    """The tutor takes a label back ("no, it's an apple"): the lesson it replaces is forgotten and
+    the new one learned, and neither rewrites the memory file inside the turn (it grows with every
+    lesson kept: 40-90 ms at 200). Both are listed; a folder copied as a kill would leave it
+    loads to the same memory, forgetting the taken-back lesson again."""
+    import shutil
+
+    import numpy as np
+    from server_world import tour
+
+    folder = tmp_path / "session"
+    t = tour(folder, lessons_behind=3)
+    session = t.session
+    name = t.next_name()
+    views = t.world.views(name)
+    session.meet(views, name, views_id=t.world.identity(name))
+    session.hear("this is a lime")
+    session.hear("no, it's an apple")
+    assert session.robot.current.learned == "apple" and session.memory_file is None
+    assert not list(folder.glob("memory-*.npz"))
+    document = last_commit(folder)
+    assert document["version"] == 4  # readers that would not forget the lesson refuse it
+    assert [(e["label"], e.get("replaces")) for e in document["relearn"]] == [("lime", None), ("apple", 0)]
+    live = session.robot.perceiver
+    crashed = tmp_path / "crashed"
+    shutil.copytree(folder, crashed, ignore=shutil.ignore_patterns("lock"))
+    again = tour(crashed, lessons_behind=3).session
+    loaded = again.robot.perceiver
+    assert loaded.classes_ == live.classes_ and [x.label for x in loaded.lessons] == ["apple"]
+    np.testing.assert_array_equal(loaded.network.predict_proba(views.rows), live.network.predict_proba(views.rows))
+    again.release()
+    session.release()
+    assert json.loads((folder / "session.json").read_text())["version"] == 1  # written, nothing listed
