@@ -764,22 +764,27 @@ class Hub:
 
     def _deliver(self, message, answers, timings: Sequence[BatchTiming] = (), handed: float = 0.0,
                  state: dict | None = None) -> None:
-        """On the event loop: the batches' push first, then their answers (a client sees its line
-        before its reply).
+        """On the event loop: the batches' push and their answers; a client sees its line before
+        its reply (the push is in every client's queue before any waiting request resumes).
+
+        The answers are given first: the requests waiting for them resume, and queue their
+        replies, before the clients' senders wake, so that each sender sends its client's push
+        and reply together and the first clients hear back while the last are still being sent
+        to (the other way, every push went out before the first reply).
 
         The state clients are shown (:attr:`state`, a new WebSocket's hello) moves on here, with
         the push, so that no client is greeted with a state whose lines it is then pushed again."""
         taken = time.perf_counter()
         if state is not None:
             self._state = state
-        if message is not None:
-            self.broadcast(message)
         here = asyncio.get_running_loop()
         for future, outcome in answers:
             if future.get_loop() is here:
                 _settle(future, outcome)
             else:  # a batch may hold requests from other loops (a test client has one per connection)
                 future.get_loop().call_soon_threadsafe(_settle, future, outcome)
+        if message is not None:
+            self.broadcast(message)  # queued now: before any reply (the requests resume after this)
         pushed = time.perf_counter()
         for timing in timings:
             timing.deliver, timing.push = taken - handed, pushed - taken
