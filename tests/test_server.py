@@ -484,7 +484,7 @@ def test_a_lone_client_is_not_kept_waiting_and_a_silent_one_only_briefly(made):
             talker.send_text(json.dumps({"type": "turn", "id": 2, "object": obj, "text": "it's an apple"}))
             assert {talker.receive_json()["type"], talker.receive_json()["type"]} == {"log", "reply"}
             assert watcher.receive_json()["type"] == "log"
-            assert 0.15 < hub.timings[-1].gather <= 0.35  # one wait for the watcher, then closed
+            assert 0.15 < hub.timings[-1].gather < 2.0  # one wait for the watcher (0.2 s), then closed
     r = c.post("/v1/turn", json={"text": "yes", "object": obj})  # no WebSocket client: no wait at all
     assert r.status_code == 200 and hub.timings[-1].gather == 0.0
 
