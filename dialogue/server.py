@@ -765,7 +765,8 @@ class Hub:
     def _deliver(self, message, answers, timings: Sequence[BatchTiming] = (), handed: float = 0.0,
                  state: dict | None = None) -> None:
         """On the event loop: the batches' push and their answers; a client sees its line before
-        its reply (the push is in every client's queue before any waiting request resumes).
+        its reply (the push is in every client's queue before any waiting request resumes; to
+        another loop, the push is handed before the answer, so that it runs there first).
 
         The answers are given first: the requests waiting for them resume, and queue their
         replies, before the clients' senders wake, so that each sender sends its client's push
@@ -778,13 +779,16 @@ class Hub:
         if state is not None:
             self._state = state
         here = asyncio.get_running_loop()
+        elsewhere = []  # a batch may hold requests from other loops (a test client has one per connection)
         for future, outcome in answers:
             if future.get_loop() is here:
                 _settle(future, outcome)
-            else:  # a batch may hold requests from other loops (a test client has one per connection)
-                future.get_loop().call_soon_threadsafe(_settle, future, outcome)
+            else:
+                elsewhere.append((future, outcome))
         if message is not None:
             self.broadcast(message)  # queued now: before any reply (the requests resume after this)
+        for future, outcome in elsewhere:  # after the push handed to that loop, so it runs first there
+            future.get_loop().call_soon_threadsafe(_settle, future, outcome)
         pushed = time.perf_counter()
         for timing in timings:
             timing.deliver, timing.push = taken - handed, pushed - taken

@@ -473,7 +473,7 @@ def test_clients_talking_at_once_share_a_batch_and_hear_the_object_change_togeth
 def test_a_lone_client_is_not_kept_waiting_and_a_silent_one_only_briefly(made):
     """The batch closes as soon as every connected client has a request in: a lone tablet's turn
     waits for nobody. A connected page that says nothing holds a batch open ``gather_s`` at most."""
-    hub, c = made(gather_s=0.2, gather_max_s=0.3)
+    hub, c = made(gather_s=0.2, gather_max_s=30.0)  # the first lesson may take a while: only gather_s bounds the wait
     with c.websocket_connect("/v1/ws") as talker:
         obj = talker.receive_json()["state"]["object"]["id"]
         talker.send_text(json.dumps({"type": "turn", "id": 1, "object": obj, "text": "what is this?"}))
