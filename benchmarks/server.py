@@ -52,6 +52,11 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from websockets.client import ClientProtocol  # the server extra's, as the server's own
+from websockets.frames import Opcode
+from websockets.http11 import Response
+from websockets.protocol import State
+from websockets.uri import parse_uri
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -100,8 +105,7 @@ def run_server(port: int, folder: str, synthetic: bool, loop: str, ready, load_o
     config = Config()  # the shipped settings: server.lessons_behind, checkpoint_idle_s, gather_ms
     tour = open_tour(config, folder, objects=order * 40, world=world, eyes=Eyes(seed=0),
                      lessons_behind=config.server.lessons_behind)
-    hub = Hub(tour, checkpoint_idle_s=config.server.checkpoint_idle_s, gather_s=config.server.gather_ms / 1000,
-              gather_max_s=config.server.gather_max_ms / 1000)
+    hub = Hub.from_config(tour, config.server)
     limits = Limits(rate=1000.0, burst=2000, ws_rate=200.0, ws_burst=400)
     app = create_app(hub, limits=limits)
     settle(hub)  # as `python -m dialogue serve` does
@@ -175,9 +179,6 @@ class Connection(asyncio.Protocol):
     the server they share the machine with; the frames are the same."""
 
     def __init__(self, url: str, on_message: Callable[[bytes], None]):
-        from websockets.client import ClientProtocol
-        from websockets.uri import parse_uri
-
         self.ws = ClientProtocol(parse_uri(url), max_size=None)
         self.on_message = on_message
         self.opened = asyncio.get_running_loop().create_future()
@@ -191,10 +192,6 @@ class Connection(asyncio.Protocol):
         self._write()
 
     def data_received(self, data: bytes) -> None:
-        from websockets.frames import Opcode
-        from websockets.http11 import Response
-        from websockets.protocol import State
-
         self.ws.receive_data(data)
         for event in self.ws.events_received():
             if isinstance(event, Response):
@@ -214,8 +211,6 @@ class Connection(asyncio.Protocol):
         self._write()
 
     def close(self) -> None:
-        from websockets.protocol import State
-
         if self.ws.state is State.OPEN:
             self.ws.send_close()
             self._write()
@@ -270,6 +265,7 @@ async def client(index: int, port: int, turns: int, every_next: int, think_ms: f
 
     _, connection = await loop.create_connection(lambda: Connection(f"ws://127.0.0.1:{port}/v1/ws", received),
                                                  "127.0.0.1", port)
+
     async def answer(message: dict) -> dict:
         future = loop.create_future()
         pending[message["id"]] = future
@@ -330,10 +326,7 @@ async def client(index: int, port: int, turns: int, every_next: int, think_ms: f
                 shared["final"] = max(shared["final"], msg["seq"])
         record["done"] = True
         # every client stays until the last turn of all is answered, then reads up to the log's final mark
-        shared["finished"] += 1
-        if shared["finished"] == shared["clients"]:
-            shared["all_done"].set()
-        await shared["all_done"].wait()
+        await _all_at(shared, "finished")
         deadline = time.perf_counter() + 10.0
         while record["seq"] < shared["final"] and time.perf_counter() < deadline and not connection.closed.done():
             await asyncio.sleep(0.01)
@@ -353,9 +346,9 @@ async def _all_at(shared: dict, mark: str) -> None:
 async def load(port: int, clients: int, turns: int, every_next: int, think_ms: float, timeout: float
                ) -> tuple[dict, float, bool]:
     """The clients' records (partial ones too), the wall time and whether the time bound stopped it."""
-    shared = {"counter": 0, "final": 0, "finished": 0, "clients": clients, "all_done": asyncio.Event(),
-              "push": (b"", None), "connected": 0, "connected_all": asyncio.Event(), "warmed": 0,
-              "warmed_all": asyncio.Event()}
+    shared = {"counter": 0, "final": 0, "clients": clients, "push": (b"", None)}
+    for mark in ("connected", "warmed", "finished"):  # the clients' meeting points (_all_at)
+        shared[mark], shared[mark + "_all"] = 0, asyncio.Event()
     records = {i: {"latencies": [], "at_once": [], "nexts": [], "errors": [], "seq": None, "lines": 0, "gaps": 0,
                    "retries": 0, "done": False, "warm_up": None} for i in range(clients)}
     started = time.perf_counter()

@@ -490,6 +490,12 @@ class Hub:
         self._flusher.start()
         self._worker.start()
 
+    @classmethod
+    def from_config(cls, tour, server, **options) -> Hub:
+        """A hub with the ``server`` section's settings (:class:`dialogue.config.ServerConfig`)."""
+        return cls(tour, checkpoint_idle_s=server.checkpoint_idle_s, gather_s=server.gather_ms / 1000,
+                   gather_max_s=server.gather_max_ms / 1000, **options)
+
     # -- reading (worker thread)
 
     def _snapshot(self) -> dict:
@@ -640,30 +646,29 @@ class Hub:
                 continue
             self._batch(first)
 
-    def _more(self, jobs: list, opened: float, waited: list) -> tuple | None:
-        """The open batch's next request, or None: the batch closes (see the class's docstring).
-
-        ``waited``: the seconds spent waiting here, added to. A shutdown or a call for the
-        worker that comes meanwhile closes the batch and is taken after it."""
-        if len(jobs) >= self.max_batch:
-            return None
+    def _more(self, steps: int, opened: float) -> tuple[tuple | None, float]:
+        """The open batch's next request (None: the batch closes, see the class's docstring)
+        and the seconds spent waiting for it. A shutdown or a call for the worker that comes
+        meanwhile closes the batch and is taken after it."""
+        if steps >= self.max_batch:
+            return None, 0.0
+        waited = 0.0
         try:
             job = self._jobs.get_nowait()
         except queue.Empty:
             now = time.perf_counter()
             wait = min(self.gather_s, opened + self.gather_max_s - now)
             if wait <= 0 or not self.idle:  # every client's request is in (or none is connected)
-                return None
+                return None, 0.0
             try:
                 job = self._jobs.get(timeout=wait)
             except queue.Empty:  # none came: the others are not talking now
-                return None
-            finally:
-                waited[0] += time.perf_counter() - now
+                return None, time.perf_counter() - now
+            waited = time.perf_counter() - now
         if job is None or isinstance(job, _Call):
             self._held_back.append(job)
-            return None
-        return job
+            return None, waited
+        return job, waited
 
     def _batch(self, first: tuple) -> None:
         if self.storage_failed is not None:
@@ -676,7 +681,7 @@ class Hub:
         message = None
         started = time.perf_counter()
         worked = committed = started
-        waited = [0.0]
+        waited = 0.0  # of the batch's time, the waits for more requests
         timing = None
         commit = None
 
@@ -698,7 +703,8 @@ class Hub:
                         outcomes.append(None)
                     else:
                         outcomes.append(run(job))
-                    job = self._more(jobs, started, waited)
+                    job, wait = self._more(len(jobs), started)
+                    waited += wait
                 # The batch's requests were all sent before any of them was answered: the robot hears
                 # every turn among them before it moves on to the next object (a WebSocket client has
                 # one request in flight at a time, so no client's own order changes).
@@ -707,7 +713,7 @@ class Hub:
                 worked = time.perf_counter()
             committed = time.perf_counter()
             timing = BatchTiming(len(jobs), started - first[4], worked - started, committed - worked,
-                                 gather=waited[0])
+                                 gather=waited)
             self.timings.append(timing)
             if commit.lines:
                 self._latest = self._snapshot()
@@ -898,10 +904,14 @@ class Hub:
         try:
             client.queue.put_nowait(data)
         except asyncio.QueueFull:  # a client that does not read: let it go, it can reconnect
-            self.clients.discard(client)
-            self.idle.discard(client)
-            if client.task is not None:
-                client.task.cancel()
+            self.drop(client)
+
+    def drop(self, client: _Client) -> None:
+        """A WebSocket client is gone (or let go): no more pushes, and no batch waits for it."""
+        self.clients.discard(client)
+        self.idle.discard(client)
+        if client.task is not None:
+            client.task.cancel()
 
     def close(self) -> None:
         self._jobs.put(None)
@@ -1074,10 +1084,7 @@ def create_app(hub: Hub, *, token: str | None = None, limits: Limits = Limits())
         except (WebSocketDisconnect, RuntimeError):
             pass
         finally:
-            hub.clients.discard(client)
-            hub.idle.discard(client)
-            if client.task is not None:
-                client.task.cancel()
+            hub.drop(client)
 
     @app.get("/", include_in_schema=False)
     async def index(request: Request):
@@ -1221,8 +1228,7 @@ def serve(config=None, *, host: str = "127.0.0.1", port: int = 8000, folder: str
             recognise = transcribe
         except ImportError:  # pragma: no cover
             recognise = None
-    hub = Hub(tour, recognise=recognise, checkpoint_idle_s=config.server.checkpoint_idle_s,
-              gather_s=config.server.gather_ms / 1000, gather_max_s=config.server.gather_max_ms / 1000)
+    hub = Hub.from_config(tour, config.server, recognise=recognise)
     shown = "localhost" if is_loopback(host) else host
     url = f"http://{shown}:{port}/"
     if token is not None:

@@ -509,19 +509,20 @@ class RobotSession:
         robot = self.robot
         version, before = robot.memory_version, robot.current
         learned = before.learned if before is not None else None
-        replaced = _jsonable(before.lesson) if before is not None and learned is not None else None
+        replaced = _jsonable(before.lesson) if learned is not None else None
         yield
         current = robot.current
         plain = (self.lessons_behind and robot.memory_version == version + 1 and current is before
                  and current is not None and current.learned is not None
                  and current.views_id is not None and current.learn_views is current.views
                  and version == self._file_version + len(self._relearn))
-        # the tutor took the object's label back: its lesson was forgotten, the new one learned
-        replaces = (learned is not None and replaced is not None and current is not None
-                    and current.learned != learned and hasattr(robot.perceiver, "forget"))
-        if plain and (learned is None or replaces):
+        # the object's first lesson, or the tutor took its label back (that lesson forgotten, this one learned)
+        if plain and (learned is None or (replaced is not None and current.learned != learned
+                                          and hasattr(robot.perceiver, "forget"))):
             entry = {"views": current.views_id, "label": current.learned, "lesson": _jsonable(current.lesson)}
-            self._relearn.append({**entry, "replaces": replaced} if learned is not None else entry)
+            if learned is not None:
+                entry["replaces"] = replaced
+            self._relearn.append(entry)
 
     def save(self) -> None:
         """Save now (every step already did; for a caller that changed the robot directly)."""

@@ -184,7 +184,6 @@ def _write_npy(member: BinaryIO, name: str, value: np.ndarray | Sequence[np.ndar
             member.write(memoryview(np.ascontiguousarray(block)).cast("B"))
 
 
-
 def atomic_write_text(path: str | Path, text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
 

@@ -487,11 +487,10 @@ class Eyes:
                 raise ValueError("this memory was not built from recorded lessons alone (loaded from an "
                                  "LB-SOINN file, or lessons not kept): labels can be forgotten, lessons not")
             before = self.network.n_nodes_
-            last = self._lessons[-1].id == what and self._before_last is not None and self._before_last[0] == what
+            undo, self._before_last = self._before_last, None
             self._lessons = [lesson for lesson in self._lessons if lesson.id != what]
             # the memory before the last lesson is what a replay of the others builds, exactly
-            self.memory = self._before_last[1] if last else self.replay(self._lessons)
-            self._before_last = None
+            self.memory = undo[1] if undo is not None and undo[0] == what else self.replay(self._lessons)
             after = self.network.n_nodes_ if self.network.__sklearn_is_fitted__() else 0
             return Forgotten((what,), before - after)
         raise TypeError(f"forget takes a label (str) or a lesson id (int), not {type(what).__name__}")
